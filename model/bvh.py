@@ -1,0 +1,347 @@
+"""Binned-SAH BVH build, the two-BVH and classic layouts, and the memory image.
+
+The build is breadth first and vectorised over all nodes of a level, so a 200K
+triangle scene builds in seconds.  Node numbering is breadth first, which puts the
+two children of every node next to each other (classic layout: right = left + 1)
+and keeps sibling leaves' primitives contiguous (two-BVH merged leaf lists).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import fp, layout
+from .fp import FP32, Format
+from .layout import NULL
+
+INF = np.inf
+
+
+@dataclass
+class ClassicBVH:
+    """Binary BVH; node 0 is the root.  Leaves have count > 0."""
+
+    bmin: np.ndarray     # (n, 3) float64, values of the active format
+    bmax: np.ndarray
+    child: np.ndarray    # left child (inner) or first primitive (leaf)
+    count: np.ndarray    # 0 = inner
+    parent: np.ndarray   # NULL at the root
+
+    @property
+    def n(self) -> int:
+        return len(self.count)
+
+    def depth(self) -> int:
+        d = np.zeros(self.n, dtype=np.int64)
+        for i in range(1, self.n):  # breadth-first: parents precede children
+            d[i] = d[self.parent[i]] + 1
+        return int(d.max()) if self.n else 0
+
+
+@dataclass
+class TwoBVH:
+    """Two-BVH (paper Figure 7): one node per inner node of the classic BVH."""
+
+    lmin: np.ndarray
+    lmax: np.ndarray
+    rmin: np.ndarray
+    rmax: np.ndarray
+    lchild: np.ndarray
+    rchild: np.ndarray
+    lnum: np.ndarray
+    rnum: np.ndarray
+    parent: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return len(self.lnum)
+
+
+@dataclass
+class Scene:
+    """What the T&I unit sees: triangles (in BVH order) and both hierarchies."""
+
+    fmt: Format
+    tris: np.ndarray      # (n, 3, 3) float64 vertices in the format, BVH order
+    prim_id: np.ndarray   # original primitive id of every triangle
+    classic: ClassicBVH
+    two: TwoBVH
+    leaf_size: int
+
+
+def _segments(starts: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    """Concatenation of ranges [s, s + c) (vectorised)."""
+    total = int(counts.sum())
+    if total == 0:
+        return np.zeros(0, dtype=np.int64)
+    offs = np.cumsum(counts) - counts
+    idx = np.arange(total, dtype=np.int64) - np.repeat(offs - starts, counts)
+    return idx
+
+
+def _area(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    e = np.maximum(hi - lo, 0.0)
+    e = np.where(np.isfinite(e), e, 0.0)
+    return e[..., 0] * e[..., 1] + e[..., 1] * e[..., 2] + e[..., 2] * e[..., 0]
+
+
+def build_classic(tris: np.ndarray, leaf_size: int = 4, bins: int = 16):
+    """Binned SAH build.  Returns (ClassicBVH, order) with order the triangle permutation."""
+    if leaf_size < 1 or leaf_size > 255:
+        raise ValueError(f"leaf_size={leaf_size}: must be in 1..255")
+    n = len(tris)
+    if n == 0:
+        raise ValueError("no triangles")
+    pmin = tris.min(axis=1)
+    pmax = tris.max(axis=1)
+    cen = 0.5 * (pmin + pmax)
+    order = np.arange(n, dtype=np.int64)
+
+    bmin, bmax, child, count, parent = [], [], [], [], []
+    # level state: new nodes with their segment of `order`
+    lv_start = np.array([0])
+    lv_count = np.array([n])
+    lv_parent = np.array([NULL], dtype=np.int64)
+    next_id = 0
+    while len(lv_start):
+        m = len(lv_start)
+        ids = np.arange(next_id, next_id + m)
+        next_id += m
+        idx = _segments(lv_start, lv_count)
+        prims = order[idx]
+        offs = np.cumsum(lv_count) - lv_count
+        nb_min = np.minimum.reduceat(pmin[prims], offs, axis=0)
+        nb_max = np.maximum.reduceat(pmax[prims], offs, axis=0)
+        cb_min = np.minimum.reduceat(cen[prims], offs, axis=0)
+        cb_max = np.maximum.reduceat(cen[prims], offs, axis=0)
+        bmin.append(nb_min)
+        bmax.append(nb_max)
+        parent.append(lv_parent)
+        leaf = lv_count <= leaf_size
+        node_child = np.where(leaf, lv_start, 0)
+        node_count = np.where(leaf, lv_count, 0)
+
+        inner = np.nonzero(~leaf)[0]
+        if len(inner) == 0:
+            child.append(node_child)
+            count.append(node_count)
+            break
+        # primitives of inner nodes
+        sel = np.repeat(~leaf, lv_count)
+        p_idx = idx[sel]
+        p = prims[sel]
+        local = np.repeat(np.arange(m), lv_count)[sel]
+        ilocal = np.cumsum(~leaf) - 1  # node -> inner rank
+        k = ilocal[local]
+        ni = len(inner)
+        ext = cb_max[inner] - cb_min[inner]
+        safe = np.where(ext > 0, ext, 1.0)
+        b = np.floor((cen[p] - cb_min[inner][k]) / safe[k] * bins).astype(np.int64)
+        b = np.clip(b, 0, bins - 1)
+        b = np.where(ext[k] > 0, b, 0)
+        best_cost = np.full(ni, INF)
+        best_axis = np.zeros(ni, dtype=np.int64)
+        best_split = np.zeros(ni, dtype=np.int64)
+        for ax in range(3):
+            key = k * bins + b[:, ax]
+            cnt = np.bincount(key, minlength=ni * bins).reshape(ni, bins)
+            lo = np.full((ni * bins, 3), INF)
+            hi = np.full((ni * bins, 3), -INF)
+            np.minimum.at(lo, key, pmin[p])
+            np.maximum.at(hi, key, pmax[p])
+            lo = lo.reshape(ni, bins, 3)
+            hi = hi.reshape(ni, bins, 3)
+            l_lo = np.minimum.accumulate(lo, axis=1)[:, :-1]
+            l_hi = np.maximum.accumulate(hi, axis=1)[:, :-1]
+            r_lo = np.minimum.accumulate(lo[:, ::-1], axis=1)[:, ::-1][:, 1:]
+            r_hi = np.maximum.accumulate(hi[:, ::-1], axis=1)[:, ::-1][:, 1:]
+            l_n = np.cumsum(cnt, axis=1)[:, :-1]
+            r_n = cnt.sum(axis=1, keepdims=True) - l_n
+            cost = _area(l_lo, l_hi) * l_n + _area(r_lo, r_hi) * r_n
+            cost = np.where((l_n > 0) & (r_n > 0), cost, INF)
+            j = np.argmin(cost, axis=1)
+            c = cost[np.arange(ni), j]
+            better = c < best_cost
+            best_cost = np.where(better, c, best_cost)
+            best_axis = np.where(better, ax, best_axis)
+            best_split = np.where(better, j + 1, best_split)
+        # side per primitive: 0 left, 1 right; no valid split -> split by rank
+        go_right = b[np.arange(len(p)), best_axis[k]] >= best_split[k]
+        nosplit = ~np.isfinite(best_cost)
+        if nosplit.any():
+            # all centroids coincide: any split is as good, halve by rank
+            cnt_i = lv_count[inner]
+            rank = np.arange(len(p)) - np.repeat(np.cumsum(cnt_i) - cnt_i, cnt_i)
+            ns = nosplit[k]
+            go_right = np.where(ns, rank >= (cnt_i[k] // 2), go_right)
+        skey = k * 2 + go_right.astype(np.int64)
+        perm = np.argsort(skey, kind="stable")
+        order[p_idx] = p[perm]
+        n_left = np.bincount(k, weights=~go_right, minlength=ni).astype(np.int64)
+        st = lv_start[inner]
+        ct = lv_count[inner]
+        new_start = np.stack([st, st + n_left], axis=1).ravel()
+        new_count = np.stack([n_left, ct - n_left], axis=1).ravel()
+        new_parent = np.repeat(ids[inner], 2)
+        first_child = next_id + 2 * np.arange(ni)
+        node_child[inner] = first_child
+        child.append(node_child)
+        count.append(node_count)
+        lv_start, lv_count, lv_parent = new_start, new_count, new_parent
+
+    bvh = ClassicBVH(
+        bmin=np.concatenate(bmin), bmax=np.concatenate(bmax),
+        child=np.concatenate(child).astype(np.int64),
+        count=np.concatenate(count).astype(np.int64),
+        parent=np.concatenate(parent).astype(np.int64),
+    )
+    return bvh, order
+
+
+def to_two_bvh(c: ClassicBVH) -> TwoBVH:
+    inner = c.count == 0
+    if not inner[0]:
+        # the whole scene is one leaf: a root with that leaf and an empty box
+        empty_lo = np.full((1, 3), INF)
+        empty_hi = np.full((1, 3), -INF)
+        return TwoBVH(c.bmin[:1].copy(), c.bmax[:1].copy(), empty_lo, empty_hi,
+                      c.child[:1].copy(), np.array([0]), c.count[:1].copy(), np.array([0]),
+                      np.array([NULL]))
+    two_index = np.cumsum(inner) - 1
+    nodes = np.nonzero(inner)[0]
+    L = c.child[nodes]
+    R = L + 1
+    l_inner = c.count[L] == 0
+    r_inner = c.count[R] == 0
+    par = c.parent[nodes]
+    return TwoBVH(
+        lmin=c.bmin[L], lmax=c.bmax[L], rmin=c.bmin[R], rmax=c.bmax[R],
+        lchild=np.where(l_inner, two_index[L], c.child[L]),
+        rchild=np.where(r_inner, two_index[R], c.child[R]),
+        lnum=c.count[L], rnum=c.count[R],
+        parent=np.where(par == NULL, NULL, two_index[np.where(par == NULL, 0, par)]),
+    )
+
+
+def build_scene(tris: np.ndarray, fmt: Format = FP32, leaf_size: int = 4, bins: int = 16,
+                prim_id: np.ndarray | None = None) -> Scene:
+    """Quantise the vertices to fmt, build both hierarchies, reorder triangles."""
+    tris = np.asarray(tris, dtype=np.float64)
+    q = fp.quantize(tris, fmt)
+    if not np.all(np.isfinite(q)):
+        raise ValueError(f"vertices overflow the {fmt.name} format")
+    classic, order = build_classic(q, leaf_size, bins)
+    # boxes were computed from format values, so they are exact; round outward
+    # anyway, the rule any reduced-precision box must follow (ROBUSTNESS B11)
+    classic.bmin = fp.quantize(classic.bmin, fmt, fp.RDN)
+    classic.bmax = fp.quantize(classic.bmax, fmt, fp.RUP)
+    two = to_two_bvh(classic)
+    pid = np.arange(len(tris)) if prim_id is None else np.asarray(prim_id)
+    return Scene(fmt, q[order], pid[order], classic, two, leaf_size)
+
+
+# ------------------------------------------------------------------ memory image
+
+def _put(words: np.ndarray, rec: layout.Record, name: str, values, fmt: Format):
+    f = rec.field(name)
+    v = np.asarray(values)
+    bits = fp.encode(v, fmt).astype(np.uint64) if f.kind == "f" else (v.astype(np.int64) & 0xFFFF_FFFF).astype(np.uint64)
+    mask = np.uint64((1 << f.width) - 1)
+    if np.any(bits > mask):
+        raise ValueError(f"{rec.name}.{name}: value does not fit {f.width} bits")
+    words[:, f.word] |= (bits & mask) << np.uint64(f.lsb)
+
+
+def _get(words: np.ndarray, rec: layout.Record, name: str, fmt: Format):
+    f = rec.field(name)
+    bits = (words[:, f.word].astype(np.uint64) >> np.uint64(f.lsb)) & np.uint64((1 << f.width) - 1)
+    if f.kind == "f":
+        return fp.decode(bits, fmt)
+    return bits.astype(np.int64)
+
+
+def encode_records(rec: layout.Record, n: int, fields: dict, fmt: Format) -> np.ndarray:
+    words = np.zeros((n, rec.words), dtype=np.uint64)
+    for name, vals in fields.items():
+        _put(words, rec, name, vals, fmt)
+    return words.astype(np.uint32)
+
+
+def decode_records(rec: layout.Record, words: np.ndarray, fmt: Format) -> dict:
+    words = np.asarray(words, dtype=np.uint32).reshape(-1, rec.words)
+    return {f.name: _get(words, rec, f.name, fmt) for f in rec.fields if not f.name.startswith("rsvd")}
+
+
+def _box_fields(prefix: str, lo: np.ndarray, hi: np.ndarray) -> dict:
+    d = {}
+    for i, c in enumerate("xyz"):
+        d[f"{prefix}_min_{c}"] = lo[:, i]
+        d[f"{prefix}_max_{c}"] = hi[:, i]
+    return d
+
+
+@dataclass
+class MemoryImage:
+    words: np.ndarray  # uint32, the whole image
+    two_base: int      # byte addresses of the regions
+    classic_base: int
+    tri_base: int
+
+    def region(self, base: int, rec: layout.Record, n: int) -> np.ndarray:
+        w0 = base // 4
+        return self.words[w0:w0 + n * rec.words]
+
+
+def _align(nbytes: int) -> int:
+    a = layout.REGION_ALIGN
+    return (nbytes + a - 1) // a * a
+
+
+def memory_image(s: Scene) -> MemoryImage:
+    fmt = s.fmt
+    t = s.two
+    two = encode_records(layout.TWO_NODE, t.n, {
+        **_box_fields("lc", t.lmin, t.lmax), **_box_fields("rc", t.rmin, t.rmax),
+        "lchild": t.lchild, "rchild": t.rchild, "lprims_num": t.lnum, "rprims_num": t.rnum,
+        "parent": t.parent}, fmt)
+    c = s.classic
+    cpar = np.where(c.parent == NULL, (1 << 24) - 1, c.parent)
+    cla = encode_records(layout.CLASSIC_NODE, c.n, {
+        **_box_fields("box", c.bmin, c.bmax), "child": c.child, "count": c.count,
+        "parent": cpar}, fmt)
+    tf = {f"v{v}_{ch}": s.tris[:, v, i] for v in range(3) for i, ch in enumerate("xyz")}
+    tf["prim_id"] = s.prim_id
+    tri = encode_records(layout.TRIANGLE, len(s.tris), tf, fmt)
+    two_base = 0
+    classic_base = _align(two.nbytes)
+    tri_base = classic_base + _align(cla.nbytes)
+    total = tri_base + _align(tri.nbytes)
+    words = np.zeros(total // 4, dtype=np.uint32)
+    words[two_base // 4: two_base // 4 + two.size] = two.ravel()
+    words[classic_base // 4: classic_base // 4 + cla.size] = cla.ravel()
+    words[tri_base // 4: tri_base // 4 + tri.size] = tri.ravel()
+    return MemoryImage(words, two_base, classic_base, tri_base)
+
+
+def decode_image(img: MemoryImage, n_two: int, n_classic: int, n_tri: int, fmt: Format):
+    """Decode the three regions back into (TwoBVH, ClassicBVH, tris, prim_id)."""
+    d = decode_records(layout.TWO_NODE, img.region(img.two_base, layout.TWO_NODE, n_two), fmt)
+
+    def box(prefix, d):
+        lo = np.stack([d[f"{prefix}_min_{c}"] for c in "xyz"], axis=1)
+        hi = np.stack([d[f"{prefix}_max_{c}"] for c in "xyz"], axis=1)
+        return lo, hi
+
+    lmin, lmax = box("lc", d)
+    rmin, rmax = box("rc", d)
+    two = TwoBVH(lmin, lmax, rmin, rmax, d["lchild"], d["rchild"], d["lprims_num"],
+                 d["rprims_num"], d["parent"])
+    d = decode_records(layout.CLASSIC_NODE,
+                       img.region(img.classic_base, layout.CLASSIC_NODE, n_classic), fmt)
+    bmin, bmax = box("box", d)
+    par = np.where(d["parent"] == (1 << 24) - 1, NULL, d["parent"])
+    classic = ClassicBVH(bmin, bmax, d["child"], d["count"], par)
+    d = decode_records(layout.TRIANGLE, img.region(img.tri_base, layout.TRIANGLE, n_tri), fmt)
+    tris = np.stack([np.stack([d[f"v{v}_{c}"] for c in "xyz"], axis=1) for v in range(3)], axis=1)
+    return two, classic, tris, d["prim_id"]
