@@ -222,7 +222,7 @@ def _new_counters(names):
 
 
 def two_aabb(scene: Scene, rays: Rays, num: Numerics | None = None, stack_depth: int = 8,
-             trace: bool = False) -> Result:
+             trace: bool = False, progress=None) -> Result:
     """The paper's two-AABB traversal (DESIGN section 4) over the two-BVH."""
     if stack_depth < 1:
         raise ValueError(f"stack_depth={stack_depth}: must be >= 1")
@@ -383,6 +383,8 @@ def two_aabb(scene: Scene, rays: Rays, num: Numerics | None = None, stack_depth:
                    np.where(ns == S_SHD, -1, node[jdx]))
         if not len(idx) and not len(jdx):
             break
+        if progress:
+            progress(int(np.count_nonzero(state == S_SHD)))
 
     c["rays_overflowed"] = int(st.ovf.sum())
     c["node_bytes"] = c["node_fetches"] * 64
@@ -390,7 +392,7 @@ def two_aabb(scene: Scene, rays: Rays, num: Numerics | None = None, stack_depth:
 
 
 def single_pipeline(scene: Scene, rays: Rays, num: Numerics | None = None,
-                    stack_depth: int = 8, trace: bool = False) -> Result:
+                    stack_depth: int = 8, trace: bool = False, progress=None) -> Result:
     """The single-pipeline baseline (DESIGN section 5) over the classic BVH.
 
     A ray passes the pipeline once per state: TRV (fetch node, leaf test; the very
@@ -566,6 +568,8 @@ def single_pipeline(scene: Scene, rays: Rays, num: Numerics | None = None,
                    np.where(ns == S_SHD, -1, node[jdx]))
         if not busy:
             break
+        if progress:
+            progress(int(np.count_nonzero(state == S_SHD)))
 
     c["rays_overflowed"] = int(st.ovf.sum())
     c["node_bytes"] = c["node_fetches"] * 32
@@ -576,9 +580,9 @@ ARCHS = {"two": two_aabb, "single": single_pipeline}
 
 
 def traverse(arch: str, scene: Scene, rays: Rays, num: Numerics | None = None,
-             stack_depth: int = 8, trace: bool = False) -> Result:
+             stack_depth: int = 8, trace: bool = False, progress=None) -> Result:
     try:
         fn = ARCHS[arch]
     except KeyError:
         raise ValueError(f"arch={arch!r}: expected one of {sorted(ARCHS)}") from None
-    return fn(scene, rays, num, stack_depth, trace)
+    return fn(scene, rays, num, stack_depth, trace, progress)

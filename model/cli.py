@@ -1,0 +1,118 @@
+"""`python -m model ...`: the entry points the Makefile calls."""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import bvh, layout, render, report
+from .fp import Format
+from .geometry import BOX_DIRECTED, BOX_RNE, MT, WATERTIGHT, Numerics
+from .scene import SceneError, load_scene
+from .traverse import ARCHS, traverse
+
+DEFAULT_SCENE = Path(__file__).resolve().parent.parent / "scenes" / "default.toml"
+
+
+class UsageError(Exception):
+    pass
+
+
+def parse_res(text: str | None):
+    if not text:
+        return None, None
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise UsageError(f"RES={text!r}: expected WIDTHxHEIGHT, e.g. 256x144") from None
+    if w < 1 or h < 1:
+        raise UsageError(f"RES={text!r}: width and height must be >= 1")
+    return w, h
+
+
+def _progress_tracer(scene, num, arch, stack_depth, quiet):
+    from tqdm import tqdm
+
+    def tracer(rays, kind):
+        bar = tqdm(total=len(rays), desc=f"{kind:>10} rays", unit="ray", unit_scale=True,
+                   disable=quiet, leave=False, file=sys.stderr, mininterval=0.5)
+        last = [0]
+
+        def prog(done):
+            bar.update(done - last[0])
+            last[0] = done
+
+        res = traverse(arch, scene, rays, num, stack_depth, progress=prog)
+        bar.close()
+        return res
+
+    return tracer
+
+
+def run_sim(args) -> dict:
+    t0 = time.time()
+    w, h = parse_res(args.res)
+    spec = load_scene(args.scene, w, h)
+    try:
+        fmt = Format.parse(args.format)
+        num = Numerics(fmt, args.box_rounding, args.tri_test)
+    except ValueError as e:
+        raise UsageError(str(e)) from None
+    if args.stack_depth < 1:
+        raise UsageError(f"STACK_DEPTH={args.stack_depth}: must be >= 1")
+    t1 = time.time()
+    scene = bvh.build_scene(spec.tris, fmt, spec.leaf_size)
+    t2 = time.time()
+    tracer = _progress_tracer(scene, num, args.arch, args.stack_depth, args.quiet)
+    frame = render.render(spec, fmt, tracer)
+    t3 = time.time()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    render.write_png(out / "image.png", frame.image)
+    pr = frame.primary
+    np.savez_compressed(out / "hits.npz", origin=frame.primary_rays.org,
+                        direction=frame.primary_rays.dir, prim_id=pr.prim, t=pr.t, u=pr.u, v=pr.v)
+    cfg = report.UnitConfig(n_trv=args.n_trv, n_ist=args.n_ist)
+    rep = report.build_report(
+        scene=spec.name, arch=args.arch, resolution=f"{spec.width}x{spec.height}", frame=frame,
+        cfg=cfg, params={"format": fmt.name, "stack_depth": args.stack_depth,
+                         "box_rounding": num.box_rounding, "tri_test": num.tri_test,
+                         "leaf_size": spec.leaf_size, "triangles": int(len(spec.tris)),
+                         "two_bvh_nodes": scene.two.n, "classic_nodes": scene.classic.n},
+        wall_s={"load": t1 - t0, "build": t2 - t1, "trace": t3 - t2, "total": time.time() - t0})
+    report.write_report(out / "report.json", rep)
+    if not args.quiet:
+        print(report.summary(rep))
+        print(f"wrote {out / 'report.json'}, {out / 'image.png'}, {out / 'hits.npz'}")
+    return rep
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m model")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    s = sub.add_parser("sim", help="render a scene through the golden model")
+    s.add_argument("--scene", default=str(DEFAULT_SCENE))
+    s.add_argument("--res", default=None, help="WIDTHxHEIGHT (default: the scene's)")
+    s.add_argument("--out", default="sim_build/sim")
+    s.add_argument("--arch", default="two", choices=sorted(ARCHS))
+    s.add_argument("--format", default="8/23", help="EXP_W/MAN_W")
+    s.add_argument("--stack-depth", type=int, default=8)
+    s.add_argument("--box-rounding", default=BOX_DIRECTED, choices=[BOX_DIRECTED, BOX_RNE])
+    s.add_argument("--tri-test", default=MT, choices=[MT, WATERTIGHT])
+    s.add_argument("--n-trv", type=int, default=4)
+    s.add_argument("--n-ist", type=int, default=1)
+    s.add_argument("--quiet", action="store_true")
+    sub.add_parser("layout", help="write rtl/include/tni_layout.vh from model/layout.py")
+    args = ap.parse_args(argv)
+    try:
+        if args.cmd == "sim":
+            run_sim(args)
+        elif args.cmd == "layout":
+            print(f"wrote {layout.write_verilog_header()}")
+    except (SceneError, UsageError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    return 0

@@ -1,0 +1,334 @@
+"""Scene files (TOML), mesh loading and the procedural generators.
+
+A scene file names one mesh (a procedural generator or a mesh file), a camera,
+the image size, lights and materials.  See scenes/README.md for every key.
+Every problem with a scene or mesh raises SceneError with a one-line message that
+names the file; the CLI prints it and exits non-zero.
+"""
+from __future__ import annotations
+
+import glob
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import procedural
+
+
+class SceneError(Exception):
+    """A scene or mesh file that cannot be used; str() is the one-line message."""
+
+
+@dataclass
+class Camera:
+    eye: np.ndarray
+    look_at: np.ndarray
+    up: np.ndarray
+    fov: float  # vertical field of view, degrees
+
+
+@dataclass
+class Light:
+    position: np.ndarray
+    intensity: float = 1.0
+
+
+@dataclass
+class Material:
+    name: str
+    color: np.ndarray
+    reflect: float = 0.0
+
+
+@dataclass
+class SceneSpec:
+    name: str
+    source: str
+    tris: np.ndarray          # (n, 3, 3) float64
+    mat: np.ndarray           # (n,) material index per triangle
+    materials: list[Material]
+    camera: Camera
+    width: int
+    height: int
+    lights: list[Light] = field(default_factory=list)
+    max_depth: int = 0        # reflection bounces
+    leaf_size: int = 4
+
+    @property
+    def bbox(self):
+        v = self.tris.reshape(-1, 3)
+        return v.min(axis=0), v.max(axis=0)
+
+    @property
+    def diagonal(self) -> float:
+        lo, hi = self.bbox
+        return float(np.linalg.norm(hi - lo))
+
+    def needs_shadow_rays(self) -> bool:
+        return bool(self.lights)
+
+    def needs_reflection_rays(self) -> bool:
+        return self.max_depth > 0 and any(m.reflect > 0 for m in self.materials)
+
+
+# --------------------------------------------------------------- schema checks
+
+_SCHEMA = {
+    "scene": {"name": str},
+    "mesh": {"generator": str, "path": str, "seed": int, "params": dict, "material": str,
+             "scale": (int, float), "translate": list, "rotate_x": (int, float)},
+    "camera": {"eye": list, "look_at": list, "up": list, "fov": (int, float)},
+    "image": {"width": int, "height": int},
+    "light": {"position": list, "intensity": (int, float)},
+    "material": {"name": str, "color": list, "reflect": (int, float)},
+    "render": {"max_depth": int},
+    "bvh": {"leaf_size": int},
+}
+_ARRAYS = {"light", "material"}
+
+
+def _type_name(t) -> str:
+    if isinstance(t, tuple):
+        return "number"
+    return {str: "string", int: "integer", list: "array", dict: "table"}[t]
+
+
+def _check_table(where: str, table, section: str, ctx: str):
+    if not isinstance(table, dict):
+        raise SceneError(f"{where}: [{section}] must be a table")
+    spec = _SCHEMA[section]
+    for k, v in table.items():
+        if k not in spec:
+            raise SceneError(f"{where}: unknown key '{k}' in [{ctx}] "
+                             f"(expected one of: {', '.join(sorted(spec))})")
+        t = spec[k]
+        if isinstance(v, bool) or not isinstance(v, t):
+            raise SceneError(f"{where}: [{ctx}] {k} must be a {_type_name(t)}, "
+                             f"got {type(v).__name__} {v!r}")
+
+
+def _vec3(where: str, ctx: str, key: str, v) -> np.ndarray:
+    if (not isinstance(v, list) or len(v) != 3
+            or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)):
+        raise SceneError(f"{where}: [{ctx}] {key} must be an array of 3 numbers, got {v!r}")
+    a = np.array(v, dtype=np.float64)
+    if not np.all(np.isfinite(a)):
+        raise SceneError(f"{where}: [{ctx}] {key} must be finite, got {v!r}")
+    return a
+
+
+# ---------------------------------------------------------------- mesh loading
+
+def load_obj(path: Path) -> np.ndarray:
+    """OBJ positions and faces: v/vt/vn indices, negative (relative) indices, polygons
+    fan-triangulated.  Own parser: trimesh 5.2 misreads relative indices."""
+    verts = []
+    faces = []
+    try:
+        text = path.read_text(errors="replace")
+    except OSError as e:
+        raise SceneError(f"{path}: cannot read: {e.strerror}") from None
+    for lineno, line in enumerate(text.splitlines(), 1):
+        if not line or line[0] not in "vf":
+            continue
+        parts = line.split()
+        if not parts:
+            continue
+        if parts[0] == "v":
+            try:
+                verts.append((float(parts[1]), float(parts[2]), float(parts[3])))
+            except (IndexError, ValueError):
+                raise SceneError(f"{path}:{lineno}: malformed vertex line: {line.strip()[:60]!r}") from None
+        elif parts[0] == "f":
+            try:
+                idx = [int(p.split("/")[0]) for p in parts[1:]]
+            except ValueError:
+                raise SceneError(f"{path}:{lineno}: malformed face line: {line.strip()[:60]!r}") from None
+            if len(idx) < 3:
+                raise SceneError(f"{path}:{lineno}: face with fewer than 3 vertices")
+            nv = len(verts)
+            res = []
+            for i in idx:
+                j = i - 1 if i > 0 else nv + i
+                if i == 0 or not (0 <= j < nv):
+                    raise SceneError(f"{path}:{lineno}: face index {i} out of range (1..{nv})")
+                res.append(j)
+            for k in range(1, len(res) - 1):
+                faces.append((res[0], res[k], res[k + 1]))
+    if not faces:
+        raise SceneError(f"{path}: no triangles")
+    v = np.array(verts, dtype=np.float64)
+    return v[np.array(faces, dtype=np.int64)]
+
+
+def load_mesh_file(path: Path) -> np.ndarray:
+    if not path.exists():
+        raise SceneError(f"{path}: no such file")
+    ext = path.suffix.lower()
+    if ext == ".obj":
+        tris = load_obj(path)
+    elif ext in (".ply", ".stl"):
+        import trimesh
+        try:
+            m = trimesh.load(str(path), force="mesh", process=False)
+            v = np.asarray(m.vertices, dtype=np.float64)
+            f = np.asarray(m.faces, dtype=np.int64)
+        except Exception as e:  # trimesh raises many types on bad input
+            msg = str(e).splitlines()[0] if str(e) else type(e).__name__
+            raise SceneError(f"{path}: cannot parse {ext[1:].upper()} file: {msg}") from None
+        if f.ndim != 2 or len(f) == 0 or f.shape[1] != 3:
+            raise SceneError(f"{path}: no triangles")
+        if f.min() < 0 or f.max() >= len(v):
+            raise SceneError(f"{path}: face index out of range")
+        tris = v[f]
+    else:
+        raise SceneError(f"{path}: unknown mesh format '{ext}' (expected .obj, .ply or .stl)")
+    bad = ~np.all(np.isfinite(tris.reshape(len(tris), -1)), axis=1)
+    if bad.any():
+        raise SceneError(f"{path}: {int(bad.sum())} triangles have NaN or infinite vertex "
+                         f"coordinates (first: triangle {int(np.argmax(bad))})")
+    return tris
+
+
+def load_mesh(pattern: str, base: Path) -> tuple[np.ndarray, str]:
+    p = Path(pattern)
+    if not p.is_absolute():
+        p = base / p
+    if any(ch in pattern for ch in "*?["):
+        files = sorted(glob.glob(str(p)))
+        if not files:
+            raise SceneError(f"{p}: no file matches")
+        return np.concatenate([load_mesh_file(Path(f)) for f in files]), str(p)
+    return load_mesh_file(p), str(p)
+
+
+# ---------------------------------------------------------------- scene files
+
+def _rotate_x(tris: np.ndarray, deg: float) -> np.ndarray:
+    a = math.radians(deg)
+    r = np.array([[1, 0, 0], [0, math.cos(a), -math.sin(a)], [0, math.sin(a), math.cos(a)]])
+    return tris @ r.T
+
+
+def auto_camera(tris: np.ndarray, fov: float = 40.0) -> Camera:
+    v = tris.reshape(-1, 3)
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    c = 0.5 * (lo + hi)
+    radius = 0.5 * float(np.linalg.norm(hi - lo))
+    d = np.array([0.35, 0.45, 1.0])
+    d /= np.linalg.norm(d)
+    dist = radius / math.sin(math.radians(fov) / 2) * 1.05
+    return Camera(c + d * dist, c, np.array([0.0, 1.0, 0.0]), fov)
+
+
+def load_scene(path, width: int | None = None, height: int | None = None) -> SceneSpec:
+    path = Path(path)
+    where = str(path)
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise SceneError(f"{where}: no such scene file") from None
+    except OSError as e:
+        raise SceneError(f"{where}: cannot read: {e.strerror}") from None
+    try:
+        doc = tomllib.loads(raw.decode("utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
+        raise SceneError(f"{where}: not valid TOML: {e}") from None
+    for k in doc:
+        if k not in _SCHEMA:
+            raise SceneError(f"{where}: unknown section [{k}] "
+                             f"(expected one of: {', '.join(sorted(_SCHEMA))})")
+    for k, v in doc.items():
+        if k in _ARRAYS:
+            if not isinstance(v, list):
+                raise SceneError(f"{where}: [[{k}]] must be an array of tables")
+            for i, t in enumerate(v):
+                _check_table(where, t, k, f"{k} {i + 1}")
+        else:
+            _check_table(where, v, k, k)
+    return _build(doc, path, width, height)
+
+
+def _build(doc: dict, path: Path, width, height) -> SceneSpec:
+    where = str(path)
+    mesh = doc.get("mesh")
+    if mesh is None:
+        raise SceneError(f"{where}: missing [mesh] section")
+    has_gen, has_path = "generator" in mesh, "path" in mesh
+    if has_gen == has_path:
+        raise SceneError(f"{where}: [mesh] needs exactly one of 'generator' or 'path'")
+    materials = []
+    for i, m in enumerate(doc.get("material", [])):
+        ctx = f"material {i + 1}"
+        if "name" not in m:
+            raise SceneError(f"{where}: [{ctx}] needs a name")
+        col = _vec3(where, ctx, "color", m.get("color", [0.8, 0.8, 0.8]))
+        refl = float(m.get("reflect", 0.0))
+        if not 0.0 <= refl <= 1.0:
+            raise SceneError(f"{where}: [{ctx}] reflect must be in 0..1, got {refl}")
+        materials.append(Material(m["name"], col, refl))
+    names = {m.name: i for i, m in enumerate(materials)}
+    if has_gen:
+        gen = mesh["generator"]
+        if gen not in procedural.GENERATORS:
+            raise SceneError(f"{where}: unknown generator '{gen}' "
+                             f"(expected one of: {', '.join(sorted(procedural.GENERATORS))})")
+        params = dict(mesh.get("params", {}))
+        try:
+            tris, mat_names = procedural.GENERATORS[gen](seed=mesh.get("seed", 1), **params)
+        except TypeError as e:
+            raise SceneError(f"{where}: [mesh.params] for '{gen}': {e}") from None
+        except ValueError as e:
+            raise SceneError(f"{where}: [mesh.params] for '{gen}': {e}") from None
+        source = f"generator:{gen}"
+    else:
+        if "params" in mesh or "seed" in mesh:
+            raise SceneError(f"{where}: [mesh] 'params'/'seed' only apply to a generator")
+        tris, source = load_mesh(mesh["path"], path.parent)
+        mat_names = np.array([mesh.get("material", "default")] * len(tris), dtype=object)
+    # materials named by the mesh but not declared get a default grey
+    for nm in dict.fromkeys(mat_names.tolist()):
+        if nm not in names:
+            names[nm] = len(materials)
+            materials.append(Material(nm, np.array([0.8, 0.8, 0.8]), 0.0))
+    mat = np.array([names[nm] for nm in mat_names.tolist()], dtype=np.int64)
+    if "rotate_x" in mesh:
+        tris = _rotate_x(tris, float(mesh["rotate_x"]))
+    if "scale" in mesh:
+        tris = tris * float(mesh["scale"])
+    if "translate" in mesh:
+        tris = tris + _vec3(where, "mesh", "translate", mesh["translate"])
+    cam_t = doc.get("camera", {})
+    auto = auto_camera(tris, float(cam_t.get("fov", 40.0)))
+    cam = Camera(
+        _vec3(where, "camera", "eye", cam_t["eye"]) if "eye" in cam_t else auto.eye,
+        _vec3(where, "camera", "look_at", cam_t["look_at"]) if "look_at" in cam_t else auto.look_at,
+        _vec3(where, "camera", "up", cam_t["up"]) if "up" in cam_t else auto.up,
+        float(cam_t.get("fov", 40.0)))
+    if not 0 < cam.fov < 180:
+        raise SceneError(f"{where}: [camera] fov must be in (0, 180), got {cam.fov}")
+    if np.linalg.norm(cam.look_at - cam.eye) == 0:
+        raise SceneError(f"{where}: [camera] eye and look_at coincide")
+    img = doc.get("image", {})
+    w = width or img.get("width", 64)
+    h = height or img.get("height", 64)
+    if not (1 <= w <= 16384 and 1 <= h <= 16384):
+        raise SceneError(f"{where}: image size {w}x{h} out of range (1..16384)")
+    lights = []
+    for i, lt in enumerate(doc.get("light", [])):
+        if "position" not in lt:
+            raise SceneError(f"{where}: [light {i + 1}] needs a position")
+        lights.append(Light(_vec3(where, f"light {i + 1}", "position", lt["position"]),
+                            float(lt.get("intensity", 1.0))))
+    depth = doc.get("render", {}).get("max_depth", 0)
+    if not 0 <= depth <= 8:
+        raise SceneError(f"{where}: [render] max_depth must be in 0..8, got {depth}")
+    leaf = doc.get("bvh", {}).get("leaf_size", 4)
+    if not 1 <= leaf <= 16:
+        raise SceneError(f"{where}: [bvh] leaf_size must be in 1..16, got {leaf}")
+    name = doc.get("scene", {}).get("name", path.stem)
+    return SceneSpec(name, source, tris, mat, materials, cam, int(w), int(h), lights,
+                     int(depth), int(leaf))
