@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -33,7 +34,7 @@ def parse_res(text: str | None):
     return w, h
 
 
-def _progress_tracer(scene, num, arch, stack_depth, quiet):
+def _progress_tracer(scene, num, arch, stack_depth, quiet, workers):
     from tqdm import tqdm
 
     def tracer(rays, kind):
@@ -45,7 +46,7 @@ def _progress_tracer(scene, num, arch, stack_depth, quiet):
             bar.update(done - last[0])
             last[0] = done
 
-        res = traverse(arch, scene, rays, num, stack_depth, progress=prog)
+        res = traverse(arch, scene, rays, num, stack_depth, progress=prog, workers=workers)
         bar.close()
         return res
 
@@ -66,7 +67,7 @@ def run_sim(args) -> dict:
     t1 = time.time()
     scene = bvh.build_scene(spec.tris, fmt, spec.leaf_size)
     t2 = time.time()
-    tracer = _progress_tracer(scene, num, args.arch, args.stack_depth, args.quiet)
+    tracer = _progress_tracer(scene, num, args.arch, args.stack_depth, args.quiet, args.workers)
     frame = render.render(spec, fmt, tracer)
     t3 = time.time()
     out = Path(args.out)
@@ -104,6 +105,8 @@ def main(argv=None) -> int:
     s.add_argument("--tri-test", default=MT, choices=[MT, WATERTIGHT])
     s.add_argument("--n-trv", type=int, default=4)
     s.add_argument("--n-ist", type=int, default=1)
+    s.add_argument("--workers", type=int, default=os.cpu_count() or 1,
+                   help="processes for the model (default: all cores)")
     s.add_argument("--quiet", action="store_true")
     sub.add_parser("layout", help="write rtl/include/tni_layout.vh from model/layout.py")
     args = ap.parse_args(argv)

@@ -110,12 +110,51 @@ def _as64(x) -> np.ndarray:
     return np.asarray(x, dtype=np.float64)
 
 
+_TINY32 = np.float32(2.0 ** -126)
+
+
 def _round_core(x: np.ndarray, err, fmt: Format, mode: int) -> np.ndarray:
     """Round float64 ``x`` (exact value x + err, err of |err| <= ulp53(x)/2) to fmt.
 
     ``err`` may be None (exact) or an array whose sign is that of exact - x.
     """
-    x = _as64(x)
+    with np.errstate(all="ignore"):
+        if fmt.exp_w == 8 and fmt.man_w == 23:
+            return _round_fp32(_as64(x), err, mode)
+        return _round_generic(_as64(x), err, fmt, mode)
+
+
+def _round_fp32(x: np.ndarray, err, mode: int) -> np.ndarray:
+    """Fast path for 8/23: the hardware float32 conversion rounds to nearest even;
+    directed modes step one ulp where it rounded the wrong way.  Results that are
+    tiny, zero, infinite or NaN are redone by the generic path (FTZ, overflow)."""
+    r32 = x.astype(np.float32)
+    if mode != RNE:
+        r64 = r32.astype(np.float64)
+        lo = r64 < x   # result below the exact value
+        hi = r64 > x   # result above it
+        if err is not None:
+            on = r64 == x
+            lo |= on & (err > 0)
+            hi |= on & (err < 0)
+        if mode == RDN:
+            r32 = np.where(hi, np.nextafter(r32, np.float32(-np.inf)), r32)
+        elif mode == RUP:
+            r32 = np.where(lo, np.nextafter(r32, np.float32(np.inf)), r32)
+        else:
+            r32 = np.where(hi & (x > 0), np.nextafter(r32, np.float32(0)), r32)
+            r32 = np.where(lo & (x < 0), np.nextafter(r32, np.float32(0)), r32)
+    a = np.abs(r32)
+    # |r| == 2**-126 too: float32 rounds on the subnormal grid, FTZ after rounding does not
+    special = ~(a > _TINY32) | (a == np.float32(np.inf))
+    r = r32.astype(np.float64)
+    if special.any():
+        ii = np.nonzero(special)
+        r[ii] = _round_generic(x[ii], None if err is None else _as64(err)[ii], FP32, mode)
+    return r
+
+
+def _round_generic(x: np.ndarray, err, fmt: Format, mode: int) -> np.ndarray:
     k = 52 - fmt.man_w
     mask = np.uint64((1 << k) - 1)
     finite = np.isfinite(x)

@@ -57,14 +57,16 @@ def slab_planes(org, inv, bmin, bmax, num: Numerics):
     fmt = num.fmt
     neg = np.signbit(inv)
     ainv = np.abs(inv)
-    near_b = np.where(neg, bmax, bmin)
-    far_b = np.where(neg, bmin, bmax)
+    sgn = np.where(neg, -1.0, 1.0)
+    so = sgn * org                       # exact: a sign flip
+    near_b = sgn * np.where(neg, bmax, bmin)
+    far_b = sgn * np.where(neg, bmin, bmax)
     if num.box_rounding == BOX_DIRECTED:
         m_near, m_far = RDN, RUP
     else:
         m_near = m_far = RNE
-    a_near = fp.sub(np.where(neg, org, near_b), np.where(neg, near_b, org), fmt, m_near)
-    a_far = fp.sub(np.where(neg, org, far_b), np.where(neg, far_b, org), fmt, m_far)
+    a_near = fp.sub(near_b, so, fmt, m_near)
+    a_far = fp.sub(far_b, so, fmt, m_far)
     t_near = fp.mul(a_near, ainv, fmt, m_near)
     t_far = fp.mul(a_far, ainv, fmt, m_far)
     return t_near, t_far

@@ -170,6 +170,8 @@ class _Hits:
         Returns a bool array: the ray's any-hit ended (it goes to SHD).
         """
         r = self.rays
+        if np.any(count < 1):
+            raise AssertionError("IST job without primitives")
         tot = int(count.sum())
         ray = np.repeat(idx, count)
         offs = np.cumsum(count) - count
@@ -182,17 +184,14 @@ class _Hits:
         has = self.has[ray]
         good = ok & (t >= r.tmin[ray]) & np.where(has, t < tmax, t <= tmax)
         any_ = self.anyhit[idx]
-        jobs = np.repeat(np.arange(len(idx)), count)
-        # first good candidate per job (any hit), smallest-t first candidate (closest)
+        # first good candidate per job (any hit), smallest-t first candidate (closest);
+        # pairs are grouped by job and every job has >= 1 primitive, so reduceat works
         big = np.iinfo(np.int64).max
-        first_good = np.full(len(idx), big, dtype=np.int64)
-        np.minimum.at(first_good, jobs[good], pos[good])
+        first_good = np.minimum.reduceat(np.where(good, pos, big), offs)
         tt = np.where(good, t, np.inf)
-        tbest = np.full(len(idx), np.inf)
-        np.minimum.at(tbest, jobs, tt)
-        is_best = good & (tt == tbest[jobs])
-        first_best = np.full(len(idx), big, dtype=np.int64)
-        np.minimum.at(first_best, jobs[is_best], pos[is_best])
+        tbest = np.minimum.reduceat(tt, offs)
+        is_best = good & (tt == np.repeat(tbest, count))
+        first_best = np.minimum.reduceat(np.where(is_best, pos, big), offs)
         pick = np.where(any_, first_good, first_best)
         found = pick != big
         # any-hit jobs stop at their first hit: count the tests actually made
@@ -579,10 +578,65 @@ def single_pipeline(scene: Scene, rays: Rays, num: Numerics | None = None,
 ARCHS = {"two": two_aabb, "single": single_pipeline}
 
 
+CHUNK = 1 << 16  # rays per wavefront: keeps temporaries in cache and off mmap
+
+
+def merge_results(parts: list[Result]) -> Result:
+    counters = {}
+    for r in parts:
+        for k, v in r.counters.items():
+            counters[k] = counters.get(k, 0) + v
+    trace = None
+    if parts and parts[0].trace is not None:
+        off, tr = 0, []
+        for r in parts:
+            t = r.trace.copy()
+            t["ray"] += off
+            off += len(r.hit)
+            tr.append(t)
+        trace = np.concatenate(tr)
+    return Result(*(np.concatenate([getattr(r, f) for r in parts])
+                    for f in ("hit", "prim", "t", "u", "v")), counters, trace)
+
+
+_POOL_ARGS = None
+
+
+def _pool_run(lo_hi):
+    arch, scene, rays, num, stack_depth, trace = _POOL_ARGS
+    lo, hi = lo_hi
+    return ARCHS[arch](scene, rays.subset(slice(lo, hi)), num, stack_depth, trace)
+
+
 def traverse(arch: str, scene: Scene, rays: Rays, num: Numerics | None = None,
-             stack_depth: int = 8, trace: bool = False, progress=None) -> Result:
+             stack_depth: int = 8, trace: bool = False, progress=None,
+             chunk: int = CHUNK, workers: int = 1) -> Result:
+    """Trace rays with one architecture's traversal, ``chunk`` rays at a time,
+    on ``workers`` processes (fork; the scene is shared copy-on-write)."""
+    global _POOL_ARGS
     try:
         fn = ARCHS[arch]
     except KeyError:
         raise ValueError(f"arch={arch!r}: expected one of {sorted(ARCHS)}") from None
-    return fn(scene, rays, num, stack_depth, trace, progress)
+    if len(rays) <= chunk:
+        return fn(scene, rays, num, stack_depth, trace, progress)
+    spans = [(lo, min(lo + chunk, len(rays))) for lo in range(0, len(rays), chunk)]
+    parts = []
+    if workers > 1:
+        import multiprocessing as mp
+        _POOL_ARGS = (arch, scene, rays, num, stack_depth, trace)
+        try:
+            with mp.get_context("fork").Pool(workers) as pool:
+                done = 0
+                for (lo, hi), r in zip(spans, pool.imap(_pool_run, spans)):
+                    parts.append(r)
+                    done += hi - lo
+                    if progress:
+                        progress(done)
+        finally:
+            _POOL_ARGS = None
+    else:
+        for lo, hi in spans:
+            cb = (lambda d, lo=lo: progress(lo + d)) if progress else None
+            parts.append(fn(scene, rays.subset(slice(lo, hi)), num, stack_depth, trace, cb))
+    return merge_results(parts)

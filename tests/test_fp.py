@@ -202,3 +202,23 @@ def test_fp32_matches_numpy_float32_for_normal_results():
         got = getattr(fp, op)(a, b)
         want = nop(a.astype(np.float32), b.astype(np.float32)).astype(np.float64)
         assert np.array_equal(got, want), op
+
+
+@pytest.mark.parametrize("mode", MODES, ids=["rne", "rtz", "rdn", "rup"])
+def test_fp32_fast_path_equals_generic(mode):
+    """The 8/23 fast path (hardware float32 conversion) equals the generic rounder,
+    including results near the FTZ threshold and the overflow threshold."""
+    rng = np.random.default_rng([SEED, mode])
+    n = 400000
+    x = rng.standard_normal(n) * np.exp2(rng.integers(-140, 140, n))
+    near_tiny = 2.0 ** -126 * (1 + rng.uniform(-2 ** -22, 2 ** -22, n // 8))
+    near_big = fp.FP32.max_finite * (1 + rng.uniform(-2 ** -22, 2 ** -22, n // 8))
+    x = np.concatenate([x, near_tiny, -near_tiny, near_big, -near_big, [0.0, -0.0, np.inf, np.nan]])
+    with np.errstate(all="ignore"):
+        err = rng.choice([-1.0, 0.0, 1.0], len(x)) * np.abs(x) * 2.0 ** -60
+    for e in (None, err):
+        fast = fp._round_core(x, e, fp.FP32, mode)
+        gen = fp._round_generic(x, e, fp.FP32, mode)
+        same_ = (fast == gen) | (np.isnan(fast) & np.isnan(gen))
+        same_ &= np.signbit(fast) == np.signbit(gen)
+        assert same_.all(), (x[~same_][:3], fast[~same_][:3], gen[~same_][:3])
