@@ -43,7 +43,8 @@ KIND_NAMES = {K_TRV: "TRV", K_BT: "TRV-BT", K_IST: "IST", K_LCHD: "LCHD", K_RCHD
 A_PUSH = 1       # pushed one entry
 A_POP = 2        # popped (npop entries removed, incl. skipped ones)
 A_IST = 4        # ray goes to the IST
-A_SHD = 8        # ray is done after this step
+A_SHD = 8        # ray is done after this step (with A_IST: after the IST job, unless it
+                 # continues); the step that ends a ray has A_SHD without A_IST
 A_BT = 16        # next pass is a backtrack pass
 A_DROP = 32      # the push dropped the oldest entry
 A_HIT = 64       # IST step: a hit was accepted
