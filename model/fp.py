@@ -277,6 +277,32 @@ def max_num(a, b) -> np.ndarray:
     return np.where(np.isnan(a) | (b > a), b, a)
 
 
+def step_ulps(x, k: int, fmt: Format = FP32) -> np.ndarray:
+    """Move x by k ulps (k > 0 toward +inf, k < 0 toward -inf) on the format's
+    ordered bit patterns: key = +bits for sign 0, -(magnitude) for sign 1, so -0 and
+    +0 are one point; the move saturates at +-inf, lands on zero through the
+    (flushed) subnormal patterns, and leaves infinities and NaN alone."""
+    x = _as64(x)
+    if k == 0:
+        return x
+    if fmt.exp_w == 8 and fmt.man_w == 23:
+        b = x.astype(np.float32).view(np.int32).astype(np.int64)
+    else:
+        b = encode(x, fmt).astype(np.int64)
+    sign = np.int64(1 << (fmt.width - 1))
+    mag = b & (sign - 1)
+    key = np.where(b & sign, -mag, mag) + k
+    inf_bits = np.int64(((1 << fmt.exp_w) - 1) << fmt.man_w)
+    key = np.clip(key, -inf_bits, inf_bits)
+    nb = np.where(key < 0, sign | -key, key)
+    if fmt.exp_w == 8 and fmt.man_w == 23:
+        y = nb.astype(np.uint32).view(np.float32).astype(np.float64)
+        y = np.where(np.abs(y) < 2.0 ** -126, np.where(key < 0, -0.0, 0.0), y)  # DAZ
+    else:
+        y = decode(nb.astype(np.uint64), fmt)
+    return np.where(np.isfinite(x), y, x)
+
+
 # ---------------------------------------------------------------- bit encoding
 
 def encode(x, fmt: Format = FP32) -> np.ndarray:

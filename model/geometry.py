@@ -26,8 +26,11 @@ class Numerics:
     fmt: Format = fp.FP32
     box_rounding: str = BOX_DIRECTED
     tri_test: str = MT
+    box_ulps: int = 2   # the box interval grows by this many ulps at each end
 
     def __post_init__(self):
+        if not 0 <= self.box_ulps <= 255:
+            raise ValueError(f"box_ulps={self.box_ulps}: must be in 0..255")
         if self.box_rounding not in (BOX_RNE, BOX_DIRECTED):
             raise ValueError(f"box_rounding={self.box_rounding!r}: expected rne or directed")
         if self.tri_test not in (MT, WATERTIGHT):
@@ -73,10 +76,18 @@ def slab_planes(org, inv, bmin, bmax, num: Numerics):
 
 
 def ray_box(org, inv, tmin, tmax, bmin, bmax, num: Numerics):
-    """Slab test.  Returns (hit, entry).  A NaN plane (0 * inf) does not constrain."""
+    """Slab test.  Returns (hit, entry).  A NaN plane (0 * inf) does not constrain.
+
+    Entry and exit then move box_ulps ulps outward: directed rounding makes the box
+    test conservative for the ray (o, 1/inv); the margin covers the difference
+    between 1/inv and d that the triangle test sees (ROBUSTNESS B6, T10).
+    """
     tn, tf = slab_planes(org, inv, bmin, bmax, num)
     entry = fp.max_num(fp.max_num(tn[..., 0], tn[..., 1]), fp.max_num(tn[..., 2], tmin))
     exit_ = fp.min_num(fp.min_num(tf[..., 0], tf[..., 1]), fp.min_num(tf[..., 2], tmax))
+    if num.box_ulps:
+        entry = fp.step_ulps(entry, -num.box_ulps, num.fmt)
+        exit_ = fp.step_ulps(exit_, num.box_ulps, num.fmt)
     return entry <= exit_, entry
 
 

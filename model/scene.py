@@ -106,7 +106,8 @@ def _check_table(where: str, table, section: str, ctx: str):
                              f"(expected one of: {', '.join(sorted(spec))})")
         t = spec[k]
         if isinstance(v, bool) or not isinstance(v, t):
-            raise SceneError(f"{where}: [{ctx}] {k} must be a {_type_name(t)}, "
+            tn = _type_name(t)
+            raise SceneError(f"{where}: [{ctx}] {k} must be {'an' if tn[0] in 'aeiou' else 'a'} {tn}, "
                              f"got {type(v).__name__} {v!r}")
 
 

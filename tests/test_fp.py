@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from model import fp
-from model.fp import RDN, RNE, RTZ, RUP, Format
+from model.fp import FP32, RDN, RNE, RTZ, RUP, Format
 
 SEED = int(os.environ.get("SEED", "1"))
 FORMATS = [Format(8, 23), Format(8, 15), Format(5, 10), Format(4, 3)]
@@ -222,3 +222,32 @@ def test_fp32_fast_path_equals_generic(mode):
         same_ = (fast == gen) | (np.isnan(fast) & np.isnan(gen))
         same_ &= np.signbit(fast) == np.signbit(gen)
         assert same_.all(), (x[~same_][:3], fast[~same_][:3], gen[~same_][:3])
+
+
+@pytest.mark.parametrize("fmt", [FP32, Format(5, 10), Format(4, 3)], ids=lambda f: f.name)
+def test_step_ulps(fmt):
+    """step_ulps walks the ordered list of format values (zero counted once)."""
+    bits = np.arange(1 << min(fmt.width, 16), dtype=np.uint64)
+    if fmt.width > 16:
+        bits = np.random.default_rng(SEED).integers(0, 1 << fmt.width, 50000, dtype=np.uint64)
+    v = fp.decode(bits, fmt)
+    v = v[np.isfinite(v) & ((v == 0) | (np.abs(v) >= fmt.min_normal))]
+    allv = np.unique(fp.decode(np.arange(1 << fmt.width, dtype=np.uint64), fmt)) if fmt.width <= 16 else None
+    for k in (1, -1, 3, -2):
+        s = fp.step_ulps(v, k, fmt)
+        if k > 0:
+            assert np.all(s >= v)
+        else:
+            assert np.all(s <= v)
+        if allv is not None:
+            allv_f = allv[np.isfinite(allv) | np.isinf(allv)]
+            allv_f = allv_f[~np.isnan(allv_f)]
+            i = np.searchsorted(allv_f, v)
+            # subnormal patterns flush: stepping through them may stay at zero,
+            # so only check moves between normal numbers of the same sign
+            j = np.clip(i + k, 0, len(allv_f) - 1)
+            same = (np.abs(allv_f[j]) >= fmt.min_normal) & (np.abs(v) >= fmt.min_normal) & \
+                   (np.sign(allv_f[j]) == np.sign(v))
+            assert np.array_equal(s[same], allv_f[j][same])
+    assert fp.step_ulps(np.array([np.inf]), -3, fmt)[0] == np.inf
+    assert fp.step_ulps(np.array([fmt.max_finite]), 5, fmt)[0] == np.inf

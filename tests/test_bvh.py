@@ -1,0 +1,149 @@
+"""BVH build invariants, the two-BVH conversion, memory image round trips, layout."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from model import bvh, layout
+from model.fp import FP32, Format
+from model.layout import NULL
+
+from .conftest import SEED
+
+
+def scene_of(n, seed=SEED, leaf_size=4, fmt=FP32):
+    rng = np.random.default_rng(seed)
+    c = rng.uniform(-5, 5, (n, 1, 3))
+    return bvh.build_scene(c + rng.normal(0, 0.3, (n, 3, 3)), fmt, leaf_size)
+
+
+@pytest.mark.parametrize("leaf_size", [1, 2, 4, 8])
+def test_classic_invariants(leaf_size):
+    s = scene_of(3000, leaf_size=leaf_size)
+    c = s.classic
+    inner = np.nonzero(c.count == 0)[0]
+    leaf = np.nonzero(c.count > 0)[0]
+    L = c.child[inner]
+    # siblings adjacent, children inside parents, parents point back
+    for ch in (L, L + 1):
+        assert np.all(c.parent[ch] == inner)
+        assert np.all(c.bmin[ch] >= c.bmin[inner]) and np.all(c.bmax[ch] <= c.bmax[inner])
+    assert c.parent[0] == NULL
+    # every primitive in exactly one leaf, leaf sizes respected
+    assert np.all(c.count[leaf] <= leaf_size)
+    covered = np.zeros(len(s.tris), dtype=int)
+    for f, n in zip(c.child[leaf], c.count[leaf]):
+        covered[f:f + n] += 1
+    assert np.all(covered == 1)
+    # leaf boxes contain their triangles
+    for i in leaf[:500]:
+        tri = s.tris[c.child[i]:c.child[i] + c.count[i]]
+        assert np.all(tri.min(axis=(0, 1)) >= c.bmin[i]) and np.all(tri.max(axis=(0, 1)) <= c.bmax[i])
+    assert sorted(s.prim_id.tolist()) == list(range(len(s.tris)))
+
+
+def test_two_bvh_matches_classic_and_merged_leaves_are_contiguous():
+    s = scene_of(2000)
+    c, t = s.classic, s.two
+    assert t.n == np.count_nonzero(c.count == 0)
+    both = (t.lnum > 0) & (t.rnum > 0)
+    assert both.any()
+    assert np.all(t.rchild[both] == t.lchild[both] + t.lnum[both])
+    # parent pointers: the node that points to an inner child is its parent
+    for side_child, side_num in ((t.lchild, t.lnum), (t.rchild, t.rnum)):
+        inner = np.nonzero(side_num == 0)[0]
+        assert np.all(t.parent[side_child[inner]] == inner)
+    assert t.parent[0] == NULL
+    # one level fewer: the original root is not stored
+    assert np.array_equal(t.lmin[0], c.bmin[1]) and np.array_equal(t.rmax[0], c.bmax[2])
+
+
+def test_single_leaf_scene():
+    s = scene_of(3, leaf_size=4)
+    assert s.classic.n == 1 and s.two.n == 1
+    assert s.two.lnum[0] == 3 and s.two.rnum[0] == 0
+    assert np.all(np.isinf(s.two.rmin)) and np.all(s.two.rmin > s.two.rmax)
+
+
+@pytest.mark.parametrize("fmt", [FP32, Format(8, 15), Format(5, 10)], ids=lambda f: f.name)
+def test_memory_image_round_trip(fmt):
+    rng = np.random.default_rng(SEED)
+    c = rng.uniform(-5, 5, (1500, 1, 3))
+    s = bvh.build_scene(c + rng.normal(0, 0.3, (1500, 3, 3)), fmt, 4)
+    img = bvh.memory_image(s)
+    for base in (img.two_base, img.classic_base, img.tri_base):
+        assert base % layout.REGION_ALIGN == 0
+    two, cl, tris, pid = bvh.decode_image(img, s.two.n, s.classic.n, len(s.tris), fmt)
+    for f in ("lmin", "lmax", "rmin", "rmax", "lchild", "rchild", "lnum", "rnum", "parent"):
+        assert np.array_equal(getattr(two, f), getattr(s.two, f)), f
+    for f in ("bmin", "bmax", "child", "count", "parent"):
+        assert np.array_equal(getattr(cl, f), getattr(s.classic, f)), f
+    assert np.array_equal(tris, s.tris) and np.array_equal(pid, s.prim_id)
+    # every word above a float's width is zero
+    if fmt.width < 32:
+        words = img.region(img.tri_base, layout.TRIANGLE, len(s.tris)).reshape(-1, 12)
+        assert np.all(words[:, :9] >> fmt.width == 0)
+
+
+def test_record_sizes_match_design():
+    assert layout.TWO_NODE.bytes == 64
+    assert layout.CLASSIC_NODE.bytes == 32
+    for r in layout.RECORDS:
+        seen = {}
+        for f in r.fields:
+            assert 0 <= f.word < r.words and f.lsb + f.width <= 32
+            bits = set(range(f.lsb, f.lsb + f.width))
+            assert not (seen.get(f.word, set()) & bits), f"{r.name}.{f.name} overlaps"
+            seen.setdefault(f.word, set()).update(bits)
+
+
+def test_verilog_layout_header_is_current():
+    assert layout.HEADER_PATH.exists(), "run `make layout`"
+    assert layout.HEADER_PATH.read_text() == layout.verilog_header(), \
+        "rtl/include/tni_layout.vh is stale: run `make layout`"
+
+
+def test_boxes_round_outward_in_reduced_formats():
+    rng = np.random.default_rng(SEED)
+    tris = rng.uniform(-3, 3, (500, 3, 3))
+    s = bvh.build_scene(tris, Format(5, 10), 2)
+    c = s.classic
+    leaf = np.nonzero(c.count > 0)[0]
+    for i in leaf:
+        tri = s.tris[c.child[i]:c.child[i] + c.count[i]]
+        assert np.all(tri.min(axis=(0, 1)) >= c.bmin[i]) and np.all(tri.max(axis=(0, 1)) <= c.bmax[i])
+
+
+def test_build_is_deterministic():
+    a = scene_of(4000)
+    b = scene_of(4000)
+    assert np.array_equal(a.tris, b.tris) and np.array_equal(a.classic.child, b.classic.child)
+
+
+def test_sah_beats_median_quality():
+    """SAH cost of the build is below that of a naive split-in-half-by-index tree."""
+    s = scene_of(4000)
+    c = s.classic
+
+    def area(lo, hi):
+        e = hi - lo
+        return e[:, 0] * e[:, 1] + e[:, 1] * e[:, 2] + e[:, 2] * e[:, 0]
+
+    inner = c.count == 0
+    cost = area(c.bmin[inner], c.bmax[inner]).sum() + (area(c.bmin[~inner], c.bmax[~inner]) * c.count[~inner]).sum()
+    # reference: a tree over the triangles in random order, built by halving
+    rng = np.random.default_rng(SEED)
+    tris = s.tris[rng.permutation(len(s.tris))]
+    ref = 0.0
+    stack = [(0, len(tris))]
+    while stack:
+        lo, hi = stack.pop()
+        b = tris[lo:hi].reshape(-1, 3)
+        a = area(b.min(0)[None], b.max(0)[None])[0]
+        if hi - lo <= 4:
+            ref += a * (hi - lo)
+        else:
+            ref += a
+            mid = (lo + hi) // 2
+            stack += [(lo, mid), (mid, hi)]
+    assert cost < 0.2 * ref
