@@ -37,6 +37,7 @@ test: setup
 
 bench: setup
 	$(PY) bench/model_speed.py
+	$(PY) bench/pass_ratio.py
 
 layout: setup
 	$(PY) -m model layout

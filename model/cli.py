@@ -108,13 +108,14 @@ def main(argv=None) -> int:
     s.add_argument("--workers", type=int, default=os.cpu_count() or 1,
                    help="processes for the model (default: all cores)")
     s.add_argument("--quiet", action="store_true")
-    sub.add_parser("layout", help="write rtl/include/tni_layout.vh from model/layout.py")
+    sub.add_parser("layout", help="write rtl/include/tni_layout.vh and docs/layout.md from model/layout.py")
     args = ap.parse_args(argv)
     try:
         if args.cmd == "sim":
             run_sim(args)
         elif args.cmd == "layout":
             print(f"wrote {layout.write_verilog_header()}")
+            print(f"wrote {layout.write_docs()}")
     except (SceneError, UsageError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

@@ -221,7 +221,7 @@ def auto_camera(tris: np.ndarray, fov: float = 40.0) -> Camera:
     radius = 0.5 * float(np.linalg.norm(hi - lo))
     d = np.array([0.35, 0.45, 1.0])
     d /= np.linalg.norm(d)
-    dist = radius / math.sin(math.radians(fov) / 2) * 1.05
+    dist = radius / math.sin(math.radians(fov) / 2) * 0.8  # the mesh fills the frame
     return Camera(c + d * dist, c, np.array([0.0, 1.0, 0.0]), fov)
 
 

@@ -101,6 +101,7 @@ def test_verilog_layout_header_is_current():
     assert layout.HEADER_PATH.exists(), "run `make layout`"
     assert layout.HEADER_PATH.read_text() == layout.verilog_header(), \
         "rtl/include/tni_layout.vh is stale: run `make layout`"
+    assert layout.DOC_PATH.read_text() == layout.markdown_doc(), "docs/layout.md is stale: run `make layout`"
 
 
 def test_boxes_round_outward_in_reduced_formats():
