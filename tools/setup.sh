@@ -23,8 +23,11 @@ if [ ! -x "$VENV/bin/python" ]; then
   "$PYTHON" -m venv "$VENV"
 fi
 if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
-  echo "setup: installing Python packages into $VENV (pyproject.toml)"
-  "$VENV/bin/python" -m pip install -q --upgrade pip
-  "$VENV/bin/python" -m pip install -q -e ".[sim,test]"
+  echo "setup: installing Python packages into $VENV (pyproject.toml; log in $VENV/pip.log)"
+  if ! "$VENV/bin/python" -m pip install -e ".[sim,test]" > "$VENV/pip.log" 2>&1; then
+    tail -n 20 "$VENV/pip.log"
+    echo "setup: pip install failed; full log in $VENV/pip.log" >&2
+    exit 1
+  fi
   touch "$stamp"
 fi
