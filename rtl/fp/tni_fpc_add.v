@@ -1,0 +1,123 @@
+`resetall
+`timescale 1ns / 1ps
+`default_nettype none
+
+// Floating-point add/subtract, combinational.  y = a + (sub ? -b : b), rounded by
+// rm (0 RNE, 1 RTZ, 2 RDN, 3 RUP).  FTZ/DAZ with tininess after rounding,
+// canonical NaN; the rules of docs/numerics.md, bit-exact with model/fp.py.
+// Alignment keeps guard, round and sticky bits (enough for every mode).
+module tni_fpc_add #(
+    parameter EXP_W = 8,   // exponent bits
+    parameter MAN_W = 23   // fraction bits
+) (
+    input  wire [EXP_W+MAN_W:0] a,
+    input  wire [EXP_W+MAN_W:0] b,
+    input  wire                 sub,
+    input  wire [1:0]           rm,
+    output reg  [EXP_W+MAN_W:0] y
+);
+
+localparam W    = EXP_W + MAN_W + 1;
+localparam P    = MAN_W + 1;
+localparam EMAX = (1 << EXP_W) - 1;   // all-ones exponent
+localparam SX   = P + 4;              // sum width: carry, P bits, guard, round, sticky
+localparam EW   = 16;                 // signed exponent arithmetic, wide enough for any format
+
+localparam [W-1:0] QNAN = {1'b0, {EXP_W{1'b1}}, 1'b1, {(MAN_W-1){1'b0}}};
+
+function [7:0] clz_sx;
+    input [SX-1:0] v;
+    integer i;
+    begin
+        clz_sx = SX[7:0];
+        for (i = 0; i < SX; i = i + 1)
+            if (v[i]) clz_sx = SX[7:0] - 8'd1 - i[7:0];
+    end
+endfunction
+
+wire             sa = a[W-1];
+wire             sb = b[W-1] ^ sub;
+wire [EXP_W-1:0] ea = a[W-2:MAN_W];
+wire [EXP_W-1:0] eb = b[W-2:MAN_W];
+wire [MAN_W-1:0] fa = a[MAN_W-1:0];
+wire [MAN_W-1:0] fb = b[MAN_W-1:0];
+wire a_zero = ea == 0;
+wire b_zero = eb == 0;
+wire a_inf  = ea == EMAX && fa == 0;
+wire b_inf  = eb == EMAX && fb == 0;
+wire a_nan  = ea == EMAX && fa != 0;
+wire b_nan  = eb == EMAX && fb != 0;
+
+// order by magnitude: l is the larger operand
+wire             swap = {eb, fb} > {ea, fa};
+wire             sl   = swap ? sb : sa;
+wire             ss   = swap ? sa : sb;
+wire [EXP_W-1:0] el   = swap ? eb : ea;
+wire [EXP_W-1:0] es   = swap ? ea : eb;
+wire [P-1:0]     ml   = {1'b1, swap ? fb : fa};
+wire [P-1:0]     ms   = {1'b1, swap ? fa : fb};
+wire [EXP_W-1:0] d    = el - es;
+
+reg [SX-2:0]    big, small_full, small_sh, shmask;
+reg             sticky;
+reg [SX-1:0]    sum, norm;
+reg [P:0]       kept_r;
+reg [P-1:0]     kept;
+reg             rbit, sbit, inc, eff_sub;
+reg signed [EW-1:0] e_res;
+reg [7:0]       lz;
+
+always @* begin
+    eff_sub    = sl ^ ss;
+    big        = {ml, 3'b000};
+    small_full = {ms, 3'b000};
+    shmask     = ~({(SX-1){1'b1}} << d);
+    sticky     = |(small_full & shmask);
+    small_sh   = (small_full >> d) | {{(SX-2){1'b0}}, sticky};
+    sum        = eff_sub ? ({1'b0, big} - {1'b0, small_sh}) : ({1'b0, big} + {1'b0, small_sh});
+    lz         = clz_sx(sum);
+    norm       = sum << lz;
+    kept       = norm[SX-1:4];
+    rbit       = norm[3];
+    sbit       = |norm[2:0];
+    case (rm)
+        2'd0:    inc = rbit && (sbit || kept[0]);
+        2'd2:    inc = sl && (rbit || sbit);
+        2'd3:    inc = !sl && (rbit || sbit);
+        default: inc = 1'b0;
+    endcase
+    kept_r = {1'b0, kept} + inc;
+    e_res  = $signed({{(EW-EXP_W){1'b0}}, el}) - $signed({{(EW-8){1'b0}}, lz})
+             + $signed({{(EW-1){1'b0}}, kept_r[P]}) + 16'sd1;
+
+    if (a_nan || b_nan || (a_inf && b_inf && sa != sb)) begin
+        y = QNAN;
+    end else if (a_inf) begin
+        y = {sa, {EXP_W{1'b1}}, {MAN_W{1'b0}}};
+    end else if (b_inf) begin
+        y = {sb, {EXP_W{1'b1}}, {MAN_W{1'b0}}};
+    end else if (a_zero && b_zero) begin
+        // (-0)+(-0) = -0; in RDN any zero sum with a -0 is -0
+        y = {(rm == 2'd2) ? (sa | sb) : (sa & sb), {(W-1){1'b0}}};
+    end else if (a_zero) begin
+        y = {sb, eb, fb};
+    end else if (b_zero) begin
+        y = {sa, ea, fa};
+    end else if (sum == 0) begin
+        y = {rm == 2'd2, {(W-1){1'b0}}};        // exact cancellation
+    end else if (e_res <= 0) begin
+        y = {sl, {(W-1){1'b0}}};                // FTZ after rounding
+    end else if (e_res >= EMAX) begin
+        // overflow: inf, or the largest finite value when rounding toward zero
+        if (rm == 2'd1 || (rm == 2'd2 && !sl) || (rm == 2'd3 && sl))
+            y = {sl, {(EXP_W-1){1'b1}}, 1'b0, {MAN_W{1'b1}}};
+        else
+            y = {sl, {EXP_W{1'b1}}, {MAN_W{1'b0}}};
+    end else begin
+        y = {sl, e_res[EXP_W-1:0], kept_r[MAN_W-1:0]};  // a carry leaves the fraction 0
+    end
+end
+
+endmodule
+
+`resetall

@@ -1,0 +1,37 @@
+`resetall
+`timescale 1ns / 1ps
+`default_nettype none
+
+// Floating-point compare and minNum/maxNum, combinational.  Subnormal encodings
+// read as zero (DAZ) and -0 == +0; comparisons with NaN are false; min/max
+// ignore a NaN operand and return the first operand on equality.  Outputs are
+// canonical (flushed zeros, canonical NaN).  Bit-exact with model/fp.py.
+module tni_fpc_cmp #(
+    parameter EXP_W = 8,   // exponent bits
+    parameter MAN_W = 23   // fraction bits
+) (
+    input  wire [EXP_W+MAN_W:0] a,
+    input  wire [EXP_W+MAN_W:0] b,
+    output wire                 lt,     // a < b
+    output wire                 le,     // a <= b
+    output wire [EXP_W+MAN_W:0] min_ab,
+    output wire [EXP_W+MAN_W:0] max_ab
+);
+
+localparam W = EXP_W + MAN_W + 1;
+
+wire [W-1:0] ca, cb;
+wire         a_nan, b_nan;
+wire signed [W:0] ka, kb;
+
+tni_fpc_key #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_ka (.x(a), .canon(ca), .nan(a_nan), .key(ka));
+tni_fpc_key #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_kb (.x(b), .canon(cb), .nan(b_nan), .key(kb));
+
+assign lt = !a_nan && !b_nan && (ka < kb);
+assign le = !a_nan && !b_nan && (ka <= kb);
+assign min_ab = (a_nan || (!b_nan && kb < ka)) ? cb : ca;
+assign max_ab = (a_nan || (!b_nan && kb > ka)) ? cb : ca;
+
+endmodule
+
+`resetall

@@ -1,0 +1,83 @@
+`resetall
+`timescale 1ns / 1ps
+`default_nettype none
+
+// Floating-point multiply, combinational, rounded by rm (0 RNE, 1 RTZ, 2 RDN,
+// 3 RUP); FTZ/DAZ with tininess after rounding; canonical NaN.  Bit-exact with
+// model/fp.py mul().
+module tni_fpc_mul #(
+    parameter EXP_W = 8,   // exponent bits
+    parameter MAN_W = 23   // fraction bits
+) (
+    input  wire [EXP_W+MAN_W:0] a,
+    input  wire [EXP_W+MAN_W:0] b,
+    input  wire [1:0]           rm,
+    output reg  [EXP_W+MAN_W:0] y
+);
+
+localparam W    = EXP_W + MAN_W + 1;
+localparam P    = MAN_W + 1;
+localparam EMAX = (1 << EXP_W) - 1;
+localparam BIAS = (1 << (EXP_W - 1)) - 1;
+localparam EW   = 16;
+
+localparam [W-1:0] QNAN = {1'b0, {EXP_W{1'b1}}, 1'b1, {(MAN_W-1){1'b0}}};
+
+wire             sa = a[W-1];
+wire             sb = b[W-1];
+wire             sy = sa ^ sb;
+wire [EXP_W-1:0] ea = a[W-2:MAN_W];
+wire [EXP_W-1:0] eb = b[W-2:MAN_W];
+wire [MAN_W-1:0] fa = a[MAN_W-1:0];
+wire [MAN_W-1:0] fb = b[MAN_W-1:0];
+wire a_zero = ea == 0;
+wire b_zero = eb == 0;
+wire a_inf  = ea == EMAX && fa == 0;
+wire b_inf  = eb == EMAX && fb == 0;
+wire a_nan  = ea == EMAX && fa != 0;
+wire b_nan  = eb == EMAX && fb != 0;
+
+reg [2*P-1:0]  prod;
+reg [2*P+1:0]  norm;     // product with two spare low bits (P >= 2 safe)
+reg [P-1:0]    kept;
+reg [P:0]      kept_r;
+reg            rbit, sbit, inc;
+reg signed [EW-1:0] e_res;
+
+always @* begin
+    prod = {1'b1, fa} * {1'b1, fb};
+    norm = prod[2*P-1] ? {prod, 2'b00} : {prod[2*P-2:0], 3'b000};
+    kept = norm[2*P+1:P+2];
+    rbit = norm[P+1];
+    sbit = |norm[P:0];
+    case (rm)
+        2'd0:    inc = rbit && (sbit || kept[0]);
+        2'd2:    inc = sy && (rbit || sbit);
+        2'd3:    inc = !sy && (rbit || sbit);
+        default: inc = 1'b0;
+    endcase
+    kept_r = {1'b0, kept} + inc;
+    e_res  = $signed({{(EW-EXP_W){1'b0}}, ea}) + $signed({{(EW-EXP_W){1'b0}}, eb}) - BIAS
+             + prod[2*P-1] + kept_r[P];
+
+    if (a_nan || b_nan || (a_inf && b_zero) || (b_inf && a_zero)) begin
+        y = QNAN;
+    end else if (a_inf || b_inf) begin
+        y = {sy, {EXP_W{1'b1}}, {MAN_W{1'b0}}};
+    end else if (a_zero || b_zero) begin
+        y = {sy, {(W-1){1'b0}}};
+    end else if (e_res <= 0) begin
+        y = {sy, {(W-1){1'b0}}};
+    end else if (e_res >= EMAX) begin
+        if (rm == 2'd1 || (rm == 2'd2 && !sy) || (rm == 2'd3 && sy))
+            y = {sy, {(EXP_W-1){1'b1}}, 1'b0, {MAN_W{1'b1}}};
+        else
+            y = {sy, {EXP_W{1'b1}}, {MAN_W{1'b0}}};
+    end else begin
+        y = {sy, e_res[EXP_W-1:0], kept_r[MAN_W-1:0]};
+    end
+end
+
+endmodule
+
+`resetall

@@ -1,0 +1,67 @@
+"""Stream driving for cocotb benches: random idle on the input, random
+backpressure on the output, both in one coroutine on the falling clock edge.
+
+All unit outputs and s_ready are registered, so values read at the falling edge
+are the ones the next rising edge acts on: a beat moves iff valid && ready there.
+"""
+from __future__ import annotations
+
+import os
+import random
+
+import cocotb
+from cocotb.clock import Clock
+from cocotb.triggers import FallingEdge, RisingEdge
+
+SEED = int(os.environ.get("SEED", "1"))
+
+
+async def reset(dut, cycles: int = 3):
+    cocotb.start_soon(Clock(dut.clk, 2, unit="ns").start())
+    dut.rst.value = 1
+    dut.s_valid.value = 0
+    dut.m_ready.value = 0
+    for _ in range(cycles):
+        await RisingEdge(dut.clk)
+    dut.rst.value = 0
+    await RisingEdge(dut.clk)
+
+
+async def stream(dut, inputs: list[dict], outputs: list[str], idle: float = 0.0,
+                 stall: float = 0.0, seed: int = SEED, max_cycles: int | None = None):
+    """Send every input beat (a dict of signal name -> int), collect as many output
+    beats (tuples of the named outputs, as ints).  Returns (beats, stats)."""
+    rng = random.Random(seed)
+    n = len(inputs)
+    got = []
+    i = 0
+    cycles = 0
+    first_in = last_in = None
+    sig_out = [getattr(dut, s) for s in outputs]
+    limit = max_cycles or (20 * n + 1000)
+    held = False
+    while len(got) < n:
+        await FallingEdge(dut.clk)
+        cycles += 1
+        if cycles > limit:
+            raise TimeoutError(f"stream: {len(got)} of {n} results after {cycles} cycles")
+        # output side
+        ready = rng.random() >= stall
+        dut.m_ready.value = int(ready)
+        if ready and dut.m_valid.value == 1:
+            got.append(tuple(int(s.value) for s in sig_out))
+        # input side: a refused beat stays valid and unchanged (stream rule)
+        if i < n and (held or rng.random() >= idle):
+            for k, v in inputs[i].items():
+                getattr(dut, k).value = v
+            dut.s_valid.value = 1
+            held = dut.s_ready.value != 1
+            if not held:
+                if first_in is None:
+                    first_in = cycles
+                last_in = cycles
+                i += 1
+        else:
+            dut.s_valid.value = 0
+    dut.s_valid.value = 0
+    return got, {"cycles": cycles, "accept_span": (last_in - first_in + 1) if n else 0}
