@@ -1,0 +1,111 @@
+"""Gate counts with yosys: NAND2-equivalents of logic, flip-flops, storage bits.
+
+    python synth/synth.py [--units a,b] [--formats 8/23,5/10] [--stages N]
+
+For every unit and format: read the RTL, set parameters, `synth -flatten`, check
+there are no latches, count flip-flops, `dffunmap`, map the logic with abc onto
+synth/cells.lib (areas in NAND2 units) and read the area.  Flip-flops are
+reported as a count (and as NAND2-eq at FF_NAND2 each, in the total) so that
+storage can be told apart; storage bits (memories) are reported separately.
+Writes sim_build/synth/report.json and prints a table.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+from tb.common.sim import rtl_sources  # noqa: E402
+
+LIB = ROOT / "synth" / "cells.lib"
+OUT = ROOT / "sim_build" / "synth"
+FF_NAND2 = 4.5  # NAND2-eq of one D flip-flop, for the totals
+
+# unit -> (modules to read, extra parameters)
+UNITS = {
+    "tni_fp_add": (["tni_fp_add", "tni_fpc_add", "tni_pipe", "tni_skid"], {}),
+    "tni_fp_mul": (["tni_fp_mul", "tni_fpc_mul", "tni_pipe", "tni_skid"], {}),
+    "tni_fp_rcp": (["tni_fp_rcp", "tni_fpc_rcp", "tni_pipe", "tni_skid"], {}),
+    "tni_fp_minmax": (["tni_fp_minmax", "tni_fpc_cmp", "tni_fpc_key", "tni_pipe", "tni_skid"], {}),
+}
+
+
+def yosys_bin():
+    y = shutil.which("yosys")
+    if not y:
+        raise SystemExit("synth: yosys not found (make synth installs Debian's yosys)")
+    return y
+
+
+def synth_one(unit: str, fmt: tuple[int, int], stages: int) -> dict:
+    mods, extra = UNITS[unit]
+    files = " ".join(str(p) for p in rtl_sources(*mods))
+    params = {"EXP_W": fmt[0], "MAN_W": fmt[1], "STAGES": stages, **extra}
+    chparam = " ".join(f"-set {k} {v}" for k, v in params.items())
+    tag = f"{unit}-{fmt[0]}-{fmt[1]}-s{stages}"
+    OUT.mkdir(parents=True, exist_ok=True)
+    script = f"""
+read_verilog -I{ROOT / 'rtl' / 'include'} {files}
+chparam {chparam} {unit}
+hierarchy -check -top {unit}
+synth -flatten -top {unit}
+select -assert-none t:$dlatch t:$_DLATCH_*
+tee -o {OUT / (tag + '.ff.txt')} stat
+dffunmap
+abc -liberty {LIB}
+opt_clean
+tee -o {OUT / (tag + '.stat.txt')} stat -liberty {LIB}
+"""
+    (OUT / f"{tag}.ys").write_text(script)
+    t0 = time.time()
+    r = subprocess.run([yosys_bin(), "-q", "-s", str(OUT / f"{tag}.ys")], capture_output=True,
+                       text=True)
+    if r.returncode != 0:
+        raise SystemExit(f"synth: yosys failed on {tag}:\n{r.stderr[-2000:]}{r.stdout[-2000:]}")
+    ff_txt = (OUT / f"{tag}.ff.txt").read_text()
+    st = (OUT / f"{tag}.stat.txt").read_text()
+    ffs = sum(int(n) for n in re.findall(r"\$_\w*DFF\w*\s+(\d+)", ff_txt))
+    mem = sum(int(n) for n in re.findall(r"Number of memory bits:\s+(\d+)", ff_txt))
+    m = re.search(r"Chip area for (?:top )?module '\S+':\s+([\d.]+)", st)
+    logic = float(m.group(1)) if m else 0.0
+    return {"unit": unit, "format": f"{fmt[0]}/{fmt[1]}", "stages": stages,
+            "logic_nand2": round(logic, 1), "flip_flops": ffs, "storage_bits": mem,
+            "total_nand2": round(logic + FF_NAND2 * ffs, 1), "seconds": round(time.time() - t0, 1)}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--units", default=",".join(UNITS))
+    ap.add_argument("--formats", default="8/23,5/10")
+    ap.add_argument("--stages", type=int, default=1)
+    a = ap.parse_args()
+    rows = []
+    units = [u for u in a.units.split(",") if u]
+    for u in units:
+        if u not in UNITS:
+            raise SystemExit(f"synth: unknown unit {u!r} (known: {', '.join(UNITS)})")
+    print(f"{'unit':<16} {'format':>6} {'logic NAND2':>12} {'FFs':>6} {'storage':>8} {'total NAND2':>12}")
+    for fs in a.formats.split(","):
+        fmt = tuple(int(v) for v in fs.split("/"))
+        for u in units:
+            r = synth_one(u, fmt, a.stages)
+            rows.append(r)
+            print(f"{u:<16} {r['format']:>6} {r['logic_nand2']:>12.0f} {r['flip_flops']:>6} "
+                  f"{r['storage_bits']:>8} {r['total_nand2']:>12.0f}", flush=True)
+    OUT.mkdir(parents=True, exist_ok=True)
+    rep = {"cell_library": str(LIB.relative_to(ROOT)), "ff_nand2": FF_NAND2,
+           "yosys": subprocess.run([yosys_bin(), "-V"], capture_output=True, text=True).stdout.strip(),
+           "rows": rows}
+    (OUT / "report.json").write_text(json.dumps(rep, indent=2) + "\n")
+    print(f"wrote {OUT / 'report.json'}")
+
+
+if __name__ == "__main__":
+    main()

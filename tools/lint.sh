@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# verilator --lint-only -Wall on every module of rtl/, each as the top, in the
+# default format and in 5/10; waivers live in the sources with a comment.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+dirs=$(find rtl -type d | sed 's/^/-y /' | tr '\n' ' ')
+fail=0
+count=0
+for f in $(find rtl -name '*.v' | sort); do
+  top=$(basename "$f" .v)
+  for params in "" "-GEXP_W=5 -GMAN_W=10"; do
+    if grep -q "parameter EXP_W" "$f" || [ -z "$params" ]; then
+      if ! out=$(verilator --lint-only -Wall -Irtl/include $dirs --top-module "$top" $params "$f" 2>&1); then
+        echo "lint: $f ${params:-(defaults)}"; echo "$out" | grep -v '^ *\.\.\.' | head -n 30; fail=1
+      fi
+      count=$((count + 1))
+    fi
+  done
+done
+[ $fail -eq 0 ] && echo "lint: $count module/parameter sets clean (verilator -Wall)"
+exit $fail
