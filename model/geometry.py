@@ -187,6 +187,13 @@ def tri_watertight(org, k, shear, v0, v1, v2, fmt: Format):
     return ok, t, u, v
 
 
+def accept(ok, t, tmin, tmax, has_hit, any_hit=False):
+    """The IST's per-candidate rule.  Closest hit: t >= tmin and t <= tmax before the
+    first hit, t < tmax after it (tmax is then the best t).  Any hit: tmin <= t <= tmax."""
+    upper = np.where(has_hit & ~np.asarray(any_hit, dtype=bool), t < tmax, t <= tmax)
+    return ok & (t >= tmin) & upper
+
+
 def ray_tri(org, dirn, k, shear, v0, v1, v2, num: Numerics):
     if num.tri_test == MT:
         return tri_mt(org, dirn, v0, v1, v2, num.fmt)

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .bvh import Scene
-from .geometry import Numerics, ray_box, ray_tri, ray_valid
+from .geometry import Numerics, accept, ray_box, ray_tri, ray_valid
 from .layout import NULL
 from .rays import ANY, Rays
 
@@ -181,9 +181,7 @@ class _Hits:
         tri = self.scene.tris[prim]
         ok, t, u, v = ray_tri(r.org[ray], r.dir[ray], r.k[ray], r.shear[ray],
                               tri[:, 0], tri[:, 1], tri[:, 2], self.num)
-        tmax = self.tmax[ray]
-        has = self.has[ray]
-        good = ok & (t >= r.tmin[ray]) & np.where(has, t < tmax, t <= tmax)
+        good = accept(ok, t, r.tmin[ray], self.tmax[ray], self.has[ray], self.anyhit[ray])
         any_ = self.anyhit[idx]
         # first good candidate per job (any hit), smallest-t first candidate (closest);
         # pairs are grouped by job and every job has >= 1 primitive, so reduceat works

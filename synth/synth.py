@@ -28,13 +28,21 @@ LIB = ROOT / "synth" / "cells.lib"
 OUT = ROOT / "sim_build" / "synth"
 FF_NAND2 = 4.5  # NAND2-eq of one D flip-flop, for the totals
 
+GEOM = ["tni_fpc_add", "tni_fpc_mul", "tni_fpc_rcp", "tni_fpc_sel", "tni_fpc_le", "tni_fpc_key",
+        "tni_fpc_step", "tni_fpc_vec", "tni_pipe", "tni_skid"]
+
 # unit -> (modules to read, extra parameters)
 UNITS = {
     "tni_fp_add": (["tni_fp_add", "tni_fpc_add", "tni_pipe", "tni_skid"], {}),
     "tni_fp_mul": (["tni_fp_mul", "tni_fpc_mul", "tni_pipe", "tni_skid"], {}),
     "tni_fp_rcp": (["tni_fp_rcp", "tni_fpc_rcp", "tni_pipe", "tni_skid"], {}),
     "tni_fp_minmax": (["tni_fp_minmax", "tni_fpc_cmp", "tni_fpc_key", "tni_pipe", "tni_skid"], {}),
+    "tni_ray_aabb2": (["tni_ray_aabb2", "tni_ray_box_c", *GEOM], {}),
+    "tni_ray_aabb1": (["tni_ray_aabb1", "tni_ray_box_c", *GEOM], {}),
+    "tni_ist_dp_mt": (["tni_ist_dp", "tni_tri_mt_c", "tni_tri_wt_c", *GEOM], {"TRI_TEST": 0}),
+    "tni_ist_dp_wt": (["tni_ist_dp", "tni_tri_mt_c", "tni_tri_wt_c", *GEOM], {"TRI_TEST": 1}),
 }
+TOPS = {"tni_ist_dp_mt": "tni_ist_dp", "tni_ist_dp_wt": "tni_ist_dp"}
 
 
 def yosys_bin():
@@ -46,6 +54,7 @@ def yosys_bin():
 
 def synth_one(unit: str, fmt: tuple[int, int], stages: int) -> dict:
     mods, extra = UNITS[unit]
+    top = TOPS.get(unit, unit)
     files = " ".join(str(p) for p in rtl_sources(*mods))
     params = {"EXP_W": fmt[0], "MAN_W": fmt[1], "STAGES": stages, **extra}
     chparam = " ".join(f"-set {k} {v}" for k, v in params.items())
@@ -53,9 +62,9 @@ def synth_one(unit: str, fmt: tuple[int, int], stages: int) -> dict:
     OUT.mkdir(parents=True, exist_ok=True)
     script = f"""
 read_verilog -I{ROOT / 'rtl' / 'include'} {files}
-chparam {chparam} {unit}
-hierarchy -check -top {unit}
-synth -flatten -top {unit}
+chparam {chparam} {top}
+hierarchy -check -top {top}
+synth -flatten -top {top}
 select -assert-none t:$dlatch t:$_DLATCH_*
 tee -o {OUT / (tag + '.ff.txt')} stat
 dffunmap

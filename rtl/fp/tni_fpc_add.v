@@ -26,12 +26,12 @@ localparam EW   = 16;                 // signed exponent arithmetic, wide enough
 localparam [W-1:0] QNAN = {1'b0, {EXP_W{1'b1}}, 1'b1, {(MAN_W-1){1'b0}}};
 
 function [7:0] clz_sx;
-    input [SX-1:0] v;
+    input [SX-1:0] val;
     integer i;
     begin
         clz_sx = SX[7:0];
         for (i = 0; i < SX; i = i + 1)
-            if (v[i]) clz_sx = SX[7:0] - 8'd1 - i[7:0];
+            if (val[i]) clz_sx = SX[7:0] - 8'd1 - i[7:0];
     end
 endfunction
 

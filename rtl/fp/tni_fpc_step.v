@@ -17,7 +17,9 @@ module tni_fpc_step #(
 );
 
 localparam W = EXP_W + MAN_W + 1;
-localparam signed [W+1:0] INF_KEY = {3'b000, {EXP_W{1'b1}}, {MAN_W{1'b0}}};
+localparam KW = 40;  // signed working width, > W + 1 for every format
+localparam signed [KW-1:0] INF_KEY = {{(KW-W+1){1'b0}}, {EXP_W{1'b1}}, {MAN_W{1'b0}}};
+localparam signed [31:0] K32 = K;
 
 wire [W-1:0]      canon;
 wire              nan;
@@ -25,14 +27,14 @@ wire signed [W:0] key;
 
 tni_fpc_key #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_key (.x(x), .canon(canon), .nan(nan), .key(key));
 
-reg signed [W+1:0] k2;
+reg signed [KW-1:0] k2;
 /* verilator lint_off UNUSEDSIGNAL */
-reg        [W+1:0] mag;   // |k2| <= INF_KEY: the top bits are always zero
+reg        [KW-1:0] mag;   // |k2| <= INF_KEY: the top bits are always zero
 /* verilator lint_on UNUSEDSIGNAL */
 reg                neg;
 
 always @* begin
-    k2 = $signed({key[W], key}) + K;
+    k2 = $signed({{(KW-W-1){key[W]}}, key}) + $signed({{(KW-32){K32[31]}}, K32});
     if (k2 > INF_KEY)  k2 = INF_KEY;
     if (k2 < -INF_KEY) k2 = -INF_KEY;
     neg = k2 < 0;

@@ -1,0 +1,55 @@
+`resetall
+`timescale 1ns / 1ps
+`default_nettype none
+
+// Dual ray-AABB unit of the two-AABB TRV: one ray against both child boxes of a
+// two-BVH node per cycle, fully pipelined.  Outputs both hit bits and both entry
+// distances.  Vectors are packed x | y << W | z << 2W.
+module tni_ray_aabb2 #(
+    parameter EXP_W    = 8,   // exponent bits
+    parameter MAN_W    = 23,  // fraction bits
+    parameter DIRECTED = 1,   // box rounding: 1 directed (conservative), 0 RNE
+    parameter BOX_ULPS = 2,   // interval widening in ulps
+    parameter STAGES   = 2    // pipeline register stages
+) (
+    input  wire                         clk,
+    input  wire                         rst,
+    input  wire [3*(EXP_W+MAN_W+1)-1:0] s_org,
+    input  wire [3*(EXP_W+MAN_W+1)-1:0] s_inv,
+    input  wire [EXP_W+MAN_W:0]         s_tmin,
+    input  wire [EXP_W+MAN_W:0]         s_tmax,
+    input  wire [3*(EXP_W+MAN_W+1)-1:0] s_lmin,
+    input  wire [3*(EXP_W+MAN_W+1)-1:0] s_lmax,
+    input  wire [3*(EXP_W+MAN_W+1)-1:0] s_rmin,
+    input  wire [3*(EXP_W+MAN_W+1)-1:0] s_rmax,
+    input  wire                         s_valid,
+    output wire                         s_ready,
+    output wire                         m_hit_l,
+    output wire                         m_hit_r,
+    output wire [EXP_W+MAN_W:0]         m_entry_l,
+    output wire [EXP_W+MAN_W:0]         m_entry_r,
+    output wire                         m_valid,
+    input  wire                         m_ready
+);
+
+localparam W = EXP_W + MAN_W + 1;
+
+wire         hl, hr;
+wire [W-1:0] el, er;
+
+tni_ray_box_c #(.EXP_W(EXP_W), .MAN_W(MAN_W), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS)) u_left (
+    .org(s_org), .inv(s_inv), .tmin(s_tmin), .tmax(s_tmax), .bmin(s_lmin), .bmax(s_lmax),
+    .hit(hl), .entry(el));
+tni_ray_box_c #(.EXP_W(EXP_W), .MAN_W(MAN_W), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS)) u_right (
+    .org(s_org), .inv(s_inv), .tmin(s_tmin), .tmax(s_tmax), .bmin(s_rmin), .bmax(s_rmax),
+    .hit(hr), .entry(er));
+
+tni_pipe #(.WIDTH(2 * W + 2), .STAGES(STAGES)) u_pipe (
+    .clk(clk), .rst(rst),
+    .s_data({hl, hr, el, er}), .s_valid(s_valid), .s_ready(s_ready),
+    .m_data({m_hit_l, m_hit_r, m_entry_l, m_entry_r}), .m_valid(m_valid), .m_ready(m_ready)
+);
+
+endmodule
+
+`resetall

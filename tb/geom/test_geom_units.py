@@ -1,0 +1,225 @@
+"""Dual and single ray-AABB units and the IST datapath, bit-exact with the model,
+plus the ROBUSTNESS.md hard cases through the RTL with the right behaviour asserted."""
+from __future__ import annotations
+
+import os
+
+import cocotb
+import numpy as np
+import pytest
+
+from model import fp, geometry as G
+from model.fp import Format
+from tb.common import sim
+from tb.common.stream import SEED, reset, stream
+from tb.geom import vectors as V
+
+
+def _numerics(fmt):
+    directed = int(os.environ.get("DIRECTED", "1"))
+    return G.Numerics(fmt, G.BOX_DIRECTED if directed else G.BOX_RNE,
+                      G.WATERTIGHT if os.environ.get("TRI_TEST", "0") == "1" else G.MT,
+                      box_ulps=int(os.environ.get("BOX_ULPS", "2")))
+
+
+def _check(name, got, want, inputs, labels=None):
+    bad = np.nonzero(np.asarray(got, dtype=object) != np.asarray(want, dtype=object))[0]
+    if len(bad):
+        i = int(bad[0])
+        lab = f" ({labels[i]})" if labels else ""
+        raise AssertionError(f"{name}: {len(bad)} of {len(want)} differ; first at vector {i}{lab}: "
+                             f"inputs {inputs[i]} expected {want[i]:#x} got {got[i]:#x} (seed {SEED})")
+
+
+@cocotb.test()
+async def box_vectors(dut):
+    unit = os.environ["UNIT"]
+    fmt = Format(int(os.environ["EXP_W"]), int(os.environ["MAN_W"]))
+    n = int(os.environ.get("N", "10000"))
+    num = _numerics(fmt)
+    rng = np.random.default_rng([SEED, fmt.exp_w, fmt.man_w, 7])
+    cases = V.box_directed(fmt)
+    o, d, tmin, tmax, lo, hi = V.box_random(fmt, n, rng)
+    nd = len(cases)
+    o = np.concatenate([np.array([c[0] for c in cases], float), o])
+    d = np.concatenate([np.array([c[1] for c in cases], float), d])
+    tmin = np.concatenate([np.array([c[2] for c in cases], float), tmin])
+    tmax = np.concatenate([np.array([c[3] for c in cases], float), tmax])
+    lo = np.concatenate([np.array([c[4] for c in cases], float), lo])
+    hi = np.concatenate([np.array([c[5] for c in cases], float), hi])
+    r, lo, hi, hit, entry = V.box_expect(fmt, o, d, tmin, tmax, lo, hi, num)
+    # the second box of the dual unit: the first one's mirror image, shifted
+    lo2, hi2 = np.roll(lo, 1, axis=0), np.roll(hi, 1, axis=0)
+    _, _, _, hit2, entry2 = V.box_expect(fmt, o, d, tmin, tmax, lo2, hi2, num)
+    col = {"s_org": V.pack3(r.org, fmt), "s_inv": V.pack3(r.inv, fmt),
+           "s_tmin": V.enc(r.tmin, fmt), "s_tmax": V.enc(r.tmax, fmt)}
+    if unit == "tni_ray_aabb2":
+        col.update({"s_lmin": V.pack3(lo, fmt), "s_lmax": V.pack3(hi, fmt),
+                    "s_rmin": V.pack3(lo2, fmt), "s_rmax": V.pack3(hi2, fmt)})
+        outs = ["m_hit_l", "m_hit_r", "m_entry_l", "m_entry_r"]
+        want = [hit.astype(int).tolist(), hit2.astype(int).tolist(), V.enc(entry, fmt), V.enc(entry2, fmt)]
+    else:
+        col.update({"s_bmin": V.pack3(lo, fmt), "s_bmax": V.pack3(hi, fmt)})
+        outs = ["m_hit", "m_entry"]
+        want = [hit.astype(int).tolist(), V.enc(entry, fmt)]
+    inputs = [dict(zip(col, vals)) for vals in zip(*col.values())]
+    labels = [c[7] for c in cases] + ["random"] * n
+    await reset(dut)
+    got, stats = await stream(dut, inputs, outs, float(os.environ.get("IDLE", "0.2")),
+                              float(os.environ.get("STALL", "0.2")))
+    got = list(zip(*got))
+    for j, name in enumerate(outs):
+        _check(f"{unit} {fmt.name} {name}", list(got[j]), want[j], inputs, labels)
+    # the right behaviour of every directed case, as the RTL computed it
+    for i, c in enumerate(cases):
+        if c[6] is not None:
+            assert got[0][i] == int(c[6]), f"{c[7]}: RTL hit={got[0][i]}, right answer {c[6]}"
+    if os.environ.get("IDLE") == "0" and os.environ.get("STALL") == "0":
+        assert stats["accept_span"] == len(inputs), stats
+    dut._log.info(f"{unit} {fmt.name}: {len(inputs)} vectors ({nd} directed) bit-exact, "
+                  f"{int(np.sum(got[0]))} hits, {stats['cycles']} cycles")
+
+
+def ist_inputs(fmt, r, tri, has, anyh):
+    return {"s_org": V.pack3(r.org, fmt), "s_dir": V.pack3(r.dir, fmt),
+            "s_k": [int(a) | (int(b) << 2) | (int(c) << 4) for a, b, c in r.k],
+            "s_shear": V.pack3(r.shear, fmt), "s_v0": V.pack3(tri[:, 0], fmt),
+            "s_v1": V.pack3(tri[:, 1], fmt), "s_v2": V.pack3(tri[:, 2], fmt),
+            "s_tmin": V.enc(r.tmin, fmt), "s_tmax": V.enc(r.tmax, fmt),
+            "s_has_hit": has.astype(int).tolist(), "s_any_hit": anyh.astype(int).tolist()}
+
+
+def tri_directed(fmt):
+    """ROBUSTNESS T1-T3, T5-T8 vectors: (tri, org, dir, case, group, expectation).
+
+    Expectations: 'miss' (this vector must miss), 'group-hit' (at least one vector
+    of its group hits: a ray through a shared edge or vertex, watertight only)."""
+    out = []
+    # T1: a ray through the edge shared by two triangles; T2: through a fan's vertex
+    for off in (0.0, 1e5):
+        quad = np.array([[[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[1, 0, 0], [1, 1, 0], [0, 1, 0]]], float)
+        s = 1000.0 if off else 1.0
+        for gi, (px, py) in enumerate([(0.5, 0.5), (0.25, 0.75), (0.7, 0.3)]):
+            for tri in quad:
+                out.append((tri * s + off, np.array([px * s + off, py * s + off, -1 * s + off]),
+                            np.array([0.01 * gi, -0.02 * gi, 1.0]) * s, "T1 shared edge",
+                            f"e{off}{gi}", "group-hit"))
+        fan = []
+        for j in range(6):
+            a0, a1 = 2 * np.pi * j / 6, 2 * np.pi * (j + 1) / 6
+            fan.append(np.array([[0, 0, 0], [np.cos(a0), np.sin(a0), 0.3], [np.cos(a1), np.sin(a1), 0.3]]))
+        for tri in fan:
+            out.append((tri * s + off, np.array([0, 0, -2.0]) * s + off, np.array([0, 0, 1.0]) * s,
+                        "T2 fan vertex", f"v{off}", "group-hit"))
+    # T5: degenerate triangles; T6: ray parallel to / in the plane
+    deg = [np.array([[0, 0, 1], [1, 1, 1], [2, 2, 1]], float), np.array([[0, 0, 1], [0, 0, 1], [1, 0, 1]], float),
+           np.array([[0, 0, 1]] * 3, float)]
+    for tri in deg:
+        for o in ([0.5, 0.5, 0], [0.0, 0.0, 0], [1, 1, 0]):
+            out.append((tri, np.array(o, float), np.array([0, 0, 1.0]), "T5 degenerate", None, "miss"))
+    out.append((np.array([[-1, -1, 1], [1, -1, 1], [0, 1, 1]], float), np.array([0, 0, 0.5]),
+                np.array([1.0, 0, 0]), "T6 parallel", None, "miss"))
+    out.append((np.array([[-1, 0, -1], [1, 0, -1], [0, 0, 1]], float), np.array([0, 0, -3.0]),
+                np.array([0, 0, 1.0]), "T6 in plane", None, "miss"))
+    return out
+
+
+@cocotb.test()
+async def ist_vectors(dut):
+    fmt = Format(int(os.environ["EXP_W"]), int(os.environ["MAN_W"]))
+    n = int(os.environ.get("N", "10000"))
+    num = _numerics(fmt)
+    rng = np.random.default_rng([SEED, fmt.exp_w, fmt.man_w, 11])
+    dcases = tri_directed(fmt)
+    tri, o, d, tmin, tmax, has, anyh = V.tri_random(fmt, n, rng)
+    nd = len(dcases)
+    tri = np.concatenate([np.array([c[0] for c in dcases]), tri])
+    o = np.concatenate([np.array([c[1] for c in dcases]), o])
+    d = np.concatenate([np.array([c[2] for c in dcases]), d])
+    tmin = np.concatenate([np.zeros(nd), tmin])
+    tmax = np.concatenate([np.full(nd, np.inf), tmax])
+    has = np.concatenate([np.zeros(nd, bool), has])
+    anyh = np.concatenate([np.zeros(nd, bool), anyh])
+    r, tq, ok, acc, t, u, v = V.tri_expect(fmt, tri, o, d, tmin, tmax, has, anyh, num)
+    col = ist_inputs(fmt, r, tq, has, anyh)
+    inputs = [dict(zip(col, vals)) for vals in zip(*col.values())]
+    outs = ["m_ok", "m_accept", "m_t", "m_u", "m_v"]
+    await reset(dut)
+    got, stats = await stream(dut, inputs, outs, float(os.environ.get("IDLE", "0.2")),
+                              float(os.environ.get("STALL", "0.2")))
+    got = list(zip(*got))
+    labels = [c[3] for c in dcases] + ["random"] * n
+    _check("m_ok", list(got[0]), ok.astype(int).tolist(), inputs, labels)
+    _check("m_accept", list(got[1]), acc.astype(int).tolist(), inputs, labels)
+    for j, (name, val) in enumerate([("m_t", t), ("m_u", u), ("m_v", v)]):
+        # only meaningful where ok; elsewhere still bit-exact (same datapath)
+        _check(name, list(got[2 + j]), V.enc(val, fmt), inputs, labels)
+    groups = {}
+    for i, c in enumerate(dcases):
+        if c[5] == "miss":
+            assert got[0][i] == 0, f"{c[3]}: vector {i} hit, a miss is right"
+        elif c[5] == "group-hit":
+            groups.setdefault(c[4], []).append(got[0][i])
+    if num.tri_test == G.WATERTIGHT:
+        for g, hits in groups.items():
+            assert any(hits), f"watertight: a ray through a shared edge/vertex ({g}) found no triangle"
+    if os.environ.get("IDLE") == "0" and os.environ.get("STALL") == "0":
+        assert stats["accept_span"] == len(inputs), stats
+    dut._log.info(f"ist {num.tri_test} {fmt.name}: {len(inputs)} vectors ({nd} directed) bit-exact, "
+                  f"{int(np.sum(got[0]))} hits, {stats['cycles']} cycles")
+
+
+# ------------------------------------------------------------------ pytest side
+
+SIMS = [s for s in ("icarus", "verilator") if sim.have(s)]
+FORMATS = [(8, 23), (8, 15), (5, 10)]
+N_BY_SIM = {"icarus": int(os.environ.get("N_ICARUS", "10000")),
+            "verilator": int(os.environ.get("N_VERILATOR", "100000"))}
+FP_CORES = ["tni_fpc_add", "tni_fpc_mul", "tni_fpc_rcp", "tni_fpc_sel", "tni_fpc_le",
+            "tni_fpc_key", "tni_fpc_step", "tni_fpc_vec", "tni_pipe", "tni_skid"]
+
+
+def _run_box(simulator, unit, fmt, n, directed=1, box_ulps=2, stages=2, **env):
+    sim.run(sim=simulator, toplevel=unit, modules=[unit, "tni_ray_box_c", *FP_CORES],
+            test_module="tb.geom.test_geom_units", testcase="box_vectors",
+            parameters={"EXP_W": fmt[0], "MAN_W": fmt[1], "DIRECTED": directed,
+                        "BOX_ULPS": box_ulps, "STAGES": stages},
+            build_id=f"{unit}-{fmt[0]}-{fmt[1]}-d{directed}-u{box_ulps}-s{stages}",
+            extra_env={"UNIT": unit, "EXP_W": fmt[0], "MAN_W": fmt[1], "N": n, "SEED": SEED,
+                       "DIRECTED": directed, "BOX_ULPS": box_ulps, **env})
+
+
+def _run_ist(simulator, fmt, n, tri_test=0, stages=3, **env):
+    sim.run(sim=simulator, toplevel="tni_ist_dp",
+            modules=["tni_ist_dp", "tni_tri_mt_c", "tni_tri_wt_c", *FP_CORES],
+            test_module="tb.geom.test_geom_units", testcase="ist_vectors",
+            parameters={"EXP_W": fmt[0], "MAN_W": fmt[1], "TRI_TEST": tri_test, "STAGES": stages},
+            build_id=f"tni_ist_dp-{fmt[0]}-{fmt[1]}-t{tri_test}-s{stages}",
+            extra_env={"EXP_W": fmt[0], "MAN_W": fmt[1], "N": n, "SEED": SEED,
+                       "TRI_TEST": tri_test, **env})
+
+
+@pytest.mark.parametrize("simulator", SIMS)
+@pytest.mark.parametrize("fmt", FORMATS, ids=lambda f: f"{f[0]}-{f[1]}")
+@pytest.mark.parametrize("unit", ["tni_ray_aabb2", "tni_ray_aabb1"])
+def test_ray_aabb(unit, fmt, simulator):
+    _run_box(simulator, unit, fmt, N_BY_SIM[simulator])
+
+
+@pytest.mark.parametrize("simulator", SIMS)
+def test_ray_aabb_rne_no_margin(simulator):
+    _run_box(simulator, "tni_ray_aabb2", (8, 23), N_BY_SIM[simulator] // 10, directed=0, box_ulps=0)
+
+
+@pytest.mark.parametrize("simulator", SIMS)
+@pytest.mark.parametrize("fmt", FORMATS, ids=lambda f: f"{f[0]}-{f[1]}")
+@pytest.mark.parametrize("tri_test", [0, 1], ids=["mt", "wt"])
+def test_ist(tri_test, fmt, simulator):
+    _run_ist(simulator, fmt, N_BY_SIM[simulator], tri_test)
+
+
+@pytest.mark.parametrize("simulator", SIMS)
+def test_geom_full_throughput(simulator):
+    _run_box(simulator, "tni_ray_aabb2", (8, 23), 1000, stages=3, IDLE=0, STALL=0)
+    _run_box(simulator, "tni_ray_aabb1", (8, 23), 1000, stages=3, IDLE=0, STALL=0)
+    _run_ist(simulator, (8, 23), 1000, 1, stages=4, IDLE=0, STALL=0)
