@@ -96,9 +96,11 @@ def tri_directed(fmt):
     of its group hits: a ray through a shared edge or vertex, watertight only)."""
     out = []
     # T1: a ray through the edge shared by two triangles; T2: through a fan's vertex
-    for off in (0.0, 1e5):
+    # far from the origin (T8): 1e5 where the format reaches it, else near its range
+    far = 1e5 if fmt.max_finite > 1e10 else 64.0
+    for off in (0.0, far):
         quad = np.array([[[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[1, 0, 0], [1, 1, 0], [0, 1, 0]]], float)
-        s = 1000.0 if off else 1.0
+        s = (1000.0 if off > 1e4 else 8.0) if off else 1.0
         for gi, (px, py) in enumerate([(0.5, 0.5), (0.25, 0.75), (0.7, 0.3)]):
             for tri in quad:
                 out.append((tri * s + off, np.array([px * s + off, py * s + off, -1 * s + off]),
@@ -223,3 +225,50 @@ def test_geom_full_throughput(simulator):
     _run_box(simulator, "tni_ray_aabb2", (8, 23), 1000, stages=3, IDLE=0, STALL=0)
     _run_box(simulator, "tni_ray_aabb1", (8, 23), 1000, stages=3, IDLE=0, STALL=0)
     _run_ist(simulator, (8, 23), 1000, 1, stages=4, IDLE=0, STALL=0)
+
+
+@cocotb.test()
+async def ray_valid_vectors(dut):
+    """ROBUSTNESS B9: NaN/Inf fields, zero direction, tmin > tmax -> not traced."""
+    fmt = Format(int(os.environ["EXP_W"]), int(os.environ["MAN_W"]))
+    rng = np.random.default_rng([SEED, 13])
+    inf, nan = np.inf, np.nan
+    rows = [  # org, dir, tmin, tmax, right answer
+        ([0, 0, 0], [0, 0, 1], 0, inf, True), ([0, 0, 0], [0, 0, 1], 0, 5, True),
+        ([nan, 0, 0], [0, 0, 1], 0, inf, False), ([0, inf, 0], [0, 0, 1], 0, inf, False),
+        ([0, 0, 0], [0, nan, 1], 0, inf, False), ([0, 0, 0], [-inf, 0, 1], 0, inf, False),
+        ([0, 0, 0], [0, 0, 0], 0, inf, False), ([0, 0, 0], [-0.0, 0, 1e-40], 0, inf, False),
+        ([0, 0, 0], [0, 0, 1], nan, inf, False), ([0, 0, 0], [0, 0, 1], 0, nan, False),
+        ([0, 0, 0], [0, 0, 1], inf, inf, False), ([0, 0, 0], [0, 0, 1], -inf, inf, False),
+        ([0, 0, 0], [0, 0, 1], 3, 2, False), ([0, 0, 0], [0, 0, 1], 2, 2, True),
+    ]
+    n = 2000
+    o = np.concatenate([np.array([r[0] for r in rows], float), rng.normal(size=(n, 3))])
+    d = np.concatenate([np.array([r[1] for r in rows], float), rng.normal(size=(n, 3))])
+    tmin = np.concatenate([np.array([r[2] for r in rows], float), rng.uniform(-1, 2, n)])
+    tmax = np.concatenate([np.array([r[3] for r in rows], float), rng.uniform(0, 3, n)])
+    for arr in (o, d):
+        m = rng.random(arr[len(rows):].shape) < 0.02
+        arr[len(rows):][m] = rng.choice([nan, inf, -inf, 0.0], m.sum())
+    from model.rays import make_rays
+    r = make_rays(o, d, tmin, tmax, 0, fmt)
+    want = G.ray_valid(r.org, r.dir, r.tmin, r.tmax).astype(int).tolist()
+    col = {"s_org": V.pack3(r.org, fmt), "s_dir": V.pack3(r.dir, fmt),
+           "s_tmin": V.enc(r.tmin, fmt), "s_tmax": V.enc(r.tmax, fmt)}
+    inputs = [dict(zip(col, vals)) for vals in zip(*col.values())]
+    await reset(dut)
+    got, _ = await stream(dut, inputs, ["m_ray_ok"], 0.2, 0.2)
+    got = [g[0] for g in got]
+    _check("m_ray_ok", got, want, inputs)
+    for i, row in enumerate(rows):
+        assert got[i] == int(row[4]), f"B9 row {i}: RTL says {got[i]}, right answer {row[4]}"
+
+
+@pytest.mark.parametrize("simulator", SIMS)
+@pytest.mark.parametrize("fmt", FORMATS, ids=lambda f: f"{f[0]}-{f[1]}")
+def test_ray_valid(fmt, simulator):
+    sim.run(sim=simulator, toplevel="tni_ray_valid", modules=["tni_ray_valid", *FP_CORES],
+            test_module="tb.geom.test_geom_units", testcase="ray_valid_vectors",
+            parameters={"EXP_W": fmt[0], "MAN_W": fmt[1]},
+            build_id=f"tni_ray_valid-{fmt[0]}-{fmt[1]}",
+            extra_env={"EXP_W": fmt[0], "MAN_W": fmt[1], "SEED": SEED})
