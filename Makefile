@@ -35,7 +35,7 @@ sim: setup
 
 # pytest exit status 5 (no tests collected) fails like any other failure
 test: setup
-	$(WITH_SIMS) $(PY) -m pytest -q
+	$(WITH_SIMS) $(PY) -m pytest -q -n 2
 
 bench: setup
 	$(PY) bench/model_speed.py

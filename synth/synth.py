@@ -52,25 +52,25 @@ def yosys_bin():
     return y
 
 
-def synth_one(unit: str, fmt: tuple[int, int], stages: int) -> dict:
+def synth_one(unit: str, fmt: tuple[int, int], stages: int, flatten: bool) -> dict:
     mods, extra = UNITS[unit]
     top = TOPS.get(unit, unit)
     files = " ".join(str(p) for p in rtl_sources(*mods))
     params = {"EXP_W": fmt[0], "MAN_W": fmt[1], "STAGES": stages, **extra}
     chparam = " ".join(f"-set {k} {v}" for k, v in params.items())
-    tag = f"{unit}-{fmt[0]}-{fmt[1]}-s{stages}"
+    tag = f"{unit}-{fmt[0]}-{fmt[1]}-s{stages}{'-flat' if flatten else ''}"
     OUT.mkdir(parents=True, exist_ok=True)
     script = f"""
 read_verilog -I{ROOT / 'rtl' / 'include'} {files}
 chparam {chparam} {top}
 hierarchy -check -top {top}
-synth -flatten -top {top}
+synth {'-flatten' if flatten else ''} -top {top}
 select -assert-none t:$dlatch t:$_DLATCH_*
-tee -o {OUT / (tag + '.ff.txt')} stat
+tee -o {OUT / (tag + '.ff.txt')} stat -top {top}
 dffunmap
 abc -liberty {LIB}
 opt_clean
-tee -o {OUT / (tag + '.stat.txt')} stat -liberty {LIB}
+tee -o {OUT / (tag + '.stat.txt')} stat -liberty {LIB} -top {top}
 """
     (OUT / f"{tag}.ys").write_text(script)
     t0 = time.time()
@@ -80,12 +80,15 @@ tee -o {OUT / (tag + '.stat.txt')} stat -liberty {LIB}
         raise SystemExit(f"synth: yosys failed on {tag}:\n{r.stderr[-2000:]}{r.stdout[-2000:]}")
     ff_txt = (OUT / f"{tag}.ff.txt").read_text()
     st = (OUT / f"{tag}.stat.txt").read_text()
+    # with hierarchy, the totals follow "design hierarchy"; flat designs have one section
+    ff_txt = ff_txt.split("=== design hierarchy ===")[-1]
+    st = st.split("=== design hierarchy ===")[-1]
     ffs = sum(int(n) for n in re.findall(r"\$_\w*DFF\w*\s+(\d+)", ff_txt))
     mem = sum(int(n) for n in re.findall(r"Number of memory bits:\s+(\d+)", ff_txt))
     m = re.search(r"Chip area for (?:top )?module '\S+':\s+([\d.]+)", st)
     logic = float(m.group(1)) if m else 0.0
     return {"unit": unit, "format": f"{fmt[0]}/{fmt[1]}", "stages": stages,
-            "logic_nand2": round(logic, 1), "flip_flops": ffs, "storage_bits": mem,
+            "flatten": flatten, "logic_nand2": round(logic, 1), "flip_flops": ffs, "storage_bits": mem,
             "total_nand2": round(logic + FF_NAND2 * ffs, 1), "seconds": round(time.time() - t0, 1)}
 
 
@@ -94,6 +97,8 @@ def main():
     ap.add_argument("--units", default=",".join(UNITS))
     ap.add_argument("--formats", default="8/23,5/10")
     ap.add_argument("--stages", type=int, default=1)
+    ap.add_argument("--flatten", action="store_true",
+                    help="flatten before mapping (slower; optimises across module boundaries)")
     a = ap.parse_args()
     rows = []
     units = [u for u in a.units.split(",") if u]
@@ -104,12 +109,12 @@ def main():
     for fs in a.formats.split(","):
         fmt = tuple(int(v) for v in fs.split("/"))
         for u in units:
-            r = synth_one(u, fmt, a.stages)
+            r = synth_one(u, fmt, a.stages, a.flatten)
             rows.append(r)
             print(f"{u:<16} {r['format']:>6} {r['logic_nand2']:>12.0f} {r['flip_flops']:>6} "
                   f"{r['storage_bits']:>8} {r['total_nand2']:>12.0f}", flush=True)
     OUT.mkdir(parents=True, exist_ok=True)
-    rep = {"cell_library": str(LIB.relative_to(ROOT)), "ff_nand2": FF_NAND2,
+    rep = {"cell_library": str(LIB.relative_to(ROOT)), "ff_nand2": FF_NAND2, "flatten": a.flatten,
            "yosys": subprocess.run([yosys_bin(), "-V"], capture_output=True, text=True).stdout.strip(),
            "rows": rows}
     (OUT / "report.json").write_text(json.dumps(rep, indent=2) + "\n")
