@@ -11,6 +11,8 @@ from model.fp import FP32, Format
 from model.rays import ANY, CLOSEST, make_rays
 from model.traverse import traverse
 
+from tb.geom.vectors import edge_aimed_case
+
 from .conftest import SEED
 
 NUM = G.Numerics()
@@ -88,21 +90,6 @@ def test_b11_reduced_precision_boxes_contain_geometry_and_empty_box_never_hits()
     h, _ = box_hit(rng.uniform(-3, 3, (500, 3)), rng.normal(size=(500, 3)),
                    np.full((1, 3), np.inf), np.full((1, 3), -np.inf))
     assert not h.any()
-
-
-def edge_aimed_case(n, seed, scale_exp=10, offset_exp=14):
-    """Triangles at many scales and offsets; rays aimed at a point on an edge or a vertex."""
-    rng = np.random.default_rng(seed)
-    tri = fp.quantize(rng.uniform(-1, 1, (n, 3, 3)) * np.exp2(rng.integers(-scale_exp, scale_exp, (n, 1, 1)))
-                      + rng.uniform(-1, 1, (n, 1, 3)) * np.exp2(rng.integers(-scale_exp, offset_exp, (n, 1, 1))))
-    w = rng.dirichlet([1, 1, 1], n)
-    w[np.arange(n), rng.integers(0, 3, n)] = 0
-    w /= w.sum(1, keepdims=True)
-    vs = rng.random(n) < 0.3
-    w[vs] = np.eye(3)[rng.integers(0, 3, vs.sum())]
-    p = np.einsum("nk,nkd->nd", w, tri)
-    o = p + rng.normal(0, 1, (n, 3)) * np.abs(tri).max((1, 2))[:, None] * rng.uniform(0.01, 3, (n, 1))
-    return tri, make_rays(o, p - o, 0.0, np.inf)
 
 
 @pytest.mark.parametrize("tri_test", [G.WATERTIGHT, G.MT])

@@ -123,6 +123,31 @@ def tri_directed(fmt):
                 np.array([1.0, 0, 0]), "T6 parallel", None, "miss"))
     out.append((np.array([[-1, 0, -1], [1, 0, -1], [0, 0, 1]], float), np.array([0, 0, -3.0]),
                 np.array([0, 0, 1.0]), "T6 in plane", None, "miss"))
+    out = [c + ({},) for c in out]
+    # T3/B8: one tie rule: t == tmax is accepted before the first hit, not after it;
+    # t == tmin is accepted (t = 1 exactly here)
+    flat = np.array([[-1, -1, 1], [3, -1, 1], [-1, 3, 1]], float)
+    o, d = np.array([0.2, 0.2, 0.0]), np.array([0, 0, 1.0])
+    one_up = 1.0 + 2.0 ** -fmt.man_w   # the next value above 1 in the format
+    for extra, want in [({"tmax": 1.0}, "accept"), ({"tmax": 1.0, "has": True}, "reject"),
+                        ({"tmin": 1.0}, "accept"), ({"tmin": one_up}, "reject"),
+                        ({"tmax": 1.0, "has": True, "any": True}, "accept")]:
+        out.append((flat, o, d, "T3/B8 tie rule", None, want, extra))
+    # T7: needles and slivers from 1e-8 to 1e8 where the format reaches: hits found
+    rng = np.random.default_rng(SEED + 5)
+    for scale in (1e-8, 1e-3, 1.0, 1e3, 1e8):
+        if scale * 1e3 > fmt.max_finite or scale < fmt.min_normal * 1e6:
+            continue
+        for _ in range(40):
+            a = rng.normal(size=3)
+            b = a + rng.normal(0, 1e-2, 3)
+            base = rng.uniform(-1, 1, 3)
+            tri = np.stack([base, base + a, base + b]) * scale
+            w = rng.dirichlet([3, 3, 3])
+            p = w @ tri
+            nrm = np.cross(tri[1] - tri[0], tri[2] - tri[0])
+            nrm /= np.linalg.norm(nrm)
+            out.append((tri, p + nrm * scale, -nrm * scale, "T7 sliver", f"s{scale}", "mostly-hit", {}))
     return out
 
 
@@ -138,10 +163,11 @@ async def ist_vectors(dut):
     tri = np.concatenate([np.array([c[0] for c in dcases]), tri])
     o = np.concatenate([np.array([c[1] for c in dcases]), o])
     d = np.concatenate([np.array([c[2] for c in dcases]), d])
-    tmin = np.concatenate([np.zeros(nd), tmin])
-    tmax = np.concatenate([np.full(nd, np.inf), tmax])
-    has = np.concatenate([np.zeros(nd, bool), has])
-    anyh = np.concatenate([np.zeros(nd, bool), anyh])
+    ex = [c[6] for c in dcases]
+    tmin = np.concatenate([[e.get("tmin", 0.0) for e in ex], tmin])
+    tmax = np.concatenate([[e.get("tmax", np.inf) for e in ex], tmax])
+    has = np.concatenate([np.array([e.get("has", False) for e in ex], bool), has])
+    anyh = np.concatenate([np.array([e.get("any", False) for e in ex], bool), anyh])
     r, tq, ok, acc, t, u, v = V.tri_expect(fmt, tri, o, d, tmin, tmax, has, anyh, num)
     col = ist_inputs(fmt, r, tq, has, anyh)
     inputs = [dict(zip(col, vals)) for vals in zip(*col.values())]
@@ -156,12 +182,18 @@ async def ist_vectors(dut):
     for j, (name, val) in enumerate([("m_t", t), ("m_u", u), ("m_v", v)]):
         # only meaningful where ok; elsewhere still bit-exact (same datapath)
         _check(name, list(got[2 + j]), V.enc(val, fmt), inputs, labels)
-    groups = {}
+    groups, slivers = {}, {}
     for i, c in enumerate(dcases):
         if c[5] == "miss":
             assert got[0][i] == 0, f"{c[3]}: vector {i} hit, a miss is right"
+        elif c[5] in ("accept", "reject"):
+            assert got[1][i] == int(c[5] == "accept"), f"{c[3]} {c[6]}: RTL accept={got[1][i]}"
         elif c[5] == "group-hit":
             groups.setdefault(c[4], []).append(got[0][i])
+        elif c[5] == "mostly-hit":
+            slivers.setdefault(c[4], []).append(got[0][i])
+    for g, hits in slivers.items():
+        assert np.mean(hits) >= 0.95, f"T7 slivers at scale {g}: only {np.mean(hits):.2f} hit"
     if num.tri_test == G.WATERTIGHT:
         for g, hits in groups.items():
             assert any(hits), f"watertight: a ray through a shared edge/vertex ({g}) found no triangle"
@@ -272,3 +304,62 @@ def test_ray_valid(fmt, simulator):
             parameters={"EXP_W": fmt[0], "MAN_W": fmt[1]},
             build_id=f"tni_ray_valid-{fmt[0]}-{fmt[1]}",
             extra_env={"EXP_W": fmt[0], "MAN_W": fmt[1], "SEED": SEED})
+
+
+# ------------------------------------------------ T10 / B6: box vs triangle, RTL
+
+T10_N = int(os.environ.get("T10_N", "20000"))
+
+
+@cocotb.test()
+async def t10_vectors(dut):
+    """Edge- and vertex-aimed rays through one unit; the RTL's answers go to a file
+    for test_t10_box_conservative_for_triangle_rtl to compare across units."""
+    unit = os.environ["UNIT"]
+    fmt = Format(int(os.environ["EXP_W"]), int(os.environ["MAN_W"]))
+    tri, r = V.edge_aimed_case(T10_N, SEED, fmt=fmt)
+    if unit == "tni_ray_aabb1":
+        col = {"s_org": V.pack3(r.org, fmt), "s_inv": V.pack3(r.inv, fmt),
+               "s_tmin": V.enc(r.tmin, fmt), "s_tmax": V.enc(r.tmax, fmt),
+               "s_bmin": V.pack3(tri.min(1), fmt), "s_bmax": V.pack3(tri.max(1), fmt)}
+        outs = ["m_hit"]
+    else:
+        n = len(r)
+        col = ist_inputs(fmt, r, tri, np.zeros(n, bool), np.zeros(n, bool))
+        outs = ["m_accept"]
+    inputs = [dict(zip(col, vals)) for vals in zip(*col.values())]
+    await reset(dut)
+    got, _ = await stream(dut, inputs, outs, 0.1, 0.1)
+    np.save(os.environ["T10_OUT"], np.array([g[0] for g in got], dtype=np.int8))
+
+
+@pytest.mark.parametrize("simulator", SIMS[-1:])
+@pytest.mark.parametrize("tri_test", [1, 0], ids=["wt", "mt"])
+def test_t10_box_conservative_for_triangle_rtl(tri_test, simulator):
+    """ROBUSTNESS T10/B6 through the RTL: a triangle the IST accepts is never culled
+    by the single ray-AABB unit testing its bounds (watertight IST); for
+    Moller-Trumbore the count is measured and bounded as in the model test."""
+    out = sim.BUILD / "t10"
+    out.mkdir(parents=True, exist_ok=True)
+    fb, fi = out / f"box-{simulator}.npy", out / f"ist{tri_test}-{simulator}.npy"
+    env = {"EXP_W": 8, "MAN_W": 23, "SEED": SEED, "T10_N": T10_N}
+    sim.run(sim=simulator, toplevel="tni_ray_aabb1", modules=["tni_ray_aabb1", "tni_ray_box_c", *FP_CORES],
+            test_module="tb.geom.test_geom_units", testcase="t10_vectors",
+            parameters={"EXP_W": 8, "MAN_W": 23, "DIRECTED": 1, "BOX_ULPS": 2, "STAGES": 2},
+            build_id="t10-tni_ray_aabb1",
+            extra_env={**env, "UNIT": "tni_ray_aabb1", "T10_OUT": fb})
+    sim.run(sim=simulator, toplevel="tni_ist_dp",
+            modules=["tni_ist_dp", "tni_tri_mt_c", "tni_tri_wt_c", *FP_CORES],
+            test_module="tb.geom.test_geom_units", testcase="t10_vectors",
+            parameters={"EXP_W": 8, "MAN_W": 23, "TRI_TEST": tri_test, "STAGES": 3},
+            build_id=f"t10-tni_ist_dp-t{tri_test}",
+            extra_env={**env, "UNIT": "tni_ist_dp", "T10_OUT": fi})
+    box, ist = np.load(fb), np.load(fi)
+    culled = int(np.sum((ist == 1) & (box == 0)))
+    print(f"\nRTL T10 ({'watertight' if tri_test else 'Moller-Trumbore'}): {int(ist.sum())} "
+          f"triangle hits of {len(ist)} edge/vertex-aimed rays, {culled} culled by the box unit")
+    assert ist.sum() > 0.3 * len(ist)
+    if tri_test == 1:
+        assert culled == 0
+    else:
+        assert culled <= 0.005 * ist.sum()
