@@ -18,14 +18,10 @@ sys.path.insert(0, str(ROOT))
 
 from model import bvh, render  # noqa: E402
 from model.fp import FP32  # noqa: E402
-from model.scene import load_scene  # noqa: E402
+from model.scene import SHARED_MESHES, SHARED_SCENES, load_scene  # noqa: E402
 from model.traverse import traverse  # noqa: E402
 
-SHARED = ROOT.parent / "shared" / "scenes"
-MESHES = {"bunny": "bunny/bunny.ply", "sponza": "sponza/*.obj",
-          "cornell-box": "cornell-box/CornellBox-Original.obj", "teapot": "teapot/teapot.obj",
-          "featuretype": "featuretype/featuretype.STL", "counter": "counter/counter.unitsmm.STL",
-          "armadillo": "armadillo/armadillo.ply", "sibenik": "sibenik/sibenik.obj"}
+SHARED = SHARED_SCENES
 
 
 def passes(c):
@@ -41,7 +37,7 @@ def main():
     scenes = [("forest", ROOT / "scenes" / "forest.toml"), ("car", ROOT / "scenes" / "car.toml")]
     tmp = Path(tempfile.mkdtemp())
     if SHARED.is_dir():
-        for name, rel in MESHES.items():
+        for name, rel in SHARED_MESHES.items():
             p = tmp / f"{name}.toml"
             p.write_text(f'[scene]\nname = "{name}"\n[mesh]\npath = "{SHARED / rel}"\n')
             scenes.append((name, p))

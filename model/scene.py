@@ -18,6 +18,22 @@ import numpy as np
 from . import procedural
 
 
+# The third-party meshes of ../shared/scenes (test data, never copied here):
+# name -> path below that folder (a glob concatenates).
+SHARED_SCENES = Path(__file__).resolve().parent.parent.parent / "shared" / "scenes"
+SHARED_MESHES = {
+    "bunny": "bunny/bunny.ply",
+    "sponza": "sponza/*.obj",
+    "cornell-original": "cornell-box/CornellBox-Original.obj",
+    "cornell-max2obj": "cornell-box/CornellBox.obj",
+    "teapot": "teapot/teapot.obj",
+    "featuretype": "featuretype/featuretype.STL",
+    "counter": "counter/counter.unitsmm.STL",
+    "armadillo": "armadillo/armadillo.ply",
+    "sibenik": "sibenik/sibenik.obj",
+}
+
+
 class SceneError(Exception):
     """A scene or mesh file that cannot be used; str() is the one-line message."""
 

@@ -7,22 +7,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
-SHARED = Path(os.environ.get("TNI_SHARED_SCENES", ROOT.parent / "shared" / "scenes"))
-SEED = int(os.environ.get("SEED", "1"))
+from model.scene import SHARED_MESHES, SHARED_SCENES  # noqa: F401  (re-exported to tests)
 
-# name -> mesh path (glob allowed) relative to SHARED
-SHARED_MESHES = {
-    "bunny": "bunny/bunny.ply",
-    "sponza": "sponza/*.obj",
-    "cornell-original": "cornell-box/CornellBox-Original.obj",
-    "cornell-max2obj": "cornell-box/CornellBox.obj",
-    "teapot": "teapot/teapot.obj",
-    "featuretype": "featuretype/featuretype.STL",
-    "counter": "counter/counter.unitsmm.STL",
-    "armadillo": "armadillo/armadillo.ply",
-    "sibenik": "sibenik/sibenik.obj",
-}
+ROOT = Path(__file__).resolve().parent.parent
+SHARED = Path(os.environ.get("TNI_SHARED_SCENES", SHARED_SCENES))
+SEED = int(os.environ.get("SEED", "1"))
 
 
 def pytest_report_header(config):

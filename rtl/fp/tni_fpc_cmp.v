@@ -6,6 +6,8 @@
 // read as zero (DAZ) and -0 == +0; comparisons with NaN are false; min/max
 // ignore a NaN operand and return the first operand on equality.  Outputs are
 // canonical (flushed zeros, canonical NaN).  Bit-exact with model/fp.py.
+// (tni_fpc_sel and tni_fpc_le are its single-output forms; this one computes the
+// two order keys once for all four outputs.)
 module tni_fpc_cmp #(
     parameter EXP_W = 8,   // exponent bits
     parameter MAN_W = 23   // fraction bits
