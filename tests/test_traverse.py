@@ -9,7 +9,7 @@ from model.fp import FP32, Format
 from model.layout import NULL
 from model.rays import ANY, CLOSEST, make_rays
 from model.scene import load_scene
-from model.traverse import (A_BT, A_IST, A_POP, A_PUSH, A_SHD, K_BT, K_IST, K_TRV, traverse)
+from model.traverse import A_IST, A_PUSH, A_SHD, K_BT, K_IST, K_TRV, traverse
 
 from .conftest import ROOT, SEED, SHARED_MESHES, shared_scene_file
 
@@ -79,13 +79,6 @@ def test_stack_depths_bit_identical(arch, seed):
     # the short stacks really overflowed and backtracked: the test is not vacuous
     assert drops[1] > 0 and drops[2] > 0
     assert drops[64] == 0
-
-
-def _scenes_for_comparison(tmp_path):
-    out = []
-    for name in ("forest", "car", "default"):
-        out.append((name, ROOT / "scenes" / f"{name}.toml"))
-    return out
 
 
 def compare_archs(spec, depth=8):
@@ -160,7 +153,7 @@ def test_trace_is_consistent_with_counters():
     nxt_trv = (~last) & ((tr["action"] & (A_IST | A_SHD)) == 0)
     follow = np.nonzero(nxt_trv)[0] + 1
     assert np.array_equal(tr["next"][nxt_trv], tr["node"][follow])
-    # a pop that found nothing and no overflow ends the ray
+    # STACK_DEPTH 2 overflows here, so backtrack passes are in the trace too
     assert r.counters["bt_passes"] > 0
 
 

@@ -8,7 +8,7 @@ import cocotb
 import numpy as np
 import pytest
 
-from model import fp, geometry as G
+from model import geometry as G
 from model.fp import Format
 from tb.common import sim
 from tb.common.stream import SEED, reset, stream
