@@ -1,8 +1,8 @@
 """Build and run a cocotb bench with cocotb's Python runner (no Makefiles).
 
 Each build gets its own directory under sim_build/tb/<id>/.  SIM picks the
-simulator (icarus or verilator); WAVES=1 writes a waveform (FST for Verilator,
-VCD-compatible FST for Icarus) and prints where it is.
+simulator (icarus or verilator); WAVES=1 writes a waveform that GTKWave opens
+(VCD from Verilator, FST from Icarus) and prints where it is.
 """
 from __future__ import annotations
 
@@ -14,6 +14,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 RTL = ROOT / "rtl"
 BUILD = ROOT / "sim_build" / "tb"
+WAVES_LIST = BUILD / "waves.txt"
 
 
 def rtl_sources(*names: str) -> list[Path]:
@@ -52,7 +53,8 @@ def run(*, sim: str, toplevel: str, modules: list[str], test_module: str, parame
     if sim == "verilator":
         _verilator_on_path()
     waves = os.environ.get("WAVES", "0") == "1"
-    build_dir = BUILD / f"{build_id}-{sim}"
+    # a waves build is its own build: the runner does not rebuild on changed flags
+    build_dir = BUILD / f"{build_id}-{sim}{'-waves' if waves else ''}"
     runner = get_runner(sim)
     build_args = []
     if sim == "verilator":
@@ -63,8 +65,7 @@ def run(*, sim: str, toplevel: str, modules: list[str], test_module: str, parame
         mf = os.environ.get("MAKEFLAGS", "")
         if "CFG_CXXFLAGS_PCH_I" not in mf:
             os.environ["MAKEFLAGS"] = (mf + " CFG_CXXFLAGS_PCH_I=-include").strip()
-        if waves:
-            build_args += ["--trace-fst", "--trace-structs"]
+        # with waves the runner adds --trace (VCD); FST would need liblz4-dev
     runner.build(
         sources=rtl_sources(*modules), includes=[RTL / "include"], hdl_toplevel=toplevel,
         parameters=parameters, build_dir=build_dir, build_args=build_args, timescale=("1ns", "1ps"),
@@ -75,7 +76,11 @@ def run(*, sim: str, toplevel: str, modules: list[str], test_module: str, parame
                           build_dir=build_dir, extra_env=env, waves=waves, testcase=testcase,
                           log_file=build_dir / "sim.log")
     if waves:
-        for ext in ("fst", "vcd"):
-            for f in build_dir.glob(f"*.{ext}"):
-                print(f"waveform: {f}", file=sys.stderr)
+        found = [f for ext in ("fst", "vcd") for f in sorted(build_dir.glob(f"*.{ext}"))]
+        lines = [f"waveform: {f}" for f in found] or [f"waveform: none written in {build_dir}"]
+        for ln in lines:
+            print(ln, file=sys.stderr)
+        # tb/conftest.py lists these at the end of the pytest run
+        with open(WAVES_LIST, "a") as fh:
+            fh.write("\n".join(lines) + "\n")
     return results
