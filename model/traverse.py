@@ -215,25 +215,27 @@ class _Hits:
                       np.where(self.has, self.v, 0.0), counters, trace)
 
 
-def _new_counters(names):
-    return {k: 0 for k in names}
+COMMON_COUNTERS = ["rays", "trv_passes", "bt_passes", "ist_jobs", "tri_tests", "node_fetches",
+                   "node_bytes", "pushes", "pops", "stack_drops", "rays_overflowed"]
+
+
+def _setup(scene, rays, num, stack_depth, trace, extra_counters=()):
+    """What both traversers start from: numerics, counters, hit state, stack, tracer."""
+    if stack_depth < 1:
+        raise ValueError(f"stack_depth={stack_depth}: must be >= 1")
+    num = num or Numerics(fmt=scene.fmt)
+    n = len(rays)
+    c = {k: 0 for k in COMMON_COUNTERS[:2] + list(extra_counters) + COMMON_COUNTERS[2:]}
+    c["rays"] = n
+    return num, c, _Hits(scene, rays, num, c), _Stack(stack_depth, n), _Tracer(trace, n)
 
 
 def two_aabb(scene: Scene, rays: Rays, num: Numerics | None = None, stack_depth: int = 8,
              trace: bool = False, progress=None) -> Result:
     """The paper's two-AABB traversal (DESIGN section 4) over the two-BVH."""
-    if stack_depth < 1:
-        raise ValueError(f"stack_depth={stack_depth}: must be >= 1")
-    num = num or Numerics(fmt=scene.fmt)
+    num, c, H, st, tr = _setup(scene, rays, num, stack_depth, trace)
     tw = scene.two
     n = len(rays)
-    c = _new_counters(["rays", "trv_passes", "bt_passes", "ist_jobs", "tri_tests",
-                       "node_fetches", "node_bytes", "pushes", "pops", "stack_drops",
-                       "rays_overflowed"])
-    c["rays"] = n
-    H = _Hits(scene, rays, num, c)
-    st = _Stack(stack_depth, n)
-    tr = _Tracer(trace, n)
     state = np.full(n, S_TRV, dtype=np.int8)
     node = np.zeros(n, dtype=np.int64)
     mode = np.zeros(n, dtype=np.int8)           # 1: backtrack pass at node, from cur
@@ -398,18 +400,10 @@ def single_pipeline(scene: Scene, rays: Rays, num: Numerics | None = None,
     POST (near child first, push far, or pop).  Leaves go to the IST from their TRV
     pass, which pops the node to continue with at its bottom stage.
     """
-    if stack_depth < 1:
-        raise ValueError(f"stack_depth={stack_depth}: must be >= 1")
-    num = num or Numerics(fmt=scene.fmt)
+    num, c, H, st, tr = _setup(scene, rays, num, stack_depth, trace,
+                               ("lchd_passes", "rchd_passes", "post_passes"))
     cb = scene.classic
     n = len(rays)
-    c = _new_counters(["rays", "trv_passes", "lchd_passes", "rchd_passes", "post_passes",
-                       "bt_passes", "ist_jobs", "tri_tests", "node_fetches", "node_bytes",
-                       "pushes", "pops", "stack_drops", "rays_overflowed"])
-    c["rays"] = n
-    H = _Hits(scene, rays, num, c)
-    st = _Stack(stack_depth, n)
-    tr = _Tracer(trace, n)
     state = np.full(n, S_TRV, dtype=np.int8)
     node = np.zeros(n, dtype=np.int64)
     first_pass = np.ones(n, dtype=bool)
