@@ -4,9 +4,10 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 
+from .layout import TRIANGLE
 from .traverse import Result
 
-TRI_BYTES = 48  # layout.TRIANGLE.bytes, kept here for the bound arithmetic
+TRI_BYTES = TRIANGLE.bytes
 DRAM_BYTES_PER_CYCLE = 16
 
 

@@ -26,7 +26,7 @@ import numpy as np
 
 from .bvh import Scene
 from .geometry import Numerics, accept, ray_box, ray_tri, ray_valid
-from .layout import NULL
+from .layout import CLASSIC_NODE, NULL, TWO_NODE
 from .rays import ANY, Rays
 
 # ray states
@@ -387,7 +387,7 @@ def two_aabb(scene: Scene, rays: Rays, num: Numerics | None = None, stack_depth:
             progress(int(np.count_nonzero(state == S_SHD)))
 
     c["rays_overflowed"] = int(st.ovf.sum())
-    c["node_bytes"] = c["node_fetches"] * 64
+    c["node_bytes"] = c["node_fetches"] * TWO_NODE.bytes
     return H.result(c, tr.result())
 
 
@@ -564,7 +564,7 @@ def single_pipeline(scene: Scene, rays: Rays, num: Numerics | None = None,
             progress(int(np.count_nonzero(state == S_SHD)))
 
     c["rays_overflowed"] = int(st.ovf.sum())
-    c["node_bytes"] = c["node_fetches"] * 32
+    c["node_bytes"] = c["node_fetches"] * CLASSIC_NODE.bytes
     return H.result(c, tr.result())
 
 
