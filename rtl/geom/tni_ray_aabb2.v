@@ -10,7 +10,8 @@ module tni_ray_aabb2 #(
     parameter MAN_W    = 23,  // fraction bits
     parameter DIRECTED = 1,   // box rounding: 1 directed (conservative), 0 RNE
     parameter BOX_ULPS = 2,   // interval widening in ulps
-    parameter STAGES   = 2    // pipeline register stages
+    parameter STAGES   = 2,   // pipeline register stages
+    parameter USER_W   = 1    // sideband bits carried alongside, in order
 ) (
     input  wire                         clk,
     input  wire                         rst,
@@ -22,12 +23,14 @@ module tni_ray_aabb2 #(
     input  wire [3*(EXP_W+MAN_W+1)-1:0] s_lmax,
     input  wire [3*(EXP_W+MAN_W+1)-1:0] s_rmin,
     input  wire [3*(EXP_W+MAN_W+1)-1:0] s_rmax,
+    input  wire [USER_W-1:0]            s_user,
     input  wire                         s_valid,
     output wire                         s_ready,
     output wire                         m_hit_l,
     output wire                         m_hit_r,
     output wire [EXP_W+MAN_W:0]         m_entry_l,
     output wire [EXP_W+MAN_W:0]         m_entry_r,
+    output wire [USER_W-1:0]            m_user,
     output wire                         m_valid,
     input  wire                         m_ready
 );
@@ -44,10 +47,10 @@ tni_ray_box_c #(.EXP_W(EXP_W), .MAN_W(MAN_W), .DIRECTED(DIRECTED), .BOX_ULPS(BOX
     .org(s_org), .inv(s_inv), .tmin(s_tmin), .tmax(s_tmax), .bmin(s_rmin), .bmax(s_rmax),
     .hit(hr), .entry(er));
 
-tni_pipe #(.WIDTH(2 * W + 2), .STAGES(STAGES)) u_pipe (
+tni_pipe #(.WIDTH(USER_W + 2 * W + 2), .STAGES(STAGES)) u_pipe (
     .clk(clk), .rst(rst),
-    .s_data({hl, hr, el, er}), .s_valid(s_valid), .s_ready(s_ready),
-    .m_data({m_hit_l, m_hit_r, m_entry_l, m_entry_r}), .m_valid(m_valid), .m_ready(m_ready)
+    .s_data({s_user, hl, hr, el, er}), .s_valid(s_valid), .s_ready(s_ready),
+    .m_data({m_user, m_hit_l, m_hit_r, m_entry_l, m_entry_r}), .m_valid(m_valid), .m_ready(m_ready)
 );
 
 endmodule

@@ -10,7 +10,8 @@ module tni_ist_dp #(
     parameter EXP_W    = 8,   // exponent bits
     parameter MAN_W    = 23,  // fraction bits
     parameter TRI_TEST = 0,   // 0 Moller-Trumbore, 1 watertight
-    parameter STAGES   = 3    // pipeline register stages
+    parameter STAGES   = 3,   // pipeline register stages
+    parameter USER_W   = 1    // sideband bits carried alongside, in order
 ) (
     input  wire                         clk,
     input  wire                         rst,
@@ -25,6 +26,7 @@ module tni_ist_dp #(
     input  wire [EXP_W+MAN_W:0]         s_tmax,
     input  wire                         s_has_hit,
     input  wire                         s_any_hit,
+    input  wire [USER_W-1:0]            s_user,
     input  wire                         s_valid,
     output wire                         s_ready,
     output wire                         m_ok,
@@ -32,6 +34,7 @@ module tni_ist_dp #(
     output wire [EXP_W+MAN_W:0]         m_t,
     output wire [EXP_W+MAN_W:0]         m_u,
     output wire [EXP_W+MAN_W:0]         m_v,
+    output wire [USER_W-1:0]            m_user,
     output wire                         m_valid,
     input  wire                         m_ready
 );
@@ -67,10 +70,10 @@ tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmin (.a(s_tmin), .b(t), .le(ge_min
 tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmax (.a(t), .b(s_tmax), .le(le_max), .lt(lt_max));
 wire accept = ok && ge_min && ((s_has_hit && !s_any_hit) ? lt_max : le_max);
 
-tni_pipe #(.WIDTH(3 * W + 2), .STAGES(STAGES)) u_pipe (
+tni_pipe #(.WIDTH(USER_W + 3 * W + 2), .STAGES(STAGES)) u_pipe (
     .clk(clk), .rst(rst),
-    .s_data({ok, accept, t, u, v}), .s_valid(s_valid), .s_ready(s_ready),
-    .m_data({m_ok, m_accept, m_t, m_u, m_v}), .m_valid(m_valid), .m_ready(m_ready)
+    .s_data({s_user, ok, accept, t, u, v}), .s_valid(s_valid), .s_ready(s_ready),
+    .m_data({m_user, m_ok, m_accept, m_t, m_u, m_v}), .m_valid(m_valid), .m_ready(m_ready)
 );
 
 endmodule

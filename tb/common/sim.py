@@ -6,6 +6,7 @@ simulator (icarus or verilator); WAVES=1 writes a waveform that GTKWave opens
 """
 from __future__ import annotations
 
+import hashlib
 import os
 import shutil
 import sys
@@ -13,15 +14,16 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 RTL = ROOT / "rtl"
+TB_HDL = ROOT / "tb" / "hdl"
 BUILD = ROOT / "sim_build" / "tb"
 WAVES_LIST = BUILD / "waves.txt"
 
 
 def rtl_sources(*names: str) -> list[Path]:
-    """Paths of rtl/**/<name>.v for the given module names."""
+    """Paths of rtl/**/<name>.v (or tb/hdl/<name>.v) for the given module names."""
     out = []
     for n in names:
-        hits = list(RTL.rglob(f"{n}.v"))
+        hits = list(RTL.rglob(f"{n}.v")) + list(TB_HDL.glob(f"{n}.v"))
         if len(hits) != 1:
             raise FileNotFoundError(f"rtl module {n}: found {len(hits)} files")
         out.append(hits[0])
@@ -46,8 +48,14 @@ def have(sim: str) -> bool:
     return shutil.which("iverilog") is not None
 
 
+def all_rtl_modules() -> list[str]:
+    """Every module of rtl/ (for benches whose top pulls in most of the design)."""
+    return sorted(p.stem for p in RTL.rglob("*.v"))
+
+
 def run(*, sim: str, toplevel: str, modules: list[str], test_module: str, parameters: dict,
-        build_id: str, extra_env: dict | None = None, testcase=None) -> Path:
+        build_id: str, extra_env: dict | None = None, testcase=None,
+        plusargs: list[str] | None = None, quiet: bool = True) -> Path:
     from cocotb_tools.runner import get_runner
 
     if sim == "verilator":
@@ -66,15 +74,23 @@ def run(*, sim: str, toplevel: str, modules: list[str], test_module: str, parame
         if "CFG_CXXFLAGS_PCH_I" not in mf:
             os.environ["MAKEFLAGS"] = (mf + " CFG_CXXFLAGS_PCH_I=-include").strip()
         # with waves the runner adds --trace (VCD); FST would need liblz4-dev
+    sources = rtl_sources(*modules)
+    # the runner does not notice edited sources: rebuild when any input changed
+    h = hashlib.sha256(repr((toplevel, sorted(parameters.items()), build_args)).encode())
+    for f in sources + sorted((RTL / "include").glob("*.vh")):
+        h.update(f.read_bytes())
+    stamp = build_dir / "inputs.sha256"
+    stale = not stamp.exists() or stamp.read_text() != h.hexdigest()
     runner.build(
-        sources=rtl_sources(*modules), includes=[RTL / "include"], hdl_toplevel=toplevel,
+        sources=sources, includes=[RTL / "include"], hdl_toplevel=toplevel,
         parameters=parameters, build_dir=build_dir, build_args=build_args, timescale=("1ns", "1ps"),
-        waves=waves, always=False, log_file=build_dir / "build.log")
+        waves=waves, always=stale, log_file=build_dir / "build.log")
+    stamp.write_text(h.hexdigest())
     env = {"PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
     env.update({k: str(v) for k, v in (extra_env or {}).items()})
     results = runner.test(hdl_toplevel=toplevel, test_module=test_module, test_dir=build_dir,
                           build_dir=build_dir, extra_env=env, waves=waves, testcase=testcase,
-                          log_file=build_dir / "sim.log")
+                          plusargs=plusargs or [], log_file=None if not quiet else build_dir / "sim.log")
     if waves:
         found = [f for ext in ("fst", "vcd") for f in sorted(build_dir.glob(f"*.{ext}"))]
         lines = [f"waveform: {f}" for f in found] or [f"waveform: none written in {build_dir}"]

@@ -299,7 +299,7 @@ async def ray_valid_vectors(dut):
 @pytest.mark.parametrize("simulator", SIMS)
 @pytest.mark.parametrize("fmt", FORMATS, ids=lambda f: f"{f[0]}-{f[1]}")
 def test_ray_valid(fmt, simulator):
-    sim.run(sim=simulator, toplevel="tni_ray_valid", modules=["tni_ray_valid", *FP_CORES],
+    sim.run(sim=simulator, toplevel="tni_ray_valid", modules=["tni_ray_valid", "tni_ray_valid_c", *FP_CORES],
             test_module="tb.geom.test_geom_units", testcase="ray_valid_vectors",
             parameters={"EXP_W": fmt[0], "MAN_W": fmt[1]},
             build_id=f"tni_ray_valid-{fmt[0]}-{fmt[1]}",

@@ -1,0 +1,72 @@
+`resetall
+`timescale 1ns / 1ps
+`default_nettype none
+
+// Synchronous FIFO, valid/ready on both sides, DEPTH a power of two.  The
+// output reads the storage array directly (first-word fall-through).
+//
+// STALL_SEED != 0 is a verification aid: an LFSR seeded with it hides the
+// output for roughly STALL_PCT percent of the cycles, so that every stream
+// built on this FIFO sees random stalls in simulation.  Leave it 0 for
+// synthesis; the logic is then absent.
+module tni_fifo #(
+    parameter WIDTH      = 32,  // payload bits
+    parameter DEPTH      = 4,   // entries, a power of two >= 2
+    parameter STALL_SEED = 0,   // 0: no stalls (synthesis); else LFSR seed
+    parameter STALL_PCT  = 25   // stall probability in percent when STALL_SEED != 0
+) (
+    input  wire             clk,
+    input  wire             rst,
+    input  wire [WIDTH-1:0] s_data,
+    input  wire             s_valid,
+    output wire             s_ready,
+    output wire [WIDTH-1:0] m_data,
+    output wire             m_valid,
+    input  wire             m_ready,
+    output wire [$clog2(DEPTH):0] count
+);
+
+localparam AW = $clog2(DEPTH);
+
+reg [WIDTH-1:0] mem [0:DEPTH-1];
+reg [AW:0]      wr_ptr, rd_ptr;
+
+wire empty = wr_ptr == rd_ptr;
+wire full  = (wr_ptr[AW-1:0] == rd_ptr[AW-1:0]) && (wr_ptr[AW] != rd_ptr[AW]);
+wire hide;
+
+assign s_ready = !full;
+assign m_valid = !empty && !hide;
+assign m_data  = mem[rd_ptr[AW-1:0]];
+assign count   = wr_ptr - rd_ptr;
+
+always @(posedge clk) begin
+    if (s_valid && !full) begin
+        mem[wr_ptr[AW-1:0]] <= s_data;
+        wr_ptr <= wr_ptr + 1'b1;
+    end
+    if (m_valid && m_ready)
+        rd_ptr <= rd_ptr + 1'b1;
+    if (rst) begin
+        wr_ptr <= 0;
+        rd_ptr <= 0;
+    end
+end
+
+generate
+if (STALL_SEED == 0) begin : g_nostall
+    assign hide = 1'b0;
+end else begin : g_stall
+    // 16-bit Galois LFSR (taps 16, 15, 13, 4); a stall decision per cycle
+    reg [15:0] lfsr;
+    always @(posedge clk) begin
+        lfsr <= {1'b0, lfsr[15:1]} ^ (lfsr[0] ? 16'hB400 : 16'h0000);
+        if (rst) lfsr <= STALL_SEED[15:0] | 16'h0001;
+    end
+    assign hide = ({24'd0, lfsr[7:0]} * 100) < (STALL_PCT * 256);
+end
+endgenerate
+
+endmodule
+
+`resetall

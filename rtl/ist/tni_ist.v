@@ -1,0 +1,183 @@
+`resetall
+`timescale 1ns / 1ps
+`default_nettype none
+
+// Intersection unit (IST): takes jobs (a ray and a primitive list) from every
+// TRV, fetches the triangles through its L1 one per cycle, tests them in the
+// pipelined ray-triangle datapath and returns one result per job, tagged with
+// the TRV and slot it came from.
+//
+// A job is tested against the tmax and hit flag it brought; the accept stage
+// at the end keeps the first candidate of smallest t (closest hit) or the
+// first accepted one (any hit): the same choice as model/traverse.py, where a
+// list is a single IST step.  Jobs and their triangles stay in order, so the
+// ray data waits in a FIFO (JOBQ jobs) until its last triangle enters the
+// datapath.  Every triangle of a job is tested, also after an any-hit ray has
+// found one (the sequencer runs ahead of the result).
+module tni_ist #(
+    parameter EXP_W      = 8,    // exponent bits
+    parameter MAN_W      = 23,   // fraction bits
+    parameter TRI_TEST   = 0,    // 0 Moller-Trumbore, 1 watertight
+    parameter IST_STAGES = 3,    // ray-triangle pipeline stages
+    parameter TAG_W      = 8,    // job tag bits ({TRV, slot}), returned with the result
+    parameter JOBQ       = 16    // jobs in flight between sequencer and datapath (power of two)
+) (
+    input  wire                        clk,
+    input  wire                        rst,
+    input  wire [31:0]                 cfg_tri_base,   // byte address of the triangle region
+    input  wire [JOB_CORE+TAG_W-1:0]   s_job,
+    input  wire                        s_job_valid,
+    output wire                        s_job_ready,
+    output wire [31:0]                 tri_req_addr,
+    output wire                        tri_req_user,   // last triangle of its job
+    output wire                        tri_req_valid,
+    input  wire                        tri_req_ready,
+    input  wire [511:0]                tri_rsp_data,
+    input  wire                        tri_rsp_user,
+    input  wire                        tri_rsp_valid,
+    output wire                        tri_rsp_ready,
+    output wire [RES_CORE+TAG_W-1:0]   m_res,
+    output wire                        m_res_valid,
+    input  wire                        m_res_ready,
+    output reg  [31:0]                 cnt_tests,
+    output reg  [31:0]                 cnt_jobs
+);
+
+localparam W = EXP_W + MAN_W + 1;
+
+`include "tni_layout.vh"
+`include "tni_bus.vh"
+
+localparam RAYD_W = JOB_CORE - 49 + TAG_W;   // a job without first/count, plus its tag
+localparam [W-1:0] F_INF = {1'b0, {EXP_W{1'b1}}, {MAN_W{1'b0}}};
+
+// ------------------------------------------------------------ job queues
+wire        jq_ready, jq_valid, jd_ready, jd_valid;
+wire [48:0] jq_out;
+wire [RAYD_W-1:0] jd_in  = {s_job[JOB_CORE +: TAG_W], s_job[0 +: JOB_CORE - 49]};
+wire [RAYD_W-1:0] jd_out;
+wire        seq_last, jq_pop, jd_pop;
+/* verilator lint_off UNUSEDSIGNAL */
+wire [2:0] jq_count;
+wire [$clog2(JOBQ):0] jd_count;
+/* verilator lint_on UNUSEDSIGNAL */
+
+assign s_job_ready = jq_ready && jd_ready;
+wire job_fire = s_job_valid && s_job_ready;
+
+tni_fifo #(.WIDTH(49), .DEPTH(4)) u_jq (
+    .clk(clk), .rst(rst), .s_data({s_job[JB_COUNT +: 17], s_job[JB_FIRST +: 32]}),
+    .s_valid(job_fire && jd_ready), .s_ready(jq_ready),
+    .m_data(jq_out), .m_valid(jq_valid), .m_ready(jq_pop), .count(jq_count));
+tni_fifo #(.WIDTH(RAYD_W), .DEPTH(JOBQ)) u_jd (
+    .clk(clk), .rst(rst), .s_data(jd_in), .s_valid(job_fire && jq_ready), .s_ready(jd_ready),
+    .m_data(jd_out), .m_valid(jd_valid), .m_ready(jd_pop), .count(jd_count));
+
+// ------------------------------------------------------------- sequencer
+reg  [16:0] idx;
+wire [31:0] q_first = jq_out[31:0];
+wire [16:0] q_count = jq_out[48:32];
+wire [31:0] prim    = q_first + {15'd0, idx};
+
+assign seq_last      = idx == q_count - 1'b1;
+assign tri_req_valid = jq_valid;
+assign tri_req_user  = seq_last;
+assign tri_req_addr  = cfg_tri_base + (prim << $clog2(TNI_TRIANGLE_WORDS * 4));
+assign jq_pop        = tri_req_valid && tri_req_ready && seq_last;
+
+always @(posedge clk) begin
+    if (tri_req_valid && tri_req_ready)
+        idx <= seq_last ? 17'd0 : idx + 1'b1;
+    if (rst) idx <= 17'd0;
+end
+
+// -------------------------------------------------------------- datapath
+function [W-1:0] tf;  // float field of triangle word i
+    input [511:0] d;
+    input integer i;
+    tf = d[32 * i +: W];
+endfunction
+wire [3*W-1:0] v0 = {tf(tri_rsp_data, TNI_TRIANGLE_V0_Z_W), tf(tri_rsp_data, TNI_TRIANGLE_V0_Y_W), tf(tri_rsp_data, TNI_TRIANGLE_V0_X_W)};
+wire [3*W-1:0] v1 = {tf(tri_rsp_data, TNI_TRIANGLE_V1_Z_W), tf(tri_rsp_data, TNI_TRIANGLE_V1_Y_W), tf(tri_rsp_data, TNI_TRIANGLE_V1_X_W)};
+wire [3*W-1:0] v2 = {tf(tri_rsp_data, TNI_TRIANGLE_V2_Z_W), tf(tri_rsp_data, TNI_TRIANGLE_V2_Y_W), tf(tri_rsp_data, TNI_TRIANGLE_V2_X_W)};
+wire [31:0] prim_id = tri_rsp_data[32 * TNI_TRIANGLE_PRIM_ID_W +: 32];
+
+wire [TAG_W-1:0] jd_tag = jd_out[RAYD_W-1 -: TAG_W];
+wire dp_s_ready;
+wire dp_fire = tri_rsp_valid && jd_valid && dp_s_ready;
+assign tri_rsp_ready = jd_valid && dp_s_ready;
+assign jd_pop        = dp_fire && tri_rsp_user;
+
+wire             m_ok, m_accept, m_valid, m_ready;
+wire [W-1:0]     m_t, m_u, m_v;
+wire [TAG_W+34-1:0] m_user;
+
+tni_ist_dp #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TRI_TEST(TRI_TEST), .STAGES(IST_STAGES),
+             .USER_W(TAG_W + 34)) u_dp (
+    .clk(clk), .rst(rst),
+    .s_org(jd_out[JB_ORG +: 3*W]), .s_dir(jd_out[JB_DIR +: 3*W]), .s_k(jd_out[JB_K +: 6]),
+    .s_shear(jd_out[JB_SHEAR +: 3*W]), .s_v0(v0), .s_v1(v1), .s_v2(v2),
+    .s_tmin(jd_out[JB_TMIN +: W]), .s_tmax(jd_out[JB_TMAX +: W]),
+    .s_has_hit(jd_out[JB_HAS]), .s_any_hit(jd_out[JB_ANY]),
+    .s_user({jd_tag, jd_out[JB_ANY], tri_rsp_user, prim_id}),
+    .s_valid(tri_rsp_valid && jd_valid), .s_ready(dp_s_ready),
+    .m_ok(m_ok), .m_accept(m_accept), .m_t(m_t), .m_u(m_u), .m_v(m_v), .m_user(m_user),
+    .m_valid(m_valid), .m_ready(m_ready));
+
+// --------------------------------------------------------- accept stage
+wire [TAG_W-1:0] m_tag  = m_user[TAG_W+33 -: TAG_W];
+wire             m_any  = m_user[33];
+wire             m_last = m_user[32];
+wire [31:0]      m_prim = m_user[31:0];
+
+reg          b_valid;
+reg [W-1:0]  b_t, b_u, b_v;
+reg [31:0]   b_prim;
+wire         closer;
+/* verilator lint_off UNUSEDSIGNAL */
+wire         unused_le;
+wire         unused_ok = m_ok;
+wire [2:0]   res_count;
+/* verilator lint_on UNUSEDSIGNAL */
+tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_closer (.a(m_t), .b(b_t), .le(unused_le), .lt(closer));
+
+wire take = m_accept && (!b_valid || (!m_any && closer));
+wire res_ready;
+assign m_ready = !m_last || res_ready;
+wire m_fire = m_valid && m_ready;
+
+wire             r_found = b_valid || take;
+wire [31:0]      r_prim  = take ? m_prim : b_valid ? b_prim : TNI_NULL;
+wire [W-1:0]     r_t     = take ? m_t : b_valid ? b_t : F_INF;
+wire [W-1:0]     r_u     = take ? m_u : b_valid ? b_u : {W{1'b0}};
+wire [W-1:0]     r_v     = take ? m_v : b_valid ? b_v : {W{1'b0}};
+
+tni_fifo #(.WIDTH(RES_CORE + TAG_W), .DEPTH(4)) u_res (
+    .clk(clk), .rst(rst), .s_data({m_tag, r_v, r_u, r_t, r_prim, r_found}),
+    .s_valid(m_valid && m_last), .s_ready(res_ready),
+    .m_data(m_res), .m_valid(m_res_valid), .m_ready(m_res_ready), .count(res_count));
+
+always @(posedge clk) begin
+    if (m_fire) begin
+        if (m_last) begin
+            b_valid <= 1'b0;
+        end else if (take) begin
+            b_valid <= 1'b1;
+            b_t     <= m_t;
+            b_u     <= m_u;
+            b_v     <= m_v;
+            b_prim  <= m_prim;
+        end
+    end
+    if (dp_fire)  cnt_tests <= cnt_tests + 1'b1;
+    if (job_fire) cnt_jobs  <= cnt_jobs + 1'b1;
+    if (rst) begin
+        b_valid   <= 1'b0;
+        cnt_tests <= 32'd0;
+        cnt_jobs  <= 32'd0;
+    end
+end
+
+endmodule
+
+`resetall

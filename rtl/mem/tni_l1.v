@@ -1,0 +1,171 @@
+`resetall
+`timescale 1ns / 1ps
+`default_nettype none
+
+// Read-only L1 cache, set associative, in order and non-blocking.
+//
+// A request looks up the tags as it arrives.  A miss allocates its way at once
+// (round-robin victim per set) and sends the line request to memory; a hit
+// just records its way.  Requests then leave in arrival order from a pending
+// queue of PEND entries: a hit reads the data array, a miss waits for its fill,
+// writes it and forwards it.  Since fills are written in queue order, a hit
+// always finds the line that its lookup saw, also when that line's fill was
+// still on its way (hit under miss) or when a later miss has reused the way.
+// Misses to a line already allocated are hits, so a line is fetched once.
+//
+// A record is REC_BITS wide and aligned; a line holds LINE_RECS records.
+module tni_l1 #(
+    parameter ADDR_W     = 32,   // byte address bits
+    parameter REC_BITS   = 512,  // bits per record returned
+    parameter LINE_RECS  = 1,    // records per line (power of two)
+    parameter SETS       = 64,   // sets (power of two)
+    parameter WAYS       = 4,    // ways
+    parameter PEND       = 64,   // pending requests (power of two): hides memory latency
+    parameter USER_W     = 1,    // request sideband, returned with the data
+    parameter STALL_SEED = 0     // verification: random stalls on the output (tni_fifo)
+) (
+    input  wire                  clk,
+    input  wire                  rst,
+    input  wire [ADDR_W-1:0]     s_addr,
+    input  wire [USER_W-1:0]     s_user,
+    input  wire                  s_valid,
+    output wire                  s_ready,
+    output wire [REC_BITS-1:0]   m_data,
+    output wire [USER_W-1:0]     m_user,
+    output wire                  m_valid,
+    input  wire                  m_ready,
+    // memory side: line requests, in-order line responses
+    output wire [ADDR_W-1:0]     mem_req_addr,
+    output wire                  mem_req_valid,
+    input  wire                  mem_req_ready,
+    input  wire [LINE_BITS-1:0]  mem_rsp_data,
+    input  wire                  mem_rsp_valid,
+    output wire                  mem_rsp_ready,
+    output reg  [31:0]           cnt_hits,
+    output reg  [31:0]           cnt_misses
+);
+
+localparam LINE_BITS = REC_BITS * LINE_RECS;
+localparam RB  = $clog2(REC_BITS / 8);               // byte offset bits in a record
+localparam LB  = $clog2(LINE_BITS / 8);              // byte offset bits in a line
+localparam SB  = SETS > 1 ? $clog2(SETS) : 0;
+localparam WB  = WAYS > 1 ? $clog2(WAYS) : 1;
+localparam QB  = LINE_RECS > 1 ? $clog2(LINE_RECS) : 1;
+localparam TW  = ADDR_W - LB - SB;                   // tag bits
+localparam PW  = 1 + (SB > 0 ? SB : 1) + WB + QB + USER_W;   // pending entry
+
+reg [TW-1:0]        tags  [0:SETS*WAYS-1];
+reg [SETS*WAYS-1:0] vld;
+reg [WB-1:0]        victim [0:SETS-1];
+reg [LINE_BITS-1:0] data  [0:SETS*WAYS-1];
+
+// ---- lookup -------------------------------------------------------------
+wire [TW-1:0] tag = s_addr[ADDR_W-1 -: TW];
+wire [(SB > 0 ? SB : 1)-1:0] set;
+generate
+if (SB > 0) begin : g_set
+    assign set = s_addr[LB +: SB];
+end else begin : g_noset
+    assign set = 1'b0;
+end
+endgenerate
+wire [QB-1:0] recsel;
+generate
+if (LINE_RECS > 1) begin : g_rec
+    assign recsel = s_addr[RB +: QB];
+end else begin : g_norec
+    assign recsel = 1'b0;
+end
+endgenerate
+
+reg          hit;
+reg [WB-1:0] hit_way;
+integer      w;
+always @* begin
+    hit     = 1'b0;
+    hit_way = {WB{1'b0}};
+    for (w = 0; w < WAYS; w = w + 1)
+        if (vld[set * WAYS + w] && tags[set * WAYS + w] == tag) begin
+            hit     = 1'b1;
+            hit_way = w[WB-1:0];
+        end
+end
+
+wire          pend_ready;
+wire [WB-1:0] way = hit ? hit_way : victim[set];
+wire          fire = s_valid && s_ready;
+
+// line requests leave through a small FIFO, so that s_ready depends on state
+// only (the memory arbiter's ready depends on its valids)
+wire mq_ready;
+/* verilator lint_off UNUSEDSIGNAL */
+wire [2:0] mq_count;
+/* verilator lint_on UNUSEDSIGNAL */
+assign s_ready = pend_ready && (hit || mq_ready);
+tni_fifo #(.WIDTH(ADDR_W), .DEPTH(4)) u_mreq (
+    .clk(clk), .rst(rst),
+    .s_data({s_addr[ADDR_W-1:LB], {LB{1'b0}}}), .s_valid(s_valid && pend_ready && !hit),
+    .s_ready(mq_ready),
+    .m_data(mem_req_addr), .m_valid(mem_req_valid), .m_ready(mem_req_ready), .count(mq_count));
+
+integer k;
+always @(posedge clk) begin
+    if (fire) begin
+        if (hit) begin
+            cnt_hits <= cnt_hits + 1'b1;
+        end else begin
+            cnt_misses <= cnt_misses + 1'b1;
+            tags[set * WAYS + way] <= tag;
+            vld[set * WAYS + way]  <= 1'b1;
+            victim[set] <= (victim[set] == WAYS[WB-1:0] - 1'b1) ? {WB{1'b0}} : victim[set] + 1'b1;
+        end
+    end
+    if (rst) begin
+        vld        <= {SETS*WAYS{1'b0}};
+        cnt_hits   <= 32'd0;
+        cnt_misses <= 32'd0;
+        for (k = 0; k < SETS; k = k + 1)
+            victim[k] <= {WB{1'b0}};
+    end
+end
+
+// ---- pending queue, in order ------------------------------------------
+wire [PW-1:0] q_in = {hit, set, way, recsel, s_user};
+wire [PW-1:0] q_out;
+wire          q_valid;
+wire          q_ready;
+/* verilator lint_off UNUSEDSIGNAL */
+wire [$clog2(PEND):0] q_count;
+/* verilator lint_on UNUSEDSIGNAL */
+
+tni_fifo #(.WIDTH(PW), .DEPTH(PEND), .STALL_SEED(STALL_SEED)) u_pend (
+    .clk(clk), .rst(rst),
+    .s_data(q_in), .s_valid(fire), .s_ready(pend_ready),
+    .m_data(q_out), .m_valid(q_valid), .m_ready(q_ready), .count(q_count));
+
+wire                         h_hit  = q_out[PW-1];
+wire [(SB > 0 ? SB : 1)-1:0] h_set  = q_out[PW-2 -: (SB > 0 ? SB : 1)];
+wire [WB-1:0]                h_way  = q_out[WB + QB + USER_W - 1 -: WB];
+wire [QB-1:0]                h_rec  = q_out[QB + USER_W - 1 -: QB];
+wire [USER_W-1:0]            h_user = q_out[USER_W-1:0];
+
+wire [LINE_BITS-1:0] line = h_hit ? data[h_set * WAYS + h_way] : mem_rsp_data;
+wire                 out_valid = q_valid && (h_hit || mem_rsp_valid);
+wire                 out_ready;
+
+assign q_ready       = out_valid && out_ready;
+assign mem_rsp_ready = q_valid && !h_hit && out_ready;
+
+always @(posedge clk)
+    if (q_valid && !h_hit && mem_rsp_valid && out_ready)
+        data[h_set * WAYS + h_way] <= mem_rsp_data;
+
+// register the output: the data array read ends here
+tni_skid #(.WIDTH(REC_BITS + USER_W)) u_out (
+    .clk(clk), .rst(rst),
+    .s_data({line[h_rec * REC_BITS +: REC_BITS], h_user}), .s_valid(out_valid), .s_ready(out_ready),
+    .m_data({m_data, m_user}), .m_valid(m_valid), .m_ready(m_ready));
+
+endmodule
+
+`resetall

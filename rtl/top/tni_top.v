@@ -1,0 +1,273 @@
+`resetall
+`timescale 1ns / 1ps
+`default_nettype none
+
+// T&I unit: N_TRV two-AABB traversal units and N_IST intersection units, an L1
+// per unit, one memory port (DESIGN sections 1 and 6).
+//
+//   s_ray ─► distributor ─► TRV[i] ─► job arbiter ─► IST[k] ─► result router ─► TRV[i]
+//                              └──► hit arbiter ─► m_hit
+//   L1 (nodes) per TRV, L1 (triangles) per IST ─► memory-port arbiter ─► mem_*
+//
+// Counters (32 bits each, summed over units), index: 0 TRV passes, 1 backtrack
+// passes, 2 pushes, 3 pops, 4 stack drops, 5 IST jobs, 6 rays done, 7 rays
+// overflowed, 8 triangle tests, 9 IST jobs taken, 10 node L1 hits, 11 node L1
+// misses, 12 triangle L1 hits, 13 triangle L1 misses.
+module tni_top #(
+    parameter EXP_W       = 8,
+    parameter MAN_W       = 23,
+    parameter N_TRV       = 4,    // traversal units
+    parameter N_IST       = 1,    // intersection units
+    parameter STACK_DEPTH = 8,    // short-stack entries per ray
+    parameter SLOTS       = 32,   // rays in flight per TRV (power of two)
+    parameter TRI_TEST    = 0,    // 0 Moller-Trumbore, 1 watertight
+    parameter DIRECTED    = 1,    // box rounding: 1 directed, 0 RNE
+    parameter BOX_ULPS    = 2,
+    parameter BOX_STAGES  = 2,
+    parameter IST_STAGES  = 3,
+    parameter L1T_SETS    = 64,   // node L1 per TRV: sets x ways x line
+    parameter L1T_WAYS    = 4,
+    parameter L1I_SETS    = 64,   // triangle L1 per IST
+    parameter L1I_WAYS    = 4,
+    parameter LINE_RECS   = 1,    // 64-byte records per cache line (power of two)
+    parameter L1_PEND     = 64,   // requests in flight per L1 (power of two)
+    parameter MEM_OUTST   = 256,  // line requests in flight on the memory port
+    parameter STALL_SEED  = 0     // verification: random stalls inside (0 = off)
+) (
+    input  wire                          clk,
+    input  wire                          rst,
+    input  wire [31:0]                   cfg_two_base,
+    input  wire [31:0]                   cfg_tri_base,
+    input  wire [RAY_BITS-1:0]           s_ray,
+    input  wire                          s_ray_valid,
+    output wire                          s_ray_ready,
+    output wire [HIT_BITS-1:0]           m_hit,
+    output wire                          m_hit_valid,
+    input  wire                          m_hit_ready,
+    output wire [31:0]                   mem_req_addr,
+    output wire                          mem_req_valid,
+    input  wire                          mem_req_ready,
+    input  wire [LINE_BITS-1:0]          mem_rsp_data,
+    input  wire                          mem_rsp_valid,
+    output wire                          mem_rsp_ready,
+    output wire [2*N_TRV*TR_BITS-1:0]    tr_data,    // {ist, pass} per TRV
+    output wire [2*N_TRV-1:0]            tr_valid,
+    output wire [14*32-1:0]              counters
+);
+
+localparam W     = EXP_W + MAN_W + 1;
+localparam SW    = SLOTS > 1 ? $clog2(SLOTS) : 1;
+localparam TI    = N_TRV > 1 ? $clog2(N_TRV) : 1;
+localparam II    = N_IST > 1 ? $clog2(N_IST) : 1;
+localparam TAG_W = TI + SW;
+localparam TOK_W = SW + 32 + 1 + 32;
+localparam LINE_BITS = 512 * LINE_RECS;
+localparam NP    = N_TRV + N_IST;    // memory ports
+
+`include "tni_bus.vh"
+
+// ---------------------------------------------------------- ray distributor
+// a new ray goes to the first TRV that can take it, starting after the last one
+wire [N_TRV-1:0] trv_ray_ready;
+reg  [TI-1:0]    rd_last;
+reg  [TI-1:0]    rd_pick;
+reg              rd_found;
+integer          ri, rc;
+always @* begin
+    rd_pick  = {TI{1'b0}};
+    rd_found = 1'b0;
+    for (ri = 1; ri <= N_TRV; ri = ri + 1) begin
+        rc = (rd_last + ri) % N_TRV;
+        if (!rd_found && trv_ray_ready[rc]) begin
+            rd_pick  = rc[TI-1:0];
+            rd_found = 1'b1;
+        end
+    end
+end
+assign s_ray_ready = rd_found;
+localparam [TI-1:0] RD_LAST0 = N_TRV - 1;
+always @(posedge clk) begin
+    if (s_ray_valid && rd_found) rd_last <= rd_pick;
+    if (rst) rd_last <= RD_LAST0;
+end
+
+// ------------------------------------------------------------- TRV units
+wire [N_TRV*(JOB_CORE+SW)-1:0] trv_job;
+wire [N_TRV-1:0]               trv_job_valid, trv_job_ready;
+wire [N_TRV*(RES_CORE+SW)-1:0] trv_res;
+wire [N_TRV-1:0]               trv_res_valid, trv_res_ready;
+wire [N_TRV*HIT_BITS-1:0]      trv_hit;
+wire [N_TRV-1:0]               trv_hit_valid, trv_hit_ready;
+wire [N_TRV*8*32-1:0]          trv_cnt;
+wire [NP*32-1:0]               l1_req_addr;
+wire [NP-1:0]                  l1_req_valid, l1_req_ready, l1_rsp_valid, l1_rsp_ready;
+wire [LINE_BITS-1:0]           l1_rsp_data;
+wire [NP*32-1:0]               l1_hits, l1_misses;
+
+genvar g;
+generate
+for (g = 0; g < N_TRV; g = g + 1) begin : g_trv
+    wire [31:0]      nreq_addr;
+    wire [TOK_W-1:0] nreq_user, nrsp_user;
+    wire             nreq_valid, nreq_ready, nrsp_valid, nrsp_ready;
+    wire [511:0]     nrsp_data;
+
+    tni_trv2 #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STACK_DEPTH(STACK_DEPTH), .SLOTS(SLOTS),
+               .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES),
+               .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * g)) u_trv (
+        .clk(clk), .rst(rst), .cfg_two_base(cfg_two_base),
+        .s_ray(s_ray), .s_ray_valid(s_ray_valid && rd_found && rd_pick == g),
+        .s_ray_ready(trv_ray_ready[g]),
+        .node_req_addr(nreq_addr), .node_req_user(nreq_user), .node_req_valid(nreq_valid),
+        .node_req_ready(nreq_ready),
+        .node_rsp_data(nrsp_data), .node_rsp_user(nrsp_user), .node_rsp_valid(nrsp_valid),
+        .node_rsp_ready(nrsp_ready),
+        .m_job(trv_job[g*(JOB_CORE+SW) +: JOB_CORE+SW]), .m_job_valid(trv_job_valid[g]),
+        .m_job_ready(trv_job_ready[g]),
+        .s_res(trv_res[g*(RES_CORE+SW) +: RES_CORE+SW]), .s_res_valid(trv_res_valid[g]),
+        .s_res_ready(trv_res_ready[g]),
+        .m_hit(trv_hit[g*HIT_BITS +: HIT_BITS]), .m_hit_valid(trv_hit_valid[g]),
+        .m_hit_ready(trv_hit_ready[g]),
+        .tr_pass(tr_data[(2*g)*TR_BITS +: TR_BITS]), .tr_pass_valid(tr_valid[2*g]),
+        .tr_ist(tr_data[(2*g+1)*TR_BITS +: TR_BITS]), .tr_ist_valid(tr_valid[2*g+1]),
+        .counters(trv_cnt[g*256 +: 256]));
+
+    tni_l1 #(.REC_BITS(512), .LINE_RECS(LINE_RECS), .SETS(L1T_SETS), .WAYS(L1T_WAYS),
+             .PEND(L1_PEND), .USER_W(TOK_W),
+             .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * g + 2)) u_l1 (
+        .clk(clk), .rst(rst),
+        .s_addr(nreq_addr), .s_user(nreq_user), .s_valid(nreq_valid), .s_ready(nreq_ready),
+        .m_data(nrsp_data), .m_user(nrsp_user), .m_valid(nrsp_valid), .m_ready(nrsp_ready),
+        .mem_req_addr(l1_req_addr[g*32 +: 32]), .mem_req_valid(l1_req_valid[g]),
+        .mem_req_ready(l1_req_ready[g]),
+        .mem_rsp_data(l1_rsp_data), .mem_rsp_valid(l1_rsp_valid[g]), .mem_rsp_ready(l1_rsp_ready[g]),
+        .cnt_hits(l1_hits[g*32 +: 32]), .cnt_misses(l1_misses[g*32 +: 32]));
+end
+endgenerate
+
+// ------------------------------------------------- jobs: TRVs -> ISTs
+wire [JOB_CORE+SW-1:0] job_d;
+wire [TI-1:0]          job_trv;
+wire                   job_valid, job_ready;
+tni_arb #(.N(N_TRV), .WIDTH(JOB_CORE + SW)) u_job_arb (
+    .clk(clk), .rst(rst), .s_data(trv_job), .s_valid(trv_job_valid), .s_ready(trv_job_ready),
+    .m_data(job_d), .m_index(job_trv), .m_valid(job_valid), .m_ready(job_ready));
+// the job's tag is {TRV, slot}
+wire [JOB_CORE+TAG_W-1:0] job_tagged = {job_trv, job_d};
+
+wire [N_IST-1:0] ist_job_ready;
+reg  [II-1:0]    ji_pick;
+reg              ji_found;
+integer          jk;
+always @* begin
+    ji_pick  = {II{1'b0}};
+    ji_found = 1'b0;
+    for (jk = 0; jk < N_IST; jk = jk + 1)
+        if (!ji_found && ist_job_ready[jk]) begin
+            ji_pick  = jk[II-1:0];
+            ji_found = 1'b1;
+        end
+end
+assign job_ready = ji_found;
+
+// ------------------------------------------------------------- IST units
+wire [N_IST*(RES_CORE+TAG_W)-1:0] ist_res;
+wire [N_IST-1:0]                  ist_res_valid;
+wire [N_IST*N_TRV-1:0]            ist_res_ready_to;   // [k*N_TRV + i]
+wire [N_IST*32-1:0]               ist_tests, ist_jobs;
+
+generate
+for (g = 0; g < N_IST; g = g + 1) begin : g_ist
+    wire [31:0]  treq_addr;
+    wire         treq_user, treq_valid, treq_ready, trsp_user, trsp_valid, trsp_ready;
+    wire [511:0] trsp_data;
+
+    tni_ist #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TRI_TEST(TRI_TEST), .IST_STAGES(IST_STAGES),
+              .TAG_W(TAG_W)) u_ist (
+        .clk(clk), .rst(rst), .cfg_tri_base(cfg_tri_base),
+        .s_job(job_tagged), .s_job_valid(job_valid && ji_found && ji_pick == g),
+        .s_job_ready(ist_job_ready[g]),
+        .tri_req_addr(treq_addr), .tri_req_user(treq_user), .tri_req_valid(treq_valid),
+        .tri_req_ready(treq_ready),
+        .tri_rsp_data(trsp_data), .tri_rsp_user(trsp_user), .tri_rsp_valid(trsp_valid),
+        .tri_rsp_ready(trsp_ready),
+        .m_res(ist_res[g*(RES_CORE+TAG_W) +: RES_CORE+TAG_W]), .m_res_valid(ist_res_valid[g]),
+        .m_res_ready(|ist_res_ready_to[g*N_TRV +: N_TRV]),
+        .cnt_tests(ist_tests[g*32 +: 32]), .cnt_jobs(ist_jobs[g*32 +: 32]));
+
+    tni_l1 #(.REC_BITS(512), .LINE_RECS(LINE_RECS), .SETS(L1I_SETS), .WAYS(L1I_WAYS),
+             .PEND(L1_PEND), .USER_W(1),
+             .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * (N_TRV + g) + 5)) u_l1 (
+        .clk(clk), .rst(rst),
+        .s_addr(treq_addr), .s_user(treq_user), .s_valid(treq_valid), .s_ready(treq_ready),
+        .m_data(trsp_data), .m_user(trsp_user), .m_valid(trsp_valid), .m_ready(trsp_ready),
+        .mem_req_addr(l1_req_addr[(N_TRV+g)*32 +: 32]), .mem_req_valid(l1_req_valid[N_TRV+g]),
+        .mem_req_ready(l1_req_ready[N_TRV+g]),
+        .mem_rsp_data(l1_rsp_data), .mem_rsp_valid(l1_rsp_valid[N_TRV+g]),
+        .mem_rsp_ready(l1_rsp_ready[N_TRV+g]),
+        .cnt_hits(l1_hits[(N_TRV+g)*32 +: 32]), .cnt_misses(l1_misses[(N_TRV+g)*32 +: 32]));
+end
+endgenerate
+
+// -------------------------------------------- results: ISTs -> their TRV
+generate
+for (g = 0; g < N_TRV; g = g + 1) begin : g_res
+    wire [N_IST*(RES_CORE+SW)-1:0] in_d;
+    wire [N_IST-1:0]               in_v, in_r;
+    /* verilator lint_off UNUSEDSIGNAL */
+    wire [II-1:0]                  unused_idx;
+    /* verilator lint_on UNUSEDSIGNAL */
+    genvar k;
+    for (k = 0; k < N_IST; k = k + 1) begin : g_in
+        wire [RES_CORE+TAG_W-1:0] r = ist_res[k*(RES_CORE+TAG_W) +: RES_CORE+TAG_W];
+        wire [TI-1:0] dest = r[RES_CORE + SW +: TI];
+        assign in_d[k*(RES_CORE+SW) +: RES_CORE+SW] = r[RES_CORE+SW-1:0];
+        assign in_v[k] = ist_res_valid[k] && (N_TRV == 1 || dest == g);
+        assign ist_res_ready_to[k*N_TRV + g] = in_r[k];
+    end
+    tni_arb #(.N(N_IST), .WIDTH(RES_CORE + SW)) u_res_arb (
+        .clk(clk), .rst(rst), .s_data(in_d), .s_valid(in_v), .s_ready(in_r),
+        .m_data(trv_res[g*(RES_CORE+SW) +: RES_CORE+SW]), .m_index(unused_idx),
+        .m_valid(trv_res_valid[g]), .m_ready(trv_res_ready[g]));
+end
+endgenerate
+
+// ---------------------------------------------------------------- hits
+/* verilator lint_off UNUSEDSIGNAL */
+wire [TI-1:0] unused_hit_idx;
+/* verilator lint_on UNUSEDSIGNAL */
+tni_arb #(.N(N_TRV), .WIDTH(HIT_BITS)) u_hit_arb (
+    .clk(clk), .rst(rst), .s_data(trv_hit), .s_valid(trv_hit_valid), .s_ready(trv_hit_ready),
+    .m_data(m_hit), .m_index(unused_hit_idx), .m_valid(m_hit_valid), .m_ready(m_hit_ready));
+
+// -------------------------------------------------------------- memory
+tni_mem_arb #(.N(NP), .ADDR_W(32), .LINE_BITS(LINE_BITS), .OUTST(MEM_OUTST)) u_mem_arb (
+    .clk(clk), .rst(rst),
+    .s_req_addr(l1_req_addr), .s_req_valid(l1_req_valid), .s_req_ready(l1_req_ready),
+    .s_rsp_data(l1_rsp_data), .s_rsp_valid(l1_rsp_valid), .s_rsp_ready(l1_rsp_ready),
+    .m_req_addr(mem_req_addr), .m_req_valid(mem_req_valid), .m_req_ready(mem_req_ready),
+    .m_rsp_data(mem_rsp_data), .m_rsp_valid(mem_rsp_valid), .m_rsp_ready(mem_rsp_ready));
+
+// ------------------------------------------------------------- counters
+reg [32*14-1:0] sum;
+integer ci, cu;
+always @* begin
+    sum = {32*14{1'b0}};
+    for (cu = 0; cu < N_TRV; cu = cu + 1) begin
+        for (ci = 0; ci < 8; ci = ci + 1)
+            sum[ci*32 +: 32] = sum[ci*32 +: 32] + trv_cnt[cu*256 + ci*32 +: 32];
+        sum[10*32 +: 32] = sum[10*32 +: 32] + l1_hits[cu*32 +: 32];
+        sum[11*32 +: 32] = sum[11*32 +: 32] + l1_misses[cu*32 +: 32];
+    end
+    for (cu = 0; cu < N_IST; cu = cu + 1) begin
+        sum[8*32 +: 32]  = sum[8*32 +: 32] + ist_tests[cu*32 +: 32];
+        sum[9*32 +: 32]  = sum[9*32 +: 32] + ist_jobs[cu*32 +: 32];
+        sum[12*32 +: 32] = sum[12*32 +: 32] + l1_hits[(N_TRV+cu)*32 +: 32];
+        sum[13*32 +: 32] = sum[13*32 +: 32] + l1_misses[(N_TRV+cu)*32 +: 32];
+    end
+end
+assign counters = sum;
+
+endmodule
+
+`resetall

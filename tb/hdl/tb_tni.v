@@ -1,0 +1,270 @@
+`resetall
+`timescale 1ns / 1ps
+`default_nettype none
+
+// Behavioural bench around tni_top (not synthesised): DRAM timing model, ray
+// source and hit sink, and the step-trace writer.  Python (cocotb) only sets
+// the run up, starts it and polls `done`; nothing here wakes Python per cycle.
+//
+// Plusargs: +mem=<hex words> (the model's memory image), +rays=<hex words>
+// (layout RAY records), +hits=<out file>, +trace=<out file> (optional).
+// Inputs set by cocotb before `start`: n_rays, cfg bases, DRAM latency,
+// cycles per line, jitter, stall percentages, seed.
+//
+// DRAM: a request is accepted while fewer than 512 are in flight; line k of a
+// burst occupies the data bus for `dram_cpl` cycles (bandwidth) and arrives
+// `dram_lat` cycles after its bus slot, plus a random jitter of up to
+// `dram_jit` cycles; responses stay in request order.
+module tb_tni #(
+    parameter EXP_W       = 8,
+    parameter MAN_W       = 23,
+    parameter N_TRV       = 4,
+    parameter N_IST       = 1,
+    parameter STACK_DEPTH = 8,
+    parameter SLOTS       = 32,
+    parameter TRI_TEST    = 0,
+    parameter DIRECTED    = 1,
+    parameter BOX_ULPS    = 2,
+    parameter L1T_SETS    = 64,
+    parameter L1T_WAYS    = 4,
+    parameter L1I_SETS    = 64,
+    parameter L1I_WAYS    = 4,
+    parameter LINE_RECS   = 1,
+    parameter STALL_SEED  = 0,
+    parameter MEM_WORDS   = 1 << 22,   // DRAM size in 32-bit words
+    parameter MAX_RAYS    = 1 << 16
+) (
+    input  wire        clk,
+    input  wire        rst,
+    input  wire        start,
+    input  wire [31:0] n_rays,
+    input  wire [31:0] cfg_two_base,
+    input  wire [31:0] cfg_tri_base,
+    input  wire [31:0] dram_lat,
+    input  wire [31:0] dram_cpl,
+    input  wire [31:0] dram_jit,
+    input  wire [31:0] src_stall_pct,
+    input  wire [31:0] sink_stall_pct,
+    input  wire [31:0] seed,
+    output reg         done,
+    output reg  [31:0] hits_done,
+    output reg  [63:0] cycle,
+    output reg  [63:0] first_cycle,
+    output reg  [63:0] last_cycle,
+    output reg  [63:0] dram_lines,
+    output wire [14*32-1:0] counters
+);
+
+localparam W = EXP_W + MAN_W + 1;
+localparam LINE_BITS  = 512 * LINE_RECS;
+localparam LINE_WORDS = LINE_BITS / 32;
+
+`include "tni_layout.vh"
+`include "tni_bus.vh"
+
+// ------------------------------------------------------------ memories
+reg [31:0] mem  [0:MEM_WORDS-1];
+reg [31:0] rays [0:MAX_RAYS*TNI_RAY_WORDS-1];
+integer fd_hits, fd_trace;
+reg [8*512-1:0] path;
+
+initial begin
+    if ($value$plusargs("mem=%s", path)) $readmemh(path, mem);
+    if ($value$plusargs("rays=%s", path)) $readmemh(path, rays);
+    fd_hits = 0;
+    fd_trace = 0;
+    if ($value$plusargs("hits=%s", path)) fd_hits = $fopen(path, "w");
+    if ($value$plusargs("trace=%s", path)) fd_trace = $fopen(path, "w");
+end
+
+// ------------------------------------------------------------- the unit
+wire [RAY_BITS-1:0]  s_ray;
+reg                  s_ray_valid;
+wire                 s_ray_ready;
+wire [HIT_BITS-1:0]  m_hit;
+wire                 m_hit_valid;
+reg                  m_hit_ready;
+wire [31:0]          mem_req_addr;
+wire                 mem_req_valid, mem_req_ready;
+reg  [LINE_BITS-1:0] mem_rsp_data;
+wire                 mem_rsp_valid, mem_rsp_ready;
+wire [2*N_TRV*TR_BITS-1:0] tr_data;
+wire [2*N_TRV-1:0]   tr_valid;
+
+tni_top #(.EXP_W(EXP_W), .MAN_W(MAN_W), .N_TRV(N_TRV), .N_IST(N_IST), .STACK_DEPTH(STACK_DEPTH),
+          .SLOTS(SLOTS), .TRI_TEST(TRI_TEST), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS),
+          .L1T_SETS(L1T_SETS), .L1T_WAYS(L1T_WAYS), .L1I_SETS(L1I_SETS), .L1I_WAYS(L1I_WAYS),
+          .LINE_RECS(LINE_RECS), .STALL_SEED(STALL_SEED)) dut (
+    .clk(clk), .rst(rst), .cfg_two_base(cfg_two_base), .cfg_tri_base(cfg_tri_base),
+    .s_ray(s_ray), .s_ray_valid(s_ray_valid), .s_ray_ready(s_ray_ready),
+    .m_hit(m_hit), .m_hit_valid(m_hit_valid), .m_hit_ready(m_hit_ready),
+    .mem_req_addr(mem_req_addr), .mem_req_valid(mem_req_valid), .mem_req_ready(mem_req_ready),
+    .mem_rsp_data(mem_rsp_data), .mem_rsp_valid(mem_rsp_valid), .mem_rsp_ready(mem_rsp_ready),
+    .tr_data(tr_data), .tr_valid(tr_valid), .counters(counters));
+
+// ----------------------------------------------------------- ray source
+reg        running;
+reg [31:0] next_ray;
+wire [31:0] rw = next_ray * TNI_RAY_WORDS;
+function [W-1:0] rf;
+    input [31:0] word;
+    rf = word[W-1:0];
+endfunction
+assign s_ray[RB_ID +: 32]    = rays[rw + TNI_RAY_ID_W];
+assign s_ray[RB_ANY]         = rays[rw + TNI_RAY_KIND_W][TNI_RAY_KIND_LSB];
+assign s_ray[RB_K +: 6]      = {rays[rw + TNI_RAY_KZ_W][TNI_RAY_KZ_LSB +: 2],
+                                rays[rw + TNI_RAY_KY_W][TNI_RAY_KY_LSB +: 2],
+                                rays[rw + TNI_RAY_KX_W][TNI_RAY_KX_LSB +: 2]};
+assign s_ray[RB_ORG +: 3*W]  = {rf(rays[rw + TNI_RAY_ORG_Z_W]), rf(rays[rw + TNI_RAY_ORG_Y_W]), rf(rays[rw + TNI_RAY_ORG_X_W])};
+assign s_ray[RB_DIR +: 3*W]  = {rf(rays[rw + TNI_RAY_DIR_Z_W]), rf(rays[rw + TNI_RAY_DIR_Y_W]), rf(rays[rw + TNI_RAY_DIR_X_W])};
+assign s_ray[RB_INV +: 3*W]  = {rf(rays[rw + TNI_RAY_INV_Z_W]), rf(rays[rw + TNI_RAY_INV_Y_W]), rf(rays[rw + TNI_RAY_INV_X_W])};
+assign s_ray[RB_TMIN +: W]   = rf(rays[rw + TNI_RAY_TMIN_W]);
+assign s_ray[RB_TMAX +: W]   = rf(rays[rw + TNI_RAY_TMAX_W]);
+assign s_ray[RB_SHEAR +: 3*W] = {rf(rays[rw + TNI_RAY_SHEAR_Z_W]), rf(rays[rw + TNI_RAY_SHEAR_Y_W]), rf(rays[rw + TNI_RAY_SHEAR_X_W])};
+
+// xorshift32 generators, one per random decision, stepped every cycle
+function [31:0] xs32;
+    input [31:0] x;
+    reg   [31:0] y;
+    begin
+        y = x ^ (x << 13);
+        y = y ^ (y >> 17);
+        xs32 = y ^ (y << 5);
+    end
+endfunction
+reg [31:0] rng_src, rng_sink, rng_dram;
+always @(posedge clk) begin
+    rng_src  <= xs32(rng_src);
+    rng_sink <= xs32(rng_sink);
+    rng_dram <= xs32(rng_dram);
+    if (rst) begin
+        rng_src  <= seed ^ 32'h1234_5679;
+        rng_sink <= seed ^ 32'h9E37_79B9;
+        rng_dram <= seed ^ 32'h7F4A_7C15;
+    end
+end
+wire src_stall  = (rng_src % 100) < src_stall_pct;
+wire sink_stall = (rng_sink % 100) < sink_stall_pct;
+
+always @(posedge clk) begin
+    cycle <= cycle + 1;
+    if (start && !running && !done) begin
+        running     <= 1'b1;
+        next_ray    <= 0;
+        s_ray_valid <= 1'b0;
+        if (fd_hits != 0) $fdisplay(fd_hits, "# start");
+        if (fd_trace != 0) $fdisplay(fd_trace, "# start");
+    end
+    if (running) begin
+        // a ray once offered stays offered until taken
+        if (s_ray_valid && s_ray_ready) begin
+            if (first_cycle == 64'hFFFF_FFFF_FFFF_FFFF) first_cycle <= cycle;
+            next_ray <= next_ray + 1;
+            s_ray_valid <= (next_ray + 1 < n_rays) && !src_stall;
+        end else if (!s_ray_valid) begin
+            s_ray_valid <= (next_ray < n_rays) && !src_stall;
+        end
+    end
+    // hit sink
+    m_hit_ready <= !sink_stall;
+    if (m_hit_valid && m_hit_ready) begin
+        if (fd_hits != 0)
+            $fdisplay(fd_hits, "%h %h %h %h %h %h", m_hit[HB_ID +: 32], m_hit[HB_HIT],
+                      m_hit[HB_PRIM +: 32], m_hit[HB_T +: W], m_hit[HB_U +: W], m_hit[HB_V +: W]);
+        hits_done  <= hits_done + 1;
+        last_cycle <= cycle;
+        if (hits_done + 1 == n_rays) begin
+            done <= 1'b1;
+            running <= 1'b0;
+            if (fd_hits != 0) $fflush(fd_hits);
+            if (fd_trace != 0) $fflush(fd_trace);
+        end
+    end
+    if (rst) begin
+        running     <= 1'b0;
+        done        <= 1'b0;
+        s_ray_valid <= 1'b0;
+        m_hit_ready <= 1'b0;
+        hits_done   <= 0;
+        next_ray    <= 0;
+        cycle       <= 0;
+        first_cycle <= 64'hFFFF_FFFF_FFFF_FFFF;
+        last_cycle  <= 0;
+    end
+end
+
+// ------------------------------------------------- +debug: bench events
+reg debug;
+initial begin
+    debug = $test$plusargs("debug");
+    if (debug) $display("tb_tni: debug on");
+end
+always @(posedge clk)
+    if (debug && cycle < 20)
+        $display("%0d: rst %b start %b running %b valid %b ready %b n %0d", cycle, rst, start,
+                 running, s_ray_valid, s_ray_ready, n_rays);
+always @(posedge clk)
+    if (debug && !rst) begin
+        if (s_ray_valid && s_ray_ready) $display("%0d: ray %0d in", cycle, s_ray[RB_ID +: 32]);
+        if (mem_req_valid && mem_req_ready) $display("%0d: mem req %h", cycle, mem_req_addr);
+        if (mem_rsp_valid && mem_rsp_ready) $display("%0d: mem rsp", cycle);
+        if (m_hit_valid && m_hit_ready) $display("%0d: hit ray %0d", cycle, m_hit[HB_ID +: 32]);
+    end
+
+// ---------------------------------------------------------- step traces
+integer ti;
+always @(posedge clk)
+    if (fd_trace != 0 && !rst)
+        for (ti = 0; ti < 2 * N_TRV; ti = ti + 1)
+            if (tr_valid[ti])
+                $fdisplay(fd_trace, "%h %h %h %h %h %h %h %h",
+                          tr_data[ti*TR_BITS + TB_RAY +: 32], tr_data[ti*TR_BITS + TB_KIND +: 3],
+                          tr_data[ti*TR_BITS + TB_NODE +: 32], tr_data[ti*TR_BITS + TB_HITS +: 8],
+                          tr_data[ti*TR_BITS + TB_ACT +: 8], tr_data[ti*TR_BITS + TB_NEXT +: 32],
+                          tr_data[ti*TR_BITS + TB_NPOP +: 8], cycle[31:0]);
+
+// ---------------------------------------------------------------- DRAM
+localparam QD = 512;
+reg [31:0] q_addr  [0:QD-1];
+reg [63:0] q_ready [0:QD-1];
+reg [9:0]  q_wr, q_rd;
+reg [63:0] bus_free;     // first cycle the data bus is free
+reg [63:0] last_ready;
+wire [9:0] q_used = q_wr - q_rd;
+assign mem_req_ready = q_used < QD;
+assign mem_rsp_valid = (q_used != 0) && (cycle >= q_ready[q_rd[8:0]]);
+
+reg [63:0] slot_t, ready_t;
+wire [31:0] jit = (dram_jit == 32'd0) ? 32'd0 : rng_dram % (dram_jit + 32'd1);
+integer mw;
+always @* begin
+    for (mw = 0; mw < LINE_WORDS; mw = mw + 1)
+        mem_rsp_data[mw*32 +: 32] = mem[(q_addr[q_rd[8:0]] >> 2) + mw];
+end
+
+always @(posedge clk) begin
+    if (mem_req_valid && mem_req_ready) begin
+        slot_t  = (bus_free > cycle) ? bus_free : cycle;
+        ready_t = slot_t + dram_cpl + dram_lat + {32'd0, jit};
+        if (ready_t < last_ready) ready_t = last_ready;
+        q_addr[q_wr[8:0]]  <= mem_req_addr;
+        q_ready[q_wr[8:0]] <= ready_t;
+        q_wr       <= q_wr + 1;
+        bus_free   <= slot_t + dram_cpl;
+        last_ready <= ready_t;
+        dram_lines <= dram_lines + 1;
+    end
+    if (mem_rsp_valid && mem_rsp_ready)
+        q_rd <= q_rd + 1;
+    if (rst) begin
+        q_wr       <= 0;
+        q_rd       <= 0;
+        bus_free   <= 0;
+        last_ready <= 0;
+        dram_lines <= 0;
+    end
+end
+
+endmodule
+
+`resetall

@@ -1,0 +1,93 @@
+"""cocotb side of a T&I run: clock, reset, start, poll `done`; nothing per cycle.
+
+The host (tb/tni/host.py) writes the memory image and the rays, and passes the
+run as JSON in TNI_RUN; this test writes the cycle counts and counters back to
+the JSON file named there.  A run may reset the unit in the middle of the frame
+(`reset_at` cycles after the start) and then trace the whole frame again.
+"""
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+
+import cocotb
+from cocotb.clock import Clock
+from cocotb.triggers import ClockCycles, Timer
+
+COUNTERS = ["trv_passes", "bt_passes", "pushes", "pops", "stack_drops", "ist_jobs", "rays_done",
+            "rays_overflowed", "tri_tests", "ist_jobs_taken", "node_l1_hits", "node_l1_misses",
+            "tri_l1_hits", "tri_l1_misses"]
+PERIOD_NS = 2  # 500 MHz
+
+
+async def _reset(dut, cycles=8):
+    dut.rst.value = 1
+    dut.start.value = 0
+    await ClockCycles(dut.clk, cycles)
+    dut.rst.value = 0
+    await ClockCycles(dut.clk, 1)
+
+
+@cocotb.test()
+async def frame(dut):
+    run = json.loads(os.environ["TNI_RUN"])
+    cocotb.start_soon(Clock(dut.clk, PERIOD_NS, unit="ns").start())
+    for name in ("n_rays", "cfg_two_base", "cfg_tri_base", "dram_lat", "dram_cpl", "dram_jit",
+                 "src_stall_pct", "sink_stall_pct", "seed"):
+        getattr(dut, name).value = int(run[name])
+    n = int(run["n_rays"])
+    poll = int(run.get("poll_cycles", 20000))
+    max_cycles = int(run.get("max_cycles", 200 * n + 100000))
+    t0 = time.time()
+    await _reset(dut)
+    resets = 0
+    if run.get("reset_at"):
+        dut.start.value = 1
+        await ClockCycles(dut.clk, int(run["reset_at"]))
+        resets = 1
+        partial = int(dut.hits_done.value)
+        await _reset(dut)
+        print(f"reset after {run['reset_at']} cycles with {partial} of {n} rays answered",
+              file=sys.stderr)
+    dut.start.value = 1
+    sim_cycles = 0
+    last_print = 0.0
+    timeout = False
+    stuck_limit = int(run.get("stuck_cycles", 200000))
+    last_done, last_change = -1, 0
+    while not int(dut.done.value):
+        await Timer(poll * PERIOD_NS, unit="ns")
+        sim_cycles += poll
+        now = time.time()
+        if run.get("progress") and now - last_print > 2.0:
+            done = int(dut.hits_done.value)
+            rate = sim_cycles / max(now - t0, 1e-9)
+            print(f"\r  rtl {done}/{n} rays, {sim_cycles} cycles, {rate / 1e3:.0f}K cycles/s",
+                  end="", file=sys.stderr, flush=True)
+            last_print = now
+        done_now = int(dut.hits_done.value)
+        if done_now != last_done:
+            last_done, last_change = done_now, sim_cycles
+        if sim_cycles > max_cycles or sim_cycles - last_change > stuck_limit:
+            timeout = True
+            break
+    if run.get("progress"):
+        print(file=sys.stderr)
+    wall = time.time() - t0
+    cnt = int(dut.counters.value)
+    out = {
+        "timeout": timeout,
+        "hits_done": int(dut.hits_done.value),
+        "first_cycle": int(dut.first_cycle.value),
+        "last_cycle": int(dut.last_cycle.value),
+        "cycle": int(dut.cycle.value),
+        "dram_lines": int(dut.dram_lines.value),
+        "resets": resets,
+        "wall_s": wall,
+        "counters": {k: (cnt >> (32 * i)) & 0xFFFFFFFF for i, k in enumerate(COUNTERS)},
+    }
+    with open(run["result"], "w") as fh:
+        json.dump(out, fh)
+    assert not timeout, f"no answer for every ray after {max_cycles} cycles ({out['hits_done']} of {n})"
