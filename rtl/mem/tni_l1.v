@@ -13,6 +13,11 @@
 // still on its way (hit under miss) or when a later miss has reused the way.
 // Misses to a line already allocated are hits, so a line is fetched once.
 //
+// At most MSHR misses are outstanding, and their fills wait in a FIFO of MSHR
+// lines, so the cache always takes a memory response at once: responses on the
+// shared, in-order memory port never wait for a stalled consumer of another
+// cache (that would deadlock the TRV-IST loop).
+//
 // A record is REC_BITS wide and aligned; a line holds LINE_RECS records.
 module tni_l1 #(
     parameter ADDR_W     = 32,   // byte address bits
@@ -21,6 +26,7 @@ module tni_l1 #(
     parameter SETS       = 64,   // sets (power of two)
     parameter WAYS       = 4,    // ways
     parameter PEND       = 64,   // pending requests (power of two): hides memory latency
+    parameter MSHR       = 16,   // outstanding misses (power of two)
     parameter USER_W     = 1,    // request sideband, returned with the data
     parameter STALL_SEED = 0     // verification: random stalls on the output (tni_fifo)
 ) (
@@ -101,10 +107,12 @@ wire mq_ready;
 /* verilator lint_off UNUSEDSIGNAL */
 wire [2:0] mq_count;
 /* verilator lint_on UNUSEDSIGNAL */
-assign s_ready = pend_ready && (hit || mq_ready);
+reg  [$clog2(MSHR):0] misses_out;    // issued and not yet handed out
+wire miss_room = misses_out != MSHR[$clog2(MSHR):0];
+assign s_ready = pend_ready && (hit || (mq_ready && miss_room));
 tni_fifo #(.WIDTH(ADDR_W), .DEPTH(4)) u_mreq (
     .clk(clk), .rst(rst),
-    .s_data({s_addr[ADDR_W-1:LB], {LB{1'b0}}}), .s_valid(s_valid && pend_ready && !hit),
+    .s_data({s_addr[ADDR_W-1:LB], {LB{1'b0}}}), .s_valid(s_valid && pend_ready && !hit && miss_room),
     .s_ready(mq_ready),
     .m_data(mem_req_addr), .m_valid(mem_req_valid), .m_ready(mem_req_ready), .count(mq_count));
 
@@ -149,16 +157,30 @@ wire [WB-1:0]                h_way  = q_out[WB + QB + USER_W - 1 -: WB];
 wire [QB-1:0]                h_rec  = q_out[QB + USER_W - 1 -: QB];
 wire [USER_W-1:0]            h_user = q_out[USER_W-1:0];
 
-wire [LINE_BITS-1:0] line = h_hit ? data[h_set * WAYS + h_way] : mem_rsp_data;
-wire                 out_valid = q_valid && (h_hit || mem_rsp_valid);
+// fills, in order, until their miss reaches the head
+wire [LINE_BITS-1:0] fill;
+wire                 fill_valid;
+/* verilator lint_off UNUSEDSIGNAL */
+wire [$clog2(MSHR):0] fill_count;
+/* verilator lint_on UNUSEDSIGNAL */
 wire                 out_ready;
+wire                 fill_pop = q_valid && !h_hit && fill_valid && out_ready;
+tni_fifo #(.WIDTH(LINE_BITS), .DEPTH(MSHR)) u_fill (
+    .clk(clk), .rst(rst),
+    .s_data(mem_rsp_data), .s_valid(mem_rsp_valid), .s_ready(mem_rsp_ready),
+    .m_data(fill), .m_valid(fill_valid), .m_ready(fill_pop), .count(fill_count));
 
-assign q_ready       = out_valid && out_ready;
-assign mem_rsp_ready = q_valid && !h_hit && out_ready;
+wire [LINE_BITS-1:0] line = h_hit ? data[h_set * WAYS + h_way] : fill;
+wire                 out_valid = q_valid && (h_hit || fill_valid);
 
-always @(posedge clk)
-    if (q_valid && !h_hit && mem_rsp_valid && out_ready)
-        data[h_set * WAYS + h_way] <= mem_rsp_data;
+assign q_ready = out_valid && out_ready;
+
+always @(posedge clk) begin
+    if (fill_pop)
+        data[h_set * WAYS + h_way] <= fill;
+    misses_out <= misses_out + {{$clog2(MSHR){1'b0}}, fire && !hit} - {{$clog2(MSHR){1'b0}}, fill_pop};
+    if (rst) misses_out <= 0;
+end
 
 // register the output: the data array read ends here
 tni_skid #(.WIDTH(REC_BITS + USER_W)) u_out (
