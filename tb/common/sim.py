@@ -17,6 +17,7 @@ RTL = ROOT / "rtl"
 TB_HDL = ROOT / "tb" / "hdl"
 BUILD = ROOT / "sim_build" / "tb"
 WAVES_LIST = BUILD / "waves.txt"
+CXX_OPT = os.environ.get("TNI_CXX_OPT", "-O2")   # C++ optimisation of Verilator models
 
 
 def rtl_sources(*names: str) -> list[Path]:
@@ -55,7 +56,10 @@ def all_rtl_modules() -> list[str]:
 
 def run(*, sim: str, toplevel: str, modules: list[str], test_module: str, parameters: dict,
         build_id: str, extra_env: dict | None = None, testcase=None,
-        plusargs: list[str] | None = None, quiet: bool = True) -> Path:
+        plusargs: list[str] | None = None, quiet: bool = True, public: bool = True) -> Path:
+    """public=False (Verilator): only the top-level ports are visible to cocotb.  The
+    runner's --public-flat-rw makes Verilator re-evaluate all combinational logic on
+    every eval() call; benches that touch only ports run about twice as fast without."""
     from cocotb_tools.runner import get_runner
 
     if sim == "verilator":
@@ -72,15 +76,27 @@ def run(*, sim: str, toplevel: str, modules: list[str], test_module: str, parame
         # calls make itself, so the fix goes in as a command-line variable via MAKEFLAGS.
         mf = os.environ.get("MAKEFLAGS", "")
         if "CFG_CXXFLAGS_PCH_I" not in mf:
-            os.environ["MAKEFLAGS"] = (mf + " CFG_CXXFLAGS_PCH_I=-include").strip()
+            mf += " CFG_CXXFLAGS_PCH_I=-include"
+        # the wheel compiles the model with -Os; -O2 simulates the big benches faster
+        if "OPT_FAST" not in mf:
+            mf += f" OPT_FAST={CXX_OPT} OPT_GLOBAL={CXX_OPT}"
+        os.environ["MAKEFLAGS"] = mf.strip()
         # with waves the runner adds --trace (VCD); FST would need liblz4-dev
+        if not public:
+            build_args.append("--no-public-flat-rw")
+            vlt = TB_HDL / f"{toplevel}.vlt"   # what stays visible
+            if vlt.exists():
+                build_args.append(str(vlt))
     sources = rtl_sources(*modules)
     # the runner does not notice edited sources: rebuild when any input changed
-    h = hashlib.sha256(repr((toplevel, sorted(parameters.items()), build_args)).encode())
-    for f in sources + sorted((RTL / "include").glob("*.vh")):
+    h = hashlib.sha256(repr((toplevel, sorted(parameters.items()), build_args,
+                             CXX_OPT if sim == "verilator" else "")).encode())
+    for f in sources + sorted((RTL / "include").glob("*.vh")) + sorted(TB_HDL.glob("*.vlt")):
         h.update(f.read_bytes())
     stamp = build_dir / "inputs.sha256"
     stale = not stamp.exists() or stamp.read_text() != h.hexdigest()
+    if stale and build_dir.exists():
+        shutil.rmtree(build_dir)   # make would keep objects compiled with other flags
     runner.build(
         sources=sources, includes=[RTL / "include"], hdl_toplevel=toplevel,
         parameters=parameters, build_dir=build_dir, build_args=build_args, timescale=("1ns", "1ps"),

@@ -35,17 +35,17 @@ module tb_tni #(
     parameter MAX_RAYS    = 1 << 16
 ) (
     input  wire        clk,
-    input  wire        rst,
-    input  wire        start,
-    input  wire [31:0] n_rays,
-    input  wire [31:0] cfg_two_base,
-    input  wire [31:0] cfg_tri_base,
-    input  wire [31:0] dram_lat,
-    input  wire [31:0] dram_cpl,
-    input  wire [31:0] dram_jit,
-    input  wire [31:0] src_stall_pct,
-    input  wire [31:0] sink_stall_pct,
-    input  wire [31:0] seed,
+    input  wire        rst_in,
+    input  wire        start_in,
+    input  wire [31:0] n_rays_in,
+    input  wire [31:0] cfg_two_base_in,
+    input  wire [31:0] cfg_tri_base_in,
+    input  wire [31:0] dram_lat_in,
+    input  wire [31:0] dram_cpl_in,
+    input  wire [31:0] dram_jit_in,
+    input  wire [31:0] src_stall_pct_in,
+    input  wire [31:0] sink_stall_pct_in,
+    input  wire [31:0] seed_in,
     output reg         done,
     output reg  [31:0] hits_done,
     output reg  [63:0] cycle,
@@ -61,6 +61,26 @@ localparam LINE_WORDS = LINE_BITS / 32;
 
 `include "tni_layout.vh"
 `include "tni_bus.vh"
+
+
+// Every input is registered once: Verilator then evaluates no logic of the unit
+// when cocotb touches an input (clk excepted), which doubles the simulation speed.
+reg        rst, start;
+reg [31:0] n_rays, cfg_two_base, cfg_tri_base, dram_lat, dram_cpl, dram_jit;
+reg [31:0] src_stall_pct, sink_stall_pct, seed;
+always @(posedge clk) begin
+    rst            <= rst_in;
+    start          <= start_in;
+    n_rays         <= n_rays_in;
+    cfg_two_base   <= cfg_two_base_in;
+    cfg_tri_base   <= cfg_tri_base_in;
+    dram_lat       <= dram_lat_in;
+    dram_cpl       <= dram_cpl_in;
+    dram_jit       <= dram_jit_in;
+    src_stall_pct  <= src_stall_pct_in;
+    sink_stall_pct <= sink_stall_pct_in;
+    seed           <= seed_in;
+end
 
 // ------------------------------------------------------------ memories
 reg [31:0] mem  [0:MEM_WORDS-1];

@@ -23,10 +23,10 @@ PERIOD_NS = 2  # 500 MHz
 
 
 async def _reset(dut, cycles=8):
-    dut.rst.value = 1
-    dut.start.value = 0
+    dut.rst_in.value = 1
+    dut.start_in.value = 0
     await ClockCycles(dut.clk, cycles)
-    dut.rst.value = 0
+    dut.rst_in.value = 0
     await ClockCycles(dut.clk, 1)
 
 
@@ -36,7 +36,7 @@ async def frame(dut):
     cocotb.start_soon(Clock(dut.clk, PERIOD_NS, unit="ns").start())
     for name in ("n_rays", "cfg_two_base", "cfg_tri_base", "dram_lat", "dram_cpl", "dram_jit",
                  "src_stall_pct", "sink_stall_pct", "seed"):
-        getattr(dut, name).value = int(run[name])
+        getattr(dut, name + "_in").value = int(run[name])
     n = int(run["n_rays"])
     poll = int(run.get("poll_cycles", 20000))
     max_cycles = int(run.get("max_cycles", 200 * n + 100000))
@@ -44,14 +44,14 @@ async def frame(dut):
     await _reset(dut)
     resets = 0
     if run.get("reset_at"):
-        dut.start.value = 1
+        dut.start_in.value = 1
         await ClockCycles(dut.clk, int(run["reset_at"]))
         resets = 1
         partial = int(dut.hits_done.value)
         await _reset(dut)
         print(f"reset after {run['reset_at']} cycles with {partial} of {n} rays answered",
               file=sys.stderr)
-    dut.start.value = 1
+    dut.start_in.value = 1
     sim_cycles = 0
     last_print = 0.0
     timeout = False

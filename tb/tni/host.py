@@ -282,7 +282,7 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
         plus.append(f"+trace={trace_path}")
     sim.run(sim=cfg.sim, toplevel="tb_tni", modules=["tb_tni", *sim.all_rtl_modules()],
             test_module="tb.tni.frame", parameters=cfg.parameters(), build_id=cfg.build_id(),
-            extra_env={"TNI_RUN": json.dumps(run)}, plusargs=plus, quiet=not progress)
+            extra_env={"TNI_RUN": json.dumps(run)}, plusargs=plus, quiet=not progress, public=False)
     if not res_path.exists():
         raise RuntimeError(f"the simulation wrote no result ({res_path}); see the log in "
                            f"{sim.BUILD / (cfg.build_id() + '-' + cfg.sim)}")
