@@ -20,7 +20,7 @@ module tni_ist #(
     parameter TRI_TEST   = 0,    // 0 Moller-Trumbore, 1 watertight
     parameter IST_STAGES = 3,    // ray-triangle pipeline stages
     parameter TAG_W      = 8,    // job tag bits ({TRV, slot}), returned with the result
-    parameter JOBQ       = 16    // jobs in flight between sequencer and datapath (power of two)
+    parameter JOBQ       = 32    // jobs queued and in flight in the unit (power of two)
 ) (
     input  wire                        clk,
     input  wire                        rst,
@@ -58,19 +58,19 @@ wire [RAYD_W-1:0] jd_in  = {s_job[JOB_CORE +: TAG_W], s_job[0 +: JOB_CORE - 49]}
 wire [RAYD_W-1:0] jd_out;
 wire        seq_last, jq_pop, jd_pop;
 /* verilator lint_off UNUSEDSIGNAL */
-wire [2:0] jq_count;
+wire [$clog2(JOBQ):0] jq_count;
 wire [$clog2(JOBQ):0] jd_count;
 /* verilator lint_on UNUSEDSIGNAL */
 
 assign s_job_ready = jq_ready && jd_ready;
 wire job_fire = s_job_valid && s_job_ready;
 
-tni_fifo #(.WIDTH(49), .DEPTH(4)) u_jq (
+tni_fifo #(.WIDTH(49), .DEPTH(JOBQ)) u_jq (
     .clk(clk), .rst(rst), .s_data({s_job[JB_COUNT +: 17], s_job[JB_FIRST +: 32]}),
-    .s_valid(job_fire && jd_ready), .s_ready(jq_ready),
+    .s_valid(job_fire), .s_ready(jq_ready),
     .m_data(jq_out), .m_valid(jq_valid), .m_ready(jq_pop), .count(jq_count));
 tni_fifo #(.WIDTH(RAYD_W), .DEPTH(JOBQ)) u_jd (
-    .clk(clk), .rst(rst), .s_data(jd_in), .s_valid(job_fire && jq_ready), .s_ready(jd_ready),
+    .clk(clk), .rst(rst), .s_data(jd_in), .s_valid(job_fire), .s_ready(jd_ready),
     .m_data(jd_out), .m_valid(jd_valid), .m_ready(jd_pop), .count(jd_count));
 
 // ------------------------------------------------------------- sequencer

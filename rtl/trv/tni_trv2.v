@@ -366,15 +366,24 @@ end
 
 wire d_to_hit = shd && !go_ist;
 assign d_hit_req  = d_valid && d_to_hit;
-assign d_ready    = go_ist ? m_job_ready : d_to_hit ? hit_q_ready : f0_ready;
+assign d_ready    = go_ist ? job_q_ready : d_to_hit ? hit_q_ready : f0_ready;
 wire   d_fire     = d_valid && d_ready;
 
 assign f0_in       = {d_slot, n_node, n_mode, n_cur};
 assign f0_in_valid = d_valid && !go_ist && !d_to_hit;
 
-assign m_job_valid = d_valid && go_ist;
-assign m_job = {d_slot, j_count, j_start, rb_any[d_slot], rb_hit[d_slot], d_tmax, rb_tmin[d_slot],
-                rb_shear[d_slot], rb_k[d_slot], rb_dir[d_slot], rb_org[d_slot]};
+// jobs wait in a FIFO of SLOTS entries: D never stalls on a busy IST, so rays
+// that do not need it keep traversing
+wire job_q_ready;
+/* verilator lint_off UNUSEDSIGNAL */
+wire [SW:0] job_q_count;
+/* verilator lint_on UNUSEDSIGNAL */
+tni_fifo #(.WIDTH(JOB_CORE + SW), .DEPTH(SLOTS < 2 ? 2 : SLOTS)) u_jobq (
+    .clk(clk), .rst(rst),
+    .s_data({d_slot, j_count, j_start, rb_any[d_slot], rb_hit[d_slot], d_tmax, rb_tmin[d_slot],
+             rb_shear[d_slot], rb_k[d_slot], rb_dir[d_slot], rb_org[d_slot]}),
+    .s_valid(d_valid && go_ist), .s_ready(job_q_ready),
+    .m_data(m_job), .m_valid(m_job_valid), .m_ready(m_job_ready), .count(job_q_count));
 
 assign tr_pass_valid = d_fire;
 assign tr_pass = {npop, n_node, act, 6'd0, d_hr, d_hl, d_node, d_bt ? K_BT : K_TRV, rb_id[d_slot]};

@@ -143,6 +143,26 @@ def read_records(path: Path, ncols: int) -> np.ndarray:
     return np.stack([_hexval(rec[:, bounds[i] + 1:bounds[i + 1]]) for i in range(ncols)], axis=1)
 
 
+# ------------------------------------------------------------- ray order
+
+def tile_order(width: int, height: int, tile: int = 8) -> np.ndarray:
+    """Pixel indices (row-major) in the order a ray generator walks the screen:
+    tile x tile blocks, the blocks in Morton (Z) order, scanline order inside a
+    block.  Neighbouring rays then share BVH nodes and triangles in the L1s."""
+    y, x = np.divmod(np.arange(width * height), width)
+    bx, by = x // tile, y // tile
+
+    def spread(v):
+        v = v.astype(np.uint64)
+        out = np.zeros_like(v)
+        for b in range(16):
+            out |= ((v >> np.uint64(b)) & np.uint64(1)) << np.uint64(2 * b)
+        return out
+    key = (spread(bx) | (spread(by) << np.uint64(1))) * np.uint64(tile * tile) + \
+        ((y % tile) * tile + (x % tile)).astype(np.uint64)
+    return np.argsort(key, kind="stable")
+
+
 # ------------------------------------------------------------- one run
 
 TRACE_FIELDS = ("kind", "node", "hits", "action", "next", "npop")
@@ -246,8 +266,12 @@ def compare(model: Result, hits: np.ndarray, trace: np.ndarray | None, fmt: Form
 
 def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None,
              trace: bool = True, reset_at: int | None = None, progress: bool = False,
-             model: Result | None = None, label: str = "rays") -> RtlRun:
-    """Simulate one batch of rays through the RTL and score it against the model."""
+             model: Result | None = None, label: str = "rays",
+             order: np.ndarray | None = None) -> RtlRun:
+    """Simulate one batch of rays through the RTL and score it against the model.
+
+    order: the sequence in which the ray source sends the rays (a permutation;
+    default: as given).  Ray ids stay the indices into ``rays``."""
     cfg.check()
     n = len(rays)
     if n == 0:
@@ -265,7 +289,12 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
     hits_path, trace_path, res_path = work / f"{label}-hits.txt", work / f"{label}-trace.txt", \
         work / f"{label}-run.json"
     write_hex_words(mem_path, img.words)
-    write_hex_words(ray_path, encode_rays(rays, cfg.fmt).ravel())
+    if order is None:
+        order = np.arange(n)
+    order = np.asarray(order, dtype=np.int64)
+    if len(order) != n or not np.array_equal(np.sort(order), np.arange(n)):
+        raise ValueError("order must be a permutation of the rays")
+    write_hex_words(ray_path, encode_rays(rays.subset(order), cfg.fmt, ids=order).ravel())
     for p in (hits_path, trace_path, res_path):
         p.unlink(missing_ok=True)
     run = {"n_rays": n, "cfg_two_base": img.two_base, "cfg_tri_base": img.tri_base,

@@ -1,0 +1,105 @@
+"""RTL performance: 1280x720 primary-ray frames of the procedural forest and car
+scenes through the whole T&I unit under Verilator (issue 4's benchmark).
+
+Prints per scene: MRPS at 500 MHz, the TRV / IST / DRAM bounds of the run and the
+utilisation of the tightest, L1 hit rates, DRAM bytes per ray, simulated cycles
+per wall second, and the mismatches against the golden model; writes
+sim_build/bench/rtl_frame.json.  Targets: >= 54 MRPS and >= 80% utilisation
+(default configuration), a 174K-triangle frame in < 10 min of simulation.
+
+    python bench/rtl_frame.py [--scenes forest,car] [--res 1280x720] [--trace]
+                              [--n-trv 4] [--slots 32] [--l1-sets 64] [--l1-ways 4]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from model import bvh, render  # noqa: E402
+from model.cli import parse_res  # noqa: E402
+from model.scene import load_scene  # noqa: E402
+from model.traverse import traverse  # noqa: E402
+from tb.tni.host import RtlConfig, run_rays, tile_order  # noqa: E402
+from tb.tni.main import rtl_section  # noqa: E402
+
+
+TILE = 8
+
+
+def one(name: str, res, cfg: RtlConfig, trace: bool, sim_name: str):
+    spec = load_scene(ROOT / "scenes" / f"{name}.toml", *res)
+    t0 = time.time()
+    scene = bvh.build_scene(spec.tris, cfg.fmt, spec.leaf_size)
+    rays, _, _ = render.camera_rays(spec, cfg.fmt)
+    t1 = time.time()
+    model = traverse("two", scene, rays, cfg.numerics(), cfg.stack_depth, trace=trace,
+                     workers=os.cpu_count() or 1)
+    t2 = time.time()
+    cfg.sim = sim_name
+    r = run_rays(scene, rays, cfg, ROOT / "sim_build" / "bench" / f"rtl-{name}", trace=trace,
+                 progress=True, model=model, label="primary",
+                 order=tile_order(spec.width, spec.height, TILE) if TILE else None)
+    t3 = time.time()
+    sec = rtl_section({"primary": [r]}, cfg, 500.0, {})["total"]
+    sec.update({"scene": name, "triangles": int(len(spec.tris)), "resolution": f"{spec.width}x{spec.height}",
+                "build_s": t1 - t0, "model_s": t2 - t1, "rtl_run_s": t3 - t2})
+    return sec
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--scenes", default="forest,car")
+    ap.add_argument("--res", default="1280x720")
+    ap.add_argument("--trace", action="store_true", help="also check every step trace")
+    ap.add_argument("--sim", default="verilator", choices=["verilator", "icarus"])
+    ap.add_argument("--n-trv", type=int, default=4)
+    ap.add_argument("--slots", type=int, default=32)
+    ap.add_argument("--l1-sets", type=int, default=64)
+    ap.add_argument("--l1-ways", type=int, default=4)
+    ap.add_argument("--tile", type=int, default=8, help="ray order: TxT tiles in Morton order (0: scanline)")
+    ap.add_argument("--out", default=str(ROOT / "sim_build" / "bench" / "rtl_frame.json"))
+    a = ap.parse_args()
+    res = parse_res(a.res)
+    global TILE
+    TILE = a.tile
+    cfg = RtlConfig(n_trv=a.n_trv, slots=a.slots, l1t_sets=a.l1_sets, l1t_ways=a.l1_ways,
+                    l1i_sets=a.l1_sets, l1i_ways=a.l1_ways)
+    rows = []
+    for name in a.scenes.split(","):
+        print(f"{name} {a.res} primary rays through the RTL ({a.sim}, N_TRV={cfg.n_trv})", flush=True)
+        s = one(name, res, cfg, a.trace, a.sim)
+        rows.append(s)
+        b = s["bounds"]
+        print(f"  {s['mrps']:.2f} MRPS at 500 MHz ({s['cycles']} cycles, {s['rays']} rays), "
+              f"mismatches {s['mismatches']} (traces {'checked' if s['trace_checked'] else 'not checked'})")
+        print(f"  bounds MRPS: TRV {b['trv_bound_mrps']:.1f}, IST {b['ist_bound_mrps']:.1f}, "
+              f"DRAM {b['dram_bound_mrps']:.1f}; utilisation {100 * s['utilisation']:.1f}% of "
+              f"{s['tightest_bound_mrps']:.1f}")
+        print(f"  per ray {s['passes_per_ray']:.2f} passes, {s['tri_tests_per_ray']:.2f} tri tests, "
+              f"{s['dram_bytes_per_ray']:.1f} DRAM bytes; L1 hit node {100 * s['node_l1_hit_rate']:.2f}% "
+              f"tri {100 * s['tri_l1_hit_rate']:.2f}%")
+        print(f"  simulation {s['sim_wall_s']:.0f} s, {s['cycles_per_wall_s'] / 1e3:.0f}K cycles/s; "
+              f"model {s['model_s']:.0f} s; whole run {s['rtl_run_s']:.0f} s", flush=True)
+    out = Path(a.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    meta = {"machine": platform.machine(), "cpus": os.cpu_count(), "python": platform.python_version(),
+            "config": {"n_trv": cfg.n_trv, "n_ist": cfg.n_ist, "slots": cfg.slots,
+                       "stack_depth": cfg.stack_depth, "l1": f"{cfg.l1t_sets}x{cfg.l1t_ways}x64B",
+                       "dram_latency": cfg.dram_lat, "dram_bytes_per_cycle": cfg.dram_bytes_per_cycle}}
+    for r in rows:
+        r.pop("first_mismatches", None)
+    out.write_text(json.dumps({"meta": meta, "scenes": rows}, indent=2, default=float) + "\n")
+    print(f"wrote {out}")
+    return 1 if any(r["mismatches"] for r in rows) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
