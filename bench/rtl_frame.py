@@ -13,6 +13,7 @@ sim_build/bench/rtl_frame.json.  Targets: >= 54 MRPS and >= 80% utilisation
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import os
 import platform
@@ -44,7 +45,9 @@ def one(name: str, res, cfg: RtlConfig, trace: bool, sim_name: str):
                      workers=os.cpu_count() or 1)
     t2 = time.time()
     cfg.sim = sim_name
-    r = run_rays(scene, rays, cfg, ROOT / "sim_build" / "bench" / f"rtl-{name}", trace=trace,
+    # one work directory per configuration: runs of different builds may go in parallel
+    tag = hashlib.sha1(cfg.build_id().encode()).hexdigest()[:8]
+    r = run_rays(scene, rays, cfg, ROOT / "sim_build" / "bench" / f"rtl-{name}-{tag}", trace=trace,
                  progress=True, model=model, label="primary",
                  order=tile_order(spec.width, spec.height, TILE) if TILE else None)
     t3 = time.time()
@@ -61,17 +64,23 @@ def main():
     ap.add_argument("--trace", action="store_true", help="also check every step trace")
     ap.add_argument("--sim", default="verilator", choices=["verilator", "icarus"])
     ap.add_argument("--n-trv", type=int, default=4)
-    ap.add_argument("--slots", type=int, default=32)
+    ap.add_argument("--n-ist", type=int, default=1)
+    ap.add_argument("--slots", type=int, default=128)
     ap.add_argument("--l1-sets", type=int, default=64)
     ap.add_argument("--l1-ways", type=int, default=4)
+    ap.add_argument("--ist-l1-sets", type=int, default=128)
+    ap.add_argument("--l1-pend", type=int, default=128)
+    ap.add_argument("--l1-mshr", type=int, default=32)
+    ap.add_argument("--line-recs", type=int, default=1)
     ap.add_argument("--tile", type=int, default=8, help="ray order: TxT tiles in Morton order (0: scanline)")
     ap.add_argument("--out", default=str(ROOT / "sim_build" / "bench" / "rtl_frame.json"))
     a = ap.parse_args()
     res = parse_res(a.res)
     global TILE
     TILE = a.tile
-    cfg = RtlConfig(n_trv=a.n_trv, slots=a.slots, l1t_sets=a.l1_sets, l1t_ways=a.l1_ways,
-                    l1i_sets=a.l1_sets, l1i_ways=a.l1_ways)
+    cfg = RtlConfig(n_trv=a.n_trv, n_ist=a.n_ist, slots=a.slots, l1t_sets=a.l1_sets, l1t_ways=a.l1_ways,
+                    l1i_sets=a.ist_l1_sets, l1i_ways=a.l1_ways, l1_pend=a.l1_pend,
+                    l1_mshr=a.l1_mshr, line_recs=a.line_recs)
     rows = []
     for name in a.scenes.split(","):
         print(f"{name} {a.res} primary rays through the RTL ({a.sim}, N_TRV={cfg.n_trv})", flush=True)

@@ -109,7 +109,9 @@ wire [2:0] mq_count;
 /* verilator lint_on UNUSEDSIGNAL */
 reg  [$clog2(MSHR):0] misses_out;    // issued and not yet handed out
 wire miss_room = misses_out != MSHR[$clog2(MSHR):0];
-assign s_ready = pend_ready && (hit || (mq_ready && miss_room));
+// s_ready does not look at the address (hit): a requester may then choose what
+// to send from s_ready without a combinational loop through the tag compare
+assign s_ready = pend_ready && mq_ready && miss_room;
 tni_fifo #(.WIDTH(ADDR_W), .DEPTH(4)) u_mreq (
     .clk(clk), .rst(rst),
     .s_data({s_addr[ADDR_W-1:LB], {LB{1'b0}}}), .s_valid(s_valid && pend_ready && !hit && miss_room),

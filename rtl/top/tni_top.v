@@ -19,7 +19,7 @@ module tni_top #(
     parameter N_TRV       = 4,    // traversal units
     parameter N_IST       = 1,    // intersection units
     parameter STACK_DEPTH = 8,    // short-stack entries per ray
-    parameter SLOTS       = 32,   // rays in flight per TRV (power of two)
+    parameter SLOTS       = 128,  // rays in flight per TRV (power of two)
     parameter TRI_TEST    = 0,    // 0 Moller-Trumbore, 1 watertight
     parameter DIRECTED    = 1,    // box rounding: 1 directed, 0 RNE
     parameter BOX_ULPS    = 2,
@@ -27,10 +27,11 @@ module tni_top #(
     parameter IST_STAGES  = 3,
     parameter L1T_SETS    = 64,   // node L1 per TRV: sets x ways x line
     parameter L1T_WAYS    = 4,
-    parameter L1I_SETS    = 64,   // triangle L1 per IST
+    parameter L1I_SETS    = 128,  // triangle L1 per IST
     parameter L1I_WAYS    = 4,
     parameter LINE_RECS   = 1,    // 64-byte records per cache line (power of two)
-    parameter L1_PEND     = 64,   // requests in flight per L1 (power of two)
+    parameter L1_PEND     = 128,  // requests in flight per L1 (power of two)
+    parameter L1_MSHR     = 32,   // outstanding misses per L1 (power of two)
     parameter MEM_OUTST   = 256,  // line requests in flight on the memory port
     parameter STALL_SEED  = 0     // verification: random stalls inside (0 = off)
 ) (
@@ -133,7 +134,7 @@ for (g = 0; g < N_TRV; g = g + 1) begin : g_trv
         .counters(trv_cnt[g*256 +: 256]));
 
     tni_l1 #(.REC_BITS(512), .LINE_RECS(LINE_RECS), .SETS(L1T_SETS), .WAYS(L1T_WAYS),
-             .PEND(L1_PEND), .USER_W(TOK_W),
+             .PEND(L1_PEND), .MSHR(L1_MSHR), .USER_W(TOK_W),
              .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * g + 2)) u_l1 (
         .clk(clk), .rst(rst),
         .s_addr(nreq_addr), .s_user(nreq_user), .s_valid(nreq_valid), .s_ready(nreq_ready),
@@ -196,7 +197,7 @@ for (g = 0; g < N_IST; g = g + 1) begin : g_ist
         .cnt_tests(ist_tests[g*32 +: 32]), .cnt_jobs(ist_jobs[g*32 +: 32]));
 
     tni_l1 #(.REC_BITS(512), .LINE_RECS(LINE_RECS), .SETS(L1I_SETS), .WAYS(L1I_WAYS),
-             .PEND(L1_PEND), .USER_W(1),
+             .PEND(L1_PEND), .MSHR(L1_MSHR), .USER_W(1),
              .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * (N_TRV + g) + 5)) u_l1 (
         .clk(clk), .rst(rst),
         .s_addr(treq_addr), .s_user(treq_user), .s_valid(treq_valid), .s_ready(treq_ready),

@@ -17,7 +17,7 @@
 // can always hand on a token and the loop cannot deadlock.
 //
 // A: in priority order a result back from the IST (update tmax and the hit,
-//    then continue or finish), a token from FIFO#0, a new ray into a free slot.
+//    then continue or finish), a new ray into a free slot, a token from FIFO#0.
 // D: the decision of DESIGN section 4 at the bottom of the pipeline, with the
 //    pop (skipping entries beyond tmax) in the same pass, drop-oldest pushes and
 //    parent-pointer backtracking.
@@ -156,11 +156,14 @@ wire hit_q_ready;
 wire d_hit_req;                         // D sends a finished ray this cycle
 wire a1_wants_pipe = f1_valid && !a1_shd;
 wire a1_shd_go     = f1_valid && a1_shd && !d_hit_req && hit_q_ready;
+// A new ray goes before FIFO#0 while a slot is free: the buffer then stays full
+// and the rays in flight hide the memory and IST latency.  FIFO#0 is never
+// starved for long: every new ray takes a slot.
 wire sel_r1  = a1_wants_pipe;
-wire sel_r0  = !sel_r1 && f0_valid;
-wire sel_new = !sel_r1 && !sel_r0 && s_ray_valid && have_free;
+wire sel_new = !sel_r1 && s_ray_valid && have_free;
+wire sel_r0  = !sel_r1 && !sel_new && f0_valid;
 
-assign s_ray_ready    = !a1_wants_pipe && !f0_valid && have_free && node_req_ready;
+assign s_ray_ready    = !a1_wants_pipe && have_free && node_req_ready;
 assign node_req_valid = sel_r1 || sel_r0 || sel_new;
 wire   pipe_fire      = node_req_valid && node_req_ready;
 assign f1_pop         = (sel_r1 && node_req_ready) || a1_shd_go;

@@ -21,15 +21,17 @@ module tb_tni #(
     parameter N_TRV       = 4,
     parameter N_IST       = 1,
     parameter STACK_DEPTH = 8,
-    parameter SLOTS       = 32,
+    parameter SLOTS       = 128,
     parameter TRI_TEST    = 0,
     parameter DIRECTED    = 1,
     parameter BOX_ULPS    = 2,
     parameter L1T_SETS    = 64,
     parameter L1T_WAYS    = 4,
-    parameter L1I_SETS    = 64,
+    parameter L1I_SETS    = 128,
     parameter L1I_WAYS    = 4,
     parameter LINE_RECS   = 1,
+    parameter L1_PEND     = 128,
+    parameter L1_MSHR     = 32,
     parameter STALL_SEED  = 0,
     parameter MEM_WORDS   = 1 << 22,   // DRAM size in 32-bit words
     parameter MAX_RAYS    = 1 << 16
@@ -114,7 +116,7 @@ wire [2*N_TRV-1:0]   tr_valid;
 tni_top #(.EXP_W(EXP_W), .MAN_W(MAN_W), .N_TRV(N_TRV), .N_IST(N_IST), .STACK_DEPTH(STACK_DEPTH),
           .SLOTS(SLOTS), .TRI_TEST(TRI_TEST), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS),
           .L1T_SETS(L1T_SETS), .L1T_WAYS(L1T_WAYS), .L1I_SETS(L1I_SETS), .L1I_WAYS(L1I_WAYS),
-          .LINE_RECS(LINE_RECS), .STALL_SEED(STALL_SEED)) dut (
+          .LINE_RECS(LINE_RECS), .L1_PEND(L1_PEND), .L1_MSHR(L1_MSHR), .STALL_SEED(STALL_SEED)) dut (
     .clk(clk), .rst(rst), .cfg_two_base(cfg_two_base), .cfg_tri_base(cfg_tri_base),
     .s_ray(s_ray), .s_ray_valid(s_ray_valid), .s_ray_ready(s_ray_ready),
     .m_hit(m_hit), .m_hit_valid(m_hit_valid), .m_hit_ready(m_hit_ready),
@@ -230,6 +232,31 @@ always @(posedge clk)
         if (mem_rsp_valid && mem_rsp_ready) $display("%0d: mem rsp", cycle);
         if (m_hit_valid && m_hit_ready) $display("%0d: hit ray %0d", cycle, m_hit[HB_ID +: 32]);
     end
+
+// +debug: where TRV 0 and the IST spend their cycles (printed when done)
+reg [63:0] p_a_idle, p_a_block, p_d_valid, p_d_stall, p_busy_slots, p_l1_out, p_ist_dp, p_ist_seq_block, p_ist_jq_empty, p_l1_pend;
+always @(posedge clk) begin
+    if (running) begin
+        p_a_idle  <= p_a_idle  + {63'd0, !dut.g_trv[0].u_trv.node_req_valid};
+        p_a_block <= p_a_block + {63'd0, dut.g_trv[0].u_trv.node_req_valid && !dut.g_trv[0].u_trv.node_req_ready};
+        p_d_valid <= p_d_valid + {63'd0, dut.g_trv[0].u_trv.d_valid};
+        p_d_stall <= p_d_stall + {63'd0, dut.g_trv[0].u_trv.d_valid && !dut.g_trv[0].u_trv.d_ready};
+        p_busy_slots <= p_busy_slots + $countones(dut.g_trv[0].u_trv.busy);
+        p_l1_out  <= p_l1_out + {63'd0, dut.g_trv[0].u_trv.node_rsp_valid};
+        p_l1_pend <= p_l1_pend + dut.g_trv[0].u_l1.q_count;
+        p_ist_dp  <= p_ist_dp + {63'd0, dut.g_ist[0].u_ist.dp_fire};
+        p_ist_seq_block <= p_ist_seq_block + {63'd0, dut.g_ist[0].u_ist.tri_req_valid && !dut.g_ist[0].u_ist.tri_req_ready};
+        p_ist_jq_empty  <= p_ist_jq_empty + {63'd0, !dut.g_ist[0].u_ist.jq_valid};
+    end
+    if (rst) begin
+        p_a_idle <= 0; p_a_block <= 0; p_d_valid <= 0; p_d_stall <= 0; p_busy_slots <= 0;
+        p_l1_out <= 0; p_ist_dp <= 0; p_ist_seq_block <= 0; p_ist_jq_empty <= 0; p_l1_pend <= 0;
+    end
+    if (debug && m_hit_valid && m_hit_ready && hits_done + 1 == n_rays)
+        $display("profile over %0d cycles: TRV0 A idle %0d blocked %0d; D valid %0d stalled %0d; busy slots avg %0d; L1 out valid %0d, pend avg %0d; IST tests %0d, seq blocked %0d, no job %0d",
+                 cycle - first_cycle, p_a_idle, p_a_block, p_d_valid, p_d_stall, p_busy_slots / (cycle - first_cycle),
+                 p_l1_out, p_l1_pend / (cycle - first_cycle), p_ist_dp, p_ist_seq_block, p_ist_jq_empty);
+end
 
 // ---------------------------------------------------------- step traces
 integer ti;

@@ -38,15 +38,17 @@ class RtlConfig:
     n_trv: int = 4
     n_ist: int = 1
     stack_depth: int = 8
-    slots: int = 32
+    slots: int = 128             # rays in flight per TRV
     tri_test: str = MT
     box_rounding: str = BOX_DIRECTED
     box_ulps: int = 2
     l1t_sets: int = 64
     l1t_ways: int = 4
-    l1i_sets: int = 64
+    l1i_sets: int = 128
     l1i_ways: int = 4
     line_recs: int = 1
+    l1_pend: int = 128           # requests in flight per L1
+    l1_mshr: int = 32            # outstanding misses per L1
     stall_seed: int = 0          # != 0: random stalls on the unit's internal FIFOs
     mem_words_log2: int = 23     # DRAM model size (32 MiB)
     max_rays_log2: int = 20      # ray source capacity per run
@@ -66,6 +68,7 @@ class RtlConfig:
                 "DIRECTED": int(self.box_rounding == BOX_DIRECTED), "BOX_ULPS": self.box_ulps,
                 "L1T_SETS": self.l1t_sets, "L1T_WAYS": self.l1t_ways, "L1I_SETS": self.l1i_sets,
                 "L1I_WAYS": self.l1i_ways, "LINE_RECS": self.line_recs,
+                "L1_PEND": self.l1_pend, "L1_MSHR": self.l1_mshr,
                 "STALL_SEED": self.stall_seed, "MEM_WORDS": 1 << self.mem_words_log2,
                 "MAX_RAYS": 1 << self.max_rays_log2}
 
@@ -86,7 +89,7 @@ class RtlConfig:
             raise ValueError(f"N_IST={self.n_ist}: must be 1..8")
         if not 1 <= self.stack_depth <= 64:
             raise ValueError(f"STACK_DEPTH={self.stack_depth}: must be 1..64")
-        for n in ("slots", "l1t_sets", "l1i_sets", "line_recs"):
+        for n in ("slots", "l1t_sets", "l1i_sets", "line_recs", "l1_pend", "l1_mshr"):
             pow2(n.upper(), getattr(self, n))
         if self.slots < 2:
             raise ValueError(f"SLOTS={self.slots}: must be >= 2")
@@ -210,18 +213,26 @@ def compare(model: Result, hits: np.ndarray, trace: np.ndarray | None, fmt: Form
     [ray, kind, node, hits, action, next, npop, cycle] in the RTL's output order."""
     msgs = []
     ids = hits[:, 0].astype(np.int64)
-    if len(ids) != n or len(np.unique(ids)) != n or ids.min(initial=0) < 0 or ids.max(initial=0) >= n:
-        dup = len(ids) - len(np.unique(ids))
-        raise AssertionError(f"RTL answered {len(ids)} rays for {n} sent ({dup} duplicates): "
-                             "every ray must come out exactly once")
-    h = hits[np.argsort(ids)]
+    if (ids < 0).any() or (ids >= n).any():
+        raise AssertionError(f"RTL answered ray ids outside 0..{n - 1}")
+    seen = np.bincount(ids, minlength=n)
+    dup, lost = np.nonzero(seen > 1)[0], np.nonzero(seen == 0)[0]
+    if len(dup) or len(lost):
+        msgs.append(f"every ray must come out exactly once: {len(dup)} answered more than once "
+                    f"(first {dup[:5].tolist()}), {len(lost)} never (first {lost[:5].tolist()})")
+    # one answer per ray: the first (a missing ray counts as a miss of every field)
+    first = np.full(n, -1, dtype=np.int64)
+    first[ids[::-1]] = np.arange(len(ids))[::-1]
+    h = np.zeros((n, hits.shape[1]), dtype=np.uint64)
+    h[first >= 0] = hits[first[first >= 0]]
+    h[first < 0, 1:] = np.uint64(0xDEADBEEF)
     want = np.stack([model.hit.astype(np.uint64),
                      np.where(model.hit, model.prim, NULL).astype(np.int64).astype(np.uint64),
                      fp.encode(model.t, fmt).astype(np.uint64),
                      fp.encode(model.u, fmt).astype(np.uint64),
                      fp.encode(model.v, fmt).astype(np.uint64)], axis=1)
     got = h[:, 1:6]
-    bad = np.nonzero((want != got).any(axis=1))[0]
+    bad = np.nonzero((want != got).any(axis=1) | (seen != 1))[0]
     for r in bad[:limit]:
         msgs.append(f"hit of ray {r}: expected [hit prim t u v] = {[hex(int(x)) for x in want[r]]} "
                     f"got {[hex(int(x)) for x in got[r]]}")
@@ -324,7 +335,10 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
         model = traverse("two", scene, rays, cfg.numerics(), cfg.stack_depth, trace=trace,
                          workers=os.cpu_count() or 1)
     hb, tb_, msgs = compare(model, hits, tr, cfg.fmt, n)
-    h = hits[np.argsort(hits[:, 0].astype(np.int64))]
+    ids = hits[:, 0].astype(np.int64)
+    first = np.zeros(n, dtype=np.int64)
+    first[ids[::-1]] = np.arange(len(ids))[::-1]
+    h = hits[first]
     hit = h[:, 1].astype(bool)
     prim = np.where(hit, h[:, 2].astype(np.int64), -1)
     c = dict(out["counters"])

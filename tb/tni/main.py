@@ -25,7 +25,7 @@ from model.fp import Format
 from model.geometry import BOX_DIRECTED, BOX_RNE, MT, WATERTIGHT
 from model.scene import SceneError, load_scene
 from model.traverse import Result, traverse
-from tb.tni.host import RtlConfig, run_rays
+from tb.tni.host import RtlConfig, run_rays, tile_order
 
 
 def rtl_section(runs: dict, cfg: RtlConfig, clock_mhz: float, model_bounds: dict) -> dict:
@@ -84,7 +84,7 @@ def main(argv=None) -> int:
     ap.add_argument("--stack-depth", type=int, default=8)
     ap.add_argument("--n-trv", type=int, default=4)
     ap.add_argument("--n-ist", type=int, default=1)
-    ap.add_argument("--slots", type=int, default=32, help="rays in flight per TRV")
+    ap.add_argument("--slots", type=int, default=128, help="rays in flight per TRV")
     ap.add_argument("--box-rounding", default=BOX_DIRECTED, choices=[BOX_DIRECTED, BOX_RNE])
     ap.add_argument("--tri-test", default=MT, choices=[MT, WATERTIGHT])
     ap.add_argument("--sim", default=os.environ.get("SIM", "verilator"),
@@ -142,8 +142,14 @@ def run(args) -> int:
             msub = model if len(rays) <= max_rays else traverse(
                 "two", scene, sub, num, cfg.stack_depth, trace=not args.no_trace,
                 workers=args.workers)
+            # primary rays leave the ray generator in 8x8 tiles (Morton order);
+            # secondary rays in the order of the hits that spawned them
+            order = None
+            if kind == "primary" and len(rays) == spec.width * spec.height and len(parts) == 0 \
+                    and len(rays) <= max_rays:
+                order = tile_order(spec.width, spec.height, 8)
             r = run_rays(scene, sub, cfg, out / "rtl", image=img, trace=not args.no_trace,
-                         progress=True, model=msub, label=kind)
+                         progress=True, model=msub, label=kind, order=order)
             parts.append(r)
             runs.setdefault(kind, []).append(r)
             for m in r.first_mismatches[:5]:
