@@ -6,6 +6,7 @@ simulator (icarus or verilator); WAVES=1 writes a waveform that GTKWave opens
 """
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import os
 import shutil
@@ -56,7 +57,8 @@ def all_rtl_modules() -> list[str]:
 
 def run(*, sim: str, toplevel: str, modules: list[str], test_module: str, parameters: dict,
         build_id: str, extra_env: dict | None = None, testcase=None,
-        plusargs: list[str] | None = None, quiet: bool = True, public: bool = True) -> Path:
+        plusargs: list[str] | None = None, quiet: bool = True, public: bool = True,
+        test_dir: Path | None = None) -> Path:
     """public=False (Verilator): only the top-level ports are visible to cocotb.  The
     runner's --public-flat-rw makes Verilator re-evaluate all combinational logic on
     every eval() call; benches that touch only ports run about twice as fast without."""
@@ -94,21 +96,28 @@ def run(*, sim: str, toplevel: str, modules: list[str], test_module: str, parame
     for f in sources + sorted((RTL / "include").glob("*.vh")) + sorted(TB_HDL.glob("*.vlt")):
         h.update(f.read_bytes())
     stamp = build_dir / "inputs.sha256"
-    stale = not stamp.exists() or stamp.read_text() != h.hexdigest()
-    if stale and build_dir.exists():
-        shutil.rmtree(build_dir)   # make would keep objects compiled with other flags
-    runner.build(
-        sources=sources, includes=[RTL / "include"], hdl_toplevel=toplevel,
-        parameters=parameters, build_dir=build_dir, build_args=build_args, timescale=("1ns", "1ps"),
-        waves=waves, always=stale, log_file=build_dir / "build.log")
-    stamp.write_text(h.hexdigest())
+    # pytest-xdist workers may want the same build at once: one builds, the others wait
+    BUILD.mkdir(parents=True, exist_ok=True)
+    with open(BUILD / f"{build_dir.name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        stale = not stamp.exists() or stamp.read_text() != h.hexdigest()
+        if stale and build_dir.exists():
+            shutil.rmtree(build_dir)   # make would keep objects compiled with other flags
+        runner.build(
+            sources=sources, includes=[RTL / "include"], hdl_toplevel=toplevel,
+            parameters=parameters, build_dir=build_dir, build_args=build_args,
+            timescale=("1ns", "1ps"), waves=waves, always=stale, log_file=build_dir / "build.log")
+        stamp.write_text(h.hexdigest())
     env = {"PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
     env.update({k: str(v) for k, v in (extra_env or {}).items()})
-    results = runner.test(hdl_toplevel=toplevel, test_module=test_module, test_dir=build_dir,
+    test_dir = Path(test_dir) if test_dir else build_dir
+    test_dir.mkdir(parents=True, exist_ok=True)
+    results = runner.test(hdl_toplevel=toplevel, test_module=test_module, test_dir=test_dir,
                           build_dir=build_dir, extra_env=env, waves=waves, testcase=testcase,
-                          plusargs=plusargs or [], log_file=None if not quiet else build_dir / "sim.log")
+                          plusargs=plusargs or [], log_file=None if not quiet else test_dir / "sim.log")
     if waves:
-        found = [f for ext in ("fst", "vcd") for f in sorted(build_dir.glob(f"*.{ext}"))]
+        found = [f for d in dict.fromkeys([build_dir, test_dir]) for ext in ("fst", "vcd")
+                 for f in sorted(d.glob(f"*.{ext}"))]
         lines = [f"waveform: {f}" for f in found] or [f"waveform: none written in {build_dir}"]
         for ln in lines:
             print(ln, file=sys.stderr)

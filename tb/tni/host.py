@@ -9,6 +9,7 @@ step, cycle, expected and actual record of the first difference.
 """
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import time
@@ -73,8 +74,11 @@ class RtlConfig:
                 "MAX_RAYS": 1 << self.max_rays_log2}
 
     def build_id(self) -> str:
+        """Readable and unique: the main parameters, then a hash of all of them."""
         p = self.parameters()
-        return "tni-" + "-".join(f"{k.lower()}{v}" for k, v in p.items())
+        digest = hashlib.sha1(repr(sorted(p.items())).encode()).hexdigest()[:10]
+        return (f"tni-{self.fmt.exp_w}-{self.fmt.man_w}-t{self.n_trv}-i{self.n_ist}-"
+                f"d{self.stack_depth}-s{self.slots}{'-stall' if self.stall_seed else ''}-{digest}")
 
     def numerics(self) -> Numerics:
         return Numerics(self.fmt, self.box_rounding, self.tri_test, box_ulps=self.box_ulps)
@@ -322,10 +326,10 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
         plus.append(f"+trace={trace_path}")
     sim.run(sim=cfg.sim, toplevel="tb_tni", modules=["tb_tni", *sim.all_rtl_modules()],
             test_module="tb.tni.frame", parameters=cfg.parameters(), build_id=cfg.build_id(),
-            extra_env={"TNI_RUN": json.dumps(run)}, plusargs=plus, quiet=not progress, public=False)
+            extra_env={"TNI_RUN": json.dumps(run)}, plusargs=plus, quiet=not progress, public=False,
+            test_dir=work)
     if not res_path.exists():
-        raise RuntimeError(f"the simulation wrote no result ({res_path}); see the log in "
-                           f"{sim.BUILD / (cfg.build_id() + '-' + cfg.sim)}")
+        raise RuntimeError(f"the simulation wrote no result ({res_path}); see {work / 'sim.log'}")
     out = json.loads(res_path.read_text())
     if out["timeout"]:
         raise AssertionError(f"RTL timed out: {out['hits_done']} of {n} rays answered")

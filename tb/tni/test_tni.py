@@ -1,0 +1,255 @@
+"""The whole T&I unit (tni_top) against the golden model, hit for hit and step
+for step: random scenes, every STACK_DEPTH and N_TRV of interest, shadow rays,
+random stalls and DRAM jitter, a reset in the middle of a frame, NaN/Inf rays,
+the shared meshes, and `make sim` itself.  Every ray must come out exactly once."""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from model import bvh, procedural, render
+from model import traverse as T
+from model.geometry import WATERTIGHT
+from model.rays import ANY, CLOSEST, Rays, make_rays
+from model.scene import SHARED_MESHES, load_scene
+from tb.common import sim
+from tb.tni.host import RtlConfig, compare, read_records, run_rays, tile_order
+
+ROOT = Path(__file__).resolve().parents[2]
+SEED = int(os.environ.get("SEED", "1"))
+SHARED = Path(os.environ.get("TNI_SHARED_SCENES", ROOT.parent / "shared" / "scenes"))
+
+pytestmark = pytest.mark.skipif(not sim.have("verilator"), reason="verilator not available")
+
+
+def random_scene(seed: int, n: int = 1500, spread: float = 8.0):
+    tris = procedural.random_tris(seed=seed, n=n, spread=spread, size=0.6)[0]
+    return bvh.build_scene(tris)
+
+
+def random_rays(rng, n: int, spread: float = 10.0, any_frac: float = 0.3) -> Rays:
+    """Rays from outside and inside the cloud, in every direction; some shadow rays
+    with a finite tmax, some closest-hit rays with tmin > 0."""
+    o = rng.uniform(-spread, spread, (n, 3))
+    d = rng.normal(size=(n, 3))
+    kind = np.where(rng.random(n) < any_frac, ANY, CLOSEST)
+    tmax = np.where(kind == ANY, rng.uniform(0.5, 20.0, n), np.inf)
+    tmin = np.where(rng.random(n) < 0.2, rng.uniform(0.0, 2.0, n), 0.0)
+    return make_rays(o, d, tmin, tmax, kind)
+
+
+def check(r, what=""):
+    msg = "\n".join(r.first_mismatches)
+    assert r.mismatches == 0, f"{what}: {r.hit_mismatches} hit and {r.trace_mismatches} trace " \
+                              f"mismatches (seed {SEED}):\n{msg}"
+    assert r.trace_checked
+    assert r.counters["rays_done"] == r.rays
+
+
+# (n_trv, stack_depth, slots, stall_seed): the default build, a 1-deep stack on one
+# TRV with a tiny ray buffer, and random stalls inside with a 2-deep stack
+BUILDS = {
+    "default": dict(),
+    "t1-d1-s4": dict(n_trv=1, stack_depth=1, slots=4),
+    "t2-d2-s8-stall": dict(n_trv=2, stack_depth=2, slots=8, stall_seed=7),
+    "t4-d4-s16": dict(n_trv=4, stack_depth=4, slots=16),
+}
+
+
+@pytest.mark.parametrize("build", sorted(BUILDS))
+def test_random_scene(build, tmp_path):
+    cfg = RtlConfig(**BUILDS[build])
+    if cfg.stall_seed:
+        cfg.src_stall_pct, cfg.sink_stall_pct, cfg.dram_jit = 30, 30, 40
+    rng = np.random.default_rng([SEED, cfg.stack_depth, cfg.n_trv])
+    scene = random_scene(SEED + cfg.stack_depth)
+    rays = random_rays(rng, 600)
+    r = run_rays(scene, rays, cfg, tmp_path)
+    check(r, build)
+    c = r.counters
+    print(f"\n{build}: {r.rays} rays, {r.cycles} cycles, {c['trv_passes']} passes "
+          f"({c['bt_passes']} backtrack), {c['stack_drops']} drops, {c['tri_tests']} tri tests")
+    # the model agrees on every counter it shares with the RTL
+    for k in ("trv_passes", "bt_passes", "pushes", "pops", "stack_drops", "ist_jobs",
+              "rays_overflowed"):
+        assert c[k] == r.model.counters[k], k
+    if cfg.stack_depth <= 2:
+        assert c["stack_drops"] > 0 and c["bt_passes"] > 0, "the short stack never overflowed"
+    assert r.result.hit.any() and not r.result.hit.all()
+
+
+def test_icarus_small(tmp_path):
+    if not sim.have("icarus"):
+        pytest.skip("icarus not available")
+    cfg = RtlConfig(sim="icarus", n_trv=2, stack_depth=2, slots=8, mem_words_log2=16,
+                    max_rays_log2=8)
+    rng = np.random.default_rng([SEED, 11])
+    scene = random_scene(SEED + 11, n=200)
+    r = run_rays(scene, random_rays(rng, 48), cfg, tmp_path)
+    check(r, "icarus")
+
+
+def test_watertight_and_5_10(tmp_path):
+    """The other IST and a reduced format go through the same top."""
+    from model.fp import Format
+    cfg = RtlConfig(fmt=Format(5, 10), tri_test=WATERTIGHT, n_trv=2, slots=16)
+    rng = np.random.default_rng([SEED, 12])
+    tris = procedural.random_tris(seed=SEED, n=400, spread=6.0, size=0.8)[0]
+    scene = bvh.build_scene(tris, cfg.fmt)
+    rays = random_rays(rng, 400, spread=7.0)
+    rays = make_rays(rays.org, rays.dir, rays.tmin, np.where(rays.kind == ANY, 8.0, np.inf),
+                     rays.kind, cfg.fmt)
+    check(run_rays(scene, rays, cfg, tmp_path), "5/10 watertight")
+
+
+def test_bad_rays(tmp_path):
+    """NaN and Inf in every field: each such ray takes one pass and misses."""
+    rng = np.random.default_rng([SEED, 13])
+    scene = random_scene(SEED + 13, n=300)
+    good = random_rays(rng, 64)
+    n = 64
+    o = rng.uniform(-5, 5, (n, 3))
+    d = rng.normal(size=(n, 3))
+    tmin = np.zeros(n)
+    tmax = np.full(n, np.inf)
+    bad = [np.nan, np.inf, -np.inf]
+    for i in range(n):
+        f = i % 6
+        v = bad[i % 3]
+        if f == 0:
+            o[i, i % 3] = v
+        elif f == 1:
+            d[i, i % 3] = v
+        elif f == 2:
+            d[i] = 0.0
+        elif f == 3:
+            tmin[i] = v
+        elif f == 4:
+            tmax[i] = np.nan
+        else:
+            tmin[i], tmax[i] = 5.0, 1.0
+    rays = Rays.concat([good, make_rays(o, d, tmin, tmax, CLOSEST)])
+    r = run_rays(scene, rays, RtlConfig(), tmp_path)
+    check(r, "bad rays")
+    assert not r.result.hit[64:].any()
+    steps = np.bincount(r.model.trace["ray"], minlength=len(rays))[64:]
+    assert (steps == 1).all()
+
+
+def test_reset_mid_frame(tmp_path):
+    """Reset while rays are in flight, then a clean frame: all answered once, exact."""
+    rng = np.random.default_rng([SEED, 14])
+    scene = random_scene(SEED + 14)
+    rays = random_rays(rng, 800)
+    cfg = RtlConfig(dram_jit=20)
+    r = run_rays(scene, rays, cfg, tmp_path, reset_at=1500)
+    check(r, "after reset")
+    assert r.resets == 1
+    assert r.cycles > 0
+
+
+def test_scoreboard_catches_errors():
+    """The comparison itself: a flipped hit bit, a wrong step, a lost and a
+    duplicated ray are all reported (no simulator needed)."""
+    rng = np.random.default_rng([SEED, 15])
+    scene = random_scene(SEED + 15, n=300)
+    rays = random_rays(rng, 50)
+    from model.fp import FP32, encode
+    m = T.traverse("two", scene, rays, stack_depth=4, trace=True)
+    n = len(rays)
+    hits = np.stack([np.arange(n), m.hit, np.where(m.hit, m.prim, 0xFFFFFFFF),
+                     encode(m.t, FP32), encode(m.u, FP32), encode(m.v, FP32)], 1).astype(np.uint64)
+    tr = np.stack([m.trace["ray"], m.trace["kind"], m.trace["node"].astype(np.int64) & 0xFFFFFFFF,
+                   m.trace["hits"], m.trace["action"],
+                   m.trace["next"].astype(np.int64) & 0xFFFFFFFF, m.trace["npop"],
+                   np.arange(len(m.trace))], 1).astype(np.uint64)
+    assert compare(m, hits, tr, FP32, n)[:2] == (0, 0)
+    h2 = hits.copy()
+    h2[3, 3] ^= 1
+    assert compare(m, h2, tr, FP32, n)[0] == 1
+    t2 = tr.copy()
+    t2[5, 4] ^= 2
+    hb, tb_, msgs = compare(m, hits, t2, FP32, n)
+    assert tb_ == 1 and f"ray {int(tr[5, 0])} step" in msgs[0]
+    h3 = np.concatenate([hits[1:], hits[2:3]])      # ray 0 lost, ray 2 twice
+    hb, _, msgs = compare(m, h3, tr, FP32, n)
+    assert hb == 2 and "exactly once" in msgs[0]
+    assert compare(m, hits, tr[:-1], FP32, n)[1] == 1   # a missing last step
+
+
+def test_tile_order_is_a_permutation():
+    o = tile_order(37, 21, 8)
+    assert np.array_equal(np.sort(o), np.arange(37 * 21))
+    assert list(o[:3]) == [0, 1, 2] and o[8] == 37     # scanline inside the first tile
+
+
+def test_bus_constants_match_model():
+    """Trace kinds and action bits in rtl/include/tni_bus.vh are the model's."""
+    text = (ROOT / "rtl" / "include" / "tni_bus.vh").read_text()
+    import re
+    vals = {k: int(v) for k, v in re.findall(r"\b([KA]_[A-Z]+) = \d+'d(\d+)", text)}
+    for name in ("K_TRV", "K_BT", "K_IST", "A_PUSH", "A_POP", "A_IST", "A_SHD", "A_BT",
+                 "A_DROP", "A_HIT"):
+        assert vals[name] == getattr(T, name), name
+
+
+@pytest.mark.parametrize("name", sorted(SHARED_MESHES))
+def test_shared_mesh(name, tmp_path):
+    """Every third-party mesh, primary and shadow rays at 32x24, through the RTL."""
+    if not SHARED.is_dir():
+        pytest.skip(f"shared scenes folder {SHARED} is absent")
+    text = (f'[scene]\nname = "{name}"\n[mesh]\npath = "{SHARED / SHARED_MESHES[name]}"\n'
+            f"[image]\nwidth = 32\nheight = 24\n[[light]]\nposition = [1000.0, 2000.0, 1500.0]\n")
+    p = tmp_path / f"{name}.toml"
+    p.write_text(text)
+    spec = load_scene(p)
+    cfg = RtlConfig()
+    scene = bvh.build_scene(spec.tris, cfg.fmt, spec.leaf_size)
+    img = bvh.memory_image(scene)
+    runs = []
+
+    def tracer(rays, kind):
+        r = run_rays(scene, rays, cfg, tmp_path / kind, image=img, label=kind)
+        runs.append((kind, r))
+        return r.result
+
+    render.render(spec, cfg.fmt, tracer)
+    for kind, r in runs:
+        check(r, f"{name} {kind}")
+    assert runs[0][1].result.hit.sum() > 0.05 * 32 * 24, "camera sees almost nothing"
+
+
+def test_make_sim_cli(tmp_path):
+    """`make sim`'s entry point on the default scene: image, report, 0 mismatches;
+    bad input: one error line and exit status 2."""
+    out = tmp_path / "sim"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    p = subprocess.run([sys.executable, "-m", "tb.tni.main", "--res", "24x16", "--out", str(out)],
+                       cwd=ROOT, env=env, capture_output=True, text=True, timeout=1800)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    rep = json.loads((out / "report.json").read_text())
+    assert rep["mismatches"] == 0 and rep["backend"] == "rtl-verilator"
+    assert set(rep["rays"]) == {"primary", "shadow", "reflection"}
+    assert rep["rtl"]["total"]["rays"] == rep["rays_total"]
+    assert rep["rtl"]["total"]["trace_checked"]
+    assert (out / "image.png").stat().st_size > 100
+    for bad, what in ((["--res", "0x5"], "RES"), (["--n-trv", "0"], "N_TRV"),
+                      (["--scene", str(tmp_path / "nope.toml")], "nope.toml")):
+        p = subprocess.run([sys.executable, "-m", "tb.tni.main", *bad, "--out", str(tmp_path / "x")],
+                           cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
+        assert p.returncode == 2, (bad, p.stderr)
+        lines = [ln for ln in p.stderr.splitlines() if ln.strip()]
+        assert len(lines) == 1 and what in lines[0], p.stderr
+
+
+def test_read_records_rejects_x(tmp_path):
+    f = tmp_path / "h.txt"
+    f.write_text("# start\n0000000x 1\n")
+    with pytest.raises(ValueError, match="hex"):
+        read_records(f, 2)
