@@ -22,18 +22,21 @@ module tni_arb #(
 
 localparam IW = N > 1 ? $clog2(N) : 1;
 
-localparam [IW-1:0] LAST0 = N - 1;   // so that input 0 wins first
+localparam integer LAST0 = N - 1;    // so that input 0 wins first
 
 reg  [IW-1:0] last;   // last winner
 reg  [IW-1:0] pick;
 reg           found;
-integer       i, c;
+integer       i;
+/* verilator lint_off UNUSEDSIGNAL */
+integer       c;      // only its low IW bits name an input
+/* verilator lint_on UNUSEDSIGNAL */
 
 always @* begin
     pick  = {IW{1'b0}};
     found = 1'b0;
     for (i = 1; i <= N; i = i + 1) begin
-        c = (last + i) % N;
+        c = ({{(32-IW){1'b0}}, last} + i) % N;
         if (!found && s_valid[c]) begin
             pick  = c[IW-1:0];
             found = 1'b1;
@@ -50,7 +53,7 @@ always @(posedge clk) begin
     if (found && m_ready)
         last <= pick;
     if (rst)
-        last <= LAST0;
+        last <= LAST0[IW-1:0];
 end
 
 endmodule

@@ -24,7 +24,7 @@ module tni_l1 #(
     parameter REC_BITS   = 512,  // bits per record returned
     parameter LINE_RECS  = 1,    // records per line (power of two)
     parameter SETS       = 64,   // sets (power of two)
-    parameter WAYS       = 4,    // ways
+    parameter WAYS       = 4,    // ways (power of two)
     parameter PEND       = 64,   // pending requests (power of two): hides memory latency
     parameter MSHR       = 16,   // outstanding misses (power of two)
     parameter USER_W     = 1,    // request sideband, returned with the data
@@ -32,7 +32,9 @@ module tni_l1 #(
 ) (
     input  wire                  clk,
     input  wire                  rst,
-    input  wire [ADDR_W-1:0]     s_addr,
+    /* verilator lint_off UNUSEDSIGNAL */
+    input  wire [ADDR_W-1:0]     s_addr,     // the offset inside a record is not used
+    /* verilator lint_on UNUSEDSIGNAL */
     input  wire [USER_W-1:0]     s_user,
     input  wire                  s_valid,
     output wire                  s_ready,
@@ -56,14 +58,15 @@ localparam RB  = $clog2(REC_BITS / 8);               // byte offset bits in a re
 localparam LB  = $clog2(LINE_BITS / 8);              // byte offset bits in a line
 localparam SB  = SETS > 1 ? $clog2(SETS) : 0;
 localparam WB  = WAYS > 1 ? $clog2(WAYS) : 1;
+localparam XB  = (SB > 0 ? SB : 1) + WB;           // line index {set, way}
 localparam QB  = LINE_RECS > 1 ? $clog2(LINE_RECS) : 1;
 localparam TW  = ADDR_W - LB - SB;                   // tag bits
 localparam PW  = 1 + (SB > 0 ? SB : 1) + WB + QB + USER_W;   // pending entry
 
-reg [TW-1:0]        tags  [0:SETS*WAYS-1];
-reg [SETS*WAYS-1:0] vld;
+reg [TW-1:0]        tags  [0:(1<<XB)-1];
+reg [(1<<XB)-1:0]   vld;
 reg [WB-1:0]        victim [0:SETS-1];
-reg [LINE_BITS-1:0] data  [0:SETS*WAYS-1];
+reg [LINE_BITS-1:0] data  [0:(1<<XB)-1];
 
 // ---- lookup -------------------------------------------------------------
 wire [TW-1:0] tag = s_addr[ADDR_W-1 -: TW];
@@ -91,7 +94,7 @@ always @* begin
     hit     = 1'b0;
     hit_way = {WB{1'b0}};
     for (w = 0; w < WAYS; w = w + 1)
-        if (vld[set * WAYS + w] && tags[set * WAYS + w] == tag) begin
+        if (vld[{set, w[WB-1:0]}] && tags[{set, w[WB-1:0]}] == tag) begin
             hit     = 1'b1;
             hit_way = w[WB-1:0];
         end
@@ -125,13 +128,13 @@ always @(posedge clk) begin
             cnt_hits <= cnt_hits + 1'b1;
         end else begin
             cnt_misses <= cnt_misses + 1'b1;
-            tags[set * WAYS + way] <= tag;
-            vld[set * WAYS + way]  <= 1'b1;
+            tags[{set, way}] <= tag;
+            vld[{set, way}]  <= 1'b1;
             victim[set] <= (victim[set] == WAYS[WB-1:0] - 1'b1) ? {WB{1'b0}} : victim[set] + 1'b1;
         end
     end
     if (rst) begin
-        vld        <= {SETS*WAYS{1'b0}};
+        vld        <= {(1<<XB){1'b0}};
         cnt_hits   <= 32'd0;
         cnt_misses <= 32'd0;
         for (k = 0; k < SETS; k = k + 1)
@@ -172,14 +175,14 @@ tni_fifo #(.WIDTH(LINE_BITS), .DEPTH(MSHR)) u_fill (
     .s_data(mem_rsp_data), .s_valid(mem_rsp_valid), .s_ready(mem_rsp_ready),
     .m_data(fill), .m_valid(fill_valid), .m_ready(fill_pop), .count(fill_count));
 
-wire [LINE_BITS-1:0] line = h_hit ? data[h_set * WAYS + h_way] : fill;
+wire [LINE_BITS-1:0] line = h_hit ? data[{h_set, h_way}] : fill;
 wire                 out_valid = q_valid && (h_hit || fill_valid);
 
 assign q_ready = out_valid && out_ready;
 
 always @(posedge clk) begin
     if (fill_pop)
-        data[h_set * WAYS + h_way] <= fill;
+        data[{h_set, h_way}] <= fill;
     misses_out <= misses_out + {{$clog2(MSHR){1'b0}}, fire && !hit} - {{$clog2(MSHR){1'b0}}, fill_pop};
     if (rst) misses_out <= 0;
 end

@@ -73,12 +73,15 @@ wire [N_TRV-1:0] trv_ray_ready;
 reg  [TI-1:0]    rd_last;
 reg  [TI-1:0]    rd_pick;
 reg              rd_found;
-integer          ri, rc;
+integer          ri;
+/* verilator lint_off UNUSEDSIGNAL */
+integer          rc;   // only its low TI bits name a TRV
+/* verilator lint_on UNUSEDSIGNAL */
 always @* begin
     rd_pick  = {TI{1'b0}};
     rd_found = 1'b0;
     for (ri = 1; ri <= N_TRV; ri = ri + 1) begin
-        rc = (rd_last + ri) % N_TRV;
+        rc = ({{(32-TI){1'b0}}, rd_last} + ri) % N_TRV;
         if (!rd_found && trv_ray_ready[rc]) begin
             rd_pick  = rc[TI-1:0];
             rd_found = 1'b1;
@@ -86,10 +89,10 @@ always @* begin
     end
 end
 assign s_ray_ready = rd_found;
-localparam [TI-1:0] RD_LAST0 = N_TRV - 1;
+localparam integer RD_LAST0 = N_TRV - 1;
 always @(posedge clk) begin
     if (s_ray_valid && rd_found) rd_last <= rd_pick;
-    if (rst) rd_last <= RD_LAST0;
+    if (rst) rd_last <= RD_LAST0[TI-1:0];
 end
 
 // ------------------------------------------------------------- TRV units

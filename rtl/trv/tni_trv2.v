@@ -165,7 +165,6 @@ wire sel_r0  = !sel_r1 && !sel_new && f0_valid;
 
 assign s_ray_ready    = !a1_wants_pipe && have_free && node_req_ready;
 assign node_req_valid = sel_r1 || sel_r0 || sel_new;
-wire   pipe_fire      = node_req_valid && node_req_ready;
 assign f1_pop         = (sel_r1 && node_req_ready) || a1_shd_go;
 assign f0_pop         = sel_r0 && node_req_ready;
 wire   new_fire       = sel_new && node_req_ready;

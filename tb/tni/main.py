@@ -78,8 +78,7 @@ def main(argv=None) -> int:
     ap.add_argument("--scene", default=str(DEFAULT_SCENE))
     ap.add_argument("--res", default=None, help="WIDTHxHEIGHT (default: the scene's)")
     ap.add_argument("--out", default="sim_build/sim")
-    ap.add_argument("--arch", default="two", choices=["two"],
-                    help="two (the single-pipeline RTL is not built yet)")
+    ap.add_argument("--arch", default="two", help="two (the single-pipeline RTL is not built yet)")
     ap.add_argument("--format", default="8/23", help="EXP_W/MAN_W")
     ap.add_argument("--stack-depth", type=int, default=8)
     ap.add_argument("--n-trv", type=int, default=4)
@@ -106,6 +105,9 @@ def main(argv=None) -> int:
 
 def run(args) -> int:
     t0 = time.time()
+    if args.arch != "two":
+        raise UsageError(f"ARCH={args.arch}: the RTL has the two-AABB TRV only so far; "
+                         "`make model-sim ARCH=single` runs the single-pipeline model")
     w, h = parse_res(args.res)
     spec = load_scene(args.scene, w, h)
     try:
