@@ -119,12 +119,16 @@ def run(args) -> int:
         cfg.check()
     except ValueError as e:
         raise UsageError(str(e)) from None
-    if cfg.sim == "icarus":
-        cfg.mem_words_log2, cfg.max_rays_log2 = 22, 16
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     scene = bvh.build_scene(spec.tris, fmt, spec.leaf_size)
     img = bvh.memory_image(scene)
+    if cfg.sim == "icarus":
+        # Icarus elaborates the bench's memories for many minutes at the Verilator
+        # sizes (32 MB DRAM, 1M rays): size them to this scene instead
+        cfg.mem_words_log2 = max(12, int(np.ceil(np.log2(len(img.words)))))
+        most = spec.width * spec.height * max(1, len(spec.lights))
+        cfg.max_rays_log2 = max(6, int(np.ceil(np.log2(most))))
     t1 = time.time()
     num = cfg.numerics()
     runs: dict = {}
