@@ -60,3 +60,10 @@ localparam [2:0] K_TRV = 3'd0, K_BT = 3'd1, K_IST = 3'd2;
 localparam [7:0] A_PUSH = 8'd1, A_POP = 8'd2, A_IST = 8'd4, A_SHD = 8'd8,
                  A_BT = 8'd16, A_DROP = 8'd32, A_HIT = 8'd64;
 /* verilator lint_on UNUSEDPARAM */
+
+// float field of word i of a 64-byte memory record (tni_layout.vh word offsets)
+function [W-1:0] rec_f;
+    input [511:0] d;
+    input integer i;
+    rec_f = d[32 * i +: W];
+endfunction

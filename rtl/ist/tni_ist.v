@@ -92,14 +92,9 @@ always @(posedge clk) begin
 end
 
 // -------------------------------------------------------------- datapath
-function [W-1:0] tf;  // float field of triangle word i
-    input [511:0] d;
-    input integer i;
-    tf = d[32 * i +: W];
-endfunction
-wire [3*W-1:0] v0 = {tf(tri_rsp_data, TNI_TRIANGLE_V0_Z_W), tf(tri_rsp_data, TNI_TRIANGLE_V0_Y_W), tf(tri_rsp_data, TNI_TRIANGLE_V0_X_W)};
-wire [3*W-1:0] v1 = {tf(tri_rsp_data, TNI_TRIANGLE_V1_Z_W), tf(tri_rsp_data, TNI_TRIANGLE_V1_Y_W), tf(tri_rsp_data, TNI_TRIANGLE_V1_X_W)};
-wire [3*W-1:0] v2 = {tf(tri_rsp_data, TNI_TRIANGLE_V2_Z_W), tf(tri_rsp_data, TNI_TRIANGLE_V2_Y_W), tf(tri_rsp_data, TNI_TRIANGLE_V2_X_W)};
+wire [3*W-1:0] v0 = {rec_f(tri_rsp_data, TNI_TRIANGLE_V0_Z_W), rec_f(tri_rsp_data, TNI_TRIANGLE_V0_Y_W), rec_f(tri_rsp_data, TNI_TRIANGLE_V0_X_W)};
+wire [3*W-1:0] v1 = {rec_f(tri_rsp_data, TNI_TRIANGLE_V1_Z_W), rec_f(tri_rsp_data, TNI_TRIANGLE_V1_Y_W), rec_f(tri_rsp_data, TNI_TRIANGLE_V1_X_W)};
+wire [3*W-1:0] v2 = {rec_f(tri_rsp_data, TNI_TRIANGLE_V2_Z_W), rec_f(tri_rsp_data, TNI_TRIANGLE_V2_Y_W), rec_f(tri_rsp_data, TNI_TRIANGLE_V2_X_W)};
 wire [31:0] prim_id = tri_rsp_data[32 * TNI_TRIANGLE_PRIM_ID_W +: 32];
 
 wire [TAG_W-1:0] jd_tag = jd_out[RAYD_W-1 -: TAG_W];

@@ -68,32 +68,19 @@ localparam NP    = N_TRV + N_IST;    // memory ports
 `include "tni_bus.vh"
 
 // ---------------------------------------------------------- ray distributor
-// a new ray goes to the first TRV that can take it, starting after the last one
+// a new ray goes to the first TRV that can take it, starting after the last one:
+// the round-robin arbiter over the TRVs' readies picks it
 wire [N_TRV-1:0] trv_ray_ready;
-reg  [TI-1:0]    rd_last;
-reg  [TI-1:0]    rd_pick;
-reg              rd_found;
-integer          ri;
+wire [TI-1:0]    rd_pick;
+wire             rd_found;
 /* verilator lint_off UNUSEDSIGNAL */
-integer          rc;   // only its low TI bits name a TRV
+wire [N_TRV-1:0] unused_rd_ready;
+wire             unused_rd_data;
 /* verilator lint_on UNUSEDSIGNAL */
-always @* begin
-    rd_pick  = {TI{1'b0}};
-    rd_found = 1'b0;
-    for (ri = 1; ri <= N_TRV; ri = ri + 1) begin
-        rc = ({{(32-TI){1'b0}}, rd_last} + ri) % N_TRV;
-        if (!rd_found && trv_ray_ready[rc]) begin
-            rd_pick  = rc[TI-1:0];
-            rd_found = 1'b1;
-        end
-    end
-end
+tni_arb #(.N(N_TRV), .WIDTH(1)) u_ray_dist (
+    .clk(clk), .rst(rst), .s_data({N_TRV{1'b0}}), .s_valid(trv_ray_ready), .s_ready(unused_rd_ready),
+    .m_data(unused_rd_data), .m_index(rd_pick), .m_valid(rd_found), .m_ready(s_ray_valid));
 assign s_ray_ready = rd_found;
-localparam integer RD_LAST0 = N_TRV - 1;
-always @(posedge clk) begin
-    if (s_ray_valid && rd_found) rd_last <= rd_pick;
-    if (rst) rd_last <= RD_LAST0[TI-1:0];
-end
 
 // ------------------------------------------------------------- TRV units
 wire [N_TRV*(JOB_CORE+SW)-1:0] trv_job;

@@ -188,15 +188,10 @@ assign tr_ist = {8'd0, a1_shd ? TNI_NULL : rb_cnode[a1_slot], a1_act,
 
 // ------------------------------------------------ stage C: dual ray-AABB
 wire [SW-1:0] c_slot = node_rsp_user[TOK_W-1 -: SW];
-function [W-1:0] nf;  // float field of node word i
-    input [511:0] d;
-    input integer i;
-    nf = d[32 * i +: W];
-endfunction
-wire [3*W-1:0] c_lmin = {nf(node_rsp_data, TNI_TWO_NODE_LC_MIN_Z_W), nf(node_rsp_data, TNI_TWO_NODE_LC_MIN_Y_W), nf(node_rsp_data, TNI_TWO_NODE_LC_MIN_X_W)};
-wire [3*W-1:0] c_lmax = {nf(node_rsp_data, TNI_TWO_NODE_LC_MAX_Z_W), nf(node_rsp_data, TNI_TWO_NODE_LC_MAX_Y_W), nf(node_rsp_data, TNI_TWO_NODE_LC_MAX_X_W)};
-wire [3*W-1:0] c_rmin = {nf(node_rsp_data, TNI_TWO_NODE_RC_MIN_Z_W), nf(node_rsp_data, TNI_TWO_NODE_RC_MIN_Y_W), nf(node_rsp_data, TNI_TWO_NODE_RC_MIN_X_W)};
-wire [3*W-1:0] c_rmax = {nf(node_rsp_data, TNI_TWO_NODE_RC_MAX_Z_W), nf(node_rsp_data, TNI_TWO_NODE_RC_MAX_Y_W), nf(node_rsp_data, TNI_TWO_NODE_RC_MAX_X_W)};
+wire [3*W-1:0] c_lmin = {rec_f(node_rsp_data, TNI_TWO_NODE_LC_MIN_Z_W), rec_f(node_rsp_data, TNI_TWO_NODE_LC_MIN_Y_W), rec_f(node_rsp_data, TNI_TWO_NODE_LC_MIN_X_W)};
+wire [3*W-1:0] c_lmax = {rec_f(node_rsp_data, TNI_TWO_NODE_LC_MAX_Z_W), rec_f(node_rsp_data, TNI_TWO_NODE_LC_MAX_Y_W), rec_f(node_rsp_data, TNI_TWO_NODE_LC_MAX_X_W)};
+wire [3*W-1:0] c_rmin = {rec_f(node_rsp_data, TNI_TWO_NODE_RC_MIN_Z_W), rec_f(node_rsp_data, TNI_TWO_NODE_RC_MIN_Y_W), rec_f(node_rsp_data, TNI_TWO_NODE_RC_MIN_X_W)};
+wire [3*W-1:0] c_rmax = {rec_f(node_rsp_data, TNI_TWO_NODE_RC_MAX_Z_W), rec_f(node_rsp_data, TNI_TWO_NODE_RC_MAX_Y_W), rec_f(node_rsp_data, TNI_TWO_NODE_RC_MAX_X_W)};
 wire [31:0] c_lch  = node_rsp_data[32 * TNI_TWO_NODE_LCHILD_W +: 32];
 wire [31:0] c_rch  = node_rsp_data[32 * TNI_TWO_NODE_RCHILD_W +: 32];
 wire [31:0] c_par  = node_rsp_data[32 * TNI_TWO_NODE_PARENT_W +: 32];
