@@ -51,7 +51,7 @@ def one(name: str, res, cfg: RtlConfig, trace: bool, sim_name: str):
                  progress=True, model=model, label="primary",
                  order=tile_order(spec.width, spec.height, TILE) if TILE else None)
     t3 = time.time()
-    sec = rtl_section({"primary": [r]}, cfg, 500.0, {})["total"]
+    sec = rtl_section({"primary": [r]}, cfg, 500.0)["total"]
     sec.update({"scene": name, "triangles": int(len(spec.tris)), "resolution": f"{spec.width}x{spec.height}",
                 "build_s": t1 - t0, "model_s": t2 - t1, "rtl_run_s": t3 - t2})
     return sec

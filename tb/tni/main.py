@@ -28,7 +28,7 @@ from model.traverse import Result, traverse
 from tb.tni.host import RtlConfig, run_rays, tile_order
 
 
-def rtl_section(runs: dict, cfg: RtlConfig, clock_mhz: float, model_bounds: dict) -> dict:
+def rtl_section(runs: dict, cfg: RtlConfig, clock_mhz: float) -> dict:
     """Per-kind and total RTL figures: cycles, MRPS, counters, L1, DRAM, bounds."""
     def block(rs):
         rays = sum(r.rays for r in rs)
@@ -179,7 +179,7 @@ def run(args) -> int:
                 "leaf_size": spec.leaf_size, "triangles": int(len(spec.tris)),
                 "two_bvh_nodes": scene.two.n},
         wall_s={"load_build": t1 - t0, "trace_and_sim": t2 - t1, "total": time.time() - t0})
-    rtl = rtl_section(runs, cfg, ucfg.clock_mhz, rep["bounds"])
+    rtl = rtl_section(runs, cfg, ucfg.clock_mhz)
     tot = rtl["total"]
     rep["rtl"] = rtl
     rep["cycles"] = tot["cycles"]
