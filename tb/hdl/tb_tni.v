@@ -215,18 +215,14 @@ always @(posedge clk) begin
     end
 end
 
-// ------------------------------------------------- +debug: bench events
-reg debug;
+// ------------------------------------------ +debug: profile; +debug_events: every event
+reg debug, debug_events;
 initial begin
-    debug = $test$plusargs("debug");
-    if (debug) $display("tb_tni: debug on");
+    debug        = $test$plusargs("debug");
+    debug_events = $test$plusargs("debug_events");
 end
 always @(posedge clk)
-    if (debug && cycle < 20)
-        $display("%0d: rst %b start %b running %b valid %b ready %b n %0d", cycle, rst, start,
-                 running, s_ray_valid, s_ray_ready, n_rays);
-always @(posedge clk)
-    if (debug && !rst) begin
+    if (debug_events && !rst) begin
         if (s_ray_valid && s_ray_ready) $display("%0d: ray %0d in", cycle, s_ray[RB_ID +: 32]);
         if (mem_req_valid && mem_req_ready) $display("%0d: mem req %h", cycle, mem_req_addr);
         if (mem_rsp_valid && mem_rsp_ready) $display("%0d: mem rsp", cycle);
@@ -236,7 +232,7 @@ always @(posedge clk)
 // +debug: where TRV 0 and the IST spend their cycles (printed when done)
 reg [63:0] p_a_idle, p_a_block, p_d_valid, p_d_stall, p_busy_slots, p_l1_out, p_ist_dp, p_ist_seq_block, p_ist_jq_empty, p_l1_pend;
 always @(posedge clk) begin
-    if (running) begin
+    if (running && debug) begin
         p_a_idle  <= p_a_idle  + {63'd0, !dut.g_trv[0].u_trv.node_req_valid};
         p_a_block <= p_a_block + {63'd0, dut.g_trv[0].u_trv.node_req_valid && !dut.g_trv[0].u_trv.node_req_ready};
         p_d_valid <= p_d_valid + {63'd0, dut.g_trv[0].u_trv.d_valid};

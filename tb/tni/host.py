@@ -320,8 +320,12 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
            "progress": progress, "reset_at": reset_at or 0,
            "poll_cycles": 20000 if cfg.sim == "verilator" else 2000}
     plus = [f"+mem={mem_path}", f"+rays={ray_path}", f"+hits={hits_path}"]
-    if os.environ.get("TNI_DEBUG") == "1":
+    # TNI_DEBUG=1: a cycle profile of TRV 0 and the IST at the end; =events: also
+    # every ray in, memory request and response, and hit out
+    if os.environ.get("TNI_DEBUG") in ("1", "events"):
         plus.append("+debug")
+    if os.environ.get("TNI_DEBUG") == "events":
+        plus.append("+debug_events")
     if trace:
         plus.append(f"+trace={trace_path}")
     sim.run(sim=cfg.sim, toplevel="tb_tni", modules=["tb_tni", *sim.all_rtl_modules()],
