@@ -8,7 +8,9 @@ fail=0
 count=0
 for f in $(find rtl -name '*.v' | sort); do
   top=$(basename "$f" .v)
-  for params in "" "-GEXP_W=5 -GMAN_W=10"; do
+  sets=("" "-GEXP_W=5 -GMAN_W=10")
+  grep -q "parameter ARCH" "$f" && sets+=("-GARCH=1" "-GARCH=1 -GEXP_W=5 -GMAN_W=10")
+  for params in "${sets[@]}"; do
     if grep -q "parameter EXP_W" "$f" || [ -z "$params" ]; then
       if ! out=$(verilator --lint-only -Wall -Irtl/include $dirs --top-module "$top" $params "$f" 2>&1); then
         echo "lint: $f ${params:-(defaults)}"; echo "$out" | grep -v '^ *\.\.\.' | head -n 30; fail=1

@@ -9,7 +9,8 @@ module tni_ray_aabb1 #(
     parameter MAN_W    = 23,  // fraction bits
     parameter DIRECTED = 1,   // box rounding: 1 directed (conservative), 0 RNE
     parameter BOX_ULPS = 2,   // interval widening in ulps
-    parameter STAGES   = 2    // pipeline register stages
+    parameter STAGES   = 2,   // pipeline register stages
+    parameter USER_W   = 1    // sideband bits carried alongside, in order
 ) (
     input  wire                         clk,
     input  wire                         rst,
@@ -19,10 +20,12 @@ module tni_ray_aabb1 #(
     input  wire [EXP_W+MAN_W:0]         s_tmax,
     input  wire [3*(EXP_W+MAN_W+1)-1:0] s_bmin,
     input  wire [3*(EXP_W+MAN_W+1)-1:0] s_bmax,
+    input  wire [USER_W-1:0]            s_user,
     input  wire                         s_valid,
     output wire                         s_ready,
     output wire                         m_hit,
     output wire [EXP_W+MAN_W:0]         m_entry,
+    output wire [USER_W-1:0]            m_user,
     output wire                         m_valid,
     input  wire                         m_ready
 );
@@ -36,10 +39,10 @@ tni_ray_box_c #(.EXP_W(EXP_W), .MAN_W(MAN_W), .DIRECTED(DIRECTED), .BOX_ULPS(BOX
     .org(s_org), .inv(s_inv), .tmin(s_tmin), .tmax(s_tmax), .bmin(s_bmin), .bmax(s_bmax),
     .hit(h), .entry(e));
 
-tni_pipe #(.WIDTH(W + 1), .STAGES(STAGES)) u_pipe (
+tni_pipe #(.WIDTH(USER_W + W + 1), .STAGES(STAGES)) u_pipe (
     .clk(clk), .rst(rst),
-    .s_data({h, e}), .s_valid(s_valid), .s_ready(s_ready),
-    .m_data({m_hit, m_entry}), .m_valid(m_valid), .m_ready(m_ready)
+    .s_data({s_user, h, e}), .s_valid(s_valid), .s_ready(s_ready),
+    .m_data({m_user, m_hit, m_entry}), .m_valid(m_valid), .m_ready(m_ready)
 );
 
 endmodule

@@ -56,9 +56,24 @@ localparam integer XB_V     = 33 + 2 * W;     // W
 localparam integer RES_CORE = 33 + 3 * W;
 
 // trace kinds and action bits (model/traverse.py)
-localparam [2:0] K_TRV = 3'd0, K_BT = 3'd1, K_IST = 3'd2;
+localparam [2:0] K_TRV = 3'd0, K_BT = 3'd1, K_IST = 3'd2, K_LCHD = 3'd3, K_RCHD = 3'd4,
+                 K_POST = 3'd5;
 localparam [7:0] A_PUSH = 8'd1, A_POP = 8'd2, A_IST = 8'd4, A_SHD = 8'd8,
                  A_BT = 8'd16, A_DROP = 8'd32, A_HIT = 8'd64;
+
+// counters of one TRV (32 bits each), index into its counter bus
+localparam integer C_PASSES = 0;   // TRV-state passes (two-AABB: every pass)
+localparam integer C_BT     = 1;   // backtrack passes (single pipeline: backtrack POSTs)
+localparam integer C_PUSH   = 2;
+localparam integer C_POP    = 3;   // pops that found an entry
+localparam integer C_DROP   = 4;   // pushes that dropped the oldest entry
+localparam integer C_JOBS   = 5;   // IST jobs sent
+localparam integer C_DONE   = 6;   // rays finished
+localparam integer C_OVF    = 7;   // finished rays whose stack overflowed
+localparam integer C_LCHD   = 8;   // single pipeline only
+localparam integer C_RCHD   = 9;
+localparam integer C_POST   = 10;
+localparam integer C_TRV_N  = 11;
 /* verilator lint_on UNUSEDPARAM */
 
 // float field of word i of a 64-byte memory record (tni_layout.vh word offsets)

@@ -19,6 +19,10 @@
 // cache (that would deadlock the TRV-IST loop).
 //
 // A record is REC_BITS wide and aligned; a line holds LINE_RECS records.
+//
+// A request with s_bypass set looks nothing up and fetches nothing: it keeps
+// its place in the queue and comes out with m_data undefined.  A pipeline pass
+// that needs no record (the single-pipeline TRV's POST pass) goes through so.
 module tni_l1 #(
     parameter ADDR_W     = 32,   // byte address bits
     parameter REC_BITS   = 512,  // bits per record returned
@@ -36,6 +40,7 @@ module tni_l1 #(
     input  wire [ADDR_W-1:0]     s_addr,     // the offset inside a record is not used
     /* verilator lint_on UNUSEDSIGNAL */
     input  wire [USER_W-1:0]     s_user,
+    input  wire                  s_bypass,   // no lookup, no fetch (m_data undefined)
     input  wire                  s_valid,
     output wire                  s_ready,
     output wire [REC_BITS-1:0]   m_data,
@@ -117,13 +122,14 @@ wire miss_room = misses_out != MSHR[$clog2(MSHR):0];
 assign s_ready = pend_ready && mq_ready && miss_room;
 tni_fifo #(.WIDTH(ADDR_W), .DEPTH(4)) u_mreq (
     .clk(clk), .rst(rst),
-    .s_data({s_addr[ADDR_W-1:LB], {LB{1'b0}}}), .s_valid(s_valid && pend_ready && !hit && miss_room),
+    .s_data({s_addr[ADDR_W-1:LB], {LB{1'b0}}}),
+    .s_valid(s_valid && !s_bypass && pend_ready && !hit && miss_room),
     .s_ready(mq_ready),
     .m_data(mem_req_addr), .m_valid(mem_req_valid), .m_ready(mem_req_ready), .count(mq_count));
 
 integer k;
 always @(posedge clk) begin
-    if (fire) begin
+    if (fire && !s_bypass) begin
         if (hit) begin
             cnt_hits <= cnt_hits + 1'b1;
         end else begin
@@ -143,7 +149,7 @@ always @(posedge clk) begin
 end
 
 // ---- pending queue, in order ------------------------------------------
-wire [PW-1:0] q_in = {hit, set, way, recsel, s_user};
+wire [PW-1:0] q_in = {hit || s_bypass, set, way, recsel, s_user};
 wire [PW-1:0] q_out;
 wire          q_valid;
 wire          q_ready;
@@ -183,7 +189,8 @@ assign q_ready = out_valid && out_ready;
 always @(posedge clk) begin
     if (fill_pop)
         data[{h_set, h_way}] <= fill;
-    misses_out <= misses_out + {{$clog2(MSHR){1'b0}}, fire && !hit} - {{$clog2(MSHR){1'b0}}, fill_pop};
+    misses_out <= misses_out + {{$clog2(MSHR){1'b0}}, fire && !hit && !s_bypass}
+                             - {{$clog2(MSHR){1'b0}}, fill_pop};
     if (rst) misses_out <= 0;
 end
 

@@ -2,8 +2,11 @@
 `timescale 1ns / 1ps
 `default_nettype none
 
-// T&I unit: N_TRV two-AABB traversal units and N_IST intersection units, an L1
-// per unit, one memory port (DESIGN sections 1 and 6).
+// T&I unit: N_TRV traversal units and N_IST intersection units, an L1 per unit,
+// one memory port (DESIGN sections 1 and 6).  ARCH picks the traversal unit:
+// 0 the two-AABB TRV (tni_trv2, 64-byte two-BVH nodes), 1 the single-pipeline
+// baseline (tni_trv1, 32-byte classic nodes, two per cache line); everything
+// else is the same in both builds.
 //
 //   s_ray ─► distributor ─► TRV[i] ─► job arbiter ─► IST[k] ─► result router ─► TRV[i]
 //                              └──► hit arbiter ─► m_hit
@@ -12,8 +15,10 @@
 // Counters (32 bits each, summed over units), index: 0 TRV passes, 1 backtrack
 // passes, 2 pushes, 3 pops, 4 stack drops, 5 IST jobs, 6 rays done, 7 rays
 // overflowed, 8 triangle tests, 9 IST jobs taken, 10 node L1 hits, 11 node L1
-// misses, 12 triangle L1 hits, 13 triangle L1 misses.
+// misses, 12 triangle L1 hits, 13 triangle L1 misses, 14 LCHD passes, 15 RCHD
+// passes, 16 POST passes (14-16: single pipeline only).
 module tni_top #(
+    parameter ARCH        = 0,    // 0 two-AABB, 1 single pipeline
     parameter EXP_W       = 8,
     parameter MAN_W       = 23,
     parameter N_TRV       = 4,    // traversal units
@@ -37,7 +42,10 @@ module tni_top #(
 ) (
     input  wire                          clk,
     input  wire                          rst,
+    /* verilator lint_off UNUSEDSIGNAL */   // ARCH uses one of the two BVHs
     input  wire [31:0]                   cfg_two_base,
+    input  wire [31:0]                   cfg_classic_base,
+    /* verilator lint_on UNUSEDSIGNAL */
     input  wire [31:0]                   cfg_tri_base,
     input  wire [RAY_BITS-1:0]           s_ray,
     input  wire                          s_ray_valid,
@@ -53,7 +61,7 @@ module tni_top #(
     output wire                          mem_rsp_ready,
     output wire [2*N_TRV*TR_BITS-1:0]    tr_data,    // {ist, pass} per TRV
     output wire [2*N_TRV-1:0]            tr_valid,
-    output wire [14*32-1:0]              counters
+    output wire [N_CNT*32-1:0]           counters
 );
 
 localparam W     = EXP_W + MAN_W + 1;
@@ -61,8 +69,10 @@ localparam SW    = SLOTS > 1 ? $clog2(SLOTS) : 1;
 localparam TI    = N_TRV > 1 ? $clog2(N_TRV) : 1;
 localparam II    = N_IST > 1 ? $clog2(N_IST) : 1;
 localparam TAG_W = TI + SW;
-localparam TOK_W = SW + 32 + 1 + 32;
+localparam TOK_W = ARCH == 1 ? SW + 32 + 2 + 1 + 32 : SW + 32 + 1 + 32;   // the TRV's token
+localparam NODE_BITS = ARCH == 1 ? 256 : 512;                            // node record
 localparam LINE_BITS = 512 * LINE_RECS;
+localparam N_CNT = 17;
 localparam NP    = N_TRV + N_IST;    // memory ports
 
 `include "tni_bus.vh"
@@ -89,7 +99,7 @@ wire [N_TRV*(RES_CORE+SW)-1:0] trv_res;
 wire [N_TRV-1:0]               trv_res_valid, trv_res_ready;
 wire [N_TRV*HIT_BITS-1:0]      trv_hit;
 wire [N_TRV-1:0]               trv_hit_valid, trv_hit_ready;
-wire [N_TRV*8*32-1:0]          trv_cnt;
+wire [N_TRV*C_TRV_N*32-1:0]    trv_cnt;
 wire [NP*32-1:0]               l1_req_addr;
 wire [NP-1:0]                  l1_req_valid, l1_req_ready, l1_rsp_valid, l1_rsp_ready;
 wire [LINE_BITS-1:0]           l1_rsp_data;
@@ -100,34 +110,58 @@ generate
 for (g = 0; g < N_TRV; g = g + 1) begin : g_trv
     wire [31:0]      nreq_addr;
     wire [TOK_W-1:0] nreq_user, nrsp_user;
-    wire             nreq_valid, nreq_ready, nrsp_valid, nrsp_ready;
-    wire [511:0]     nrsp_data;
+    wire             nreq_bypass, nreq_valid, nreq_ready, nrsp_valid, nrsp_ready;
+    wire [NODE_BITS-1:0] nrsp_data;
 
-    tni_trv2 #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STACK_DEPTH(STACK_DEPTH), .SLOTS(SLOTS),
-               .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES),
-               .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * g)) u_trv (
-        .clk(clk), .rst(rst), .cfg_two_base(cfg_two_base),
-        .s_ray(s_ray), .s_ray_valid(s_ray_valid && rd_found && rd_pick == g),
-        .s_ray_ready(trv_ray_ready[g]),
-        .node_req_addr(nreq_addr), .node_req_user(nreq_user), .node_req_valid(nreq_valid),
-        .node_req_ready(nreq_ready),
-        .node_rsp_data(nrsp_data), .node_rsp_user(nrsp_user), .node_rsp_valid(nrsp_valid),
-        .node_rsp_ready(nrsp_ready),
-        .m_job(trv_job[g*(JOB_CORE+SW) +: JOB_CORE+SW]), .m_job_valid(trv_job_valid[g]),
-        .m_job_ready(trv_job_ready[g]),
-        .s_res(trv_res[g*(RES_CORE+SW) +: RES_CORE+SW]), .s_res_valid(trv_res_valid[g]),
-        .s_res_ready(trv_res_ready[g]),
-        .m_hit(trv_hit[g*HIT_BITS +: HIT_BITS]), .m_hit_valid(trv_hit_valid[g]),
-        .m_hit_ready(trv_hit_ready[g]),
-        .tr_pass(tr_data[(2*g)*TR_BITS +: TR_BITS]), .tr_pass_valid(tr_valid[2*g]),
-        .tr_ist(tr_data[(2*g+1)*TR_BITS +: TR_BITS]), .tr_ist_valid(tr_valid[2*g+1]),
-        .counters(trv_cnt[g*256 +: 256]));
+    if (ARCH == 1) begin : g_arch   // the same name in both branches: one path for probes
+        tni_trv1 #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STACK_DEPTH(STACK_DEPTH), .SLOTS(SLOTS),
+                   .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES),
+                   .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * g)) u_trv (
+            .clk(clk), .rst(rst), .cfg_classic_base(cfg_classic_base),
+            .s_ray(s_ray), .s_ray_valid(s_ray_valid && rd_found && rd_pick == g),
+            .s_ray_ready(trv_ray_ready[g]),
+            .node_req_addr(nreq_addr), .node_req_user(nreq_user), .node_req_bypass(nreq_bypass),
+            .node_req_valid(nreq_valid), .node_req_ready(nreq_ready),
+            .node_rsp_data(nrsp_data), .node_rsp_user(nrsp_user), .node_rsp_valid(nrsp_valid),
+            .node_rsp_ready(nrsp_ready),
+            .m_job(trv_job[g*(JOB_CORE+SW) +: JOB_CORE+SW]), .m_job_valid(trv_job_valid[g]),
+            .m_job_ready(trv_job_ready[g]),
+            .s_res(trv_res[g*(RES_CORE+SW) +: RES_CORE+SW]), .s_res_valid(trv_res_valid[g]),
+            .s_res_ready(trv_res_ready[g]),
+            .m_hit(trv_hit[g*HIT_BITS +: HIT_BITS]), .m_hit_valid(trv_hit_valid[g]),
+            .m_hit_ready(trv_hit_ready[g]),
+            .tr_pass(tr_data[(2*g)*TR_BITS +: TR_BITS]), .tr_pass_valid(tr_valid[2*g]),
+            .tr_ist(tr_data[(2*g+1)*TR_BITS +: TR_BITS]), .tr_ist_valid(tr_valid[2*g+1]),
+            .counters(trv_cnt[g*C_TRV_N*32 +: C_TRV_N*32]));
+    end else begin : g_arch
+        tni_trv2 #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STACK_DEPTH(STACK_DEPTH), .SLOTS(SLOTS),
+                   .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES),
+                   .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * g)) u_trv (
+            .clk(clk), .rst(rst), .cfg_two_base(cfg_two_base),
+            .s_ray(s_ray), .s_ray_valid(s_ray_valid && rd_found && rd_pick == g),
+            .s_ray_ready(trv_ray_ready[g]),
+            .node_req_addr(nreq_addr), .node_req_user(nreq_user), .node_req_valid(nreq_valid),
+            .node_req_ready(nreq_ready),
+            .node_rsp_data(nrsp_data), .node_rsp_user(nrsp_user), .node_rsp_valid(nrsp_valid),
+            .node_rsp_ready(nrsp_ready),
+            .m_job(trv_job[g*(JOB_CORE+SW) +: JOB_CORE+SW]), .m_job_valid(trv_job_valid[g]),
+            .m_job_ready(trv_job_ready[g]),
+            .s_res(trv_res[g*(RES_CORE+SW) +: RES_CORE+SW]), .s_res_valid(trv_res_valid[g]),
+            .s_res_ready(trv_res_ready[g]),
+            .m_hit(trv_hit[g*HIT_BITS +: HIT_BITS]), .m_hit_valid(trv_hit_valid[g]),
+            .m_hit_ready(trv_hit_ready[g]),
+            .tr_pass(tr_data[(2*g)*TR_BITS +: TR_BITS]), .tr_pass_valid(tr_valid[2*g]),
+            .tr_ist(tr_data[(2*g+1)*TR_BITS +: TR_BITS]), .tr_ist_valid(tr_valid[2*g+1]),
+            .counters(trv_cnt[g*C_TRV_N*32 +: C_TRV_N*32]));
+        assign nreq_bypass = 1'b0;
+    end
 
-    tni_l1 #(.REC_BITS(512), .LINE_RECS(LINE_RECS), .SETS(L1T_SETS), .WAYS(L1T_WAYS),
-             .PEND(L1_PEND), .MSHR(L1_MSHR), .USER_W(TOK_W),
+    tni_l1 #(.REC_BITS(NODE_BITS), .LINE_RECS(LINE_BITS / NODE_BITS), .SETS(L1T_SETS),
+             .WAYS(L1T_WAYS), .PEND(L1_PEND), .MSHR(L1_MSHR), .USER_W(TOK_W),
              .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * g + 2)) u_l1 (
         .clk(clk), .rst(rst),
-        .s_addr(nreq_addr), .s_user(nreq_user), .s_valid(nreq_valid), .s_ready(nreq_ready),
+        .s_addr(nreq_addr), .s_user(nreq_user), .s_bypass(nreq_bypass), .s_valid(nreq_valid),
+        .s_ready(nreq_ready),
         .m_data(nrsp_data), .m_user(nrsp_user), .m_valid(nrsp_valid), .m_ready(nrsp_ready),
         .mem_req_addr(l1_req_addr[g*32 +: 32]), .mem_req_valid(l1_req_valid[g]),
         .mem_req_ready(l1_req_ready[g]),
@@ -190,7 +224,8 @@ for (g = 0; g < N_IST; g = g + 1) begin : g_ist
              .PEND(L1_PEND), .MSHR(L1_MSHR), .USER_W(1),
              .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * (N_TRV + g) + 5)) u_l1 (
         .clk(clk), .rst(rst),
-        .s_addr(treq_addr), .s_user(treq_user), .s_valid(treq_valid), .s_ready(treq_ready),
+        .s_addr(treq_addr), .s_user(treq_user), .s_bypass(1'b0), .s_valid(treq_valid),
+        .s_ready(treq_ready),
         .m_data(trsp_data), .m_user(trsp_user), .m_valid(trsp_valid), .m_ready(trsp_ready),
         .mem_req_addr(l1_req_addr[(N_TRV+g)*32 +: 32]), .mem_req_valid(l1_req_valid[N_TRV+g]),
         .mem_req_ready(l1_req_ready[N_TRV+g]),
@@ -240,13 +275,15 @@ tni_mem_arb #(.N(NP), .ADDR_W(32), .LINE_BITS(LINE_BITS), .OUTST(MEM_OUTST)) u_m
     .m_rsp_data(mem_rsp_data), .m_rsp_valid(mem_rsp_valid), .m_rsp_ready(mem_rsp_ready));
 
 // ------------------------------------------------------------- counters
-reg [32*14-1:0] sum;
+reg [32*N_CNT-1:0] sum;
 integer ci, cu;
 always @* begin
-    sum = {32*14{1'b0}};
+    sum = {32*N_CNT{1'b0}};
     for (cu = 0; cu < N_TRV; cu = cu + 1) begin
         for (ci = 0; ci < 8; ci = ci + 1)
-            sum[ci*32 +: 32] = sum[ci*32 +: 32] + trv_cnt[cu*256 + ci*32 +: 32];
+            sum[ci*32 +: 32] = sum[ci*32 +: 32] + trv_cnt[(cu*C_TRV_N + ci)*32 +: 32];
+        for (ci = 0; ci < 3; ci = ci + 1)
+            sum[(14+ci)*32 +: 32] = sum[(14+ci)*32 +: 32] + trv_cnt[(cu*C_TRV_N + C_LCHD + ci)*32 +: 32];
         sum[10*32 +: 32] = sum[10*32 +: 32] + l1_hits[cu*32 +: 32];
         sum[11*32 +: 32] = sum[11*32 +: 32] + l1_misses[cu*32 +: 32];
     end

@@ -63,8 +63,8 @@ module tni_trv2 #(
     output wire                        tr_pass_valid,
     output wire [TR_BITS-1:0]          tr_ist,
     output wire                        tr_ist_valid,
-    // counters: passes, bt passes, pushes, pops, drops, IST jobs, rays done, rays overflowed
-    output wire [8*32-1:0]             counters
+    // counters (tni_bus.vh C_*; the LCHD/RCHD/POST ones are 0 here)
+    output wire [C_TRV_N*32-1:0]       counters
 );
 
 localparam W   = EXP_W + MAN_W + 1;
@@ -402,7 +402,7 @@ tni_fifo #(.WIDTH(HIT_BITS), .DEPTH(4)) u_hitq (
 
 // ------------------------------------------------------------ state update
 reg [31:0] c_passes, c_bt, c_push, c_pop, c_drop, c_jobs, c_done, c_ovf;
-assign counters = {c_ovf, c_done, c_jobs, c_drop, c_pop, c_push, c_bt, c_passes};
+assign counters = {96'd0, c_ovf, c_done, c_jobs, c_drop, c_pop, c_push, c_bt, c_passes};
 
 wire d_free = d_fire && d_to_hit;
 wire a_free = a1_shd_go;

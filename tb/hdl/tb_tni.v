@@ -16,6 +16,7 @@
 // `dram_lat` cycles after its bus slot, plus a random jitter of up to
 // `dram_jit` cycles; responses stay in request order.
 module tb_tni #(
+    parameter ARCH        = 0,        // 0 two-AABB, 1 single pipeline
     parameter EXP_W       = 8,
     parameter MAN_W       = 23,
     parameter N_TRV       = 4,
@@ -41,6 +42,7 @@ module tb_tni #(
     input  wire        start_in,
     input  wire [31:0] n_rays_in,
     input  wire [31:0] cfg_two_base_in,
+    input  wire [31:0] cfg_classic_base_in,
     input  wire [31:0] cfg_tri_base_in,
     input  wire [31:0] dram_lat_in,
     input  wire [31:0] dram_cpl_in,
@@ -54,7 +56,7 @@ module tb_tni #(
     output reg  [63:0] first_cycle,
     output reg  [63:0] last_cycle,
     output reg  [63:0] dram_lines,
-    output wire [14*32-1:0] counters
+    output wire [17*32-1:0] counters
 );
 
 localparam W = EXP_W + MAN_W + 1;
@@ -68,13 +70,14 @@ localparam LINE_WORDS = LINE_BITS / 32;
 // Every input is registered once: Verilator then evaluates no logic of the unit
 // when cocotb touches an input (clk excepted), which doubles the simulation speed.
 reg        rst, start;
-reg [31:0] n_rays, cfg_two_base, cfg_tri_base, dram_lat, dram_cpl, dram_jit;
+reg [31:0] n_rays, cfg_two_base, cfg_classic_base, cfg_tri_base, dram_lat, dram_cpl, dram_jit;
 reg [31:0] src_stall_pct, sink_stall_pct, seed;
 always @(posedge clk) begin
     rst            <= rst_in;
     start          <= start_in;
     n_rays         <= n_rays_in;
     cfg_two_base   <= cfg_two_base_in;
+    cfg_classic_base <= cfg_classic_base_in;
     cfg_tri_base   <= cfg_tri_base_in;
     dram_lat       <= dram_lat_in;
     dram_cpl       <= dram_cpl_in;
@@ -113,11 +116,12 @@ wire                 mem_rsp_valid, mem_rsp_ready;
 wire [2*N_TRV*TR_BITS-1:0] tr_data;
 wire [2*N_TRV-1:0]   tr_valid;
 
-tni_top #(.EXP_W(EXP_W), .MAN_W(MAN_W), .N_TRV(N_TRV), .N_IST(N_IST), .STACK_DEPTH(STACK_DEPTH),
+tni_top #(.ARCH(ARCH), .EXP_W(EXP_W), .MAN_W(MAN_W), .N_TRV(N_TRV), .N_IST(N_IST), .STACK_DEPTH(STACK_DEPTH),
           .SLOTS(SLOTS), .TRI_TEST(TRI_TEST), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS),
           .L1T_SETS(L1T_SETS), .L1T_WAYS(L1T_WAYS), .L1I_SETS(L1I_SETS), .L1I_WAYS(L1I_WAYS),
           .LINE_RECS(LINE_RECS), .L1_PEND(L1_PEND), .L1_MSHR(L1_MSHR), .STALL_SEED(STALL_SEED)) dut (
-    .clk(clk), .rst(rst), .cfg_two_base(cfg_two_base), .cfg_tri_base(cfg_tri_base),
+    .clk(clk), .rst(rst), .cfg_two_base(cfg_two_base), .cfg_classic_base(cfg_classic_base),
+    .cfg_tri_base(cfg_tri_base),
     .s_ray(s_ray), .s_ray_valid(s_ray_valid), .s_ray_ready(s_ray_ready),
     .m_hit(m_hit), .m_hit_valid(m_hit_valid), .m_hit_ready(m_hit_ready),
     .mem_req_addr(mem_req_addr), .mem_req_valid(mem_req_valid), .mem_req_ready(mem_req_ready),
@@ -233,12 +237,12 @@ always @(posedge clk)
 reg [63:0] p_a_idle, p_a_block, p_d_valid, p_d_stall, p_busy_slots, p_l1_out, p_ist_dp, p_ist_seq_block, p_ist_jq_empty, p_l1_pend;
 always @(posedge clk) begin
     if (running && debug) begin
-        p_a_idle  <= p_a_idle  + {63'd0, !dut.g_trv[0].u_trv.node_req_valid};
-        p_a_block <= p_a_block + {63'd0, dut.g_trv[0].u_trv.node_req_valid && !dut.g_trv[0].u_trv.node_req_ready};
-        p_d_valid <= p_d_valid + {63'd0, dut.g_trv[0].u_trv.d_valid};
-        p_d_stall <= p_d_stall + {63'd0, dut.g_trv[0].u_trv.d_valid && !dut.g_trv[0].u_trv.d_ready};
-        p_busy_slots <= p_busy_slots + $countones(dut.g_trv[0].u_trv.busy);
-        p_l1_out  <= p_l1_out + {63'd0, dut.g_trv[0].u_trv.node_rsp_valid};
+        p_a_idle  <= p_a_idle  + {63'd0, !dut.g_trv[0].g_arch.u_trv.node_req_valid};
+        p_a_block <= p_a_block + {63'd0, dut.g_trv[0].g_arch.u_trv.node_req_valid && !dut.g_trv[0].g_arch.u_trv.node_req_ready};
+        p_d_valid <= p_d_valid + {63'd0, dut.g_trv[0].g_arch.u_trv.d_valid};
+        p_d_stall <= p_d_stall + {63'd0, dut.g_trv[0].g_arch.u_trv.d_valid && !dut.g_trv[0].g_arch.u_trv.d_ready};
+        p_busy_slots <= p_busy_slots + $countones(dut.g_trv[0].g_arch.u_trv.busy);
+        p_l1_out  <= p_l1_out + {63'd0, dut.g_trv[0].g_arch.u_trv.node_rsp_valid};
         p_l1_pend <= p_l1_pend + dut.g_trv[0].u_l1.q_count;
         p_ist_dp  <= p_ist_dp + {63'd0, dut.g_ist[0].u_ist.dp_fire};
         p_ist_seq_block <= p_ist_seq_block + {63'd0, dut.g_ist[0].u_ist.tri_req_valid && !dut.g_ist[0].u_ist.tri_req_ready};

@@ -18,7 +18,7 @@ from cocotb.triggers import ClockCycles, Timer
 
 COUNTERS = ["trv_passes", "bt_passes", "pushes", "pops", "stack_drops", "ist_jobs", "rays_done",
             "rays_overflowed", "tri_tests", "ist_jobs_taken", "node_l1_hits", "node_l1_misses",
-            "tri_l1_hits", "tri_l1_misses"]
+            "tri_l1_hits", "tri_l1_misses", "lchd_passes", "rchd_passes", "post_passes"]
 PERIOD_NS = 2  # 500 MHz
 
 
@@ -34,7 +34,7 @@ async def _reset(dut, cycles=8):
 async def frame(dut):
     run = json.loads(os.environ["TNI_RUN"])
     cocotb.start_soon(Clock(dut.clk, PERIOD_NS, unit="ns").start())
-    for name in ("n_rays", "cfg_two_base", "cfg_tri_base", "dram_lat", "dram_cpl", "dram_jit",
+    for name in ("n_rays", "cfg_two_base", "cfg_classic_base", "cfg_tri_base", "dram_lat", "dram_cpl", "dram_jit",
                  "src_stall_pct", "sink_stall_pct", "seed"):
         getattr(dut, name + "_in").value = int(run[name])
     n = int(run["n_rays"])

@@ -29,12 +29,14 @@ from tb.common import sim
 
 ROOT = Path(__file__).resolve().parents[2]
 LINE_BYTES = 64
+ARCH_PARAM = {"two": 0, "single": 1}     # tni_top's ARCH
 
 
 @dataclass
 class RtlConfig:
     """Parameters of the RTL build and of the bench around it (DESIGN section 6)."""
 
+    arch: str = "two"            # two: two-AABB TRV; single: the single-pipeline baseline
     fmt: Format = field(default_factory=lambda: Format(8, 23))
     n_trv: int = 4
     n_ist: int = 1
@@ -63,7 +65,7 @@ class RtlConfig:
     seed: int = 1
 
     def parameters(self) -> dict:
-        return {"EXP_W": self.fmt.exp_w, "MAN_W": self.fmt.man_w, "N_TRV": self.n_trv,
+        return {"ARCH": ARCH_PARAM[self.arch], "EXP_W": self.fmt.exp_w, "MAN_W": self.fmt.man_w, "N_TRV": self.n_trv,
                 "N_IST": self.n_ist, "STACK_DEPTH": self.stack_depth, "SLOTS": self.slots,
                 "TRI_TEST": int(self.tri_test == WATERTIGHT),
                 "DIRECTED": int(self.box_rounding == BOX_DIRECTED), "BOX_ULPS": self.box_ulps,
@@ -77,7 +79,7 @@ class RtlConfig:
         """Readable and unique: the main parameters, then a hash of all of them."""
         p = self.parameters()
         digest = hashlib.sha1(repr(sorted(p.items())).encode()).hexdigest()[:10]
-        return (f"tni-{self.fmt.exp_w}-{self.fmt.man_w}-t{self.n_trv}-i{self.n_ist}-"
+        return (f"tni-{self.arch}-{self.fmt.exp_w}-{self.fmt.man_w}-t{self.n_trv}-i{self.n_ist}-"
                 f"d{self.stack_depth}-s{self.slots}{'-stall' if self.stall_seed else ''}-{digest}")
 
     def numerics(self) -> Numerics:
@@ -87,6 +89,8 @@ class RtlConfig:
         def pow2(name, v):
             if v < 1 or v & (v - 1):
                 raise ValueError(f"{name}={v}: must be a power of two >= 1")
+        if self.arch not in ARCH_PARAM:
+            raise ValueError(f"ARCH={self.arch!r}: expected one of {', '.join(ARCH_PARAM)}")
         if not 1 <= self.n_trv <= 16:
             raise ValueError(f"N_TRV={self.n_trv}: must be 1..16")
         if not 1 <= self.n_ist <= 8:
@@ -312,7 +316,8 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
     write_hex_words(ray_path, encode_rays(rays.subset(order), cfg.fmt, ids=order).ravel())
     for p in (hits_path, trace_path, res_path):
         p.unlink(missing_ok=True)
-    run = {"n_rays": n, "cfg_two_base": img.two_base, "cfg_tri_base": img.tri_base,
+    run = {"n_rays": n, "cfg_two_base": img.two_base, "cfg_classic_base": img.classic_base,
+           "cfg_tri_base": img.tri_base,
            "dram_lat": cfg.dram_lat,
            "dram_cpl": LINE_BYTES * cfg.line_recs // cfg.dram_bytes_per_cycle,
            "dram_jit": cfg.dram_jit, "src_stall_pct": cfg.src_stall_pct,
@@ -340,7 +345,7 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
     hits = read_records(hits_path, 6)
     tr = read_records(trace_path, 8) if trace else None
     if model is None:
-        model = traverse("two", scene, rays, cfg.numerics(), cfg.stack_depth, trace=trace,
+        model = traverse(cfg.arch, scene, rays, cfg.numerics(), cfg.stack_depth, trace=trace,
                          workers=os.cpu_count() or 1)
     hb, tb_, msgs = compare(model, hits, tr, cfg.fmt, n)
     ids = hits[:, 0].astype(np.int64)

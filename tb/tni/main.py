@@ -28,6 +28,9 @@ from model.traverse import Result, traverse
 from tb.tni.host import RtlConfig, run_rays, tile_order
 
 
+PASS_COUNTERS = ("trv_passes", "lchd_passes", "rchd_passes", "post_passes")
+
+
 def rtl_section(runs: dict, cfg: RtlConfig, clock_mhz: float) -> dict:
     """Per-kind and total RTL figures: cycles, MRPS, counters, L1, DRAM, bounds."""
     def block(rs):
@@ -44,7 +47,8 @@ def rtl_section(runs: dict, cfg: RtlConfig, clock_mhz: float) -> dict:
 
         def rate(h, m):
             return c[h] / (c[h] + c[m]) if c.get(h, 0) + c.get(m, 0) else None
-        passes = c.get("trv_passes", 0) / per
+        # every pass through the TRV pipeline (single pipeline: all four states)
+        passes = sum(c.get(k, 0) for k in PASS_COUNTERS) / per
         tests = c.get("tri_tests", 0) / per
         dram_pr = dram / per
         b = {"trv_bound_mrps": cfg.n_trv * clock_mhz / passes if passes else None,
@@ -78,7 +82,7 @@ def main(argv=None) -> int:
     ap.add_argument("--scene", default=str(DEFAULT_SCENE))
     ap.add_argument("--res", default=None, help="WIDTHxHEIGHT (default: the scene's)")
     ap.add_argument("--out", default="sim_build/sim")
-    ap.add_argument("--arch", default="two", help="two (the single-pipeline RTL is not built yet)")
+    ap.add_argument("--arch", default="two", help="two (two-AABB TRV) or single (the baseline)")
     ap.add_argument("--format", default="8/23", help="EXP_W/MAN_W")
     ap.add_argument("--stack-depth", type=int, default=8)
     ap.add_argument("--n-trv", type=int, default=4)
@@ -105,14 +109,11 @@ def main(argv=None) -> int:
 
 def run(args) -> int:
     t0 = time.time()
-    if args.arch != "two":
-        raise UsageError(f"ARCH={args.arch}: the RTL has the two-AABB TRV only so far; "
-                         "`make model-sim ARCH=single` runs the single-pipeline model")
     w, h = parse_res(args.res)
     spec = load_scene(args.scene, w, h)
     try:
         fmt = Format.parse(args.format)
-        cfg = RtlConfig(fmt=fmt, n_trv=args.n_trv, n_ist=args.n_ist, stack_depth=args.stack_depth,
+        cfg = RtlConfig(arch=args.arch, fmt=fmt, n_trv=args.n_trv, n_ist=args.n_ist, stack_depth=args.stack_depth,
                         slots=args.slots, tri_test=args.tri_test, box_rounding=args.box_rounding,
                         sim=args.sim, dram_lat=args.dram_latency, dram_jit=args.dram_jitter,
                         src_stall_pct=args.stall, sink_stall_pct=args.stall)
@@ -136,7 +137,7 @@ def run(args) -> int:
     max_rays = 1 << cfg.max_rays_log2
 
     def tracer(rays, kind) -> Result:
-        model = traverse("two", scene, rays, num, cfg.stack_depth, trace=not args.no_trace,
+        model = traverse(cfg.arch, scene, rays, num, cfg.stack_depth, trace=not args.no_trace,
                          workers=args.workers)
         if only is not None and kind not in only:
             print(f"{kind:>10}: {len(rays)} rays, model only (--only)", file=sys.stderr)
@@ -146,7 +147,7 @@ def run(args) -> int:
         for lo in range(0, len(rays), max_rays):
             sub = rays.subset(slice(lo, lo + max_rays))
             msub = model if len(rays) <= max_rays else traverse(
-                "two", scene, sub, num, cfg.stack_depth, trace=not args.no_trace,
+                cfg.arch, scene, sub, num, cfg.stack_depth, trace=not args.no_trace,
                 workers=args.workers)
             # primary rays leave the ray generator in 8x8 tiles (Morton order);
             # secondary rays in the order of the hits that spawned them
