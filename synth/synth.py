@@ -42,7 +42,23 @@ UNITS = {
     "tni_ist_dp_mt": (["tni_ist_dp", "tni_tri_mt_c", "tni_tri_wt_c", *GEOM], {"TRI_TEST": 0}),
     "tni_ist_dp_wt": (["tni_ist_dp", "tni_tri_mt_c", "tni_tri_wt_c", *GEOM], {"TRI_TEST": 1}),
 }
-TOPS = {"tni_ist_dp_mt": "tni_ist_dp", "tni_ist_dp_wt": "tni_ist_dp"}
+# whole units: the register arrays (ray buffer, FIFOs, cache tags and data) stay
+# memories, reported as storage bits; the rest is mapped as logic
+ALL_RTL = ["tni_top", "tni_trv1", "tni_trv2", "tni_ist", "tni_l1", "tni_mem_arb", "tni_fifo",
+           "tni_arb", "tni_ray_aabb1", "tni_ray_aabb2", "tni_ray_valid_c", "tni_ist_dp",
+           "tni_tri_mt_c", "tni_tri_wt_c", "tni_ray_box_c", *GEOM]
+TRV_RTL = ["tni_trv1", "tni_trv2", "tni_fifo", "tni_ray_aabb1", "tni_ray_aabb2", "tni_ray_valid_c",
+           "tni_ray_box_c", *GEOM]
+UNITS.update({
+    "tni_trv2": (TRV_RTL, {}),
+    "tni_trv1": (TRV_RTL, {}),
+    "tni_top_two": (ALL_RTL, {"ARCH": 0}),
+    "tni_top_single": (ALL_RTL, {"ARCH": 1}),
+})
+WHOLE = {"tni_trv2", "tni_trv1", "tni_top_two", "tni_top_single"}
+TOPS = {"tni_ist_dp_mt": "tni_ist_dp", "tni_ist_dp_wt": "tni_ist_dp", "tni_top_two": "tni_top",
+        "tni_top_single": "tni_top"}
+DEFAULT_UNITS = [u for u in UNITS if u not in WHOLE]
 
 
 def yosys_bin():
@@ -52,19 +68,77 @@ def yosys_bin():
     return y
 
 
+def memory_bits(dump: str, top: str) -> int:
+    """Storage bits of a hierarchy from `dump` of its $mem_v2 and instance cells:
+    WIDTH x SIZE of every memory, times the instances of the module holding it."""
+    mods: dict[str, dict] = {}
+    cur = cell = None
+    for line in dump.splitlines():
+        if line.startswith("module "):
+            cur = mods.setdefault(line.split(None, 1)[1].lstrip("\\"), {"mems": [], "inst": []})
+        elif line.startswith("  cell "):
+            typ = line.split()[1].lstrip("\\")
+            cell = {"type": typ}
+            if typ == "$mem_v2":
+                cur["mems"].append(cell)
+            else:
+                cur["inst"].append(typ)
+        elif line.startswith("    parameter ") and cell is not None:
+            _, name, val = line.split(None, 2)
+            cell[name.lstrip("\\")] = int(val) if val.lstrip("-").isdigit() else val
+
+    def bits(name: str) -> int:
+        m = mods.get(name)
+        if m is None:           # a module without memories or instances
+            return 0
+        return sum(c["WIDTH"] * c["SIZE"] for c in m["mems"]) + sum(bits(t) for t in m["inst"])
+    if top not in mods:
+        raise SystemExit(f"synth: no module {top} in the memory dump")
+    return bits(top)
+
+
 def synth_one(unit: str, fmt: tuple[int, int], stages: int, flatten: bool) -> dict:
     mods, extra = UNITS[unit]
     top = TOPS.get(unit, unit)
     files = " ".join(str(p) for p in rtl_sources(*mods))
-    params = {"EXP_W": fmt[0], "MAN_W": fmt[1], "STAGES": stages, **extra}
-    chparam = " ".join(f"-set {k} {v}" for k, v in params.items())
-    tag = f"{unit}-{fmt[0]}-{fmt[1]}-s{stages}{'-flat' if flatten else ''}"
+    whole = unit in WHOLE
+    params = {"EXP_W": fmt[0], "MAN_W": fmt[1], **extra}
+    if not whole:           # whole units are synthesised as simulated (their defaults)
+        params["STAGES"] = stages
+    chparam = " ".join(f"-chparam {k} {v}" for k, v in params.items())
+    if whole:
+        # yosys 0.23 trips over its own derived-module cache (an assert in
+        # rtlil.cc) when the top of a deep hierarchy is derived with -chparam or
+        # chparam: give the top its parameters as defaults in a copy instead
+        src = next(p for p in rtl_sources(*mods) if p.stem == top)
+        text = src.read_text()
+        for k, v in params.items():
+            text, n = re.subn(rf"(\bparameter\s+{k}\s*=\s*)[^,\s)]+", rf"\g<1>{v}", text, count=1)
+            if n != 1:
+                raise SystemExit(f"synth: {src.name} has no parameter {k}")
+        OUT.mkdir(parents=True, exist_ok=True)
+        copy = OUT / f"{unit}-{fmt[0]}-{fmt[1]}.{top}.v"
+        copy.write_text(text)
+        files = " ".join(str(copy if p.stem == top else p) for p in rtl_sources(*mods))
+        chparam = ""
+    tag = f"{unit}-{fmt[0]}-{fmt[1]}{'' if whole else f'-s{stages}'}{'-flat' if flatten else ''}"
     OUT.mkdir(parents=True, exist_ok=True)
+    if whole:
+        # synth up to its `fine` step (memory -nomap included), then map without
+        # memory_map: memories stay $mem cells and count as storage bits
+        core = f"""synth {'-flatten' if flatten else ''} -top {top} -run begin:fine
+tee -q -o {OUT / (tag + '.mem.txt')} dump t:$mem_v2 t:$paramod* t:tni_*
+opt -fast -full
+techmap
+opt -fast
+abc -fast
+opt -fast"""
+    else:
+        core = f"synth {'-flatten' if flatten else ''} -top {top}"
     script = f"""
 read_verilog -I{ROOT / 'rtl' / 'include'} {files}
-chparam {chparam} {top}
-hierarchy -check -top {top}
-synth {'-flatten' if flatten else ''} -top {top}
+hierarchy -check -top {top} {chparam}
+{core}
 select -assert-none t:$dlatch t:$_DLATCH_*
 tee -o {OUT / (tag + '.ff.txt')} stat -top {top}
 dffunmap
@@ -85,16 +159,19 @@ tee -o {OUT / (tag + '.stat.txt')} stat -liberty {LIB} -top {top}
     st = st.split("=== design hierarchy ===")[-1]
     ffs = sum(int(n) for n in re.findall(r"\$_\w*DFF\w*\s+(\d+)", ff_txt))
     mem = sum(int(n) for n in re.findall(r"Number of memory bits:\s+(\d+)", ff_txt))
+    if whole:
+        mem = memory_bits((OUT / f"{tag}.mem.txt").read_text(), top)
     m = re.search(r"Chip area for (?:top )?module '\S+':\s+([\d.]+)", st)
     logic = float(m.group(1)) if m else 0.0
-    return {"unit": unit, "format": f"{fmt[0]}/{fmt[1]}", "stages": stages,
+    return {"unit": unit, "format": f"{fmt[0]}/{fmt[1]}", "stages": None if whole else stages,
             "flatten": flatten, "logic_nand2": round(logic, 1), "flip_flops": ffs, "storage_bits": mem,
             "total_nand2": round(logic + FF_NAND2 * ffs, 1), "seconds": round(time.time() - t0, 1)}
 
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--units", default=",".join(UNITS))
+    ap.add_argument("--units", default=",".join(DEFAULT_UNITS),
+                    help=f"comma list (default: the datapath units; also {', '.join(sorted(WHOLE))})")
     ap.add_argument("--formats", default="8/23,5/10")
     ap.add_argument("--stages", type=int, default=1)
     ap.add_argument("--flatten", action="store_true",

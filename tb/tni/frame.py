@@ -39,7 +39,8 @@ async def frame(dut):
         getattr(dut, name + "_in").value = int(run[name])
     n = int(run["n_rays"])
     poll = int(run.get("poll_cycles", 20000))
-    max_cycles = int(run.get("max_cycles", 200 * n + 100000))
+    # deadlocks are caught by the stuck check below; this only bounds a runaway run
+    max_cycles = int(run.get("max_cycles", 2000 * n + 200000))
     t0 = time.time()
     await _reset(dut)
     resets = 0

@@ -1,7 +1,8 @@
 """The whole T&I unit (tni_top) against the golden model, hit for hit and step
-for step: random scenes, every STACK_DEPTH and N_TRV of interest, shadow rays,
-random stalls and DRAM jitter, a reset in the middle of a frame, NaN/Inf rays,
-the shared meshes, and `make sim` itself.  Every ray must come out exactly once."""
+for step, in both builds (ARCH two: the two-AABB TRV; single: the baseline):
+random scenes, every STACK_DEPTH and N_TRV of interest, shadow rays, random
+stalls and DRAM jitter, a reset in the middle of a frame, NaN/Inf rays, the
+shared meshes, and `make sim` itself.  Every ray must come out exactly once."""
 from __future__ import annotations
 
 import json
@@ -62,9 +63,20 @@ BUILDS = {
 }
 
 
+ARCHS = ["two", "single"]
+# counters the RTL and the model both keep, per build
+SHARED_COUNTERS = {
+    "two": ("trv_passes", "bt_passes", "pushes", "pops", "stack_drops", "ist_jobs",
+            "rays_overflowed"),
+    "single": ("trv_passes", "lchd_passes", "rchd_passes", "post_passes", "bt_passes", "pushes",
+               "pops", "stack_drops", "ist_jobs", "rays_overflowed"),
+}
+
+
+@pytest.mark.parametrize("arch", ARCHS)
 @pytest.mark.parametrize("build", sorted(BUILDS))
-def test_random_scene(build, tmp_path):
-    cfg = RtlConfig(**BUILDS[build])
+def test_random_scene(build, arch, tmp_path):
+    cfg = RtlConfig(arch=arch, **BUILDS[build])
     if cfg.stall_seed:
         cfg.src_stall_pct, cfg.sink_stall_pct, cfg.dram_jit = 30, 30, 40
     rng = np.random.default_rng([SEED, cfg.stack_depth, cfg.n_trv])
@@ -73,21 +85,21 @@ def test_random_scene(build, tmp_path):
     r = run_rays(scene, rays, cfg, tmp_path)
     check(r, build)
     c = r.counters
-    print(f"\n{build}: {r.rays} rays, {r.cycles} cycles, {c['trv_passes']} passes "
+    print(f"\n{arch} {build}: {r.rays} rays, {r.cycles} cycles, {c['trv_passes']} passes "
           f"({c['bt_passes']} backtrack), {c['stack_drops']} drops, {c['tri_tests']} tri tests")
     # the model agrees on every counter it shares with the RTL
-    for k in ("trv_passes", "bt_passes", "pushes", "pops", "stack_drops", "ist_jobs",
-              "rays_overflowed"):
+    for k in SHARED_COUNTERS[arch]:
         assert c[k] == r.model.counters[k], k
     if cfg.stack_depth <= 2:
         assert c["stack_drops"] > 0 and c["bt_passes"] > 0, "the short stack never overflowed"
     assert r.result.hit.any() and not r.result.hit.all()
 
 
-def test_icarus_small(tmp_path):
+@pytest.mark.parametrize("arch", ARCHS)
+def test_icarus_small(arch, tmp_path):
     if not sim.have("icarus"):
         pytest.skip("icarus not available")
-    cfg = RtlConfig(sim="icarus", n_trv=2, stack_depth=2, slots=8, mem_words_log2=16,
+    cfg = RtlConfig(arch=arch, sim="icarus", n_trv=2, stack_depth=2, slots=8, mem_words_log2=16,
                     max_rays_log2=8)
     rng = np.random.default_rng([SEED, 11])
     scene = random_scene(SEED + 11, n=200)
@@ -95,10 +107,11 @@ def test_icarus_small(tmp_path):
     check(r, "icarus")
 
 
-def test_watertight_and_5_10(tmp_path):
+@pytest.mark.parametrize("arch", ARCHS)
+def test_watertight_and_5_10(arch, tmp_path):
     """The other IST and a reduced format go through the same top."""
     from model.fp import Format
-    cfg = RtlConfig(fmt=Format(5, 10), tri_test=WATERTIGHT, n_trv=2, slots=16)
+    cfg = RtlConfig(arch=arch, fmt=Format(5, 10), tri_test=WATERTIGHT, n_trv=2, slots=16)
     rng = np.random.default_rng([SEED, 12])
     tris = procedural.random_tris(seed=SEED, n=400, spread=6.0, size=0.8)[0]
     scene = bvh.build_scene(tris, cfg.fmt)
@@ -108,7 +121,8 @@ def test_watertight_and_5_10(tmp_path):
     check(run_rays(scene, rays, cfg, tmp_path), "5/10 watertight")
 
 
-def test_bad_rays(tmp_path):
+@pytest.mark.parametrize("arch", ARCHS)
+def test_bad_rays(arch, tmp_path):
     """NaN and Inf in every field: each such ray takes one pass and misses."""
     rng = np.random.default_rng([SEED, 13])
     scene = random_scene(SEED + 13, n=300)
@@ -135,19 +149,20 @@ def test_bad_rays(tmp_path):
         else:
             tmin[i], tmax[i] = 5.0, 1.0
     rays = Rays.concat([good, make_rays(o, d, tmin, tmax, CLOSEST)])
-    r = run_rays(scene, rays, RtlConfig(), tmp_path)
+    r = run_rays(scene, rays, RtlConfig(arch=arch), tmp_path)
     check(r, "bad rays")
     assert not r.result.hit[64:].any()
     steps = np.bincount(r.model.trace["ray"], minlength=len(rays))[64:]
     assert (steps == 1).all()
 
 
-def test_reset_mid_frame(tmp_path):
+@pytest.mark.parametrize("arch", ARCHS)
+def test_reset_mid_frame(arch, tmp_path):
     """Reset while rays are in flight, then a clean frame: all answered once, exact."""
     rng = np.random.default_rng([SEED, 14])
     scene = random_scene(SEED + 14)
     rays = random_rays(rng, 800)
-    cfg = RtlConfig(dram_jit=20)
+    cfg = RtlConfig(arch=arch, dram_jit=20)
     r = run_rays(scene, rays, cfg, tmp_path, reset_at=1500)
     check(r, "after reset")
     assert r.resets == 1
@@ -194,13 +209,14 @@ def test_bus_constants_match_model():
     text = (ROOT / "rtl" / "include" / "tni_bus.vh").read_text()
     import re
     vals = {k: int(v) for k, v in re.findall(r"\b([KA]_[A-Z]+) = \d+'d(\d+)", text)}
-    for name in ("K_TRV", "K_BT", "K_IST", "A_PUSH", "A_POP", "A_IST", "A_SHD", "A_BT",
+    for name in ("K_TRV", "K_BT", "K_IST", "K_LCHD", "K_RCHD", "K_POST", "A_PUSH", "A_POP", "A_IST", "A_SHD", "A_BT",
                  "A_DROP", "A_HIT"):
         assert vals[name] == getattr(T, name), name
 
 
+@pytest.mark.parametrize("arch", ARCHS)
 @pytest.mark.parametrize("name", sorted(SHARED_MESHES))
-def test_shared_mesh(name, tmp_path):
+def test_shared_mesh(name, arch, tmp_path):
     """Every third-party mesh, primary and shadow rays at 32x24, through the RTL."""
     if not SHARED.is_dir():
         pytest.skip(f"shared scenes folder {SHARED} is absent")
@@ -209,7 +225,7 @@ def test_shared_mesh(name, tmp_path):
     p = tmp_path / f"{name}.toml"
     p.write_text(text)
     spec = load_scene(p)
-    cfg = RtlConfig()
+    cfg = RtlConfig(arch=arch)
     scene = bvh.build_scene(spec.tris, cfg.fmt, spec.leaf_size)
     img = bvh.memory_image(scene)
     runs = []
@@ -221,7 +237,7 @@ def test_shared_mesh(name, tmp_path):
 
     render.render(spec, cfg.fmt, tracer)
     for kind, r in runs:
-        check(r, f"{name} {kind}")
+        check(r, f"{name} {arch} {kind}")
     assert runs[0][1].result.hit.sum() > 0.05 * 32 * 24, "camera sees almost nothing"
 
 
@@ -239,7 +255,18 @@ def test_make_sim_cli(tmp_path):
     assert rep["rtl"]["total"]["rays"] == rep["rays_total"]
     assert rep["rtl"]["total"]["trace_checked"]
     assert (out / "image.png").stat().st_size > 100
+    # the baseline through the same entry point: the same rays, the same hits
+    out1 = tmp_path / "sim-single"
+    p = subprocess.run([sys.executable, "-m", "tb.tni.main", "--res", "24x16", "--arch", "single",
+                        "--out", str(out1)], cwd=ROOT, env=env, capture_output=True, text=True,
+                       timeout=1800)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    rep1 = json.loads((out1 / "report.json").read_text())
+    assert rep1["mismatches"] == 0 and rep1["arch"] == "single"
+    assert rep1["rtl"]["total"]["counters"]["post_passes"] > 0
+    assert rep1["rays"] == rep["rays"] and rep1["primary_hit_rate"] == rep["primary_hit_rate"]
     for bad, what in ((["--res", "0x5"], "RES"), (["--n-trv", "0"], "N_TRV"),
+                      (["--arch", "three"], "ARCH"),
                       (["--scene", str(tmp_path / "nope.toml")], "nope.toml")):
         p = subprocess.run([sys.executable, "-m", "tb.tni.main", *bad, "--out", str(tmp_path / "x")],
                            cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
