@@ -41,7 +41,7 @@ def one(name: str, res, cfg: RtlConfig, trace: bool, sim_name: str):
     scene = bvh.build_scene(spec.tris, cfg.fmt, spec.leaf_size)
     rays, _, _ = render.camera_rays(spec, cfg.fmt)
     t1 = time.time()
-    model = traverse("two", scene, rays, cfg.numerics(), cfg.stack_depth, trace=trace,
+    model = traverse(cfg.arch, scene, rays, cfg.numerics(), cfg.stack_depth, trace=trace,
                      workers=os.cpu_count() or 1)
     t2 = time.time()
     cfg.sim = sim_name
@@ -63,6 +63,7 @@ def main():
     ap.add_argument("--res", default="1280x720")
     ap.add_argument("--trace", action="store_true", help="also check every step trace")
     ap.add_argument("--sim", default="verilator", choices=["verilator", "icarus"])
+    ap.add_argument("--arch", default="two", choices=["two", "single"])
     ap.add_argument("--n-trv", type=int, default=4)
     ap.add_argument("--n-ist", type=int, default=1)
     ap.add_argument("--slots", type=int, default=128)
@@ -78,12 +79,13 @@ def main():
     res = parse_res(a.res)
     global TILE
     TILE = a.tile
-    cfg = RtlConfig(n_trv=a.n_trv, n_ist=a.n_ist, slots=a.slots, l1t_sets=a.l1_sets, l1t_ways=a.l1_ways,
+    cfg = RtlConfig(arch=a.arch, n_trv=a.n_trv, n_ist=a.n_ist, slots=a.slots, l1t_sets=a.l1_sets, l1t_ways=a.l1_ways,
                     l1i_sets=a.ist_l1_sets, l1i_ways=a.l1_ways, l1_pend=a.l1_pend,
                     l1_mshr=a.l1_mshr, line_recs=a.line_recs)
     rows = []
     for name in a.scenes.split(","):
-        print(f"{name} {a.res} primary rays through the RTL ({a.sim}, N_TRV={cfg.n_trv})", flush=True)
+        print(f"{name} {a.res} primary rays through the RTL ({a.sim}, ARCH={cfg.arch}, "
+              f"N_TRV={cfg.n_trv})", flush=True)
         s = one(name, res, cfg, a.trace, a.sim)
         rows.append(s)
         b = s["bounds"]
@@ -100,7 +102,7 @@ def main():
     out = Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     meta = {"machine": platform.machine(), "cpus": os.cpu_count(), "python": platform.python_version(),
-            "config": {"n_trv": cfg.n_trv, "n_ist": cfg.n_ist, "slots": cfg.slots,
+            "config": {"arch": cfg.arch, "n_trv": cfg.n_trv, "n_ist": cfg.n_ist, "slots": cfg.slots,
                        "stack_depth": cfg.stack_depth, "l1": f"{cfg.l1t_sets}x{cfg.l1t_ways}x64B",
                        "dram_latency": cfg.dram_lat, "dram_bytes_per_cycle": cfg.dram_bytes_per_cycle}}
     for r in rows:

@@ -62,11 +62,12 @@ TWO_NODE = Record(
 CLASSIC_NODE = Record(
     "classic_node", 8,
     tuple(_box("box", 0) + [
-        Field("child", 6, doc="left child index (right = left + 1) if inner, else first primitive"),
+        Field("child", 6, doc="left child index (odd; right = left + 1) if inner, else first primitive"),
         Field("count", 7, 0, 8, doc="0 = inner, n > 0 = leaf of n primitives"),
         Field("parent", 7, 8, 24, doc="parent node index; all ones at the root"),
     ]),
-    "classic BVH node for the single-pipeline baseline; siblings are adjacent",
+    "classic BVH node for the single-pipeline baseline; siblings are adjacent, the root "
+    "alone at 0 and every left child at an odd index (tni_trv1 backtracks on that)",
 )
 
 TRIANGLE = Record(

@@ -2,12 +2,18 @@
 
     python synth/synth.py [--units a,b] [--formats 8/23,5/10] [--stages N]
 
-For every unit and format: read the RTL, set parameters, `synth -flatten`, check
-there are no latches, count flip-flops, `dffunmap`, map the logic with abc onto
+For every unit and format: read the RTL, set parameters, `synth`, check there
+are no latches, count flip-flops, `dffunmap`, map the logic with abc onto
 synth/cells.lib (areas in NAND2 units) and read the area.  Flip-flops are
 reported as a count (and as NAND2-eq at FF_NAND2 each, in the total) so that
-storage can be told apart; storage bits (memories) are reported separately.
-Writes sim_build/synth/report.json and prints a table.
+storage can be told apart.
+
+Whole units (tni_trv1, tni_trv2, tni_top_two, tni_top_single) keep their
+register arrays -- ray buffer, FIFOs, cache tags and data -- as memories: they
+would be register files or SRAM macros, so they are reported as storage bits and
+their read and write ports are not in the logic count.  These units are mapped
+with their hierarchy (each distinct module once, counted per instance).
+Writes sim_build/synth/report.json (--out) and prints a table.
 """
 from __future__ import annotations
 
@@ -50,8 +56,8 @@ ALL_RTL = ["tni_top", "tni_trv1", "tni_trv2", "tni_ist", "tni_l1", "tni_mem_arb"
 TRV_RTL = ["tni_trv1", "tni_trv2", "tni_fifo", "tni_ray_aabb1", "tni_ray_aabb2", "tni_ray_valid_c",
            "tni_ray_box_c", *GEOM]
 UNITS.update({
-    "tni_trv2": (TRV_RTL, {}),
-    "tni_trv1": (TRV_RTL, {}),
+    "tni_trv2": (TRV_RTL, {"SLOTS": 128}),     # as in tni_top's default configuration
+    "tni_trv1": (TRV_RTL, {"SLOTS": 128}),
     "tni_top_two": (ALL_RTL, {"ARCH": 0}),
     "tni_top_single": (ALL_RTL, {"ARCH": 1}),
 })
@@ -174,6 +180,7 @@ def main():
                     help=f"comma list (default: the datapath units; also {', '.join(sorted(WHOLE))})")
     ap.add_argument("--formats", default="8/23,5/10")
     ap.add_argument("--stages", type=int, default=1)
+    ap.add_argument("--out", default=str(OUT / "report.json"), help="report file")
     ap.add_argument("--flatten", action="store_true",
                     help="flatten before mapping (slower; optimises across module boundaries)")
     a = ap.parse_args()
@@ -190,12 +197,13 @@ def main():
             rows.append(r)
             print(f"{u:<16} {r['format']:>6} {r['logic_nand2']:>12.0f} {r['flip_flops']:>6} "
                   f"{r['storage_bits']:>8} {r['total_nand2']:>12.0f}", flush=True)
-    OUT.mkdir(parents=True, exist_ok=True)
+    out = Path(a.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
     rep = {"cell_library": str(LIB.relative_to(ROOT)), "ff_nand2": FF_NAND2, "flatten": a.flatten,
            "yosys": subprocess.run([yosys_bin(), "-V"], capture_output=True, text=True).stdout.strip(),
            "rows": rows}
-    (OUT / "report.json").write_text(json.dumps(rep, indent=2) + "\n")
-    print(f"wrote {OUT / 'report.json'}")
+    out.write_text(json.dumps(rep, indent=2) + "\n")
+    print(f"wrote {out}")
 
 
 if __name__ == "__main__":

@@ -29,6 +29,9 @@ def test_classic_invariants(leaf_size):
         assert np.all(c.parent[ch] == inner)
         assert np.all(c.bmin[ch] >= c.bmin[inner]) and np.all(c.bmax[ch] <= c.bmax[inner])
     assert c.parent[0] == NULL
+    # left children at odd indices: the single-pipeline TRV finds a node's left
+    # sibling as (node - 1) | 1 when it backtracks
+    assert np.all(L % 2 == 1)
     # every primitive in exactly one leaf, leaf sizes respected
     assert np.all(c.count[leaf] <= leaf_size)
     covered = np.zeros(len(s.tris), dtype=int)

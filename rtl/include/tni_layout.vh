@@ -27,7 +27,7 @@ localparam integer TNI_TWO_NODE_RPRIMS_NUM_W = 14;  // 0 = inner, n > 0 = leaf o
 localparam integer TNI_TWO_NODE_RPRIMS_NUM_LSB = 16;
 localparam integer TNI_TWO_NODE_RPRIMS_NUM_BITS = 16;
 localparam integer TNI_TWO_NODE_PARENT_W = 15;  // two-BVH index of the node pointing here; NULL at the root
-// classic BVH node for the single-pipeline baseline; siblings are adjacent
+// classic BVH node for the single-pipeline baseline; siblings are adjacent, the root alone at 0 and every left child at an odd index (tni_trv1 backtracks on that)
 localparam integer TNI_CLASSIC_NODE_WORDS = 8;
 localparam integer TNI_CLASSIC_NODE_BOX_MIN_X_W = 0;
 localparam integer TNI_CLASSIC_NODE_BOX_MIN_Y_W = 1;
@@ -35,7 +35,7 @@ localparam integer TNI_CLASSIC_NODE_BOX_MIN_Z_W = 2;
 localparam integer TNI_CLASSIC_NODE_BOX_MAX_X_W = 3;
 localparam integer TNI_CLASSIC_NODE_BOX_MAX_Y_W = 4;
 localparam integer TNI_CLASSIC_NODE_BOX_MAX_Z_W = 5;
-localparam integer TNI_CLASSIC_NODE_CHILD_W = 6;  // left child index (right = left + 1) if inner, else first primitive
+localparam integer TNI_CLASSIC_NODE_CHILD_W = 6;  // left child index (odd; right = left + 1) if inner, else first primitive
 localparam integer TNI_CLASSIC_NODE_COUNT_W = 7;  // 0 = inner, n > 0 = leaf of n primitives
 localparam integer TNI_CLASSIC_NODE_COUNT_LSB = 0;
 localparam integer TNI_CLASSIC_NODE_COUNT_BITS = 8;

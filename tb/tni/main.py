@@ -113,9 +113,9 @@ def run(args) -> int:
     spec = load_scene(args.scene, w, h)
     try:
         fmt = Format.parse(args.format)
-        cfg = RtlConfig(arch=args.arch, fmt=fmt, n_trv=args.n_trv, n_ist=args.n_ist, stack_depth=args.stack_depth,
-                        slots=args.slots, tri_test=args.tri_test, box_rounding=args.box_rounding,
-                        sim=args.sim, dram_lat=args.dram_latency, dram_jit=args.dram_jitter,
+        cfg = RtlConfig(arch=args.arch, fmt=fmt, n_trv=args.n_trv, n_ist=args.n_ist,
+                        stack_depth=args.stack_depth, slots=args.slots, tri_test=args.tri_test,
+                        box_rounding=args.box_rounding, sim=args.sim, dram_lat=args.dram_latency, dram_jit=args.dram_jitter,
                         src_stall_pct=args.stall, sink_stall_pct=args.stall)
         cfg.check()
     except ValueError as e:
@@ -178,7 +178,7 @@ def run(args) -> int:
                 "dram_latency": cfg.dram_lat, "dram_bytes_per_cycle": cfg.dram_bytes_per_cycle,
                 "dram_jitter": cfg.dram_jit, "stall_pct": args.stall,
                 "leaf_size": spec.leaf_size, "triangles": int(len(spec.tris)),
-                "two_bvh_nodes": scene.two.n},
+                "two_bvh_nodes": scene.two.n, "classic_nodes": scene.classic.n},
         wall_s={"load_build": t1 - t0, "trace_and_sim": t2 - t1, "total": time.time() - t0})
     rtl = rtl_section(runs, cfg, ucfg.clock_mhz)
     tot = rtl["total"]

@@ -1,0 +1,309 @@
+"""The paper's Table 1, measured: the two-AABB T&I unit against the single-pipeline
+baseline, both in RTL under Verilator, on the forest and car scenes at 1280x720.
+
+For each scene, ray kind (primary, then the shadow rays of the scene's lights)
+and ARCH (two, single), one simulation of the whole T&I unit in its default
+configuration (4 TRVs, 1 IST, 128 rays per TRV, 16 KB node L1 per TRV, 32 KB
+triangle L1, DRAM 16 B/cycle and 50 cycles), every hit checked against the golden
+model.  Prints and writes:
+  * MRPS at 500 MHz and the two/single ratio;
+  * TRV passes per ray by state, triangle tests per ray, L1 hit rates, DRAM bytes
+    per ray, simulated cycles per wall second;
+  * NAND2-equivalent gates (yosys) of one TRV and of the whole T&I unit: logic
+    (with flip-flops at 4.5 NAND2 each) and storage bits separately, and the
+    two/single ratio;
+  * sim_build/bench/table1.json, table1.md and table1.png (bar chart).
+
+    python bench/table1.py [--scenes forest,car] [--kinds primary,shadow]
+                           [--res 1280x720] [--jobs 2] [--no-synth] [--trace]
+
+Simulations run --jobs at a time (one core each).  Gate counts come from
+synth/synth.py (about 15 minutes the first time; kept in
+sim_build/synth/whole.json and reused while the RTL is unchanged).
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from model import bvh, render  # noqa: E402
+from model.cli import parse_res  # noqa: E402
+from model.scene import load_scene  # noqa: E402
+from model.traverse import traverse  # noqa: E402
+from tb.tni.host import RtlConfig, run_rays, tile_order  # noqa: E402
+from tb.tni.main import rtl_section  # noqa: E402
+
+OUT = ROOT / "sim_build" / "bench"
+SYNTH_JSON = ROOT / "sim_build" / "synth" / "whole.json"
+SYNTH_UNITS = ["tni_trv2", "tni_trv1", "tni_top_two", "tni_top_single"]
+ARCHS = ["two", "single"]
+# the paper's Table 1 (HD primary rays, 500 MHz): single pipeline, two-AABB
+PAPER = {"forest": {"single": 18.57, "two": 54.41}, "car": {"single": 18.02, "two": 51.83},
+         "gates": {"single": 9.2e6, "two": 4.1e6}}
+PAPER_SCENE = {"forest": "Fairy Forest", "car": "Ferrari"}
+STATE_COUNTERS = ["trv_passes", "lchd_passes", "rchd_passes", "post_passes", "bt_passes"]
+
+
+class _Stop(Exception):
+    """Raised by the tracer once the kind under test is done."""
+
+
+def run_job(scene_name: str, kind: str, arch: str, res, trace: bool, workers: int) -> dict:
+    """One simulation: `kind` rays of the scene through the `arch` build."""
+    spec = load_scene(ROOT / "scenes" / f"{scene_name}.toml", *res)
+    cfg = RtlConfig(arch=arch)
+    t0 = time.time()
+    scene = bvh.build_scene(spec.tris, cfg.fmt, spec.leaf_size)
+    img = bvh.memory_image(scene)
+    num = cfg.numerics()
+    tag = hashlib.sha1(cfg.build_id().encode()).hexdigest()[:8]
+    work = OUT / f"table1-{scene_name}-{kind}-{tag}"
+    runs = []
+    max_rays = 1 << cfg.max_rays_log2
+
+    def tracer(rays, k):
+        if k != kind:        # the rays before the kind under test: the model's hits
+            return traverse(arch, scene, rays, num, cfg.stack_depth, workers=workers)
+        for lo in range(0, len(rays), max_rays):
+            sub = rays.subset(slice(lo, lo + max_rays))
+            order = None
+            if k == "primary" and len(rays) == spec.width * spec.height and len(rays) <= max_rays:
+                order = tile_order(spec.width, spec.height, 8)
+            model = traverse(arch, scene, sub, num, cfg.stack_depth, trace=trace, workers=workers)
+            runs.append(run_rays(scene, sub, cfg, work, image=img, trace=trace, model=model,
+                                 label=f"{k}-{lo}", order=order))
+        raise _Stop
+
+    try:
+        render.render(spec, cfg.fmt, tracer)
+    except _Stop:
+        pass
+    if not runs:
+        raise RuntimeError(f"{scene_name}: the scene has no {kind} rays")
+    sec = rtl_section({kind: runs}, cfg, 500.0)["total"]
+    sec.pop("first_mismatches", None)
+    sec.update({"scene": scene_name, "kind": kind, "arch": arch, "triangles": int(len(spec.tris)),
+                "resolution": f"{spec.width}x{spec.height}", "job_s": time.time() - t0,
+                "mismatch_examples": [m for r in runs for m in r.first_mismatches][:5]})
+    return sec
+
+
+def synth_rows(skip: bool) -> dict | None:
+    """Gate counts of the whole units, reused while the RTL and synth script are
+    unchanged (the report records a hash of them)."""
+    h = hashlib.sha1()
+    for p in sorted((ROOT / "rtl").rglob("*.v*")) + [ROOT / "synth" / "synth.py",
+                                                    ROOT / "synth" / "cells.lib"]:
+        h.update(p.read_bytes())
+    digest = h.hexdigest()[:16]
+    if SYNTH_JSON.exists():
+        rep = json.loads(SYNTH_JSON.read_text())
+        if rep.get("rtl_hash") == digest:
+            return rep
+    if skip:
+        return None
+    print(f"synthesising {', '.join(SYNTH_UNITS)} with yosys (sim_build/synth/whole.json)",
+          flush=True)
+    subprocess.run([sys.executable, str(ROOT / "synth" / "synth.py"), "--units", ",".join(SYNTH_UNITS),
+                    "--formats", "8/23", "--out", str(SYNTH_JSON)], check=True)
+    rep = json.loads(SYNTH_JSON.read_text())
+    rep["rtl_hash"] = digest
+    SYNTH_JSON.write_text(json.dumps(rep, indent=2) + "\n")
+    return rep
+
+
+def gates_table(rep: dict | None) -> dict | None:
+    if rep is None:
+        return None
+    by = {r["unit"]: r for r in rep["rows"]}
+    out = {}
+    for arch in ARCHS:
+        trv = by[f"tni_trv{2 if arch == 'two' else 1}"]
+        top = by[f"tni_top_{arch}"]
+        out[arch] = {k: {"logic_nand2": r["logic_nand2"], "flip_flops": r["flip_flops"],
+                         "logic_ff_nand2": r["total_nand2"], "storage_bits": r["storage_bits"]}
+                     for k, r in (("trv", trv), ("tni", top))}
+    out["ratio_two_over_single"] = {
+        k: {m: out["two"][k][m] / out["single"][k][m] for m in ("logic_ff_nand2", "storage_bits")}
+        for k in ("trv", "tni")}
+    out["ff_nand2"] = rep.get("ff_nand2")
+    out["yosys"] = rep.get("yosys")
+    return out
+
+
+def markdown(rows: list, gates: dict | None) -> str:
+    lines = []
+    by = {(r["scene"], r["kind"], r["arch"]): r for r in rows}
+    scenes = list(dict.fromkeys(r["scene"] for r in rows))
+    kinds = list(dict.fromkeys(r["kind"] for r in rows))
+    lines.append("| scene | rays | MRPS single | MRPS two-AABB | ratio | paper single | paper two-AABB "
+                 "| paper ratio |")
+    lines.append("|---|---|---|---|---|---|---|---|")
+    for s in scenes:
+        for k in kinds:
+            a, b = by.get((s, k, "single")), by.get((s, k, "two"))
+            if not a or not b:
+                continue
+            p = PAPER.get(s) if k == "primary" else None
+            pp = (f"{p['single']:.2f} | {p['two']:.2f} | {p['two'] / p['single']:.2f}" if p
+                  else "- | - | -")
+            lines.append(f"| {s} ({PAPER_SCENE.get(s, s)} stand-in) | {k} {a['rays']:,} | "
+                         f"{a['mrps']:.2f} | {b['mrps']:.2f} | {b['mrps'] / a['mrps']:.2f} | {pp} |")
+    if gates:
+        g = gates
+        lines.append("")
+        lines.append("| NAND2-eq (logic + FFs) | single | two-AABB | two/single | paper single | "
+                     "paper two-AABB | paper ratio |")
+        lines.append("|---|---|---|---|---|---|---|")
+        for k, name in (("trv", "one TRV"), ("tni", "whole T&I (4 TRV, 1 IST, L1s)")):
+            pp = ("9.2M | 4.1M | 0.45" if k == "tni" else "- | - | -")
+            lines.append(f"| {name} | {g['single'][k]['logic_ff_nand2']:,.0f} | "
+                         f"{g['two'][k]['logic_ff_nand2']:,.0f} | "
+                         f"{g['ratio_two_over_single'][k]['logic_ff_nand2']:.2f} | {pp} |")
+        for k, name in (("trv", "one TRV"), ("tni", "whole T&I")):
+            lines.append(f"| {name}: storage bits | {g['single'][k]['storage_bits']:,} | "
+                         f"{g['two'][k]['storage_bits']:,} | "
+                         f"{g['ratio_two_over_single'][k]['storage_bits']:.2f} | - | - | - |")
+    lines.append("")
+    lines.append("| scene | rays | ARCH | passes/ray TRV | LCHD | RCHD | POST | of which backtrack "
+                 "| tri tests/ray | node L1 | tri L1 | DRAM B/ray | utilisation | sim cycles/s | "
+                 "mismatches |")
+    lines.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        c, n = r["counters"], max(r["rays"], 1)
+        lines.append(
+            f"| {r['scene']} | {r['kind']} | {r['arch']} | {c.get('trv_passes', 0) / n:.2f} | "
+            f"{c.get('lchd_passes', 0) / n:.2f} | {c.get('rchd_passes', 0) / n:.2f} | "
+            f"{c.get('post_passes', 0) / n:.2f} | {c.get('bt_passes', 0) / n:.2f} | "
+            f"{r['tri_tests_per_ray']:.2f} | {100 * (r['node_l1_hit_rate'] or 0):.2f}% | "
+            f"{100 * (r['tri_l1_hit_rate'] or 0):.2f}% | {r['dram_bytes_per_ray']:.1f} | "
+            f"{100 * (r['utilisation'] or 0):.1f}% | {(r['cycles_per_wall_s'] or 0) / 1e3:.0f}K | "
+            f"{r['mismatches']} |")
+    return "\n".join(lines) + "\n"
+
+
+def chart(rows: list, gates: dict | None, path: Path):
+    """Grouped bars: MRPS per scene and kind, both ARCHs; gates beside."""
+    from PIL import Image, ImageDraw
+    groups = [(f"{r['scene']} {r['kind']}", {q["arch"]: q["mrps"] for q in rows
+                                             if (q["scene"], q["kind"]) == (r["scene"], r["kind"])})
+              for r in rows if r["arch"] == "two"]
+    W, H, top, base = 1000, 480, 50, 400
+    im = Image.new("RGB", (W, H), "white")
+    d = ImageDraw.Draw(im)
+    col = {"single": (200, 90, 60), "two": (50, 110, 190)}
+    d.text((20, 12), "Table 1 measured: MRPS at 500 MHz (left), NAND2-eq logic of the T&I unit "
+                     "(right); red single pipeline, blue two-AABB", fill="black")
+    vmax = max([v for _, g in groups for v in g.values()] + [1.0])
+    n = len(groups) + (1 if gates else 0)
+    slot = (W - 80) // max(n, 1)
+    d.line((60, base, W - 20, base), fill="black")
+    for i, (name, g) in enumerate(groups):
+        x0 = 70 + i * slot
+        for j, arch in enumerate(ARCHS[::-1]):        # single, then two
+            v = g.get(arch, 0.0)
+            h = (base - top) * v / vmax
+            x = x0 + j * (slot // 3)
+            d.rectangle((x, base - h, x + slot // 3 - 6, base), fill=col[arch])
+            d.text((x, base - h - 14), f"{v:.1f}", fill="black")
+        d.text((x0, base + 8), name, fill="black")
+    if gates:
+        x0 = 70 + len(groups) * slot
+        gm = max(gates[a]["tni"]["logic_ff_nand2"] for a in ARCHS)
+        for j, arch in enumerate(ARCHS[::-1]):
+            v = gates[arch]["tni"]["logic_ff_nand2"]
+            h = (base - top) * v / gm
+            x = x0 + j * (slot // 3)
+            d.rectangle((x, base - h, x + slot // 3 - 6, base), fill=col[arch])
+            d.text((x, base - h - 14), f"{v / 1e6:.2f}M", fill="black")
+        d.text((x0, base + 8), "T&I gates (logic+FF)", fill="black")
+    im.save(path)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--scenes", default="forest,car")
+    ap.add_argument("--kinds", default="primary,shadow")
+    ap.add_argument("--res", default="1280x720")
+    ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1),
+                    help="simulations at a time")
+    ap.add_argument("--trace", action="store_true", help="also check every step trace (slow)")
+    ap.add_argument("--no-synth", action="store_true", help="skip the gate counts unless cached")
+    ap.add_argument("--synth-only", action="store_true", help="only the gate counts")
+    ap.add_argument("--report-only", action="store_true",
+                    help="no simulation: rebuild table, chart and json from the last table1.json "
+                         "and the cached gate counts")
+    a = ap.parse_args()
+    if a.synth_only:
+        synth_rows(False)
+        print(f"gate counts in {SYNTH_JSON}")
+        return 0
+    res = parse_res(a.res)
+    for k in a.kinds.split(","):
+        if k not in ("primary", "shadow"):
+            raise SystemExit(f"table1: --kinds {k!r}: expected primary and/or shadow")
+    OUT.mkdir(parents=True, exist_ok=True)
+    t0 = time.time()
+    if a.report_only:
+        last = json.loads((OUT / "table1.json").read_text())
+        return report(last["rows"], a, last["meta"], t0)
+    jobs = [(s, k, arch) for k in a.kinds.split(",") for s in a.scenes.split(",") for arch in ARCHS]
+    # the slowest (single pipeline, big scenes) first, so that the two cores stay busy
+    jobs.sort(key=lambda j: (j[2] != "single", j[1] != "primary"))
+    workers = max(1, (os.cpu_count() or 1) // a.jobs)
+    rows = []
+    print(f"table1: {len(jobs)} simulations, {a.jobs} at a time", flush=True)
+    with ProcessPoolExecutor(a.jobs) as ex:
+        futs = {ex.submit(run_job, s, k, arch, res, a.trace, workers): (s, k, arch)
+                for s, k, arch in jobs}
+        for f in as_completed(futs):
+            r = f.result()
+            rows.append(r)
+            print(f"  {r['scene']:>6} {r['kind']:>7} {r['arch']:>6}: {r['rays']} rays, "
+                  f"{r['mrps']:.2f} MRPS, {r['passes_per_ray']:.1f} passes/ray, "
+                  f"L1 node {100 * (r['node_l1_hit_rate'] or 0):.2f}%, "
+                  f"{r['dram_bytes_per_ray']:.1f} DRAM B/ray, mismatches {r['mismatches']}, "
+                  f"{(r['cycles_per_wall_s'] or 0) / 1e3:.0f}K cycles/s, {r['job_s']:.0f} s "
+                  f"[{time.time() - t0:.0f} s]", flush=True)
+    order = {j: i for i, j in enumerate((s, k, arch) for k in a.kinds.split(",")
+                                        for s in a.scenes.split(",") for arch in ARCHS)}
+    rows.sort(key=lambda r: order[(r["scene"], r["kind"], r["arch"])])
+    meta = {"machine": platform.machine(), "cpus": os.cpu_count(), "python": platform.python_version(),
+            "clock_mhz": 500.0, "resolution": a.res, "trace_checked": a.trace,
+            "config": {"n_trv": 4, "n_ist": 1, "slots": 128, "stack_depth": 8, "l1_node": "64x4x64B",
+                       "l1_tri": "128x4x64B", "dram_latency": 50, "dram_bytes_per_cycle": 16},
+            "sim_wall_s": time.time() - t0}
+    return report(rows, a, meta, t0)
+
+
+def report(rows: list, a, meta: dict, t0: float) -> int:
+    gates = gates_table(synth_rows(a.no_synth or a.report_only))
+    md = markdown(rows, gates)
+    print()
+    print(md)
+    by = {(r["scene"], r["kind"], r["arch"]): r["mrps"] for r in rows}
+    ratios = {f"{s}-{k}": by[(s, k, "two")] / by[(s, k, "single")]
+              for (s, k, arch) in by if arch == "two" and (s, k, "single") in by}
+    doc = {"meta": meta, "rows": rows, "mrps_ratio_two_over_single": ratios, "gates": gates,
+           "paper": PAPER}
+    (OUT / "table1.json").write_text(json.dumps(doc, indent=2, default=float) + "\n")
+    (OUT / "table1.md").write_text(md)
+    chart(rows, gates, OUT / "table1.png")
+    print(f"wrote {OUT / 'table1.json'}, {OUT / 'table1.md'}, {OUT / 'table1.png'} "
+          f"in {time.time() - t0:.0f} s")
+    return 1 if any(r["mismatches"] for r in rows) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
