@@ -34,6 +34,8 @@ import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
@@ -41,7 +43,7 @@ from model import bvh, render  # noqa: E402
 from model.cli import parse_res  # noqa: E402
 from model.scene import load_scene  # noqa: E402
 from model.traverse import traverse  # noqa: E402
-from tb.tni.host import RtlConfig, run_rays, tile_order  # noqa: E402
+from tb.tni.host import RtlConfig, run_rays, shadow_order, tile_order  # noqa: E402
 from tb.tni.main import rtl_section  # noqa: E402
 
 OUT = ROOT / "sim_build" / "bench"
@@ -71,19 +73,28 @@ def run_job(scene_name: str, kind: str, arch: str, res, trace: bool, workers: in
     work = OUT / f"table1-{scene_name}-{kind}-{tag}"
     runs = []
     max_rays = 1 << cfg.max_rays_log2
+    pixels = tile_order(spec.width, spec.height, 8)
+    primary = {}
 
     def tracer(rays, k):
         if k != kind:        # the rays before the kind under test: the model's hits
-            return traverse(arch, scene, rays, num, cfg.stack_depth, workers=workers)
+            primary[k] = traverse(arch, scene, rays, num, cfg.stack_depth, workers=workers)
+            return primary[k]
+        # the order a tiled ray generator and the shaders of its hits would send
+        # them in: primary rays in 8x8 Morton tiles, shadow rays hit by hit
+        if k == "primary":
+            order = pixels
+        else:
+            order = shadow_order(pixels, primary["primary"].hit, len(spec.lights))
         for lo in range(0, len(rays), max_rays):
-            sub = rays.subset(slice(lo, lo + max_rays))
-            order = None
-            if k == "primary" and len(rays) == spec.width * spec.height and len(rays) <= max_rays:
-                order = tile_order(spec.width, spec.height, 8)
+            sel = np.sort(order[lo:lo + max_rays])     # this batch's rays ...
+            sub = rays.subset(sel)
+            rank = np.empty(len(rays), dtype=np.int64)
+            rank[sel] = np.arange(len(sel))
             model = traverse(arch, scene, sub, num, cfg.stack_depth, trace=trace, workers=workers)
             runs.append(run_rays(scene, sub, cfg, work, image=img, trace=trace, model=model,
-                                 label=f"{k}-{lo}", order=order))
-        raise _Stop
+                                 label=f"{k}-{lo}", order=rank[order[lo:lo + max_rays]]))
+        raise _Stop                                     # ... sent in `order`
 
     try:
         render.render(spec, cfg.fmt, tracer)

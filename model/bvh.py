@@ -284,8 +284,8 @@ def _box_fields(prefix: str, lo: np.ndarray, hi: np.ndarray) -> dict:
 @dataclass
 class MemoryImage:
     words: np.ndarray  # uint32, the whole image
-    two_base: int      # byte addresses of the regions
-    classic_base: int
+    two_base: int      # byte addresses of the regions (classic: of node 0,
+    classic_base: int  # layout.CLASSIC_OFFSET into its region)
     tri_base: int
 
     def region(self, base: int, rec: layout.Record, n: int) -> np.ndarray:
@@ -314,8 +314,8 @@ def memory_image(s: Scene) -> MemoryImage:
     tf["prim_id"] = s.prim_id
     tri = encode_records(layout.TRIANGLE, len(s.tris), tf, fmt)
     two_base = 0
-    classic_base = _align(two.nbytes)
-    tri_base = classic_base + _align(cla.nbytes)
+    classic_base = _align(two.nbytes) + layout.CLASSIC_OFFSET
+    tri_base = _align(classic_base + cla.nbytes)
     total = tri_base + _align(tri.nbytes)
     words = np.zeros(total // 4, dtype=np.uint32)
     words[two_base // 4: two_base // 4 + two.size] = two.ravel()

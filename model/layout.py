@@ -107,6 +107,10 @@ HIT = Record(
 
 RECORDS = (TWO_NODE, CLASSIC_NODE, TRIANGLE, RAY, HIT)
 REGION_ALIGN = 64  # bytes; every region of the memory image starts on this boundary
+# bytes before classic node 0 in its region: the root sits alone in the second half
+# of the first line and every sibling pair (2k + 1, 2k + 2) then shares one 64-byte
+# line, so the single pipeline's LCHD and RCHD fetches of a node hit the same line
+CLASSIC_OFFSET = 32
 
 HEADER_PATH = Path(__file__).resolve().parent.parent / "rtl" / "include" / "tni_layout.vh"
 
@@ -149,7 +153,9 @@ def markdown_doc() -> str:
             "definition; the RTL includes `rtl/include/tni_layout.vh`, generated from the same "
             "table). Words are 32-bit little-endian; float fields hold the active format's bit "
             "pattern in their low EXP_W+MAN_W+1 bits. Regions of the memory image (two-BVH "
-            f"nodes, classic nodes, triangles) start on {REGION_ALIGN}-byte boundaries. "
+            f"nodes, classic nodes, triangles) start on {REGION_ALIGN}-byte boundaries; classic "
+            f"node 0 lies {CLASSIC_OFFSET} bytes into its region, so that every pair of "
+            "siblings (2k + 1, 2k + 2) shares a 64-byte line. "
             f"`NULL` = 0x{NULL:08x}; the classic node's 24-bit parent field uses all ones.\n\n"
             + markdown_table())
 

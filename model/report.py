@@ -98,7 +98,7 @@ def summary(rep: dict) -> str:
     lines = [
         f"scene {rep['scene']}  arch {rep['arch']}  {rep['resolution']}  backend {rep['backend']}",
         f"rays: {rays}  (primary hit rate {100 * rep['primary_hit_rate']:.1f}%)",
-        f"per ray: {bd['passes_per_ray']:.2f} TRV passes, {bd['tri_tests_per_ray']:.2f} "
+        f"per ray: {bd['passes_per_ray']:.2f} TRV passes (all states), {bd['tri_tests_per_ray']:.2f} "
         f"triangle tests, {bd['fetch_bytes_per_ray']:.0f} bytes fetched (uncached)",
     ]
     b = [f"{k[:-11]} {v:.1f}" for k, v in bd.items() if k.endswith("_bound_mrps") and v]

@@ -74,8 +74,13 @@ def test_memory_image_round_trip(fmt):
     c = rng.uniform(-5, 5, (1500, 1, 3))
     s = bvh.build_scene(c + rng.normal(0, 0.3, (1500, 3, 3)), fmt, 4)
     img = bvh.memory_image(s)
-    for base in (img.two_base, img.classic_base, img.tri_base):
+    for base in (img.two_base, img.classic_base - layout.CLASSIC_OFFSET, img.tri_base):
         assert base % layout.REGION_ALIGN == 0
+    # every sibling pair of the classic BVH in one 64-byte line
+    inner = s.classic.count == 0
+    left = img.classic_base + s.classic.child[inner] * layout.CLASSIC_NODE.bytes
+    assert np.all(left // 64 == (left + layout.CLASSIC_NODE.bytes) // 64)
+    assert img.tri_base >= img.classic_base + s.classic.n * layout.CLASSIC_NODE.bytes
     two, cl, tris, pid = bvh.decode_image(img, s.two.n, s.classic.n, len(s.tris), fmt)
     for f in ("lmin", "lmax", "rmin", "rmax", "lchild", "rchild", "lnum", "rnum", "parent"):
         assert np.array_equal(getattr(two, f), getattr(s.two, f)), f

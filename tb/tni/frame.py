@@ -34,8 +34,8 @@ async def _reset(dut, cycles=8):
 async def frame(dut):
     run = json.loads(os.environ["TNI_RUN"])
     cocotb.start_soon(Clock(dut.clk, PERIOD_NS, unit="ns").start())
-    for name in ("n_rays", "cfg_two_base", "cfg_classic_base", "cfg_tri_base", "dram_lat", "dram_cpl", "dram_jit",
-                 "src_stall_pct", "sink_stall_pct", "seed"):
+    for name in ("n_rays", "cfg_two_base", "cfg_classic_base", "cfg_tri_base", "dram_lat",
+                 "dram_cpl", "dram_jit", "src_stall_pct", "sink_stall_pct", "seed"):
         getattr(dut, name + "_in").value = int(run[name])
     n = int(run["n_rays"])
     poll = int(run.get("poll_cycles", 20000))

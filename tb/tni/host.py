@@ -174,6 +174,17 @@ def tile_order(width: int, height: int, tile: int = 8) -> np.ndarray:
     return np.argsort(key, kind="stable")
 
 
+def shadow_order(pixel_order: np.ndarray, primary_hit: np.ndarray, n_lights: int) -> np.ndarray:
+    """Order of the shadow rays as the shader of each primary hit would emit them:
+    hit by hit in the primary rays' order, one ray per light.  model/render.py
+    lists them light by light, each light's in pixel order of the hits."""
+    hit = np.nonzero(primary_hit)[0]
+    rank = np.empty(len(pixel_order), dtype=np.int64)
+    rank[pixel_order] = np.arange(len(pixel_order))
+    j = np.arange(len(hit) * n_lights)
+    return np.lexsort((j // len(hit), rank[hit[j % len(hit)]]))
+
+
 # ------------------------------------------------------------- one run
 
 TRACE_FIELDS = ("kind", "node", "hits", "action", "next", "npop")

@@ -25,7 +25,7 @@ from model.fp import Format
 from model.geometry import BOX_DIRECTED, BOX_RNE, MT, WATERTIGHT
 from model.scene import SceneError, load_scene
 from model.traverse import Result, traverse
-from tb.tni.host import RtlConfig, run_rays, tile_order
+from tb.tni.host import RtlConfig, run_rays, shadow_order, tile_order
 
 
 PASS_COUNTERS = ("trv_passes", "lchd_passes", "rchd_passes", "post_passes")
@@ -136,11 +136,14 @@ def run(args) -> int:
     only = set(args.only.split(",")) if args.only else None
     max_rays = 1 << cfg.max_rays_log2
 
+    seen: dict = {}          # the first result of each kind (shadow rays follow primary hits)
+
     def tracer(rays, kind) -> Result:
         model = traverse(cfg.arch, scene, rays, num, cfg.stack_depth, trace=not args.no_trace,
                          workers=args.workers)
         if only is not None and kind not in only:
             print(f"{kind:>10}: {len(rays)} rays, model only (--only)", file=sys.stderr)
+            seen.setdefault(kind, model)
             return model
         print(f"{kind:>10}: {len(rays)} rays through the RTL ({cfg.sim})", file=sys.stderr)
         parts = []
@@ -149,12 +152,17 @@ def run(args) -> int:
             msub = model if len(rays) <= max_rays else traverse(
                 cfg.arch, scene, sub, num, cfg.stack_depth, trace=not args.no_trace,
                 workers=args.workers)
-            # primary rays leave the ray generator in 8x8 tiles (Morton order);
-            # secondary rays in the order of the hits that spawned them
+            # primary rays leave the ray generator in 8x8 tiles (Morton order),
+            # shadow rays hit by hit in that order; reflection rays in the order of
+            # the hits that spawned them
             order = None
-            if kind == "primary" and len(rays) == spec.width * spec.height and len(parts) == 0 \
-                    and len(rays) <= max_rays:
+            whole = len(parts) == 0 and len(rays) <= max_rays
+            if kind == "primary" and len(rays) == spec.width * spec.height and whole:
                 order = tile_order(spec.width, spec.height, 8)
+            elif kind == "shadow" and whole and "primary" in seen and \
+                    len(rays) == int(seen["primary"].hit.sum()) * len(spec.lights):
+                order = shadow_order(tile_order(spec.width, spec.height, 8), seen["primary"].hit,
+                                     len(spec.lights))
             r = run_rays(scene, sub, cfg, out / "rtl", image=img, trace=not args.no_trace,
                          progress=True, model=msub, label=kind, order=order)
             parts.append(r)
@@ -163,6 +171,7 @@ def run(args) -> int:
                 print(f"  mismatch: {m}", file=sys.stderr)
         res = parts[0].result if len(parts) == 1 else _concat([p.result for p in parts])
         # hits from the RTL; the model's counters feed the model-side bounds
+        seen.setdefault(kind, res)
         return Result(res.hit, res.prim, res.t, res.u, res.v, model.counters)
 
     frame = render.render(spec, fmt, tracer)

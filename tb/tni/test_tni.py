@@ -20,7 +20,7 @@ from model.geometry import WATERTIGHT
 from model.rays import ANY, CLOSEST, Rays, make_rays
 from model.scene import SHARED_MESHES, load_scene
 from tb.common import sim
-from tb.tni.host import RtlConfig, compare, read_records, run_rays, tile_order
+from tb.tni.host import RtlConfig, compare, read_records, run_rays, shadow_order, tile_order
 
 ROOT = Path(__file__).resolve().parents[2]
 SEED = int(os.environ.get("SEED", "1"))
@@ -202,6 +202,15 @@ def test_tile_order_is_a_permutation():
     o = tile_order(37, 21, 8)
     assert np.array_equal(np.sort(o), np.arange(37 * 21))
     assert list(o[:3]) == [0, 1, 2] and o[8] == 37     # scanline inside the first tile
+
+
+def test_shadow_order_follows_the_hits():
+    """Shadow rays go out hit by hit in the primary rays' order, one per light."""
+    pix = tile_order(16, 8, 8)
+    hit = np.zeros(16 * 8, bool)
+    hit[[3, 10, 17]] = True                 # pixels 3 and 17 in the first tile, 10 in the second
+    o = shadow_order(pix, hit, 2)          # render lists [light 0: 3 10 17, light 1: 3 10 17]
+    assert o.tolist() == [0, 3, 2, 5, 1, 4]
 
 
 def test_bus_constants_match_model():
