@@ -111,11 +111,11 @@ def synth_one(unit: str, fmt: tuple[int, int], stages: int, flatten: bool) -> di
     params = {"EXP_W": fmt[0], "MAN_W": fmt[1], **extra}
     if not whole:           # whole units are synthesised as simulated (their defaults)
         params["STAGES"] = stages
-    chparam = " ".join(f"-chparam {k} {v}" for k, v in params.items())
+    chparam = f"chparam {' '.join(f'-set {k} {v}' for k, v in params.items())} {top}"
     if whole:
         # yosys 0.23 trips over its own derived-module cache (an assert in
-        # rtlil.cc) when the top of a deep hierarchy is derived with -chparam or
-        # chparam: give the top its parameters as defaults in a copy instead
+        # rtlil.cc) when the top of a deep hierarchy is derived with chparam or
+        # hierarchy -chparam: give the top its parameters as defaults in a copy
         src = next(p for p in rtl_sources(*mods) if p.stem == top)
         text = src.read_text()
         for k, v in params.items():
@@ -126,7 +126,7 @@ def synth_one(unit: str, fmt: tuple[int, int], stages: int, flatten: bool) -> di
         copy = OUT / f"{unit}-{fmt[0]}-{fmt[1]}.{top}.v"
         copy.write_text(text)
         files = " ".join(str(copy if p.stem == top else p) for p in rtl_sources(*mods))
-        chparam = ""
+        chparam = ""        # the copy has them
     tag = f"{unit}-{fmt[0]}-{fmt[1]}{'' if whole else f'-s{stages}'}{'-flat' if flatten else ''}"
     OUT.mkdir(parents=True, exist_ok=True)
     if whole:
@@ -143,7 +143,8 @@ opt -fast"""
         core = f"synth {'-flatten' if flatten else ''} -top {top}"
     script = f"""
 read_verilog -I{ROOT / 'rtl' / 'include'} {files}
-hierarchy -check -top {top} {chparam}
+{chparam}
+hierarchy -check -top {top}
 {core}
 select -assert-none t:$dlatch t:$_DLATCH_*
 tee -o {OUT / (tag + '.ff.txt')} stat -top {top}
