@@ -16,10 +16,13 @@ model.  Prints and writes:
 
     python bench/table1.py [--scenes forest,car] [--kinds primary,shadow]
                            [--res 1280x720] [--jobs 2] [--no-synth] [--trace]
+                           [--synth-only] [--report-only]
 
-Simulations run --jobs at a time (one core each).  Gate counts come from
-synth/synth.py (about 15 minutes the first time; kept in
-sim_build/synth/whole.json and reused while the RTL is unchanged).
+Simulations run --jobs at a time (one core each); 10 minutes on 2 cores here.
+Gate counts come from synth/synth.py (about 7 minutes the first time; kept in
+sim_build/synth/whole.json and reused while the RTL and the synth script are
+unchanged).  --synth-only runs only those, --report-only rebuilds the outputs
+from the last run.
 """
 from __future__ import annotations
 
@@ -54,7 +57,6 @@ ARCHS = ["two", "single"]
 PAPER = {"forest": {"single": 18.57, "two": 54.41}, "car": {"single": 18.02, "two": 51.83},
          "gates": {"single": 9.2e6, "two": 4.1e6}}
 PAPER_SCENE = {"forest": "Fairy Forest", "car": "Ferrari"}
-STATE_COUNTERS = ["trv_passes", "lchd_passes", "rchd_passes", "post_passes", "bt_passes"]
 
 
 class _Stop(Exception):
