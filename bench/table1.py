@@ -19,7 +19,7 @@ model.  Prints and writes:
                            [--synth-only] [--report-only]
 
 Simulations run --jobs at a time (one core each); 10 minutes on 2 cores here.
-Gate counts come from synth/synth.py (about 7 minutes the first time; kept in
+Gate counts come from synth/synth.py (about 6 minutes the first time; kept in
 sim_build/synth/whole.json and reused while the RTL and the synth script are
 unchanged).  --synth-only runs only those, --report-only rebuilds the outputs
 from the last run.

@@ -50,11 +50,11 @@ UNITS = {
 }
 # whole units: the register arrays (ray buffer, FIFOs, cache tags and data) stay
 # memories, reported as storage bits; the rest is mapped as logic
-ALL_RTL = ["tni_top", "tni_trv1", "tni_trv2", "tni_ist", "tni_l1", "tni_mem_arb", "tni_fifo",
-           "tni_arb", "tni_ray_aabb1", "tni_ray_aabb2", "tni_ray_valid_c", "tni_ist_dp",
-           "tni_tri_mt_c", "tni_tri_wt_c", "tni_ray_box_c", *GEOM]
-TRV_RTL = ["tni_trv1", "tni_trv2", "tni_fifo", "tni_ray_aabb1", "tni_ray_aabb2", "tni_ray_valid_c",
-           "tni_ray_box_c", *GEOM]
+ALL_RTL = ["tni_top", "tni_trv1", "tni_trv2", "tni_stack_next", "tni_ist", "tni_l1",
+           "tni_mem_arb", "tni_fifo", "tni_arb", "tni_ray_aabb1", "tni_ray_aabb2",
+           "tni_ray_valid_c", "tni_ist_dp", "tni_tri_mt_c", "tni_tri_wt_c", "tni_ray_box_c", *GEOM]
+TRV_RTL = ["tni_trv1", "tni_trv2", "tni_stack_next", "tni_fifo", "tni_ray_aabb1",
+           "tni_ray_aabb2", "tni_ray_valid_c", "tni_ray_box_c", *GEOM]
 UNITS.update({
     "tni_trv2": (TRV_RTL, {"SLOTS": 128}),     # as in tni_top's default configuration
     "tni_trv1": (TRV_RTL, {"SLOTS": 128}),

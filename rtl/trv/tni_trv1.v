@@ -270,34 +270,32 @@ wire [31:0]   p_par  = rb_par[d_slot];
 wire near_l;
 /* verilator lint_off UNUSEDSIGNAL */
 wire unused_lt;
-wire [D-1:0] unused_lts;
 /* verilator lint_on UNUSEDSIGNAL */
 tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_order (
     .a(rb_tl[d_slot]), .b(rb_tr[d_slot]), .le(near_l), .lt(unused_lt));
-
-// stack entries a pop may return: below sp and entry <= tmax
-wire [D-1:0] se_le;
-genvar gj;
-generate
-for (gj = 0; gj < D; gj = gj + 1) begin : g_pop
-    tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_le (
-        .a(d_se[gj * W +: W]), .b(d_tmax), .le(se_le[gj]), .lt(unused_lts[gj]));
-end
-endgenerate
 
 reg [31:0]     n_node, n_cur, pop_par, tr_next;
 reg [1:0]      n_st;
 reg            n_mode, go_ist, do_pop, push, shd, drop, pop_found, set_child;
 reg [31:0]     set_child_v;
 reg [7:0]      act, npop, tr_hits;
-reg [32*D-1:0] n_sn;
-reg [W*D-1:0]  n_se;
-reg [PW-1:0]   n_sp;
-reg            n_ovf;
 reg [31:0]     near, far;
 reg [W-1:0]    far_e;
 reg            miss_root;
-integer        j;
+
+// the short stack, the same rule as tni_trv2's
+wire            st_found, st_full;
+wire [31:0]     st_node;
+wire [7:0]      st_npop;
+wire [32*D-1:0] n_sn;
+wire [W*D-1:0]  n_se;
+wire [PW-1:0]   n_sp;
+wire            n_ovf;
+tni_stack_next #(.EXP_W(EXP_W), .MAN_W(MAN_W), .DEPTH(D)) u_stack (
+    .sn(d_sn), .se(d_se), .sp(d_sp), .ovf(d_ovf), .tmax(d_tmax),
+    .push(push), .push_node(far), .push_entry(far_e), .pop(do_pop),
+    .found(st_found), .node(st_node), .npop(st_npop), .full(st_full),
+    .n_sn(n_sn), .n_se(n_se), .n_sp(n_sp), .n_ovf(n_ovf));
 
 always @* begin
     near     = near_l ? p_lc : p_rc;
@@ -321,10 +319,6 @@ always @* begin
     npop     = 8'd0;
     tr_hits  = 8'd0;
     tr_next  = TNI_NULL;
-    n_sn     = d_sn;
-    n_se     = d_se;
-    n_sp     = d_sp;
-    n_ovf    = d_ovf;
     case (d_st)
     ST_TRV: begin
         if (d_first) begin
@@ -388,33 +382,17 @@ always @* begin
     end
     endcase
     if (push) begin
-        act = act | A_PUSH;
-        if ({{(32-PW){1'b0}}, d_sp} == D) begin
-            drop  = 1'b1;
-            act   = act | A_DROP;
-            n_ovf = 1'b1;
-            n_sn  = d_sn >> 32;
-            n_se  = d_se >> W;
-            n_sn[(D - 1) * 32 +: 32] = far;
-            n_se[(D - 1) * W +: W]   = far_e;
-        end else begin
-            n_sn[d_sp * 32 +: 32] = far;
-            n_se[d_sp * W +: W]   = far_e;
-            n_sp = d_sp + 1'b1;
-        end
+        act  = act | A_PUSH;
+        drop = st_full;
+        if (st_full) act = act | A_DROP;
     end
     if (do_pop) begin
-        act  = act | A_POP;
-        n_sp = {PW{1'b0}};
-        for (j = 0; j < D; j = j + 1)
-            if (j < d_sp && se_le[j]) begin
-                pop_found = 1'b1;
-                n_sp      = j[PW-1:0];
-            end
-        npop = {{(8-PW){1'b0}}, d_sp - n_sp};
-        if (pop_found) begin
-            n_node  = d_sn[n_sp * 32 +: 32];
-            tr_next = n_node;
+        act       = act | A_POP;
+        pop_found = st_found;
+        npop      = st_npop;
+        if (st_found) begin
+            n_node  = st_node;
+            tr_next = st_node;
         end else if (d_ovf && pop_par != TNI_NULL) begin
             n_node      = pop_par;
             n_st        = ST_LCHD;

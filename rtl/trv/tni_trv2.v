@@ -234,32 +234,30 @@ wire            d_ovf = rb_ovf[d_slot];
 wire left_first;
 /* verilator lint_off UNUSEDSIGNAL */
 wire unused_lt;
-wire [D-1:0] unused_lts;
 /* verilator lint_on UNUSEDSIGNAL */
 tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_order (.a(d_tl), .b(d_tr), .le(left_first), .lt(unused_lt));
-
-// stack entries a pop may return: below sp and entry <= tmax
-wire [D-1:0] se_le;
-genvar gj;
-generate
-for (gj = 0; gj < D; gj = gj + 1) begin : g_pop
-    tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_le (
-        .a(d_se[gj * W +: W]), .b(d_tmax), .le(se_le[gj]), .lt(unused_lts[gj]));
-end
-endgenerate
 
 reg [31:0]     n_node, n_cur, j_start;
 reg [16:0]     j_count;
 reg            n_mode, go_ist, do_pop, push, shd, drop, pop_found;
 reg [7:0]      act, npop;
-reg [32*D-1:0] n_sn;
-reg [W*D-1:0]  n_se;
-reg [PW-1:0]   n_sp;
-reg            n_ovf;
 reg [31:0]     first, second;
 reg [W-1:0]    second_e;
 reg            lleaf, rleaf;
-integer        j;
+
+// the short stack: what a pop would find, and the stack after this pass
+wire            st_found, st_full;
+wire [31:0]     st_node;
+wire [7:0]      st_npop;
+wire [32*D-1:0] n_sn;
+wire [W*D-1:0]  n_se;
+wire [PW-1:0]   n_sp;
+wire            n_ovf;
+tni_stack_next #(.EXP_W(EXP_W), .MAN_W(MAN_W), .DEPTH(D)) u_stack (
+    .sn(d_sn), .se(d_se), .sp(d_sp), .ovf(d_ovf), .tmax(d_tmax),
+    .push(push), .push_node(second), .push_entry(second_e), .pop(do_pop),
+    .found(st_found), .node(st_node), .npop(st_npop), .full(st_full),
+    .n_sn(n_sn), .n_se(n_se), .n_sp(n_sp), .n_ovf(n_ovf));
 
 always @* begin
     lleaf    = d_lnum != 16'd0;
@@ -280,10 +278,6 @@ always @* begin
     j_count  = {1'b0, d_lnum};
     act      = 8'd0;
     npop     = 8'd0;
-    n_sn     = d_sn;
-    n_se     = d_se;
-    n_sp     = d_sp;
-    n_ovf    = d_ovf;
     if (!d_bt) begin
         if (d_hl && !d_hr) begin
             if (!lleaf) n_node = d_lch;
@@ -322,32 +316,16 @@ always @* begin
         end
     end
     if (push) begin
-        act = act | A_PUSH;
-        if ({{(32-PW){1'b0}}, d_sp} == D) begin
-            drop  = 1'b1;
-            act   = act | A_DROP;
-            n_ovf = 1'b1;
-            n_sn  = d_sn >> 32;
-            n_se  = d_se >> W;
-            n_sn[(D - 1) * 32 +: 32] = second;
-            n_se[(D - 1) * W +: W]   = second_e;
-        end else begin
-            n_sn[d_sp * 32 +: 32] = second;
-            n_se[d_sp * W +: W]   = second_e;
-            n_sp = d_sp + 1'b1;
-        end
+        act  = act | A_PUSH;
+        drop = st_full;
+        if (st_full) act = act | A_DROP;
     end
     if (do_pop) begin
-        act  = act | A_POP;
-        n_sp = {PW{1'b0}};
-        for (j = 0; j < D; j = j + 1)
-            if (j < d_sp && se_le[j]) begin
-                pop_found = 1'b1;
-                n_sp      = j[PW-1:0];
-            end
-        npop = {{(8-PW){1'b0}}, d_sp - n_sp};
-        if (pop_found) begin
-            n_node = d_sn[n_sp * 32 +: 32];
+        act       = act | A_POP;
+        pop_found = st_found;
+        npop      = st_npop;
+        if (st_found) begin
+            n_node = st_node;
         end else if (d_ovf && d_par != TNI_NULL) begin
             n_node = d_par;
             n_mode = 1'b1;
