@@ -27,33 +27,28 @@ sys.path.insert(0, str(ROOT))
 from model import bvh, render  # noqa: E402
 from model.cli import parse_res  # noqa: E402
 from model.scene import load_scene  # noqa: E402
-from model.traverse import traverse  # noqa: E402
-from tb.tni.host import RtlConfig, run_rays, tile_order  # noqa: E402
+from tb.tni import policy  # noqa: E402
+from tb.tni.host import RtlConfig  # noqa: E402
 from tb.tni.main import rtl_section  # noqa: E402
 
 
-TILE = 8
-
-
-def one(name: str, res, cfg: RtlConfig, trace: bool, sim_name: str):
+def one(name: str, res, cfg: RtlConfig, trace: bool, tile: int):
     spec = load_scene(ROOT / "scenes" / f"{name}.toml", *res)
     t0 = time.time()
     scene = bvh.build_scene(spec.tris, cfg.fmt, spec.leaf_size)
+    img = bvh.memory_image(scene)
+    cfg = policy.frame_sizes(cfg, spec, scene, img)
     rays, _, _ = render.camera_rays(spec, cfg.fmt)
     t1 = time.time()
-    model = traverse(cfg.arch, scene, rays, cfg.numerics(), cfg.stack_depth, trace=trace,
-                     workers=os.cpu_count() or 1)
-    t2 = time.time()
-    cfg.sim = sim_name
     # one work directory per configuration: runs of different builds may go in parallel
     tag = hashlib.sha1(cfg.build_id().encode()).hexdigest()[:8]
-    r = run_rays(scene, rays, cfg, ROOT / "sim_build" / "bench" / f"rtl-{name}-{tag}", trace=trace,
-                 progress=True, model=model, label="primary",
-                 order=tile_order(spec.width, spec.height, TILE) if TILE else None)
-    t3 = time.time()
-    sec = rtl_section({"primary": [r]}, cfg, 500.0)["total"]
+    _, runs = policy.run_batch(scene, rays, cfg, ROOT / "sim_build" / "bench" / f"rtl-{name}-{tag}",
+                               image=img, trace=trace, progress=True, label="primary",
+                               order=policy.send_order("primary", len(rays), spec, None, tile))
+    t2 = time.time()
+    sec = rtl_section({"primary": runs}, cfg, 500.0)["total"]
     sec.update({"scene": name, "triangles": int(len(spec.tris)), "resolution": f"{spec.width}x{spec.height}",
-                "build_s": t1 - t0, "model_s": t2 - t1, "rtl_run_s": t3 - t2})
+                "build_s": t1 - t0, "rtl_run_s": t2 - t1})
     return sec
 
 
@@ -77,8 +72,6 @@ def main():
     ap.add_argument("--out", default=str(ROOT / "sim_build" / "bench" / "rtl_frame.json"))
     a = ap.parse_args()
     res = parse_res(a.res)
-    global TILE
-    TILE = a.tile
     cfg = RtlConfig(arch=a.arch, n_trv=a.n_trv, n_ist=a.n_ist, slots=a.slots, l1t_sets=a.l1_sets, l1t_ways=a.l1_ways,
                     l1i_sets=a.ist_l1_sets, l1i_ways=a.l1_ways, l1_pend=a.l1_pend,
                     l1_mshr=a.l1_mshr, line_recs=a.line_recs)
@@ -86,7 +79,8 @@ def main():
     for name in a.scenes.split(","):
         print(f"{name} {a.res} primary rays through the RTL ({a.sim}, ARCH={cfg.arch}, "
               f"N_TRV={cfg.n_trv})", flush=True)
-        s = one(name, res, cfg, a.trace, a.sim)
+        cfg.sim = a.sim
+        s = one(name, res, cfg, a.trace, a.tile)
         rows.append(s)
         b = s["bounds"]
         print(f"  {s['mrps']:.2f} MRPS at 500 MHz ({s['cycles']} cycles, {s['rays']} rays), "
@@ -98,7 +92,7 @@ def main():
               f"{s['dram_bytes_per_ray']:.1f} DRAM bytes; L1 hit node {100 * s['node_l1_hit_rate']:.2f}% "
               f"tri {100 * s['tri_l1_hit_rate']:.2f}%")
         print(f"  simulation {s['sim_wall_s']:.0f} s, {s['cycles_per_wall_s'] / 1e3:.0f}K cycles/s; "
-              f"model {s['model_s']:.0f} s; whole run {s['rtl_run_s']:.0f} s", flush=True)
+              f"whole run (model beside it) {s['rtl_run_s']:.0f} s", flush=True)
     out = Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     meta = {"machine": platform.machine(), "cpus": os.cpu_count(), "python": platform.python_version(),

@@ -45,8 +45,8 @@ sys.path.insert(0, str(ROOT))
 from model import bvh, render  # noqa: E402
 from model.cli import parse_res  # noqa: E402
 from model.scene import load_scene  # noqa: E402
-from model.traverse import traverse  # noqa: E402
-from tb.tni.host import RtlConfig, run_rays, shadow_order, tile_order  # noqa: E402
+from tb.tni import policy  # noqa: E402
+from tb.tni.host import RtlConfig  # noqa: E402
 from tb.tni.main import rtl_section  # noqa: E402
 
 OUT = ROOT / "sim_build" / "bench"
@@ -64,44 +64,30 @@ class _Stop(Exception):
 
 
 def run_job(scene_name: str, kind: str, arch: str, res, trace: bool, workers: int) -> dict:
-    """One simulation: `kind` rays of the scene through the `arch` build."""
+    """One simulation: `kind` rays of the scene through the `arch` build, in the
+    order and batches of tb/tni/policy.py (the rays before it: the model's)."""
     spec = load_scene(ROOT / "scenes" / f"{scene_name}.toml", *res)
-    cfg = RtlConfig(arch=arch)
     t0 = time.time()
+    cfg = RtlConfig(arch=arch)
     scene = bvh.build_scene(spec.tris, cfg.fmt, spec.leaf_size)
     img = bvh.memory_image(scene)
-    num = cfg.numerics()
+    cfg = policy.frame_sizes(cfg, spec, scene, img)
     tag = hashlib.sha1(cfg.build_id().encode()).hexdigest()[:8]
     work = OUT / f"table1-{scene_name}-{kind}-{tag}"
-    runs = []
-    max_rays = 1 << cfg.max_rays_log2
-    pixels = tile_order(spec.width, spec.height, 8)
-    primary = {}
+    tracer = policy.FrameTracer(spec, scene, cfg, work, image=img, trace=trace, only={kind},
+                                progress=False, workers=workers, log=None)
 
-    def tracer(rays, k):
-        if k != kind:        # the rays before the kind under test: the model's hits
-            primary[k] = traverse(arch, scene, rays, num, cfg.stack_depth, workers=workers)
-            return primary[k]
-        # the order a tiled ray generator and the shaders of its hits would send
-        # them in: primary rays in 8x8 Morton tiles, shadow rays hit by hit
-        if k == "primary":
-            order = pixels
-        else:
-            order = shadow_order(pixels, primary["primary"].hit, len(spec.lights))
-        for lo in range(0, len(rays), max_rays):
-            sel = np.sort(order[lo:lo + max_rays])     # this batch's rays ...
-            sub = rays.subset(sel)
-            rank = np.empty(len(rays), dtype=np.int64)
-            rank[sel] = np.arange(len(sel))
-            model = traverse(arch, scene, sub, num, cfg.stack_depth, trace=trace, workers=workers)
-            runs.append(run_rays(scene, sub, cfg, work, image=img, trace=trace, model=model,
-                                 label=f"{k}-{lo}", order=rank[order[lo:lo + max_rays]]))
-        raise _Stop                                     # ... sent in `order`
+    def until_done(rays, k):
+        r = tracer(rays, k)
+        if k == kind:
+            raise _Stop
+        return r
 
     try:
-        render.render(spec, cfg.fmt, tracer)
+        render.render(spec, cfg.fmt, until_done)
     except _Stop:
         pass
+    runs = tracer.runs.get(kind)
     if not runs:
         raise RuntimeError(f"{scene_name}: the scene has no {kind} rays")
     sec = rtl_section({kind: runs}, cfg, 500.0)["total"]

@@ -22,6 +22,26 @@ class UsageError(Exception):
     pass
 
 
+# --tri-test: the names the docs use and the short ones
+TRI_TESTS = {"mt": MT, "moller-trumbore": MT, "wt": WATERTIGHT, "watertight": WATERTIGHT}
+
+
+def tri_test(text: str) -> str:
+    try:
+        return TRI_TESTS[text.lower()]
+    except KeyError:
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: expected one of {', '.join(TRI_TESTS)}") from None
+
+
+class Parser(argparse.ArgumentParser):
+    """Bad arguments: one error line and exit status 2, as for every other bad input."""
+
+    def error(self, message):
+        print(f"error: {self.prog}: {message}", file=sys.stderr)
+        sys.exit(2)
+
+
 def parse_res(text: str | None):
     if not text:
         return None, None
@@ -92,7 +112,7 @@ def run_sim(args) -> dict:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m model")
+    ap = Parser(prog="python -m model")
     sub = ap.add_subparsers(dest="cmd", required=True)
     s = sub.add_parser("sim", help="render a scene through the golden model")
     s.add_argument("--scene", default=str(DEFAULT_SCENE))
@@ -102,7 +122,8 @@ def main(argv=None) -> int:
     s.add_argument("--format", default="8/23", help="EXP_W/MAN_W")
     s.add_argument("--stack-depth", type=int, default=8)
     s.add_argument("--box-rounding", default=BOX_DIRECTED, choices=[BOX_DIRECTED, BOX_RNE])
-    s.add_argument("--tri-test", default=MT, choices=[MT, WATERTIGHT])
+    s.add_argument("--tri-test", default=MT, type=tri_test, metavar="{mt,wt,watertight}",
+                   help="triangle test: Moller-Trumbore (mt) or watertight (wt)")
     s.add_argument("--n-trv", type=int, default=4)
     s.add_argument("--n-ist", type=int, default=1)
     s.add_argument("--workers", type=int, default=os.cpu_count() or 1,

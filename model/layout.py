@@ -105,7 +105,24 @@ HIT = Record(
     "hit record returned by the T&I unit",
 )
 
-RECORDS = (TWO_NODE, CLASSIC_NODE, TRIANGLE, RAY, HIT)
+TRACE = Record(
+    "trace", 5,
+    (Field("ray", 0, doc="ray id"),
+     Field("node", 1, doc="node, or first primitive (IST step)"),
+     Field("next", 2, doc="next node, NULL if none"),
+     Field("kind", 3, 0, 3, doc="step kind (model/traverse.py K_*)"),
+     Field("hits", 3, 8, 8, doc="box-hit bits, or primitive count (IST step)"),
+     Field("action", 3, 16, 8, doc="A_* bits"),
+     Field("npop", 3, 24, 8, doc="stack entries removed by a pop"),
+     Field("cycle", 4, doc="bench cycle of the step (low 32 bits)")),
+    "one traversal step as the bench writes it (tb/hdl/tb_tni.v); a record of all ones "
+    "marks the start of a run",
+)
+
+RECORDS = (TWO_NODE, CLASSIC_NODE, TRIANGLE, RAY, HIT, TRACE)
+# the bench's binary output streams (hits, step traces) begin every run with one
+# record whose words are all MARK, so that a reset mid-frame starts a new stream
+MARK = 0xFFFF_FFFF
 REGION_ALIGN = 64  # bytes; every region of the memory image starts on this boundary
 # bytes before classic node 0 in its region: the root sits alone in the second half
 # of the first line and every sibling pair (2k + 1, 2k + 2) then shares one 64-byte
@@ -123,6 +140,7 @@ def verilog_header() -> str:
         "/* verilator lint_off UNUSEDPARAM */",
         f"localparam [31:0] TNI_NULL = 32'h{NULL:08x};",
         f"localparam integer TNI_REGION_ALIGN = {REGION_ALIGN};",
+        f"localparam [31:0] TNI_MARK = 32'h{MARK:08x};",
     ]
     for r in RECORDS:
         up = r.name.upper()
@@ -156,7 +174,10 @@ def markdown_doc() -> str:
             f"nodes, classic nodes, triangles) start on {REGION_ALIGN}-byte boundaries; classic "
             f"node 0 lies {CLASSIC_OFFSET} bytes into its region, so that every pair of "
             "siblings (2k + 1, 2k + 2) shares a 64-byte line. "
-            f"`NULL` = 0x{NULL:08x}; the classic node's 24-bit parent field uses all ones.\n\n"
+            f"`NULL` = 0x{NULL:08x}; the classic node's 24-bit parent field uses all ones. "
+            "The bench writes its hits and step traces as binary `hit` and `trace` records "
+            f"(little-endian words); each run's stream begins with one record of `MARK` = 0x{MARK:08x} "
+            "words.\n\n"
             + markdown_table())
 
 

@@ -219,3 +219,24 @@ def random_tris(seed: int = 1, n: int = 1000, spread: float = 10.0, size: float 
 
 GENERATORS = {"forest": forest, "car": car, "spheres": spheres, "cube": cube,
               "random": random_tris}
+
+
+def _sphere_count(nu: int, nv: int) -> int:
+    return 2 * nu * nv - 2 * nu          # the zero-area triangles at the poles dropped
+
+
+FIGURE_TRIS = 2 * (10 + 10 + 14 + 8 + 8) + _sphere_count(16, 10)
+
+
+# triangle counts of each generator from its parameters, without generating
+# (a scene too large for the unit is refused before any work; tests check these)
+COUNTS = {
+    "forest": lambda seed=1, trees=52, leaves=2850, ground=110, figures=5, **_:
+        2 * ground * ground + trees * (2 * 10 + leaves) + figures * FIGURE_TRIS,
+    "car": lambda seed=1, body_u=430, body_v=220, wheel=48, ground=80:
+        2 * body_u * body_v + 4 * 2 * wheel * (wheel // 2) + 2 * _sphere_count(24, 12)
+        + 2 * ground * ground,
+    "spheres": lambda seed=1, ground=20, res=32: 2 * ground * ground + 3 * _sphere_count(res, res // 2),
+    "cube": lambda seed=1, size=1.0: 12,
+    "random": lambda seed=1, n=1000, **_: n,
+}

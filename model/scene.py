@@ -241,7 +241,11 @@ def auto_camera(tris: np.ndarray, fov: float = 40.0) -> Camera:
     return Camera(c + d * dist, c, np.array([0.0, 1.0, 0.0]), fov)
 
 
-def load_scene(path, width: int | None = None, height: int | None = None) -> SceneSpec:
+def load_scene(path, width: int | None = None, height: int | None = None, *,
+               max_triangles: int | None = None, limit_reason: str = "") -> SceneSpec:
+    """Read and check a scene file, then generate or load its meshes.  With
+    max_triangles, a scene with more triangles is refused before any mesh is
+    generated or loaded (SceneError naming limit_reason)."""
     path = Path(path)
     where = str(path)
     try:
@@ -258,7 +262,12 @@ def load_scene(path, width: int | None = None, height: int | None = None) -> Sce
         if k not in _SCHEMA:
             raise SceneError(f"{where}: unknown section [{k}] "
                              f"(expected one of: {', '.join(sorted(_SCHEMA))})")
+    if isinstance(doc.get("mesh"), list):         # [[mesh]]: several meshes in one scene
+        for i, t in enumerate(doc["mesh"]):
+            _check_table(where, t, "mesh", f"mesh {i + 1}")
     for k, v in doc.items():
+        if k == "mesh" and isinstance(v, list):
+            continue
         if k in _ARRAYS:
             if not isinstance(v, list):
                 raise SceneError(f"{where}: [[{k}]] must be an array of tables")
@@ -266,17 +275,106 @@ def load_scene(path, width: int | None = None, height: int | None = None) -> Sce
                 _check_table(where, t, k, f"{k} {i + 1}")
         else:
             _check_table(where, v, k, k)
+    if max_triangles is not None:
+        n = probe_triangles(doc, path)
+        if n > max_triangles:
+            raise SceneError(f"{where}: {n:,} triangles, more than the {max_triangles:,} "
+                             f"{limit_reason or 'allowed'}")
     return _build(doc, path, width, height)
+
+
+def _meshes(doc: dict, where: str) -> list[dict]:
+    mesh = doc.get("mesh")
+    if mesh is None or mesh == []:
+        raise SceneError(f"{where}: missing [mesh] section")
+    return mesh if isinstance(mesh, list) else [mesh]
+
+
+def _mesh_files(m: dict, base: Path) -> list[Path]:
+    p = Path(m["path"])
+    if not p.is_absolute():
+        p = base / p
+    if any(ch in m["path"] for ch in "*?["):
+        return [Path(f) for f in sorted(glob.glob(str(p)))]
+    return [p]
+
+
+def _file_triangles(path: Path) -> int:
+    """At least how many triangles a mesh file holds, read from its header or by
+    counting face lines (no parsing): binary STL and PLY headers give the count,
+    OBJ and ASCII STL are counted."""
+    try:
+        size = path.stat().st_size
+        ext = path.suffix.lower()
+        with open(path, "rb") as f:
+            head = f.read(1 << 16)
+            if ext == ".stl" and size >= 84 and not head[:5].lower() == b"solid":
+                return int.from_bytes(head[80:84], "little")
+            if ext == ".ply":
+                end = head.find(b"end_header")
+                for line in head[:end].splitlines():
+                    w = line.split()
+                    if len(w) == 3 and w[0] == b"element" and w[1] == b"face":
+                        return int(w[2])
+                return 0
+            data = head + f.read()
+    except (OSError, ValueError):
+        return 0                    # the loader reports what is wrong with the file
+    if ext == ".stl":
+        return data.count(b"endfacet")
+    return data.count(b"\nf ") + int(data.startswith(b"f "))
+
+
+def probe_triangles(doc: dict, path: Path) -> int:
+    """The scene's triangle count (a lower bound for polygon meshes), from the
+    generators' parameters and the mesh files' headers: nothing is generated or
+    parsed, so a scene too large for its use is refused in moments."""
+    total = 0
+    for m in _meshes(doc, str(path)):
+        if "generator" in m:
+            count = procedural.COUNTS.get(m["generator"])
+            try:
+                total += count(seed=m.get("seed", 1), **m.get("params", {})) if count else 0
+            except TypeError:
+                pass                # unknown parameters: the generator reports them
+        elif "path" in m:
+            total += sum(_file_triangles(f) for f in _mesh_files(m, path.parent))
+    return total
+
+
+def _mesh(mesh: dict, path: Path, ctx: str):
+    """One [mesh] (or [[mesh]] entry): its triangles, material names and source."""
+    where = str(path)
+    has_gen, has_path = "generator" in mesh, "path" in mesh
+    if has_gen == has_path:
+        raise SceneError(f"{where}: [{ctx}] needs exactly one of 'generator' or 'path'")
+    if has_gen:
+        gen = mesh["generator"]
+        if gen not in procedural.GENERATORS:
+            raise SceneError(f"{where}: unknown generator '{gen}' "
+                             f"(expected one of: {', '.join(sorted(procedural.GENERATORS))})")
+        params = dict(mesh.get("params", {}))
+        try:
+            tris, mat_names = procedural.GENERATORS[gen](seed=mesh.get("seed", 1), **params)
+        except (TypeError, ValueError) as e:
+            raise SceneError(f"{where}: [{ctx}.params] for '{gen}': {e}") from None
+        source = f"generator:{gen}"
+    else:
+        if "params" in mesh or "seed" in mesh:
+            raise SceneError(f"{where}: [{ctx}] 'params'/'seed' only apply to a generator")
+        tris, source = load_mesh(mesh["path"], path.parent)
+        mat_names = np.array([mesh.get("material", "default")] * len(tris), dtype=object)
+    if "rotate_x" in mesh:
+        tris = _rotate_x(tris, float(mesh["rotate_x"]))
+    if "scale" in mesh:
+        tris = tris * float(mesh["scale"])
+    if "translate" in mesh:
+        tris = tris + _vec3(where, ctx, "translate", mesh["translate"])
+    return tris, mat_names, source
 
 
 def _build(doc: dict, path: Path, width, height) -> SceneSpec:
     where = str(path)
-    mesh = doc.get("mesh")
-    if mesh is None:
-        raise SceneError(f"{where}: missing [mesh] section")
-    has_gen, has_path = "generator" in mesh, "path" in mesh
-    if has_gen == has_path:
-        raise SceneError(f"{where}: [mesh] needs exactly one of 'generator' or 'path'")
     materials = []
     for i, m in enumerate(doc.get("material", [])):
         ctx = f"material {i + 1}"
@@ -288,36 +386,23 @@ def _build(doc: dict, path: Path, width, height) -> SceneSpec:
             raise SceneError(f"{where}: [{ctx}] reflect must be in 0..1, got {refl}")
         materials.append(Material(m["name"], col, refl))
     names = {m.name: i for i, m in enumerate(materials)}
-    if has_gen:
-        gen = mesh["generator"]
-        if gen not in procedural.GENERATORS:
-            raise SceneError(f"{where}: unknown generator '{gen}' "
-                             f"(expected one of: {', '.join(sorted(procedural.GENERATORS))})")
-        params = dict(mesh.get("params", {}))
-        try:
-            tris, mat_names = procedural.GENERATORS[gen](seed=mesh.get("seed", 1), **params)
-        except TypeError as e:
-            raise SceneError(f"{where}: [mesh.params] for '{gen}': {e}") from None
-        except ValueError as e:
-            raise SceneError(f"{where}: [mesh.params] for '{gen}': {e}") from None
-        source = f"generator:{gen}"
-    else:
-        if "params" in mesh or "seed" in mesh:
-            raise SceneError(f"{where}: [mesh] 'params'/'seed' only apply to a generator")
-        tris, source = load_mesh(mesh["path"], path.parent)
-        mat_names = np.array([mesh.get("material", "default")] * len(tris), dtype=object)
-    # materials named by the mesh but not declared get a default grey
+    meshes = _meshes(doc, where)
+    all_tris, all_names, sources = [], [], []
+    for i, mesh in enumerate(meshes):
+        ctx = "mesh" if len(meshes) == 1 and isinstance(doc["mesh"], dict) else f"mesh {i + 1}"
+        tris, mat_names, source = _mesh(mesh, path, ctx)
+        all_tris.append(tris)
+        all_names.append(mat_names)
+        sources.append(source)
+    tris = np.concatenate(all_tris)
+    mat_names = np.concatenate(all_names)
+    source = " + ".join(sources)
+    # materials named by the meshes but not declared get a default grey
     for nm in dict.fromkeys(mat_names.tolist()):
         if nm not in names:
             names[nm] = len(materials)
             materials.append(Material(nm, np.array([0.8, 0.8, 0.8]), 0.0))
     mat = np.array([names[nm] for nm in mat_names.tolist()], dtype=np.int64)
-    if "rotate_x" in mesh:
-        tris = _rotate_x(tris, float(mesh["rotate_x"]))
-    if "scale" in mesh:
-        tris = tris * float(mesh["scale"])
-    if "translate" in mesh:
-        tris = tris + _vec3(where, "mesh", "translate", mesh["translate"])
     cam_t = doc.get("camera", {})
     auto = auto_camera(tris, float(cam_t.get("fov", 40.0)))
     cam = Camera(

@@ -4,6 +4,7 @@
 /* verilator lint_off UNUSEDPARAM */
 localparam [31:0] TNI_NULL = 32'hffffffff;
 localparam integer TNI_REGION_ALIGN = 64;
+localparam [31:0] TNI_MARK = 32'hffffffff;
 // two-BVH node (paper Figure 6): both child boxes of one inner node of the BVH
 localparam integer TNI_TWO_NODE_WORDS = 16;
 localparam integer TNI_TWO_NODE_LC_MIN_X_W = 0;
@@ -101,4 +102,22 @@ localparam integer TNI_HIT_U_W = 4;
 localparam integer TNI_HIT_V_W = 5;
 localparam integer TNI_HIT_RSVD0_W = 6;
 localparam integer TNI_HIT_RSVD1_W = 7;
+// one traversal step as the bench writes it (tb/hdl/tb_tni.v); a record of all ones marks the start of a run
+localparam integer TNI_TRACE_WORDS = 5;
+localparam integer TNI_TRACE_RAY_W = 0;  // ray id
+localparam integer TNI_TRACE_NODE_W = 1;  // node, or first primitive (IST step)
+localparam integer TNI_TRACE_NEXT_W = 2;  // next node, NULL if none
+localparam integer TNI_TRACE_KIND_W = 3;  // step kind (model/traverse.py K_*)
+localparam integer TNI_TRACE_KIND_LSB = 0;
+localparam integer TNI_TRACE_KIND_BITS = 3;
+localparam integer TNI_TRACE_HITS_W = 3;  // box-hit bits, or primitive count (IST step)
+localparam integer TNI_TRACE_HITS_LSB = 8;
+localparam integer TNI_TRACE_HITS_BITS = 8;
+localparam integer TNI_TRACE_ACTION_W = 3;  // A_* bits
+localparam integer TNI_TRACE_ACTION_LSB = 16;
+localparam integer TNI_TRACE_ACTION_BITS = 8;
+localparam integer TNI_TRACE_NPOP_W = 3;  // stack entries removed by a pop
+localparam integer TNI_TRACE_NPOP_LSB = 24;
+localparam integer TNI_TRACE_NPOP_BITS = 8;
+localparam integer TNI_TRACE_CYCLE_W = 4;  // bench cycle of the step (low 32 bits)
 /* verilator lint_on UNUSEDPARAM */

@@ -103,6 +103,9 @@ def run(*, sim: str, toplevel: str, modules: list[str], test_module: str, parame
         stale = not stamp.exists() or stamp.read_text() != h.hexdigest()
         if stale and build_dir.exists():
             shutil.rmtree(build_dir)   # make would keep objects compiled with other flags
+        if stale:
+            print(f"building {toplevel} for {sim} (log: {build_dir / 'build.log'})",
+                  file=sys.stderr, flush=True)
         runner.build(
             sources=sources, includes=[RTL / "include"], hdl_toplevel=toplevel,
             parameters=parameters, build_dir=build_dir, build_args=build_args,

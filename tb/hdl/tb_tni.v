@@ -6,8 +6,12 @@
 // source and hit sink, and the step-trace writer.  Python (cocotb) only sets
 // the run up, starts it and polls `done`; nothing here wakes Python per cycle.
 //
-// Plusargs: +mem=<hex words> (the model's memory image), +rays=<hex words>
-// (layout RAY records), +hits=<out file>, +trace=<out file> (optional).
+// Plusargs: +mem=<file> (the model's memory image), +rays=<file> (layout RAY
+// records), both big-endian 32-bit words read with $fread; +hits=<out file>,
+// +trace=<out file or pipe> (optional): binary layout HIT and TRACE records,
+// little-endian words, each run's stream opened by one record of TNI_MARK words.
+// MEM_WORDS and MAX_RAYS are sized by the host from the scene and the batch
+// (tb/tni/policy.py), up to the RTL's 32-bit byte addresses.
 // Inputs set by cocotb before `start`: n_rays, cfg bases, DRAM latency,
 // cycles per line, jitter, stall percentages, seed.
 //
@@ -93,14 +97,47 @@ reg [31:0] rays [0:MAX_RAYS*TNI_RAY_WORDS-1];
 integer fd_hits, fd_trace;
 reg [8*512-1:0] path;
 
+integer fd_in, n_read;
 initial begin
-    if ($value$plusargs("mem=%s", path)) $readmemh(path, mem);
-    if ($value$plusargs("rays=%s", path)) $readmemh(path, rays);
+    if ($value$plusargs("mem=%s", path)) begin
+        fd_in = $fopen(path, "rb");
+        n_read = $fread(mem, fd_in);
+        $fclose(fd_in);
+    end
+    if ($value$plusargs("rays=%s", path)) begin
+        fd_in = $fopen(path, "rb");
+        n_read = $fread(rays, fd_in);
+        $fclose(fd_in);
+    end
     fd_hits = 0;
     fd_trace = 0;
-    if ($value$plusargs("hits=%s", path)) fd_hits = $fopen(path, "w");
-    if ($value$plusargs("trace=%s", path)) fd_trace = $fopen(path, "w");
+    if ($value$plusargs("hits=%s", path)) fd_hits = $fopen(path, "wb");
+    if ($value$plusargs("trace=%s", path)) fd_trace = $fopen(path, "wb");
 end
+
+// one output record (layout HIT or TRACE), written as little-endian words
+reg [31:0] rec [0:15];
+integer ri;
+task put_rec;
+    input integer fd;
+    input integer words;
+    for (ri = 0; ri < words; ri = ri + 1) $fwrite(fd, "%u", rec[ri]);
+endtask
+task put_mark;
+    input integer fd;
+    input integer words;
+    for (ri = 0; ri < words; ri = ri + 1) $fwrite(fd, "%u", TNI_MARK);
+endtask
+task clear_rec;
+    for (ri = 0; ri < 16; ri = ri + 1) rec[ri] = 32'd0;
+endtask
+function [31:0] zx;          // a float field in the low bits of its word
+    input [W-1:0] f;
+    begin
+        zx = 32'd0;
+        zx[W-1:0] = f;
+    end
+endfunction
 
 // ------------------------------------------------------------- the unit
 wire [RAY_BITS-1:0]  s_ray;
@@ -178,8 +215,8 @@ always @(posedge clk) begin
         running     <= 1'b1;
         next_ray    <= 0;
         s_ray_valid <= 1'b0;
-        if (fd_hits != 0) $fdisplay(fd_hits, "# start");
-        if (fd_trace != 0) $fdisplay(fd_trace, "# start");
+        if (fd_hits != 0) put_mark(fd_hits, TNI_HIT_WORDS);
+        if (fd_trace != 0) put_mark(fd_trace, TNI_TRACE_WORDS);
     end
     if (running) begin
         // a ray once offered stays offered until taken
@@ -194,9 +231,16 @@ always @(posedge clk) begin
     // hit sink
     m_hit_ready <= !sink_stall;
     if (m_hit_valid && m_hit_ready) begin
-        if (fd_hits != 0)
-            $fdisplay(fd_hits, "%h %h %h %h %h %h", m_hit[HB_ID +: 32], m_hit[HB_HIT],
-                      m_hit[HB_PRIM +: 32], m_hit[HB_T +: W], m_hit[HB_U +: W], m_hit[HB_V +: W]);
+        if (fd_hits != 0) begin
+            clear_rec;
+            rec[TNI_HIT_RAY_ID_W]  = m_hit[HB_ID +: 32];
+            rec[TNI_HIT_HIT_W]     = {31'd0, m_hit[HB_HIT]} << TNI_HIT_HIT_LSB;
+            rec[TNI_HIT_PRIM_ID_W] = m_hit[HB_PRIM +: 32];
+            rec[TNI_HIT_T_W]       = zx(m_hit[HB_T +: W]);
+            rec[TNI_HIT_U_W]       = zx(m_hit[HB_U +: W]);
+            rec[TNI_HIT_V_W]       = zx(m_hit[HB_V +: W]);
+            put_rec(fd_hits, TNI_HIT_WORDS);
+        end
         hits_done  <= hits_done + 1;
         last_cycle <= cycle;
         if (hits_done + 1 == n_rays) begin
@@ -263,12 +307,22 @@ integer ti;
 always @(posedge clk)
     if (fd_trace != 0 && !rst)
         for (ti = 0; ti < 2 * N_TRV; ti = ti + 1)
-            if (tr_valid[ti])
-                $fdisplay(fd_trace, "%h %h %h %h %h %h %h %h",
-                          tr_data[ti*TR_BITS + TB_RAY +: 32], tr_data[ti*TR_BITS + TB_KIND +: 3],
-                          tr_data[ti*TR_BITS + TB_NODE +: 32], tr_data[ti*TR_BITS + TB_HITS +: 8],
-                          tr_data[ti*TR_BITS + TB_ACT +: 8], tr_data[ti*TR_BITS + TB_NEXT +: 32],
-                          tr_data[ti*TR_BITS + TB_NPOP +: 8], cycle[31:0]);
+            if (tr_valid[ti]) begin
+                clear_rec;
+                rec[TNI_TRACE_RAY_W]  = tr_data[ti*TR_BITS + TB_RAY +: 32];
+                rec[TNI_TRACE_NODE_W] = tr_data[ti*TR_BITS + TB_NODE +: 32];
+                rec[TNI_TRACE_NEXT_W] = tr_data[ti*TR_BITS + TB_NEXT +: 32];
+                rec[TNI_TRACE_KIND_W] = rec[TNI_TRACE_KIND_W]
+                    | {29'd0, tr_data[ti*TR_BITS + TB_KIND +: 3]} << TNI_TRACE_KIND_LSB;
+                rec[TNI_TRACE_HITS_W] = rec[TNI_TRACE_HITS_W]
+                    | {24'd0, tr_data[ti*TR_BITS + TB_HITS +: 8]} << TNI_TRACE_HITS_LSB;
+                rec[TNI_TRACE_ACTION_W] = rec[TNI_TRACE_ACTION_W]
+                    | {24'd0, tr_data[ti*TR_BITS + TB_ACT +: 8]} << TNI_TRACE_ACTION_LSB;
+                rec[TNI_TRACE_NPOP_W] = rec[TNI_TRACE_NPOP_W]
+                    | {24'd0, tr_data[ti*TR_BITS + TB_NPOP +: 8]} << TNI_TRACE_NPOP_LSB;
+                rec[TNI_TRACE_CYCLE_W] = cycle[31:0];
+                put_rec(fd_trace, TNI_TRACE_WORDS);
+            end
 
 // ---------------------------------------------------------------- DRAM
 localparam QD = 512;

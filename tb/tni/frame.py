@@ -62,11 +62,14 @@ async def frame(dut):
         await Timer(poll * PERIOD_NS, unit="ns")
         sim_cycles += poll
         now = time.time()
-        if run.get("progress") and now - last_print > 2.0:
+        if run.get("progress") and now - last_print > 0.5:
+            # the host shows it (tb/tni/host.py): the simulator's own log stays quiet
             done = int(dut.hits_done.value)
-            rate = sim_cycles / max(now - t0, 1e-9)
-            print(f"\r  rtl {done}/{n} rays, {sim_cycles} cycles, {rate / 1e3:.0f}K cycles/s",
-                  end="", file=sys.stderr, flush=True)
+            tmp = run["progress"] + ".tmp"
+            with open(tmp, "w") as fh:
+                json.dump({"hits_done": done, "cycles": sim_cycles,
+                           "cycles_per_s": sim_cycles / max(now - t0, 1e-9)}, fh)
+            os.replace(tmp, run["progress"])
             last_print = now
         done_now = int(dut.hits_done.value)
         if done_now != last_done:
@@ -74,8 +77,6 @@ async def frame(dut):
         if sim_cycles > max_cycles or sim_cycles - last_change > stuck_limit:
             timeout = True
             break
-    if run.get("progress"):
-        print(file=sys.stderr)
     wall = time.time() - t0
     cnt = int(dut.counters.value)
     out = {

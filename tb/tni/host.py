@@ -2,18 +2,22 @@
 and the scoreboard against the golden model.
 
 `run_rays` is one simulation: it writes the model's memory image and a ray batch
-as hex files, runs tb/hdl/tb_tni.v under cocotb (tb/tni/frame.py), reads back
-every hit and every step-trace record the RTL wrote, and compares them with the
-model: each hit field bit for bit, and each ray's steps in order, naming the ray,
-step, cycle, expected and actual record of the first difference.
+as binary word files, runs tb/hdl/tb_tni.v under cocotb (tb/tni/frame.py) with the
+bench memories sized to them (`bench_sizes`), streams every step-trace record the
+RTL writes through a pipe into the scoreboard (tb/tni/check.py) while the golden
+model traces the same rays beside the simulator, then checks every hit: each hit
+field bit for bit, and each ray's steps in order, naming the ray, step, cycle,
+expected and actual record of the first difference.
 """
 from __future__ import annotations
 
 import hashlib
 import json
 import os
+import sys
+import threading
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -24,8 +28,9 @@ from model.fp import Format
 from model.geometry import BOX_DIRECTED, MT, WATERTIGHT, Numerics
 from model.layout import NULL
 from model.rays import Rays, encode_rays
-from model.traverse import KIND_NAMES, Result, traverse
+from model.traverse import Result
 from tb.common import sim
+from tb.tni import check
 
 ROOT = Path(__file__).resolve().parents[2]
 LINE_BYTES = 64
@@ -53,8 +58,8 @@ class RtlConfig:
     l1_pend: int = 128           # requests in flight per L1
     l1_mshr: int = 32            # outstanding misses per L1
     stall_seed: int = 0          # != 0: random stalls on the unit's internal FIFOs
-    mem_words_log2: int = 23     # DRAM model size (32 MiB)
-    max_rays_log2: int = 20      # ray source capacity per run
+    mem_words_log2: int | None = None   # DRAM model size; None: sized to the scene (bench_sizes)
+    max_rays_log2: int | None = None    # ray-source capacity of a run; None: sized to the batch
     sim: str = "verilator"
     # bench, per run (no rebuild)
     dram_lat: int = 50           # cycles (100 ns at 500 MHz)
@@ -65,6 +70,8 @@ class RtlConfig:
     seed: int = 1
 
     def parameters(self) -> dict:
+        if self.mem_words_log2 is None or self.max_rays_log2 is None:
+            raise ValueError("bench memories not sized: use bench_sizes()")
         return {"ARCH": ARCH_PARAM[self.arch], "EXP_W": self.fmt.exp_w, "MAN_W": self.fmt.man_w, "N_TRV": self.n_trv,
                 "N_IST": self.n_ist, "STACK_DEPTH": self.stack_depth, "SLOTS": self.slots,
                 "TRI_TEST": int(self.tri_test == WATERTIGHT),
@@ -108,92 +115,46 @@ class RtlConfig:
                              f"the {LINE_BYTES * self.line_recs}-byte line")
 
 
-# ------------------------------------------------------------- hex files
+# ------------------------------------------------------------- bench sizes
 
-_HEX = np.frombuffer(b"0123456789abcdef", dtype=np.uint8)
-
-
-def write_hex_words(path: Path, words: np.ndarray):
-    """One 32-bit word per line, 8 hex digits: what $readmemh reads, written fast."""
-    b = np.ascontiguousarray(words, dtype=np.uint32).astype(">u4").view(np.uint8).reshape(-1, 4)
-    out = np.empty((len(b), 9), dtype=np.uint8)
-    out[:, 0:8:2] = _HEX[b >> 4]
-    out[:, 1:8:2] = _HEX[b & 15]
-    out[:, 8] = ord("\n")
-    out.tofile(path)
+MEM_WORDS_LOG2_MAX = 30     # tni_top's 32-bit byte addresses: a memory image of 4 GiB
+MAX_RAYS_LOG2_MAX = 24      # ray-source memory of one run (1 GiB); larger batches run in parts
+# the smallest sizes of each simulator: Verilator's cover the shipped scenes, so that
+# they share one model build; Icarus elaborates memories slowly, so it gets the least
+MIN_LOG2 = {"verilator": (23, 20), "icarus": (12, 6)}
 
 
-def _hexval(cols: np.ndarray) -> np.ndarray:
-    """(n, k) ASCII hex digits -> (n,) uint64."""
-    c = cols.astype(np.int64)
-    d = np.where(c >= ord("a"), c - ord("a") + 10, c - ord("0"))
-    if (d < 0).any() or (d > 15).any():
-        raise ValueError("not a hex field (x or z in the RTL output?)")
-    w = 16 ** np.arange(cols.shape[1] - 1, -1, -1, dtype=np.int64)
-    return (d * w).sum(axis=1).astype(np.uint64)
+class BenchLimitError(ValueError):
+    """A scene or batch beyond what the bench or the RTL can hold; str() is one line."""
 
 
-def read_records(path: Path, ncols: int) -> np.ndarray:
-    """Lines of fixed-width hex fields after the last '# start' marker -> (n, ncols) uint64."""
-    raw = np.fromfile(path, dtype=np.uint8)
-    marker = raw.tobytes().rfind(b"# start\n")
-    if marker < 0:
-        raise ValueError(f"{path}: no '# start' marker: the run did not start")
-    raw = raw[marker + 8:]
-    if len(raw) == 0:
-        return np.zeros((0, ncols), dtype=np.uint64)
-    nl = np.nonzero(raw == ord("\n"))[0]
-    width = int(nl[0]) + 1
-    if len(raw) % width or not (raw[width - 1::width] == ord("\n")).all():
-        raise ValueError(f"{path}: records are not all {width} bytes")
-    rec = raw.reshape(-1, width)[:, :-1]
-    spaces = np.nonzero(rec[0] == ord(" "))[0]
-    bounds = np.concatenate([[-1], spaces, [width - 1]])
-    if len(bounds) - 1 != ncols:
-        raise ValueError(f"{path}: expected {ncols} fields per record, found {len(bounds) - 1}")
-    return np.stack([_hexval(rec[:, bounds[i] + 1:bounds[i + 1]]) for i in range(ncols)], axis=1)
+def _log2_ceil(n: int) -> int:
+    return max(0, int(n - 1).bit_length())
 
 
-# ------------------------------------------------------------- ray order
-
-def tile_order(width: int, height: int, tile: int = 8) -> np.ndarray:
-    """Pixel indices (row-major) in the order a ray generator walks the screen:
-    tile x tile blocks, the blocks in Morton (Z) order, scanline order inside a
-    block.  Neighbouring rays then share BVH nodes and triangles in the L1s."""
-    y, x = np.divmod(np.arange(width * height), width)
-    bx, by = x // tile, y // tile
-
-    def spread(v):
-        v = v.astype(np.uint64)
-        out = np.zeros_like(v)
-        for b in range(16):
-            out |= ((v >> np.uint64(b)) & np.uint64(1)) << np.uint64(2 * b)
-        return out
-    key = (spread(bx) | (spread(by) << np.uint64(1))) * np.uint64(tile * tile) + \
-        ((y % tile) * tile + (x % tile)).astype(np.uint64)
-    return np.argsort(key, kind="stable")
-
-
-def shadow_order(pixel_order: np.ndarray, primary_hit: np.ndarray, n_lights: int) -> np.ndarray:
-    """Order of the shadow rays as the shader of each primary hit would emit them:
-    hit by hit in the primary rays' order, one ray per light.  model/render.py
-    lists them light by light, each light's in pixel order of the hits."""
-    hit = np.nonzero(primary_hit)[0]
-    rank = np.empty(len(pixel_order), dtype=np.int64)
-    rank[pixel_order] = np.arange(len(pixel_order))
-    j = np.arange(len(hit) * n_lights)
-    return np.lexsort((j // len(hit), rank[hit[j % len(hit)]]))
+def bench_sizes(cfg: "RtlConfig", words: int, rays: int) -> "RtlConfig":
+    """cfg with its bench memories sized for a memory image of ``words`` words and
+    runs of up to ``rays`` rays (sizes already set are checked instead)."""
+    if words > 1 << MEM_WORDS_LOG2_MAX:
+        raise BenchLimitError(
+            f"memory image of {words * 4 / 2**20:.0f} MiB exceeds the "
+            f"{(1 << MEM_WORDS_LOG2_MAX) * 4 >> 30} GiB the RTL addresses (32-bit byte addresses)")
+    mw_min, mr_min = MIN_LOG2[cfg.sim]
+    mw = cfg.mem_words_log2 if cfg.mem_words_log2 is not None else max(mw_min, _log2_ceil(words))
+    mr = cfg.max_rays_log2 if cfg.max_rays_log2 is not None else \
+        max(mr_min, min(MAX_RAYS_LOG2_MAX, _log2_ceil(rays)))
+    if words > 1 << mw:
+        raise BenchLimitError(f"memory image of {words} words does not fit the bench's "
+                              f"{1 << mw}-word DRAM model (mem_words_log2={mw})")
+    return replace(cfg, mem_words_log2=mw, max_rays_log2=mr)
 
 
 # ------------------------------------------------------------- one run
 
-TRACE_FIELDS = ("kind", "node", "hits", "action", "next", "npop")
-
-
 @dataclass
 class RtlRun:
     result: Result                   # the RTL's hits, the RTL's counters
-    model: Result                    # the golden model's
+    model: Result                    # the golden model's hits and counters (no trace)
     rays: int
     cycles: int                      # first ray accepted .. last hit out
     counters: dict
@@ -205,6 +166,11 @@ class RtlRun:
     trace_checked: bool
     first_mismatches: list = field(default_factory=list)
     resets: int = 0
+    model_steps: np.ndarray | None = None   # the model's steps per ray
+    bad_rays: np.ndarray | None = None      # rays whose hit or steps differ
+    trace_records: int = 0                  # step records compared
+    max_open_chunks: int = 0                # model chunks held at once by the checker
+    disk_bytes: int = 0                     # bench files of the run
 
     @property
     def mismatches(self) -> int:
@@ -214,126 +180,113 @@ class RtlRun:
         return self.rays / (self.cycles / clock_mhz) if self.cycles else 0.0
 
     def summary(self) -> dict:
-        d = {k: v for k, v in asdict(self).items() if k not in ("result", "model")}
+        d = {k: v for k, v in asdict(self).items()
+             if k not in ("result", "model", "model_steps", "bad_rays")}
         d["mrps_500mhz"] = self.mrps()
         d["cycles_per_wall_s"] = self.cycles / self.sim_s if self.sim_s else None
         return d
 
 
-def _fmt_step(r) -> str:
-    kind = KIND_NAMES.get(int(r[0]), str(r[0]))
-    nx = "-" if int(r[4]) in (NULL, -1) else int(r[4])
-    return f"{kind} node {int(r[1])} hits {int(r[2])} action {int(r[3]):#04x} next {nx} npop {int(r[5])}"
+VERBOSE = os.environ.get("VERBOSE", "0") == "1"    # the simulator's own log on the terminal
 
 
-def compare(model: Result, hits: np.ndarray, trace: np.ndarray | None, fmt: Format, n: int,
-            limit: int = 10):
-    """Scoreboard.  hits: (n, 6) [id, hit, prim, t, u, v] bits; trace: (m, 8) records
-    [ray, kind, node, hits, action, next, npop, cycle] in the RTL's output order."""
-    msgs = []
-    ids = hits[:, 0].astype(np.int64)
-    if (ids < 0).any() or (ids >= n).any():
-        raise AssertionError(f"RTL answered ray ids outside 0..{n - 1}")
-    seen = np.bincount(ids, minlength=n)
-    dup, lost = np.nonzero(seen > 1)[0], np.nonzero(seen == 0)[0]
-    if len(dup) or len(lost):
-        msgs.append(f"every ray must come out exactly once: {len(dup)} answered more than once "
-                    f"(first {dup[:5].tolist()}), {len(lost)} never (first {lost[:5].tolist()})")
-    # one answer per ray: the first (a missing ray counts as a miss of every field)
-    first = np.full(n, -1, dtype=np.int64)
-    first[ids[::-1]] = np.arange(len(ids))[::-1]
-    h = np.zeros((n, hits.shape[1]), dtype=np.uint64)
-    h[first >= 0] = hits[first[first >= 0]]
-    h[first < 0, 1:] = np.uint64(0xDEADBEEF)
-    want = np.stack([model.hit.astype(np.uint64),
-                     np.where(model.hit, model.prim, NULL).astype(np.int64).astype(np.uint64),
-                     fp.encode(model.t, fmt).astype(np.uint64),
-                     fp.encode(model.u, fmt).astype(np.uint64),
-                     fp.encode(model.v, fmt).astype(np.uint64)], axis=1)
-    got = h[:, 1:6]
-    bad = np.nonzero((want != got).any(axis=1) | (seen != 1))[0]
-    for r in bad[:limit]:
-        msgs.append(f"hit of ray {r}: expected [hit prim t u v] = {[hex(int(x)) for x in want[r]]} "
-                    f"got {[hex(int(x)) for x in got[r]]}")
-    tbad = 0
-    if trace is not None:
-        mt = model.trace
-        exp = np.stack([mt["kind"].astype(np.int64), mt["node"].astype(np.int64) & 0xFFFFFFFF,
-                        mt["hits"].astype(np.int64), mt["action"].astype(np.int64),
-                        mt["next"].astype(np.int64) & 0xFFFFFFFF, mt["npop"].astype(np.int64)],
-                       axis=1)
-        tr = trace.astype(np.int64)
-        order = np.lexsort((np.arange(len(tr)), tr[:, 7], tr[:, 0]))   # by ray, cycle, output order
-        tr = tr[order]
-        ecount = np.bincount(mt["ray"], minlength=n)
-        gcount = np.bincount(tr[:, 0], minlength=n) if len(tr) else np.zeros(n, np.int64)
-        if len(gcount) > n:
-            raise AssertionError(f"RTL traced ray {len(gcount) - 1}, only {n} were sent")
-        eoff = np.concatenate([[0], np.cumsum(ecount)])
-        goff = np.concatenate([[0], np.cumsum(gcount)])
-        same_len = ecount == gcount
-        # rays with the same number of steps: compare record by record, vectorised
-        rays_eq = np.nonzero(same_len)[0]
-        sel_e = np.repeat(eoff[:-1][rays_eq], ecount[rays_eq]) + (
-            np.arange(ecount[rays_eq].sum()) - np.repeat(np.cumsum(ecount[rays_eq]) - ecount[rays_eq],
-                                                        ecount[rays_eq]))
-        sel_g = sel_e - eoff[:-1][mt["ray"][sel_e]] + goff[:-1][mt["ray"][sel_e]]
-        diff = (exp[sel_e] != tr[sel_g, 1:7]).any(axis=1)
-        bad_rays = set(np.unique(mt["ray"][sel_e][diff]).tolist()) | set(np.nonzero(~same_len)[0].tolist())
-        tbad = len(bad_rays)
-        for r in sorted(bad_rays)[:limit]:
-            e = exp[eoff[r]:eoff[r + 1]]
-            g = tr[goff[r]:goff[r + 1]]
-            k = next((i for i in range(min(len(e), len(g))) if (e[i] != g[i, 1:7]).any()),
-                     min(len(e), len(g)))
-            cyc = int(g[k, 7]) if k < len(g) else (int(g[-1, 7]) if len(g) else -1)
-            msgs.append(f"ray {r} step {k} cycle {cyc}: expected "
-                        f"{_fmt_step(e[k]) if k < len(e) else 'no step'}, got "
-                        f"{_fmt_step(g[k, 1:7]) if k < len(g) else 'no step'} "
-                        f"({len(e)} steps expected, {len(g)} traced)")
-    return len(bad), tbad, msgs
+class Progress:
+    """A progress bar of the rays answered, read from the file the cocotb test
+    rewrites as the simulation runs (tb/tni/frame.py); the simulator's log goes to
+    sim.log in the run's directory unless VERBOSE=1."""
+
+    def __init__(self, path: Path, n: int, label: str):
+        from tqdm import tqdm
+        path.unlink(missing_ok=True)
+        self.path, self._stop = path, threading.Event()
+        self.bar = tqdm(total=n, desc=f"{label:>10}", unit="ray", unit_scale=True, leave=False,
+                        file=sys.stderr, mininterval=0.5, dynamic_ncols=True)
+        self._t = threading.Thread(target=self._run, daemon=True)
+        self._t.start()
+
+    def _run(self):
+        while not self._stop.wait(0.5):
+            try:
+                p = json.loads(self.path.read_text())
+            except (OSError, ValueError):
+                continue
+            self.bar.n = p["hits_done"]
+            self.bar.set_postfix_str(f"{p['cycles_per_s'] / 1e3:.0f}K cycles/s", refresh=False)
+            self.bar.refresh()
+
+    def close(self):
+        self._stop.set()
+        self._t.join()
+        self.bar.close()
+        self.path.unlink(missing_ok=True)
+
+
+def write_words(path: Path, words: np.ndarray):
+    """Big-endian 32-bit words: what the bench's $fread loads into a memory."""
+    np.ascontiguousarray(words, dtype=np.uint32).astype(">u4").tofile(path)
+
+
+def _write_image(path: Path, words: np.ndarray):
+    """The memory image, rewritten only when it changed (frames reuse it per ray kind)."""
+    digest = hashlib.sha1(np.ascontiguousarray(words, dtype=np.uint32).view(np.uint8)).hexdigest()
+    stamp = path.with_suffix(".sha1")
+    if path.exists() and stamp.exists() and stamp.read_text() == digest:
+        return
+    write_words(path, words)
+    stamp.write_text(digest)
 
 
 def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None,
              trace: bool = True, reset_at: int | None = None, progress: bool = False,
              model: Result | None = None, label: str = "rays",
-             order: np.ndarray | None = None) -> RtlRun:
+             order: np.ndarray | None = None, chunk_rays: int = check.CHUNK_RAYS,
+             block_records: int = check.BLOCK_RECORDS) -> RtlRun:
     """Simulate one batch of rays through the RTL and score it against the model.
 
     order: the sequence in which the ray source sends the rays (a permutation;
-    default: as given).  Ray ids stay the indices into ``rays``."""
-    cfg.check()
+    default: as given).  Ray ids stay the indices into ``rays``.  model: the golden
+    model's Result for these rays (with its trace if steps are checked); by default
+    the model runs here, chunk_rays rays at a time in send order, beside the
+    simulator, and the step traces stream through a pipe into the checker
+    (tb/tni/check.py) block_records at a time: memory stays bounded whatever the
+    frame."""
     n = len(rays)
     if n == 0:
         raise ValueError("no rays to simulate")
-    if n > 1 << cfg.max_rays_log2:
-        raise ValueError(f"{n} rays: the bench holds at most {1 << cfg.max_rays_log2} per run")
     t0 = time.time()
     work = Path(work).resolve()
     work.mkdir(parents=True, exist_ok=True)
     img = image if image is not None else bvh.memory_image(scene)
-    if len(img.words) > 1 << cfg.mem_words_log2:
-        raise ValueError(f"memory image of {len(img.words)} words does not fit the bench's "
-                         f"{1 << cfg.mem_words_log2}-word DRAM model")
-    mem_path, ray_path = work / "mem.hex", work / f"{label}.hex"
-    hits_path, trace_path, res_path = work / f"{label}-hits.txt", work / f"{label}-trace.txt", \
+    cfg = bench_sizes(cfg, len(img.words), n)
+    cfg.check()
+    if n > 1 << cfg.max_rays_log2:
+        raise BenchLimitError(f"{n} rays: the bench holds at most {1 << cfg.max_rays_log2} per run")
+    mem_path, ray_path = work / "mem.bin", work / f"{label}-rays.bin"
+    hits_path, trace_path, res_path = work / f"{label}-hits.bin", work / f"{label}-trace.pipe", \
         work / f"{label}-run.json"
-    write_hex_words(mem_path, img.words)
+    prog_path = work / f"{label}-progress.json"
+    _write_image(mem_path, img.words)
     if order is None:
         order = np.arange(n)
     order = np.asarray(order, dtype=np.int64)
     if len(order) != n or not np.array_equal(np.sort(order), np.arange(n)):
         raise ValueError("order must be a permutation of the rays")
-    write_hex_words(ray_path, encode_rays(rays.subset(order), cfg.fmt, ids=order).ravel())
-    for p in (hits_path, trace_path, res_path):
+    write_words(ray_path, encode_rays(rays.subset(order), cfg.fmt, ids=order).ravel())
+    for p in (hits_path, res_path):
         p.unlink(missing_ok=True)
+    if model is not None:
+        models = check.ModelChunks(n, order, trace=trace, full=model)
+    else:
+        models = check.ModelChunks(n, order, trace=trace, chunk=chunk_rays,
+                                   job=(cfg.arch, scene, rays, cfg.numerics(), cfg.stack_depth))
+    models.start()               # forks the model process: before any pipe is open
     run = {"n_rays": n, "cfg_two_base": img.two_base, "cfg_classic_base": img.classic_base,
            "cfg_tri_base": img.tri_base,
            "dram_lat": cfg.dram_lat,
            "dram_cpl": LINE_BYTES * cfg.line_recs // cfg.dram_bytes_per_cycle,
            "dram_jit": cfg.dram_jit, "src_stall_pct": cfg.src_stall_pct,
            "sink_stall_pct": cfg.sink_stall_pct, "seed": cfg.seed, "result": str(res_path),
-           "progress": progress, "reset_at": reset_at or 0,
+           "progress": str(prog_path) if progress else "", "reset_at": reset_at or 0,
            "poll_cycles": 20000 if cfg.sim == "verilator" else 2000}
     plus = [f"+mem={mem_path}", f"+rays={ray_path}", f"+hits={hits_path}"]
     # TNI_DEBUG=1: a cycle profile of TRV 0 and the IST at the end; =events: also
@@ -342,27 +295,37 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
         plus.append("+debug")
     if os.environ.get("TNI_DEBUG") == "events":
         plus.append("+debug_events")
-    if trace:
-        plus.append(f"+trace={trace_path}")
-    sim.run(sim=cfg.sim, toplevel="tb_tni", modules=["tb_tni", *sim.all_rtl_modules()],
-            test_module="tb.tni.frame", parameters=cfg.parameters(), build_id=cfg.build_id(),
-            extra_env={"TNI_RUN": json.dumps(run)}, plusargs=plus, quiet=not progress, public=False,
-            test_dir=work)
-    if not res_path.exists():
-        raise RuntimeError(f"the simulation wrote no result ({res_path}); see {work / 'sim.log'}")
-    out = json.loads(res_path.read_text())
-    if out["timeout"]:
-        raise AssertionError(f"RTL timed out: {out['hits_done']} of {n} rays answered")
-    hits = read_records(hits_path, 6)
-    tr = read_records(trace_path, 8) if trace else None
-    if model is None:
-        model = traverse(cfg.arch, scene, rays, cfg.numerics(), cfg.stack_depth, trace=trace,
-                         workers=os.cpu_count() or 1)
-    hb, tb_, msgs = compare(model, hits, tr, cfg.fmt, n)
-    ids = hits[:, 0].astype(np.int64)
-    first = np.zeros(n, dtype=np.int64)
-    first[ids[::-1]] = np.arange(len(ids))[::-1]
-    h = hits[first]
+    checker = reader = bar = None
+    try:
+        try:
+            if progress:
+                bar = Progress(prog_path, n, label)
+            if trace:
+                checker = check.TraceChecker(models)
+                reader = check.PipeReader(trace_path, checker, block_records)
+                plus.append(f"+trace={trace_path}")
+            sim.run(sim=cfg.sim, toplevel="tb_tni", modules=["tb_tni", *sim.all_rtl_modules()],
+                    test_module="tb.tni.frame", parameters=cfg.parameters(),
+                    build_id=cfg.build_id(), extra_env={"TNI_RUN": json.dumps(run)},
+                    plusargs=plus, quiet=not VERBOSE, public=False, test_dir=work)
+        finally:
+            if bar is not None:
+                bar.close()
+            if reader is not None:
+                reader.close()
+        if not res_path.exists():
+            raise RuntimeError(f"the simulation wrote no result ({res_path}); see {work / 'sim.log'}")
+        out = json.loads(res_path.read_text())
+        if out["timeout"]:
+            raise AssertionError(f"RTL timed out: {out['hits_done']} of {n} rays answered")
+        disk = sum(p.stat().st_size for p in (mem_path, ray_path, hits_path) if p.exists())
+        hits = check.read_hits(hits_path)
+        tb_, msgs, tbad = checker.finish() if checker is not None else (0, [], np.zeros(0, np.int64))
+        models.finish()
+    finally:
+        models.close()
+    hbad, hmsgs, h = check.check_hits(models, hits, cfg.fmt)
+    ray_path.unlink(missing_ok=True)
     hit = h[:, 1].astype(bool)
     prim = np.where(hit, h[:, 2].astype(np.int64), -1)
     c = dict(out["counters"])
@@ -370,8 +333,10 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
     res = Result(hit, prim, fp.decode(h[:, 3], cfg.fmt), fp.decode(h[:, 4], cfg.fmt),
                  fp.decode(h[:, 5], cfg.fmt), c)
     cycles = out["last_cycle"] - out["first_cycle"] + 1
-    return RtlRun(result=res, model=model, rays=n, cycles=cycles, counters=c,
-                  dram_bytes=out["dram_lines"] * LINE_BYTES * cfg.line_recs,
-                  wall_s=time.time() - t0, sim_s=out["wall_s"], hit_mismatches=hb,
-                  trace_mismatches=tb_, trace_checked=trace, first_mismatches=msgs,
-                  resets=out["resets"])
+    return RtlRun(result=res, model=models.result(keep_trace=True), rays=n, cycles=cycles,
+                  counters=c, dram_bytes=out["dram_lines"] * LINE_BYTES * cfg.line_recs,
+                  wall_s=time.time() - t0, sim_s=out["wall_s"], hit_mismatches=len(hbad),
+                  trace_mismatches=tb_, trace_checked=trace, first_mismatches=hmsgs + msgs,
+                  resets=out["resets"], model_steps=models.steps if trace else None,
+                  bad_rays=np.union1d(hbad, tbad), trace_records=checker.records if checker else 0,
+                  max_open_chunks=models.max_open, disk_bytes=disk)

@@ -4,15 +4,16 @@
 
 Builds the BVH with the golden model, generates exactly the rays the scene calls
 for (primary; shadow rays only with lights; reflection rays only for reflective
-materials), simulates each batch through tb/hdl/tb_tni.v, scores every hit and
-every traversal step against the model, shades the RTL's hits into the image and
-writes report.json (DESIGN section 7).  Exit status 1 on any mismatch, 2 on bad
-input.
+materials), simulates each batch through tb/hdl/tb_tni.v in the order of
+tb/tni/policy.py, scores every hit and every traversal step against the model
+as the simulator runs (in bounded memory), shades the RTL's hits into the image
+and writes report.json (DESIGN section 7) and hits.npz.  Exit status 1 on any
+mismatch, 2 on bad input (one error line, before any ray is traced).
 """
 from __future__ import annotations
 
-import argparse
 import os
+import resource
 import sys
 import time
 from pathlib import Path
@@ -20,15 +21,20 @@ from pathlib import Path
 import numpy as np
 
 from model import bvh, render, report
-from model.cli import DEFAULT_SCENE, UsageError, parse_res
+from model.cli import DEFAULT_SCENE, Parser, UsageError, parse_res, tri_test
 from model.fp import Format
-from model.geometry import BOX_DIRECTED, BOX_RNE, MT, WATERTIGHT
+from model.geometry import BOX_DIRECTED, BOX_RNE, MT
+from model.layout import TRIANGLE
 from model.scene import SceneError, load_scene
-from model.traverse import Result, traverse
-from tb.tni.host import RtlConfig, run_rays, shadow_order, tile_order
+from tb.tni import policy
+from tb.tni.host import MEM_WORDS_LOG2_MAX, BenchLimitError, RtlConfig
 
 
 PASS_COUNTERS = ("trv_passes", "lchd_passes", "rchd_passes", "post_passes")
+# what the host holds per ray of a frame (rays, orders, hits of model and RTL,
+# shading): measured about 0.6 KB; a frame that would not fit is refused up front
+HOST_BYTES_PER_RAY = 1024
+TRI_LIMIT = (1 << MEM_WORDS_LOG2_MAX) // TRIANGLE.words
 
 
 def rtl_section(runs: dict, cfg: RtlConfig, clock_mhz: float) -> dict:
@@ -61,12 +67,14 @@ def rtl_section(runs: dict, cfg: RtlConfig, clock_mhz: float) -> dict:
             "hit_mismatches": sum(r.hit_mismatches for r in rs),
             "trace_mismatches": sum(r.trace_mismatches for r in rs),
             "trace_checked": all(r.trace_checked for r in rs),
+            "trace_records": sum(r.trace_records for r in rs),
             "counters": c,
             "node_l1_hit_rate": rate("node_l1_hits", "node_l1_misses"),
             "tri_l1_hit_rate": rate("tri_l1_hits", "tri_l1_misses"),
             "dram_bytes": dram, "dram_bytes_per_ray": dram_pr,
             "passes_per_ray": passes, "tri_tests_per_ray": tests,
             "bounds": b, "tightest_bound_mrps": tight,
+            "tightest_bound": min((k for k in b if b[k]), key=lambda k: b[k])[:-11] if tight else None,
             "utilisation": mrps / tight if tight else None,
             "sim_wall_s": sim_s, "cycles_per_wall_s": cycles / sim_s if sim_s else None,
             "first_mismatches": [m for r in rs for m in r.first_mismatches][:20],
@@ -76,9 +84,22 @@ def rtl_section(runs: dict, cfg: RtlConfig, clock_mhz: float) -> dict:
     return out
 
 
+def resources(runs: dict, out: Path) -> dict:
+    """Peak memory of this process and of the largest child (the simulator, the
+    model's worker), and the disk the run's files take."""
+    me = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    bench = max((r.disk_bytes for rs in runs.values() for r in rs), default=0)
+    outs = sum(p.stat().st_size for p in out.iterdir() if p.is_file())
+    return {"peak_rss_mb": {"host": round(me, 1), "largest_child": round(kids, 1),
+                            "sum": round(me + kids, 1)},
+            "disk_mb": {"bench_files": round(bench / 2**20, 1), "outputs": round(outs / 2**20, 1)},
+            "max_open_model_chunks": max((r.max_open_chunks for rs in runs.values() for r in rs),
+                                         default=0)}
+
+
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m tb.tni.main",
-                                 description="render a scene through the RTL T&I unit")
+    ap = Parser(prog="python -m tb.tni.main", description="render a scene through the RTL T&I unit")
     ap.add_argument("--scene", default=str(DEFAULT_SCENE))
     ap.add_argument("--res", default=None, help="WIDTHxHEIGHT (default: the scene's)")
     ap.add_argument("--out", default="sim_build/sim")
@@ -89,94 +110,73 @@ def main(argv=None) -> int:
     ap.add_argument("--n-ist", type=int, default=1)
     ap.add_argument("--slots", type=int, default=128, help="rays in flight per TRV")
     ap.add_argument("--box-rounding", default=BOX_DIRECTED, choices=[BOX_DIRECTED, BOX_RNE])
-    ap.add_argument("--tri-test", default=MT, choices=[MT, WATERTIGHT])
+    ap.add_argument("--tri-test", default=MT, type=tri_test, metavar="{mt,wt,watertight}",
+                    help="triangle test: Moller-Trumbore (mt) or watertight (wt)")
     ap.add_argument("--sim", default=os.environ.get("SIM", "verilator"),
                     choices=["verilator", "icarus"])
     ap.add_argument("--dram-latency", type=int, default=50, help="cycles")
     ap.add_argument("--dram-jitter", type=int, default=0, help="extra random latency, cycles")
     ap.add_argument("--stall", type=int, default=0, help="%% random stalls at the ray source and hit sink")
     ap.add_argument("--no-trace", action="store_true",
-                    help="check hits only, not the step traces (faster on big frames)")
+                    help="check hits only, not the step traces")
     ap.add_argument("--only", default=None, help="comma list of ray kinds to simulate (default: all)")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     args = ap.parse_args(argv)
     try:
         return run(args)
-    except (SceneError, UsageError) as e:
+    except (SceneError, UsageError, BenchLimitError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+
+
+def _host_memory() -> int:
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError):
+        return 0
 
 
 def run(args) -> int:
     t0 = time.time()
     w, h = parse_res(args.res)
-    spec = load_scene(args.scene, w, h)
     try:
         fmt = Format.parse(args.format)
         cfg = RtlConfig(arch=args.arch, fmt=fmt, n_trv=args.n_trv, n_ist=args.n_ist,
                         stack_depth=args.stack_depth, slots=args.slots, tri_test=args.tri_test,
-                        box_rounding=args.box_rounding, sim=args.sim, dram_lat=args.dram_latency, dram_jit=args.dram_jitter,
-                        src_stall_pct=args.stall, sink_stall_pct=args.stall)
+                        box_rounding=args.box_rounding, sim=args.sim, dram_lat=args.dram_latency,
+                        dram_jit=args.dram_jitter, src_stall_pct=args.stall,
+                        sink_stall_pct=args.stall)
         cfg.check()
     except ValueError as e:
         raise UsageError(str(e)) from None
+    only = set(args.only.split(",")) if args.only else None
+    if only and not only <= {"primary", "shadow", "reflection"}:
+        raise UsageError(f"--only {args.only}: kinds are primary, shadow, reflection")
+    # every size limit before any work: triangles (from the scene file, nothing
+    # generated yet), the host's memory for the frame's rays, then the memory image
+    spec = load_scene(args.scene, w, h, max_triangles=TRI_LIMIT,
+                      limit_reason="the RTL's 4 GiB address space holds (64-byte records)")
+    need = policy.max_batch(spec) * 2 * HOST_BYTES_PER_RAY
+    if _host_memory() and need > _host_memory():
+        raise BenchLimitError(f"{spec.name} at {spec.width}x{spec.height}: its rays need about "
+                              f"{need / 2**30:.0f} GB of host memory, this machine has "
+                              f"{_host_memory() / 2**30:.0f} GB")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     scene = bvh.build_scene(spec.tris, fmt, spec.leaf_size)
+    policy.check_nodes(spec, scene)
     img = bvh.memory_image(scene)
-    if cfg.sim == "icarus":
-        # Icarus elaborates the bench's memories for many minutes at the Verilator
-        # sizes (32 MB DRAM, 1M rays): size them to this scene instead
-        cfg.mem_words_log2 = max(12, int(np.ceil(np.log2(len(img.words)))))
-        most = spec.width * spec.height * max(1, len(spec.lights))
-        cfg.max_rays_log2 = max(6, int(np.ceil(np.log2(most))))
+    cfg = policy.frame_sizes(cfg, spec, scene, img)
     t1 = time.time()
-    num = cfg.numerics()
-    runs: dict = {}
-    only = set(args.only.split(",")) if args.only else None
-    max_rays = 1 << cfg.max_rays_log2
-
-    seen: dict = {}          # the first result of each kind (shadow rays follow primary hits)
-
-    def tracer(rays, kind) -> Result:
-        model = traverse(cfg.arch, scene, rays, num, cfg.stack_depth, trace=not args.no_trace,
-                         workers=args.workers)
-        if only is not None and kind not in only:
-            print(f"{kind:>10}: {len(rays)} rays, model only (--only)", file=sys.stderr)
-            seen.setdefault(kind, model)
-            return model
-        print(f"{kind:>10}: {len(rays)} rays through the RTL ({cfg.sim})", file=sys.stderr)
-        parts = []
-        for lo in range(0, len(rays), max_rays):
-            sub = rays.subset(slice(lo, lo + max_rays))
-            msub = model if len(rays) <= max_rays else traverse(
-                cfg.arch, scene, sub, num, cfg.stack_depth, trace=not args.no_trace,
-                workers=args.workers)
-            # primary rays leave the ray generator in 8x8 tiles (Morton order),
-            # shadow rays hit by hit in that order; reflection rays in the order of
-            # the hits that spawned them
-            order = None
-            whole = len(parts) == 0 and len(rays) <= max_rays
-            if kind == "primary" and len(rays) == spec.width * spec.height and whole:
-                order = tile_order(spec.width, spec.height, 8)
-            elif kind == "shadow" and whole and "primary" in seen and \
-                    len(rays) == int(seen["primary"].hit.sum()) * len(spec.lights):
-                order = shadow_order(tile_order(spec.width, spec.height, 8), seen["primary"].hit,
-                                     len(spec.lights))
-            r = run_rays(scene, sub, cfg, out / "rtl", image=img, trace=not args.no_trace,
-                         progress=True, model=msub, label=kind, order=order)
-            parts.append(r)
-            runs.setdefault(kind, []).append(r)
-            for m in r.first_mismatches[:5]:
-                print(f"  mismatch: {m}", file=sys.stderr)
-        res = parts[0].result if len(parts) == 1 else _concat([p.result for p in parts])
-        # hits from the RTL; the model's counters feed the model-side bounds
-        seen.setdefault(kind, res)
-        return Result(res.hit, res.prim, res.t, res.u, res.v, model.counters)
-
+    work = out / "rtl"
+    tracer = policy.FrameTracer(spec, scene, cfg, work, image=img, trace=not args.no_trace,
+                                only=only, workers=args.workers)
     frame = render.render(spec, fmt, tracer)
     t2 = time.time()
     render.write_png(out / "image.png", frame.image)
+    pr = frame.primary                 # the RTL's hits (the model's for --only without primary)
+    np.savez_compressed(out / "hits.npz", origin=frame.primary_rays.org,
+                        direction=frame.primary_rays.dir, prim_id=pr.prim, t=pr.t, u=pr.u, v=pr.v)
     ucfg = report.UnitConfig(n_trv=cfg.n_trv, n_ist=cfg.n_ist)
     rep = report.build_report(
         scene=spec.name, arch=args.arch, resolution=f"{spec.width}x{spec.height}", frame=frame,
@@ -187,35 +187,77 @@ def run(args) -> int:
                 "dram_latency": cfg.dram_lat, "dram_bytes_per_cycle": cfg.dram_bytes_per_cycle,
                 "dram_jitter": cfg.dram_jit, "stall_pct": args.stall,
                 "leaf_size": spec.leaf_size, "triangles": int(len(spec.tris)),
-                "two_bvh_nodes": scene.two.n, "classic_nodes": scene.classic.n},
+                "two_bvh_nodes": scene.two.n, "classic_nodes": scene.classic.n,
+                "memory_image_bytes": 4 * len(img.words),
+                "bench_mem_words": 1 << cfg.mem_words_log2, "bench_max_rays": 1 << cfg.max_rays_log2,
+                "rtl_kinds": sorted(tracer.runs)},
         wall_s={"load_build": t1 - t0, "trace_and_sim": t2 - t1, "total": time.time() - t0})
-    rtl = rtl_section(runs, cfg, ucfg.clock_mhz)
-    tot = rtl["total"]
-    rep["rtl"] = rtl
-    rep["cycles"] = tot["cycles"]
-    rep["mrps"] = tot["mrps"]
-    rep["mismatches"] = tot["mismatches"]
-    rep["utilisation"] = tot["utilisation"]
+    rep = rtl_report(rep, tracer.runs, cfg, ucfg.clock_mhz)
+    rep["resources"] = resources(tracer.runs, out)
     report.write_report(out / "report.json", rep)
-    print(report.summary(rep))
-    for kind, b in rtl["per_kind"].items():
-        nl = b["node_l1_hit_rate"]
-        tl = b["tri_l1_hit_rate"]
-        print(f"  {kind:>10}: {b['rays']} rays, {b['cycles']} cycles, {b['mrps']:.2f} MRPS, "
-              f"L1 node {100 * (nl or 0):.1f}% tri {100 * (tl or 0):.1f}%, "
-              f"{b['dram_bytes_per_ray']:.0f} DRAM B/ray, utilisation "
-              f"{100 * (b['utilisation'] or 0):.0f}% of {b['tightest_bound_mrps'] or 0:.1f} MRPS, "
-              f"{(b['cycles_per_wall_s'] or 0) / 1e3:.0f}K cycles/s")
-    print(f"wrote {out / 'report.json'}, {out / 'image.png'}")
-    if tot["mismatches"]:
-        print(f"FAIL: {tot['mismatches']} rays differ from the golden model", file=sys.stderr)
+    print(summary(rep))
+    print(f"wrote {out / 'report.json'}, {out / 'image.png'}, {out / 'hits.npz'}")
+    if rep["mismatches"]:
+        print(f"FAIL: {rep['mismatches']} rays differ from the golden model", file=sys.stderr)
         return 1
     return 0
 
 
-def _concat(parts):
-    return Result(*(np.concatenate([getattr(p, f) for p in parts]) for f in ("hit", "prim", "t", "u", "v")),
-                  {})
+MODEL_KEYS = ("counters", "passes_by_state", "bounds", "tightest_bound_mrps", "per_kind")
+RTL_KEYS = ("cycles", "mrps", "mismatches", "hit_mismatches", "trace_mismatches", "trace_checked",
+            "trace_records", "counters", "node_l1_hit_rate", "tri_l1_hit_rate", "dram_bytes",
+            "dram_bytes_per_ray", "passes_per_ray", "tri_tests_per_ray", "bounds",
+            "tightest_bound_mrps", "tightest_bound", "utilisation", "sim_wall_s",
+            "cycles_per_wall_s", "first_mismatches")
+
+
+def rtl_report(rep: dict, runs: dict, cfg: RtlConfig, clock_mhz: float) -> dict:
+    """One meaning per field: the top level and per_kind hold the RTL's figures (of
+    the kinds simulated); the golden model's counters and bounds sit under
+    "model" (its DRAM bound assumes every fetch goes to DRAM)."""
+    rep["model"] = {k: rep.pop(k) for k in MODEL_KEYS}
+    rtl = rtl_section(runs, cfg, clock_mhz)
+    for k in RTL_KEYS:
+        rep[k] = rtl["total"][k]
+    rep["rays_simulated"] = rtl["total"]["rays"]
+    rep["per_kind"] = rtl["per_kind"]
+    return rep
+
+
+def summary(rep: dict) -> str:
+    rays = ", ".join(f"{k} {v}" for k, v in rep["rays"].items())
+    m = rep["model"]["bounds"]
+
+    def bounds(b):
+        return ", ".join(f"{k[:-11]} {v:.1f}" for k, v in b.items() if k.endswith("_bound_mrps") and v)
+    lines = [
+        f"scene {rep['scene']}  arch {rep['arch']}  {rep['resolution']}  backend {rep['backend']}",
+        f"rays: {rays}  (primary hit rate {100 * rep['primary_hit_rate']:.1f}%)",
+        f"model, per ray: {m['passes_per_ray']:.2f} TRV passes (all states), "
+        f"{m['tri_tests_per_ray']:.2f} triangle tests, {m['fetch_bytes_per_ray']:.0f} bytes "
+        f"fetched (uncached); bounds (MRPS): {bounds(m)}",
+        f"RTL: cycles {rep['cycles']}  MRPS {rep['mrps']:.2f} at {rep['clock_mhz']:g} MHz  "
+        f"mismatches {rep['mismatches']} ({'hits and steps' if rep['trace_checked'] else 'hits'} "
+        f"checked)",
+        f"RTL bounds (MRPS): {bounds(rep['bounds'])}; utilisation "
+        f"{100 * (rep['utilisation'] or 0):.1f}% of {rep['tightest_bound'] or '-'}",
+    ]
+    for kind, b in rep["per_kind"].items():
+        nl, tl = b["node_l1_hit_rate"], b["tri_l1_hit_rate"]
+        lines.append(
+            f"  {kind:>10}: {b['rays']} rays, {b['cycles']} cycles, {b['mrps']:.2f} MRPS, "
+            f"L1 node {100 * (nl or 0):.1f}% tri {100 * (tl or 0):.1f}%, "
+            f"{b['dram_bytes_per_ray']:.0f} DRAM B/ray, utilisation "
+            f"{100 * (b['utilisation'] or 0):.0f}% of {b['tightest_bound_mrps'] or 0:.1f} MRPS, "
+            f"{(b['cycles_per_wall_s'] or 0) / 1e3:.0f}K cycles/s")
+    r = rep.get("resources")
+    if r:
+        lines.append(f"peak RSS {r['peak_rss_mb']['host'] / 1024:.2f} GB host, "
+                     f"{r['peak_rss_mb']['largest_child'] / 1024:.2f} GB largest child "
+                     f"(simulator or model worker); disk {r['disk_mb']['bench_files']:.0f} MB "
+                     f"bench files")
+    lines.append("wall: " + ", ".join(f"{k} {v:.1f}s" for k, v in rep["wall_s"].items()))
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":

@@ -20,7 +20,9 @@ from model.geometry import WATERTIGHT
 from model.rays import ANY, CLOSEST, Rays, make_rays
 from model.scene import SHARED_MESHES, load_scene
 from tb.common import sim
-from tb.tni.host import RtlConfig, compare, read_records, run_rays, shadow_order, tile_order
+from tb.tni.check import compare, read_hits
+from tb.tni.host import RtlConfig, run_rays
+from tb.tni.policy import shadow_order, tile_order
 
 ROOT = Path(__file__).resolve().parents[2]
 SEED = int(os.environ.get("SEED", "1"))
@@ -152,8 +154,7 @@ def test_bad_rays(arch, tmp_path):
     r = run_rays(scene, rays, RtlConfig(arch=arch), tmp_path)
     check(r, "bad rays")
     assert not r.result.hit[64:].any()
-    steps = np.bincount(r.model.trace["ray"], minlength=len(rays))[64:]
-    assert (steps == 1).all()
+    assert (r.model_steps[64:] == 1).all()
 
 
 @pytest.mark.parametrize("arch", ARCHS)
@@ -185,6 +186,7 @@ def test_scoreboard_catches_errors():
                    m.trace["next"].astype(np.int64) & 0xFFFFFFFF, m.trace["npop"],
                    np.arange(len(m.trace))], 1).astype(np.uint64)
     assert compare(m, hits, tr, FP32, n)[:2] == (0, 0)
+    assert compare(m, hits, tr, FP32, n, block=3)[:2] == (0, 0)      # the streamed path
     h2 = hits.copy()
     h2[3, 3] ^= 1
     assert compare(m, h2, tr, FP32, n)[0] == 1
@@ -192,6 +194,7 @@ def test_scoreboard_catches_errors():
     t2[5, 4] ^= 2
     hb, tb_, msgs = compare(m, hits, t2, FP32, n)
     assert tb_ == 1 and f"ray {int(tr[5, 0])} step" in msgs[0]
+    assert compare(m, hits, t2, FP32, n, block=2) == (hb, tb_, msgs)
     h3 = np.concatenate([hits[1:], hits[2:3]])      # ray 0 lost, ray 2 twice
     hb, _, msgs = compare(m, h3, tr, FP32, n)
     assert hb == 2 and "exactly once" in msgs[0]
@@ -261,8 +264,8 @@ def test_make_sim_cli(tmp_path):
     rep = json.loads((out / "report.json").read_text())
     assert rep["mismatches"] == 0 and rep["backend"] == "rtl-verilator"
     assert set(rep["rays"]) == {"primary", "shadow", "reflection"}
-    assert rep["rtl"]["total"]["rays"] == rep["rays_total"]
-    assert rep["rtl"]["total"]["trace_checked"]
+    assert rep["rays_simulated"] == rep["rays_total"]
+    assert rep["trace_checked"]
     assert (out / "image.png").stat().st_size > 100
     # the baseline through the same entry point: the same rays, the same hits
     out1 = tmp_path / "sim-single"
@@ -272,7 +275,7 @@ def test_make_sim_cli(tmp_path):
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
     rep1 = json.loads((out1 / "report.json").read_text())
     assert rep1["mismatches"] == 0 and rep1["arch"] == "single"
-    assert rep1["rtl"]["total"]["counters"]["post_passes"] > 0
+    assert rep1["counters"]["post_passes"] > 0
     assert rep1["rays"] == rep["rays"] and rep1["primary_hit_rate"] == rep["primary_hit_rate"]
     for bad, what in ((["--res", "0x5"], "RES"), (["--n-trv", "0"], "N_TRV"),
                       (["--arch", "three"], "ARCH"),
@@ -284,8 +287,11 @@ def test_make_sim_cli(tmp_path):
         assert len(lines) == 1 and what in lines[0], p.stderr
 
 
-def test_read_records_rejects_x(tmp_path):
-    f = tmp_path / "h.txt"
-    f.write_text("# start\n0000000x 1\n")
-    with pytest.raises(ValueError, match="hex"):
-        read_records(f, 2)
+def test_read_hits_needs_a_start_and_whole_records(tmp_path):
+    f = tmp_path / "h.bin"
+    np.zeros(8, dtype="<u4").tofile(f)
+    with pytest.raises(ValueError, match="start"):
+        read_hits(f)
+    np.zeros(9, dtype="<u4").tofile(f)
+    with pytest.raises(ValueError, match="whole number"):
+        read_hits(f)

@@ -1,0 +1,186 @@
+"""How a frame's rays reach the T&I unit: the one experiment policy that `make
+sim`, the benches and the tests share.
+
+* Order: primary rays leave the ray generator in 8x8 pixel tiles in Morton order
+  (`tile_order`); shadow rays hit by hit in that order, one per light, as the
+  shader of each hit would emit them (`shadow_order`); reflection rays in the order
+  of the hits that made them.  Scanline order gives the forest 46.3 MRPS instead of
+  54.4.
+* Batching: one simulation per ray kind (and reflection bounce); a batch larger
+  than the bench's ray memory (2^24 rays) runs in consecutive parts of its send
+  order.
+* Sizes: the bench's DRAM model and ray memory follow the scene and the largest
+  batch (`frame_sizes`, checked before any ray is traced); the RTL addresses 4 GiB.
+"""
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from model import bvh
+from model.bvh import Scene
+from model.rays import Rays
+from model.scene import SceneSpec
+from model.traverse import Result, traverse
+from tb.tni.host import (MAX_RAYS_LOG2_MAX, BenchLimitError, RtlConfig, RtlRun, bench_sizes,
+                         run_rays)
+
+TILE = 8
+CLASSIC_NODES_MAX = (1 << 24) - 1   # the classic node's 24-bit parent field (all ones: root)
+
+
+def tile_order(width: int, height: int, tile: int = 8) -> np.ndarray:
+    """Pixel indices (row-major) in the order a ray generator walks the screen:
+    tile x tile blocks, the blocks in Morton (Z) order, scanline order inside a
+    block.  Neighbouring rays then share BVH nodes and triangles in the L1s."""
+    y, x = np.divmod(np.arange(width * height), width)
+    bx, by = x // tile, y // tile
+
+    def spread(v):
+        v = v.astype(np.uint64)
+        out = np.zeros_like(v)
+        for b in range(16):
+            out |= ((v >> np.uint64(b)) & np.uint64(1)) << np.uint64(2 * b)
+        return out
+    key = (spread(bx) | (spread(by) << np.uint64(1))) * np.uint64(tile * tile) + \
+        ((y % tile) * tile + (x % tile)).astype(np.uint64)
+    return np.argsort(key, kind="stable")
+
+
+def shadow_order(pixel_order: np.ndarray, primary_hit: np.ndarray, n_lights: int) -> np.ndarray:
+    """Order of the shadow rays as the shader of each primary hit would emit them:
+    hit by hit in the primary rays' order, one ray per light.  model/render.py
+    lists them light by light, each light's in pixel order of the hits."""
+    hit = np.nonzero(primary_hit)[0]
+    rank = np.empty(len(pixel_order), dtype=np.int64)
+    rank[pixel_order] = np.arange(len(pixel_order))
+    j = np.arange(len(hit) * n_lights)
+    return np.lexsort((j // len(hit), rank[hit[j % len(hit)]]))
+
+
+def send_order(kind: str, n: int, spec: SceneSpec, primary_hit: np.ndarray | None,
+               tile: int = TILE) -> np.ndarray | None:
+    """The order the rays of one batch are sent in (None: as generated)."""
+    if not tile:
+        return None
+    if kind == "primary" and n == spec.width * spec.height:
+        return tile_order(spec.width, spec.height, tile)
+    if kind == "shadow" and primary_hit is not None and spec.lights and \
+            n == int(primary_hit.sum()) * len(spec.lights):
+        return shadow_order(tile_order(spec.width, spec.height, tile), primary_hit,
+                            len(spec.lights))
+    return None
+
+
+def max_batch(spec: SceneSpec) -> int:
+    """The largest batch a frame of the scene can send: its shadow rays (one per
+    light per pixel) or its primary rays."""
+    return spec.width * spec.height * max(1, len(spec.lights))
+
+
+def check_nodes(spec: SceneSpec, scene: Scene):
+    """Before the memory image is encoded: node indices its fields cannot hold."""
+    if scene.classic.n > CLASSIC_NODES_MAX:
+        raise BenchLimitError(f"{spec.name}: {scene.classic.n} classic BVH nodes exceed the "
+                              f"{CLASSIC_NODES_MAX} the 24-bit parent field indexes")
+
+
+def frame_sizes(cfg: RtlConfig, spec: SceneSpec, scene: Scene, image: bvh.MemoryImage) -> RtlConfig:
+    """cfg with the bench memories sized for a frame of the scene; one clear error
+    (BenchLimitError) before any ray is traced if the scene cannot be held."""
+    check_nodes(spec, scene)
+    try:
+        return bench_sizes(cfg, len(image.words), max_batch(spec))
+    except BenchLimitError as e:
+        raise BenchLimitError(f"{spec.name}: {e}") from None
+
+
+def merge_runs(parts: list[tuple[np.ndarray, RtlRun]], n: int) -> Result:
+    """The RTL's hits of a batch run in parts: (ray indices of the part, its run)."""
+    if len(parts) == 1 and np.array_equal(parts[0][0], np.arange(n)):
+        return parts[0][1].result
+    hit = np.zeros(n, dtype=bool)
+    prim = np.full(n, -1, dtype=np.int64)
+    t, u, v = np.zeros(n), np.zeros(n), np.zeros(n)
+    counters: dict = {}
+    for sel, r in parts:
+        hit[sel], prim[sel] = r.result.hit, r.result.prim
+        t[sel], u[sel], v[sel] = r.result.t, r.result.u, r.result.v
+        for k, val in r.counters.items():
+            counters[k] = counters.get(k, 0) + val
+    return Result(hit, prim, t, u, v, counters)
+
+
+def run_batch(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image, order=None,
+              label: str = "rays", trace: bool = True, progress: bool = False,
+              **kw) -> tuple[Result, list[RtlRun]]:
+    """One batch through the RTL, in parts of at most the bench's ray memory,
+    each part consecutive in send order.  Returns the RTL's hits (model counters
+    are in each run) and the runs."""
+    n = len(rays)
+    order = np.arange(n) if order is None else np.asarray(order, dtype=np.int64)
+    most = 1 << (cfg.max_rays_log2 if cfg.max_rays_log2 is not None else MAX_RAYS_LOG2_MAX)
+    parts = []
+    for lo in range(0, n, most):
+        sel = np.sort(order[lo:lo + most])            # this part's rays ...
+        rank = np.empty(n, dtype=np.int64)
+        rank[sel] = np.arange(len(sel))
+        whole = len(sel) == n
+        r = run_rays(scene, rays if whole else rays.subset(sel), cfg, work, image=image,
+                     trace=trace, progress=progress, label=label if whole else f"{label}-{lo}",
+                     order=rank[order[lo:lo + most]], **kw)    # ... sent in `order`
+        parts.append((sel, r))
+    return merge_runs(parts, n), [r for _, r in parts]
+
+
+class FrameTracer:
+    """The tracer `model.render.render` calls, simulating each ray kind through the
+    RTL in the policy's order and checking it against the model.
+
+    only: the kinds to simulate (the others are traced by the model alone, for the
+    rays that follow from them).  runs: kind -> [RtlRun]."""
+
+    def __init__(self, spec: SceneSpec, scene: Scene, cfg: RtlConfig, work: Path, *, image,
+                 trace: bool = True, only=None, progress: bool = True, workers: int | None = None,
+                 log=sys.stderr, **kw):
+        self.spec, self.scene, self.cfg, self.work = spec, scene, cfg, Path(work)
+        self.image, self.trace, self.only, self.progress = image, trace, only, progress
+        self.workers = workers or os.cpu_count() or 1
+        self.log, self.kw = log, kw
+        self.runs: dict = {}
+        self.primary_hit = None
+        self.model_only: dict = {}
+
+    def __call__(self, rays: Rays, kind: str) -> Result:
+        if self.only is not None and kind not in self.only:
+            if self.log:
+                print(f"{kind:>10}: {len(rays)} rays, model only", file=self.log)
+            res = traverse(self.cfg.arch, self.scene, rays, self.cfg.numerics(),
+                           self.cfg.stack_depth, workers=self.workers)
+            self.model_only.setdefault(kind, []).append(res)
+        else:
+            if self.log:
+                print(f"{kind:>10}: {len(rays)} rays through the RTL ({self.cfg.sim})",
+                      file=self.log)
+            order = send_order(kind, len(rays), self.spec, self.primary_hit)
+            k = len(self.runs.get(kind, []))
+            res, runs = run_batch(self.scene, rays, self.cfg, self.work, image=self.image,
+                                  order=order, label=kind if not k else f"{kind}{k}",
+                                  trace=self.trace, progress=self.progress, **self.kw)
+            self.runs.setdefault(kind, []).extend(runs)
+            if self.log:
+                for r in runs:
+                    for m in r.first_mismatches[:5]:
+                        print(f"  mismatch: {m}", file=self.log)
+            # hits from the RTL; the model's counters for the model-side figures
+            mc: dict = {}
+            for r in runs:
+                for key, v in r.model.counters.items():
+                    mc[key] = mc.get(key, 0) + v
+            res = Result(res.hit, res.prim, res.t, res.u, res.v, mc)
+        if kind == "primary" and self.primary_hit is None:
+            self.primary_hit = res.hit
+        return res

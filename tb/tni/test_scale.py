@@ -1,0 +1,203 @@
+"""Scenes of any size, frames of any length (issue 16): the bench memory follows
+the scene past the old 32 MiB, the streamed scoreboard gives the verdicts of a
+whole-frame comparison at any chunk size, sizes beyond the RTL are refused up
+front with one line, and the report's top-level figures are the RTL's."""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from model import bvh, procedural
+from model.layout import TWO_NODE
+from model.scene import SceneError, load_scene
+from tb.common import sim
+from tb.tni import policy
+from tb.tni.host import BenchLimitError, RtlConfig, bench_sizes, run_rays
+from tb.tni.test_tni import SEED, check, random_rays, random_scene
+
+ROOT = Path(__file__).resolve().parents[2]
+SHARED = Path(os.environ.get("TNI_SHARED_SCENES", ROOT.parent / "shared" / "scenes"))
+needs_verilator = pytest.mark.skipif(not sim.have("verilator"), reason="verilator not available")
+
+
+def _env():
+    return dict(os.environ, PYTHONPATH=str(ROOT))
+
+
+@needs_verilator
+def test_memory_beyond_32_mib(tmp_path):
+    """A 358K-triangle forest: its 36 MiB memory image gets a 64 MiB bench DRAM,
+    and rays hit triangles stored beyond the old 32 MiB limit."""
+    tris = procedural.forest(seed=SEED, trees=110, leaves=3000)[0]
+    scene = bvh.build_scene(tris)
+    img = bvh.memory_image(scene)
+    assert len(img.words) > 1 << 23
+    cfg = bench_sizes(RtlConfig(), len(img.words), 400)
+    assert cfg.mem_words_log2 == 24
+    rng = np.random.default_rng([SEED, 21])
+    # rays from above into the tree crowns, and across the clearing
+    o = np.column_stack([rng.uniform(-25, 25, 400), np.full(400, 30.0), rng.uniform(-25, 25, 400)])
+    d = np.column_stack([rng.normal(0, 0.2, 400), -np.ones(400), rng.normal(0, 0.2, 400)])
+    from model.rays import make_rays
+    rays = make_rays(o, d)
+    r = run_rays(scene, rays, cfg, tmp_path, image=img)
+    check(r, "36 MiB scene")
+    # where the hit triangles lie in memory
+    pos = np.empty(len(scene.prim_id), dtype=np.int64)
+    pos[scene.prim_id] = np.arange(len(scene.prim_id))
+    addr = img.tri_base + 64 * pos[r.result.prim[r.result.hit]]
+    assert (addr >= 32 << 20).sum() > 10, "no hit beyond 32 MiB"
+
+
+def _tampered(img):
+    """The same image with the root's left child box moved away: the RTL then
+    traverses differently from the model on the rays that entered it."""
+    w = img.words.copy()
+    for f in ("lc_min_x", "lc_max_x"):
+        w[TWO_NODE.field(f).word] = np.float32(1e30).view(np.uint32)
+    return bvh.MemoryImage(w, img.two_base, img.classic_base, img.tri_base)
+
+
+@needs_verilator
+@pytest.mark.parametrize("arch", ["two", "single"])
+def test_chunked_checks_give_the_same_verdicts(arch, tmp_path):
+    """The scoreboard with the model in 37-ray chunks (computed by the background
+    process) and 53-record blocks gives the verdicts of one whole chunk: on a clean
+    run, and on a run whose memory was tampered with (mismatches caught, the same
+    rays named)."""
+    rng = np.random.default_rng([SEED, 22])
+    scene = random_scene(SEED + 22)
+    rays = random_rays(rng, 500)
+    cfg = RtlConfig(arch=arch)
+    order = rng.permutation(len(rays))
+    img = bvh.memory_image(scene)
+    whole = run_rays(scene, rays, cfg, tmp_path / "whole", image=img, order=order,
+                     chunk_rays=len(rays))
+    small = run_rays(scene, rays, cfg, tmp_path / "small", image=img, order=order,
+                     chunk_rays=37, block_records=53)
+    check(whole, "one chunk")
+    check(small, "37-ray chunks")
+    assert small.trace_records == whole.trace_records > 0
+    assert small.model.counters == whole.model.counters
+    assert np.array_equal(small.model_steps, whole.model_steps)
+    bad = _tampered(img)
+    tw = run_rays(scene, rays, cfg, tmp_path / "tw", image=bad, order=order, chunk_rays=len(rays))
+    ts = run_rays(scene, rays, cfg, tmp_path / "ts", image=bad, order=order, chunk_rays=37,
+                  block_records=53)
+    assert tw.trace_mismatches > 0, "the tampered memory was not caught"
+    assert (ts.hit_mismatches, ts.trace_mismatches) == (tw.hit_mismatches, tw.trace_mismatches)
+    assert np.array_equal(ts.bad_rays, tw.bad_rays)
+    assert ts.first_mismatches == tw.first_mismatches
+    assert any(" step " in m for m in ts.first_mismatches)
+
+
+def test_bench_sizes_follow_the_scene():
+    c = bench_sizes(RtlConfig(), 1000, 10)
+    assert (c.mem_words_log2, c.max_rays_log2) == (23, 20)       # the shared default build
+    c = bench_sizes(RtlConfig(), (1 << 25) + 1, 3_000_000)
+    assert (c.mem_words_log2, c.max_rays_log2) == (26, 22)
+    c = bench_sizes(RtlConfig(sim="icarus"), 5000, 100)
+    assert (c.mem_words_log2, c.max_rays_log2) == (13, 7)
+    with pytest.raises(BenchLimitError, match="4 GiB"):
+        bench_sizes(RtlConfig(), (1 << 30) + 1, 10)
+    with pytest.raises(BenchLimitError, match="does not fit"):
+        bench_sizes(RtlConfig(mem_words_log2=16), 1 << 17, 10)
+    # batches beyond the ray memory run in parts, in send order
+    assert bench_sizes(RtlConfig(), 10, 1 << 26).max_rays_log2 == 24
+
+
+def test_triangle_counts_without_generating():
+    """The generators' counts from their parameters: what the up-front check uses."""
+    for gen, params in (("forest", {}), ("forest", {"trees": 3, "leaves": 10, "ground": 5}),
+                        ("car", {"body_u": 20, "body_v": 10, "wheel": 8, "ground": 4}),
+                        ("spheres", {"res": 8}), ("cube", {}), ("random", {"n": 77})):
+        assert procedural.COUNTS[gen](**params) == len(procedural.GENERATORS[gen](**params)[0])
+
+
+def _one_error_line(p):
+    lines = [ln for ln in p.stderr.splitlines() if ln.strip()]
+    assert p.returncode == 2 and len(lines) == 1, p.stdout[-2000:] + p.stderr[-2000:]
+    return lines[0]
+
+
+def test_too_large_scenes_are_refused_up_front(tmp_path):
+    """A procedural forest of 86 million triangles and a mesh file whose header
+    declares 70 million: one error line, exit 2, before anything is generated,
+    loaded or traced (no work directory appears)."""
+    big = tmp_path / "big.toml"
+    big.write_text('[mesh]\ngenerator = "forest"\n[mesh.params]\ntrees = 30000\n')
+    out = tmp_path / "out"
+    p = subprocess.run([sys.executable, "-m", "tb.tni.main", "--scene", str(big), "--out", str(out)],
+                       cwd=ROOT, env=_env(), capture_output=True, text=True, timeout=600)
+    line = _one_error_line(p)
+    assert "86,1" in line and "triangles" in line and "4 GiB" in line, line
+    assert not out.exists()
+    stl = tmp_path / "huge.stl"
+    stl.write_bytes(b"\0" * 80 + (70_000_000).to_bytes(4, "little") + b"\0" * 50)
+    scene = tmp_path / "huge.toml"
+    scene.write_text(f'[mesh]\npath = "{stl}"\n')
+    p = subprocess.run([sys.executable, "-m", "tb.tni.main", "--scene", str(scene), "--out", str(out)],
+                       cwd=ROOT, env=_env(), capture_output=True, text=True, timeout=600)
+    assert "70,000,000 triangles" in _one_error_line(p)
+    assert not out.exists()
+    # the probe counts a glob of OBJ files too (a lower bound, by face lines)
+    with pytest.raises(SceneError, match="more than the 3"):
+        load_scene(ROOT / "scenes" / "forest.toml", max_triangles=3, limit_reason="test")
+
+
+def test_node_and_image_limits_name_the_scene():
+    spec = load_scene(ROOT / "scenes" / "default.toml", 8, 8)
+    scene = bvh.build_scene(spec.tris)
+
+    words = np.lib.stride_tricks.as_strided(np.zeros(1, np.uint32), ((1 << 30) + 64,), (0,))
+    huge = bvh.MemoryImage(words, 0, 0, 0)            # 4 GiB and more, of no memory
+    with pytest.raises(BenchLimitError, match=f"^{spec.name}: memory image of 4096 MiB"):
+        policy.frame_sizes(RtlConfig(), spec, scene, huge)
+    scene.classic.n = policy.CLASSIC_NODES_MAX + 1
+    with pytest.raises(BenchLimitError, match="24-bit parent"):
+        policy.check_nodes(spec, scene)
+
+
+@needs_verilator
+def test_report_top_level_is_the_rtl(tmp_path):
+    """One meaning per field: top-level and per-kind figures are the RTL's
+    (utilisation = MRPS / tightest bound), the model's sit under "model"; the run
+    reports its peak memory and disk; hits.npz holds the RTL's hits, equal to
+    the model's (make model-sim) in pixel order."""
+    out = tmp_path / "rtl"
+    p = subprocess.run([sys.executable, "-m", "tb.tni.main", "--res", "16x12", "--out", str(out)],
+                       cwd=ROOT, env=_env(), capture_output=True, text=True, timeout=1800)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    rep = json.loads((out / "report.json").read_text())
+    for b in [rep, *rep["per_kind"].values()]:
+        assert b["utilisation"] == pytest.approx(b["mrps"] / b["tightest_bound_mrps"], rel=1e-12)
+        assert b["tightest_bound_mrps"] == min(v for v in b["bounds"].values() if v)
+    assert set(rep["bounds"]) == {"trv_bound_mrps", "ist_bound_mrps", "dram_bound_mrps"}
+    assert "uncached_dram_bound_mrps" in rep["model"]["bounds"]
+    assert rep["counters"]["rays_done"] == rep["rays_total"]
+    assert rep["model"]["counters"]["rays"] == rep["rays_total"]
+    assert rep["resources"]["peak_rss_mb"]["host"] > 0
+    assert rep["resources"]["disk_mb"]["bench_files"] > 0
+    mod = tmp_path / "model"
+    p = subprocess.run([sys.executable, "-m", "model", "sim", "--res", "16x12", "--out", str(mod),
+                        "--quiet"], cwd=ROOT, env=_env(), capture_output=True, text=True,
+                       timeout=600)
+    assert p.returncode == 0, p.stderr[-2000:]
+    a, b = np.load(out / "hits.npz"), np.load(mod / "hits.npz")
+    assert sorted(a.files) == ["direction", "origin", "prim_id", "t", "u", "v"]
+    assert len(a["t"]) == 16 * 12
+    for k in a.files:
+        assert np.array_equal(a[k], b[k]), k
+
+
+@pytest.mark.skipif(not SHARED.is_dir(), reason="shared scenes folder is absent")
+def test_interior_scene_combines_two_real_meshes():
+    spec = load_scene(ROOT / "scenes" / "interior.toml", 8, 8)
+    assert len(spec.tris) == 262_205 + 75_284
+    assert {m.name for m in spec.materials} >= {"stone", "marble"}
