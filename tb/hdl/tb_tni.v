@@ -115,22 +115,10 @@ initial begin
     if ($value$plusargs("trace=%s", path)) fd_trace = $fopen(path, "wb");
 end
 
-// one output record (layout HIT or TRACE), written as little-endian words
-reg [31:0] rec [0:15];
-integer ri;
-task put_rec;
-    input integer fd;
-    input integer words;
-    for (ri = 0; ri < words; ri = ri + 1) $fwrite(fd, "%u", rec[ri]);
-endtask
-task put_mark;
-    input integer fd;
-    input integer words;
-    for (ri = 0; ri < words; ri = ri + 1) $fwrite(fd, "%u", TNI_MARK);
-endtask
-task clear_rec;
-    for (ri = 0; ri < 16; ri = ri + 1) rec[ri] = 32'd0;
-endtask
+// output records (layout HIT and TRACE): one $fwrite each; %u writes a wide value
+// as little-endian 32-bit words, word 0 first, in both simulators
+reg [32*TNI_HIT_WORDS-1:0]   hit_rec;
+reg [32*TNI_TRACE_WORDS-1:0] tr_rec;
 function [31:0] zx;          // a float field in the low bits of its word
     input [W-1:0] f;
     begin
@@ -215,8 +203,8 @@ always @(posedge clk) begin
         running     <= 1'b1;
         next_ray    <= 0;
         s_ray_valid <= 1'b0;
-        if (fd_hits != 0) put_mark(fd_hits, TNI_HIT_WORDS);
-        if (fd_trace != 0) put_mark(fd_trace, TNI_TRACE_WORDS);
+        if (fd_hits != 0) $fwrite(fd_hits, "%u", {TNI_HIT_WORDS{TNI_MARK}});
+        if (fd_trace != 0) $fwrite(fd_trace, "%u", {TNI_TRACE_WORDS{TNI_MARK}});
     end
     if (running) begin
         // a ray once offered stays offered until taken
@@ -232,14 +220,14 @@ always @(posedge clk) begin
     m_hit_ready <= !sink_stall;
     if (m_hit_valid && m_hit_ready) begin
         if (fd_hits != 0) begin
-            clear_rec;
-            rec[TNI_HIT_RAY_ID_W]  = m_hit[HB_ID +: 32];
-            rec[TNI_HIT_HIT_W]     = {31'd0, m_hit[HB_HIT]} << TNI_HIT_HIT_LSB;
-            rec[TNI_HIT_PRIM_ID_W] = m_hit[HB_PRIM +: 32];
-            rec[TNI_HIT_T_W]       = zx(m_hit[HB_T +: W]);
-            rec[TNI_HIT_U_W]       = zx(m_hit[HB_U +: W]);
-            rec[TNI_HIT_V_W]       = zx(m_hit[HB_V +: W]);
-            put_rec(fd_hits, TNI_HIT_WORDS);
+            hit_rec = 0;
+            hit_rec[32*TNI_HIT_RAY_ID_W +: 32] = m_hit[HB_ID +: 32];
+            hit_rec[32*TNI_HIT_HIT_W + TNI_HIT_HIT_LSB +: TNI_HIT_HIT_BITS] = m_hit[HB_HIT];
+            hit_rec[32*TNI_HIT_PRIM_ID_W +: 32] = m_hit[HB_PRIM +: 32];
+            hit_rec[32*TNI_HIT_T_W +: 32] = zx(m_hit[HB_T +: W]);
+            hit_rec[32*TNI_HIT_U_W +: 32] = zx(m_hit[HB_U +: W]);
+            hit_rec[32*TNI_HIT_V_W +: 32] = zx(m_hit[HB_V +: W]);
+            $fwrite(fd_hits, "%u", hit_rec);
         end
         hits_done  <= hits_done + 1;
         last_cycle <= cycle;
@@ -308,20 +296,20 @@ always @(posedge clk)
     if (fd_trace != 0 && !rst)
         for (ti = 0; ti < 2 * N_TRV; ti = ti + 1)
             if (tr_valid[ti]) begin
-                clear_rec;
-                rec[TNI_TRACE_RAY_W]  = tr_data[ti*TR_BITS + TB_RAY +: 32];
-                rec[TNI_TRACE_NODE_W] = tr_data[ti*TR_BITS + TB_NODE +: 32];
-                rec[TNI_TRACE_NEXT_W] = tr_data[ti*TR_BITS + TB_NEXT +: 32];
-                rec[TNI_TRACE_KIND_W] = rec[TNI_TRACE_KIND_W]
-                    | {29'd0, tr_data[ti*TR_BITS + TB_KIND +: 3]} << TNI_TRACE_KIND_LSB;
-                rec[TNI_TRACE_HITS_W] = rec[TNI_TRACE_HITS_W]
-                    | {24'd0, tr_data[ti*TR_BITS + TB_HITS +: 8]} << TNI_TRACE_HITS_LSB;
-                rec[TNI_TRACE_ACTION_W] = rec[TNI_TRACE_ACTION_W]
-                    | {24'd0, tr_data[ti*TR_BITS + TB_ACT +: 8]} << TNI_TRACE_ACTION_LSB;
-                rec[TNI_TRACE_NPOP_W] = rec[TNI_TRACE_NPOP_W]
-                    | {24'd0, tr_data[ti*TR_BITS + TB_NPOP +: 8]} << TNI_TRACE_NPOP_LSB;
-                rec[TNI_TRACE_CYCLE_W] = cycle[31:0];
-                put_rec(fd_trace, TNI_TRACE_WORDS);
+                tr_rec = 0;
+                tr_rec[32*TNI_TRACE_RAY_W +: 32]  = tr_data[ti*TR_BITS + TB_RAY +: 32];
+                tr_rec[32*TNI_TRACE_NODE_W +: 32] = tr_data[ti*TR_BITS + TB_NODE +: 32];
+                tr_rec[32*TNI_TRACE_NEXT_W +: 32] = tr_data[ti*TR_BITS + TB_NEXT +: 32];
+                tr_rec[32*TNI_TRACE_KIND_W + TNI_TRACE_KIND_LSB +: TNI_TRACE_KIND_BITS] =
+                    tr_data[ti*TR_BITS + TB_KIND +: 3];
+                tr_rec[32*TNI_TRACE_HITS_W + TNI_TRACE_HITS_LSB +: TNI_TRACE_HITS_BITS] =
+                    tr_data[ti*TR_BITS + TB_HITS +: 8];
+                tr_rec[32*TNI_TRACE_ACTION_W + TNI_TRACE_ACTION_LSB +: TNI_TRACE_ACTION_BITS] =
+                    tr_data[ti*TR_BITS + TB_ACT +: 8];
+                tr_rec[32*TNI_TRACE_NPOP_W + TNI_TRACE_NPOP_LSB +: TNI_TRACE_NPOP_BITS] =
+                    tr_data[ti*TR_BITS + TB_NPOP +: 8];
+                tr_rec[32*TNI_TRACE_CYCLE_W +: 32] = cycle[31:0];
+                $fwrite(fd_trace, "%u", tr_rec);
             end
 
 // ---------------------------------------------------------------- DRAM

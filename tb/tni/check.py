@@ -297,20 +297,15 @@ class TraceChecker:
         before = self.cursor[uniq].copy()
         self.cursor[uniq] += ends - starts
         self.last_cycle[uniq] = cols[o[ends - 1], 7]
-        ec = self.ecount[ray]
-        extra = k >= ec
-        rows = np.arange(m)
-        if extra.any():
-            self.bad[ray[extra]] = True
-            self._note(rows[extra], ray[extra], k[extra], cols[extra])
-        for c in np.unique(ch[~extra]):
-            sel = np.nonzero(~extra & (ch == c))[0]
+        wrong = k >= self.ecount[ray]                    # extra steps
+        for c in np.unique(ch[~wrong]):
+            sel = np.nonzero(~wrong & (ch == c))[0]
             e = self.exp[int(c)][self.ebase[ray[sel]] + k[sel]]
-            diff = (e != cols[sel, STEP]).any(axis=1)
-            if diff.any():
-                d = sel[diff]
-                self.bad[ray[d]] = True
-                self._note(d, ray[d], k[d], cols[d])
+            wrong[sel[(e != cols[sel, STEP]).any(axis=1)]] = True
+        if wrong.any():
+            d = np.nonzero(wrong)[0]                     # in stream order
+            self.bad[ray[d]] = True
+            self._note(d, ray[d], k[d], cols[d])
         # rays whose last expected step arrived: their chunk may close
         ecu = self.ecount[uniq]
         done = (before < ecu) & (self.cursor[uniq] >= ecu)

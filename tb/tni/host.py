@@ -199,8 +199,9 @@ class Progress:
         from tqdm import tqdm
         path.unlink(missing_ok=True)
         self.path, self._stop = path, threading.Event()
+        tty = sys.stderr.isatty()
         self.bar = tqdm(total=n, desc=f"{label:>10}", unit="ray", unit_scale=True, leave=False,
-                        file=sys.stderr, mininterval=0.5, dynamic_ncols=True)
+                        file=sys.stderr, mininterval=0.5 if tty else 30, dynamic_ncols=True)
         self._t = threading.Thread(target=self._run, daemon=True)
         self._t.start()
 
@@ -210,9 +211,8 @@ class Progress:
                 p = json.loads(self.path.read_text())
             except (OSError, ValueError):
                 continue
-            self.bar.n = p["hits_done"]
             self.bar.set_postfix_str(f"{p['cycles_per_s'] / 1e3:.0f}K cycles/s", refresh=False)
-            self.bar.refresh()
+            self.bar.update(p["hits_done"] - self.bar.n)     # drawn at most every mininterval
 
     def close(self):
         self._stop.set()

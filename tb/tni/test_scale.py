@@ -9,12 +9,13 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
 from model import bvh, procedural
-from model.layout import TWO_NODE
+from model.layout import CLASSIC_NODE, TWO_NODE
 from model.scene import SceneError, load_scene
 from tb.common import sim
 from tb.tni import policy
@@ -56,11 +57,14 @@ def test_memory_beyond_32_mib(tmp_path):
 
 
 def _tampered(img):
-    """The same image with the root's left child box moved away: the RTL then
-    traverses differently from the model on the rays that entered it."""
+    """The same image with the root's left child box moved away (in both BVHs):
+    the RTL then traverses differently from the model on the rays that entered it."""
     w = img.words.copy()
+    far = np.float32(1e30).view(np.uint32)
     for f in ("lc_min_x", "lc_max_x"):
-        w[TWO_NODE.field(f).word] = np.float32(1e30).view(np.uint32)
+        w[img.two_base // 4 + TWO_NODE.field(f).word] = far
+    for f in ("box_min_x", "box_max_x"):           # classic node 1: the root's left child
+        w[img.classic_base // 4 + CLASSIC_NODE.words + CLASSIC_NODE.field(f).word] = far
     return bvh.MemoryImage(w, img.two_base, img.classic_base, img.tri_base)
 
 
@@ -159,9 +163,9 @@ def test_node_and_image_limits_name_the_scene():
     huge = bvh.MemoryImage(words, 0, 0, 0)            # 4 GiB and more, of no memory
     with pytest.raises(BenchLimitError, match=f"^{spec.name}: memory image of 4096 MiB"):
         policy.frame_sizes(RtlConfig(), spec, scene, huge)
-    scene.classic.n = policy.CLASSIC_NODES_MAX + 1
+    many = SimpleNamespace(classic=SimpleNamespace(n=policy.CLASSIC_NODES_MAX + 1))
     with pytest.raises(BenchLimitError, match="24-bit parent"):
-        policy.check_nodes(spec, scene)
+        policy.check_nodes(spec, many)
 
 
 @needs_verilator

@@ -1,0 +1,104 @@
+"""The README and the command line agree: every `make sim` variable and every
+`python -m tb.tni.main` flag the README names is run here, as written, on a tiny
+scene, and `make model-sim` too (`make layout` is checked by the layout test,
+`make synth` by tb/test_synth.py; `make bench` and `make lint` are long runs)."""
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from model.cli import TRI_TESTS, tri_test
+from tb.common import sim
+
+ROOT = Path(__file__).resolve().parents[2]
+README = (ROOT / "README.md").read_text()
+
+
+def _documented():
+    """Make variables and main.py flags named in the command spans of the README's
+    "Two commands" section (where make sim's options are documented)."""
+    text = README[README.index("## Two commands"):README.index("## Layout")]
+    spans = re.findall(r"`([^`]*)`", text.replace("\n", " "))
+    variables = {v for s in spans if s.startswith(("make sim", "make model-sim"))
+                 for v in re.findall(r"\b([A-Z][A-Z_]+)=", s)}
+    flags = {f for s in spans if s.startswith(("--", "python -m tb.tni.main", "make sim"))
+             for f in re.findall(r"(--[a-z][a-z-]+)", s)}
+    return variables, flags
+
+
+def _make(target, tmp, **var):
+    cmd = ["make", "-s", target] + [f"{k}={v}" for k, v in var.items()]
+    p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=1800)
+    assert p.returncode == 0, " ".join(cmd) + "\n" + p.stdout[-3000:] + p.stderr[-3000:]
+    return p
+
+
+# the runs below, and what each covers
+MAKE_A = dict(SCENE="scenes/default.toml", RES="12x8", ARCH="single", FORMAT="5/10",
+              STACK_DEPTH=8, N_TRV=2, N_IST=1, SIM="verilator",
+              SIM_ARGS="--slots 16 --tri-test watertight --dram-latency 20 --dram-jitter 5 "
+                       "--stall 10")
+MAIN_B = ["--res", "8x8", "--arch", "single", "--format", "5/10", "--n-trv", "2", "--slots", "16",
+          "--tri-test", "wt", "--no-trace", "--only", "primary"]
+MAKE_C = dict(SIM="icarus", RES="4x4", N_TRV=1, STACK_DEPTH=2, SIM_ARGS="--slots 4")
+
+
+def test_every_documented_option_is_run():
+    variables, flags = _documented()
+    assert {"SCENE", "RES", "ARCH", "SIM"} <= variables and "--tri-test" in flags, \
+        "the README no longer names make sim's options"
+    covered_vars = set(MAKE_A) | set(MAKE_C) | {"OUT", "VERBOSE"}
+    covered_flags = set(re.findall(r"--[a-z-]+", " ".join(
+        [MAKE_A["SIM_ARGS"], MAKE_C["SIM_ARGS"], *MAIN_B]))) | {"--help"}
+    assert variables <= covered_vars, f"documented but not run here: {variables - covered_vars}"
+    assert flags <= covered_flags, f"documented but not run here: {flags - covered_flags}"
+
+
+def test_tri_test_names():
+    assert {tri_test(k) for k in ("mt", "wt", "watertight", "Moller-Trumbore")} == set(TRI_TESTS.values())
+
+
+@pytest.mark.skipif(not sim.have("verilator"), reason="verilator not available")
+def test_make_sim_options(tmp_path):
+    a = tmp_path / "a"
+    p = _make("sim", tmp_path, OUT=a, **MAKE_A)
+    rep = json.loads((a / "report.json").read_text())
+    assert rep["mismatches"] == 0 and rep["trace_checked"]
+    assert rep["config"]["format"] == "5/10" and rep["config"]["tri_test"] == "wt"
+    assert rep["config"]["slots"] == 16 and rep["config"]["dram_latency"] == 20
+    assert rep["config"]["stall_pct"] == 10 and rep["arch"] == "single"
+    # the simulator's own banners stay out of the way unless VERBOSE=1
+    assert "cocotb" not in p.stdout + p.stderr
+    b = tmp_path / "b"
+    env = dict(os.environ, PYTHONPATH=str(ROOT), VERBOSE="1")
+    p = subprocess.run([sys.executable, "-m", "tb.tni.main", *MAIN_B, "--out", str(b)], cwd=ROOT,
+                       env=env, capture_output=True, text=True, timeout=1800)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    assert "cocotb" in p.stdout + p.stderr
+    rep = json.loads((b / "report.json").read_text())
+    assert rep["config"]["rtl_kinds"] == ["primary"] and not rep["trace_checked"]
+    assert rep["mismatches"] == 0
+    p = subprocess.run([sys.executable, "-m", "tb.tni.main", "--help"], cwd=ROOT, env=env,
+                       capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0 and "--tri-test" in p.stdout
+
+
+@pytest.mark.skipif(not sim.have("icarus"), reason="icarus not available")
+def test_make_sim_icarus(tmp_path):
+    c = tmp_path / "c"
+    _make("sim", tmp_path, OUT=c, **MAKE_C)
+    rep = json.loads((c / "report.json").read_text())
+    assert rep["backend"] == "rtl-icarus" and rep["mismatches"] == 0 and rep["trace_checked"]
+
+
+def test_make_model_sim(tmp_path):
+    d = tmp_path / "d"
+    _make("model-sim", tmp_path, OUT=d, RES="8x8", ARCH="single")
+    assert json.loads((d / "report.json").read_text())["backend"] == "model"
+    assert (d / "hits.npz").exists() and (d / "image.png").exists()
