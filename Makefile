@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Two commands do everything on a fresh Debian machine: `make sim` and `make test`.
 # All build output goes under sim_build/.
 VENV   ?= .venv

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Golden-model speed: 1280x720 frames of the ~200K-triangle procedural scenes.
 
 Prints, per scene: triangles, BVH build time, rays by kind, trace time and rays/s,

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """TRV passes per ray, two-AABB vs single pipeline, per scene (golden-model counters).
 
 Every pass is one trip of a ray through a TRV pipeline; the single pipeline counts

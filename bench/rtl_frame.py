@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """RTL performance: 1280x720 primary-ray frames of the procedural forest and car
 scenes through the whole T&I unit under Verilator (issue 4's benchmark).
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The paper's Table 1, measured: the two-AABB T&I unit against the single-pipeline
 baseline, both in RTL under Verilator, on the forest and car scenes at 1280x720.
 

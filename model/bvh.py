@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Binned-SAH BVH build, the two-BVH and classic layouts, and the memory image.
 
 The build is breadth first and vectorised over all nodes of a level, so a 200K

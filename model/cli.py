@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """`python -m model ...`: the entry points the Makefile calls."""
 from __future__ import annotations
 

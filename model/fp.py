@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Bit-exact emulation of the T&I unit's parameterised floating-point format.
 
 Values are carried as numpy float64 arrays that hold only numbers representable in

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Ray-box and ray-triangle tests in the emulated format, with a fixed operation order.
 
 The order of operations here is the specification the RTL datapaths implement;

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Seeded, deterministic procedural scenes.
 
 Each generator returns ``(tris, material_names)``: an (n, 3, 3) float64 array and

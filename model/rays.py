@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Ray batches as the host hands them to the T&I unit."""
 from __future__ import annotations
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Ray generation per effect, shading and the PNG: the host side of the T&I unit.
 
 The scene decides which rays exist (DESIGN section 8):

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The run report (DESIGN section 7): counters, bounds, utilisation, summary."""
 from __future__ import annotations
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Scene files (TOML), mesh loading and the procedural generators.
 
 A scene file names one mesh (a procedural generator or a mesh file), a camera,

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Two-AABB and single-pipeline traversal: hits, per-ray step traces, counters.
 
 Both traversers are wavefront style: each round advances every live ray by one

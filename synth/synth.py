@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Gate counts with yosys: NAND2-equivalents of logic, flip-flops, storage bits.
 
     python synth/synth.py [--units a,b] [--formats 8/23,5/10] [--stages N]

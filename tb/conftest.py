@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Bench-wide pytest hooks: with WAVES=1, list every waveform written at the end."""
 from __future__ import annotations
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The yosys flow of synth/synth.py on a whole unit: register arrays counted as
 storage bits (exactly what the RTL declares), the rest mapped as logic."""
 from __future__ import annotations

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The benches need both simulators: fail loudly instead of silently testing less."""
 from __future__ import annotations
 

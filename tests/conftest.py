@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Shared helpers: the third-party meshes in ../shared/scenes and scene builders."""
 from __future__ import annotations
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """BVH build invariants, the two-BVH conversion, memory image round trips, layout."""
 from __future__ import annotations
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Golden model against an independent oracle (Embree via embreex), FP 8/23.
 
 Must show (issue 2): on every shared mesh and both procedural scenes at 256x144,

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """model.fp against exact rational arithmetic (fractions.Fraction)."""
 from __future__ import annotations
 

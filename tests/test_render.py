@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Ray generation per effect (only the rays the scene calls for) and the sim outputs."""
 from __future__ import annotations
 

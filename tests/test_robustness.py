@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The numerical hard cases of ../shared/ROBUSTNESS.md on the golden model.
 
 The same vectors go through the RTL units once they exist (issue 3)."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Scene files, mesh loading, procedural generators and bad-input messages."""
 from __future__ import annotations
 

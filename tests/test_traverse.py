@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Two-AABB and single-pipeline traversal: exactness, stack depths, traces, counters."""
 from __future__ import annotations
 

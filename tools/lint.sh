@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # verilator --lint-only -Wall on every module of rtl/, each as the top, in the
 # default format and in 5/10; waivers live in the sources with a comment.
 set -euo pipefail

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Creates or reuses the project's virtual environment and installs what is missing.
 # System tools (Icarus Verilog, g++, make, perl) come from apt-get, only when absent.
 set -euo pipefail

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 /* verilator lint_off UNUSEDPARAM */
 // Internal stream buses of the T&I unit: field offsets (LSB first), one place.
 // Include inside a module after `localparam W = EXP_W + MAN_W + 1;`.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Build and run a cocotb bench with cocotb's Python runner (no Makefiles).
 
 Each build gets its own directory under sim_build/tb/<id>/.  SIM picks the

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Stream driving for cocotb benches: random idle on the input, random
 backpressure on the output, both in one coroutine on the falling clock edge.
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """FP stream units (rtl/fp) bit-exact against model/fp.py.
 
 cocotb tests run inside the simulator; the pytest functions at the bottom build

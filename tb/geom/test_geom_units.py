@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Dual and single ray-AABB units and the IST datapath, bit-exact with the model,
 plus the ROBUSTNESS.md hard cases through the RTL with the right behaviour asserted."""
 from __future__ import annotations

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Vector generation and model expectations for the ray-box and IST units.
 
 Random vectors plus the directed hard cases of ROBUSTNESS.md; every vector is a

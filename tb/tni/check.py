@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The scoreboard: the RTL's hits and step traces against the golden model, in
 memory that does not grow with the frame.
 
@@ -149,7 +150,7 @@ class ModelChunks:
         if self._pool is None:
             return
         for k in range(c, min(c + AHEAD + 1, self.nchunks)):
-            if k not in self._pending and not (self.taken[k] and not self.trace):
+            if k not in self._pending and not self.taken[k]:
                 self._pending[k] = self._pool.submit(_chunk_job, self.ids(k))
 
     def get(self, c: int) -> tuple[np.ndarray, np.ndarray | None]:

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """cocotb side of a T&I run: clock, reset, start, poll `done`; nothing per cycle.
 
 The host (tb/tni/host.py) writes the memory image and the rays, and passes the

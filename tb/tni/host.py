@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Host side of an RTL run: memory image and rays in, hits and step traces out,
 and the scoreboard against the golden model.
 
@@ -170,7 +171,7 @@ class RtlRun:
     bad_rays: np.ndarray | None = None      # rays whose hit or steps differ
     trace_records: int = 0                  # step records compared
     max_open_chunks: int = 0                # model chunks held at once by the checker
-    disk_bytes: int = 0                     # bench files of the run
+    files: dict = field(default_factory=dict)   # bench files of the run (image, rays, hits): bytes
 
     @property
     def mismatches(self) -> int:
@@ -318,14 +319,13 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
         out = json.loads(res_path.read_text())
         if out["timeout"]:
             raise AssertionError(f"RTL timed out: {out['hits_done']} of {n} rays answered")
-        disk = sum(p.stat().st_size for p in (mem_path, ray_path, hits_path) if p.exists())
+        files = {str(p): p.stat().st_size for p in (mem_path, ray_path, hits_path) if p.exists()}
         hits = check.read_hits(hits_path)
         tb_, msgs, tbad = checker.finish() if checker is not None else (0, [], np.zeros(0, np.int64))
         models.finish()
     finally:
         models.close()
     hbad, hmsgs, h = check.check_hits(models, hits, cfg.fmt)
-    ray_path.unlink(missing_ok=True)
     hit = h[:, 1].astype(bool)
     prim = np.where(hit, h[:, 2].astype(np.int64), -1)
     c = dict(out["counters"])
@@ -339,4 +339,4 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
                   trace_mismatches=tb_, trace_checked=trace, first_mismatches=hmsgs + msgs,
                   resets=out["resets"], model_steps=models.steps if trace else None,
                   bad_rays=np.union1d(hbad, tbad), trace_records=checker.records if checker else 0,
-                  max_open_chunks=models.max_open, disk_bytes=disk)
+                  max_open_chunks=models.max_open, files=files)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """`make sim`: render a scene through the RTL (Verilator by default).
 
     python -m tb.tni.main --scene scenes/default.toml [--res WxH] [--out DIR] ...
@@ -89,11 +90,14 @@ def resources(runs: dict, out: Path) -> dict:
     model's worker), and the disk the run's files take."""
     me = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     kids = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-    bench = max((r.disk_bytes for rs in runs.values() for r in rs), default=0)
+    files = {p: b for rs in runs.values() for r in rs for p, b in r.files.items()}
+    bench = sum(files.values())          # none is deleted during the run: the peak
     outs = sum(p.stat().st_size for p in out.iterdir() if p.is_file())
     return {"peak_rss_mb": {"host": round(me, 1), "largest_child": round(kids, 1),
                             "sum": round(me + kids, 1)},
             "disk_mb": {"bench_files": round(bench / 2**20, 1), "outputs": round(outs / 2**20, 1)},
+            "disk_note": "bench files: the memory image, rays and hits of every run (step traces "
+                         "stream through a pipe and are never written)",
             "max_open_model_chunks": max((r.max_open_chunks for rs in runs.values() for r in rs),
                                          default=0)}
 

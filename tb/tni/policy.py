@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """How a frame's rays reach the T&I unit: the one experiment policy that `make
 sim`, the benches and the tests share.
 

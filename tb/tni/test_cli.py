@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The README and the command line agree: every `make sim` variable and every
 `python -m tb.tni.main` flag the README names is run here, as written, on a tiny
 scene, and `make model-sim` too (`make layout` is checked by the layout test,

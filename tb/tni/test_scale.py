@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """Scenes of any size, frames of any length (issue 16): the bench memory follows
 the scene past the old 32 MiB, the streamed scoreboard gives the verdicts of a
 whole-frame comparison at any chunk size, sizes beyond the RTL are refused up

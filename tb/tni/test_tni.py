@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The whole T&I unit (tni_top) against the golden model, hit for hit and step
 for step, in both builds (ARCH two: the two-AABB TRV; single: the baseline):
 random scenes, every STACK_DEPTH and N_TRV of interest, shadow rays, random
