@@ -29,7 +29,7 @@ from model.fp import Format
 from model.layout import HIT, MARK, NULL, TRACE
 from model.traverse import ARCHS, KIND_NAMES, Result
 
-CHUNK_RAYS = 16384           # rays per model chunk (send order)
+CHUNK_RAYS = 8192            # rays per model chunk (send order)
 BLOCK_RECORDS = 1 << 20      # trace records compared at a time
 AHEAD = 2                    # model chunks computed ahead of the one the trace needs
 

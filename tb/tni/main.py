@@ -85,7 +85,55 @@ def rtl_section(runs: dict, cfg: RtlConfig, clock_mhz: float) -> dict:
     return out
 
 
-def resources(runs: dict, out: Path) -> dict:
+class TreeMemory:
+    """Samples, once a second, the proportional set size (PSS: shared pages split
+    between the processes sharing them) of this process and all its descendants
+    (the simulator, the model's forked worker), and keeps the peak: the memory the
+    run really takes, where the RSS of a forked child counts the pages it shares
+    with its parent again."""
+
+    def __init__(self, period_s: float = 1.0):
+        import threading
+        self.peak_mb = 0.0
+        self._stop = threading.Event()
+        self._t = threading.Thread(target=self._run, args=(period_s,), daemon=True)
+        self._t.start()
+
+    @staticmethod
+    def tree_pss_mb() -> float:
+        parent = {}
+        for d in Path("/proc").iterdir():
+            if d.name.isdigit():
+                try:
+                    parent[int(d.name)] = int((d / "stat").read_text().rsplit(")", 1)[1].split()[1])
+                except (OSError, ValueError, IndexError):
+                    pass
+        tree, todo = set(), [os.getpid()]
+        while todo:
+            p = todo.pop()
+            tree.add(p)
+            todo += [c for c, pp in parent.items() if pp == p and c not in tree]
+        kb = 0
+        for p in tree:
+            try:
+                for line in Path(f"/proc/{p}/smaps_rollup").read_text().splitlines():
+                    if line.startswith("Pss:"):
+                        kb += int(line.split()[1])
+            except (OSError, ValueError):
+                pass
+        return kb / 1024
+
+    def _run(self, period_s):
+        while not self._stop.wait(period_s):
+            self.peak_mb = max(self.peak_mb, self.tree_pss_mb())
+
+    def stop(self) -> float:
+        self._stop.set()
+        self._t.join()
+        return self.peak_mb
+
+
+def resources(runs: dict, out: Path, tree_pss_mb: float | None = None) -> dict:
     """Peak memory of this process and of the largest child (the simulator, the
     model's worker), and the disk the run's files take."""
     me = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
@@ -95,6 +143,7 @@ def resources(runs: dict, out: Path) -> dict:
     outs = sum(p.stat().st_size for p in out.iterdir() if p.is_file())
     return {"peak_rss_mb": {"host": round(me, 1), "largest_child": round(kids, 1),
                             "sum": round(me + kids, 1)},
+            "peak_tree_pss_mb": None if tree_pss_mb is None else round(tree_pss_mb, 1),
             "disk_mb": {"bench_files": round(bench / 2**20, 1), "outputs": round(outs / 2**20, 1)},
             "disk_note": "bench files: the memory image, rays and hits of every run (step traces "
                          "stream through a pipe and are never written)",
@@ -173,6 +222,7 @@ def run(args) -> int:
     cfg = policy.frame_sizes(cfg, spec, scene, img)
     t1 = time.time()
     work = out / "rtl"
+    mem = TreeMemory()
     tracer = policy.FrameTracer(spec, scene, cfg, work, image=img, trace=not args.no_trace,
                                 only=only, workers=args.workers)
     frame = render.render(spec, fmt, tracer)
@@ -197,7 +247,7 @@ def run(args) -> int:
                 "rtl_kinds": sorted(tracer.runs)},
         wall_s={"load_build": t1 - t0, "trace_and_sim": t2 - t1, "total": time.time() - t0})
     rep = rtl_report(rep, tracer.runs, cfg, ucfg.clock_mhz)
-    rep["resources"] = resources(tracer.runs, out)
+    rep["resources"] = resources(tracer.runs, out, mem.stop())
     report.write_report(out / "report.json", rep)
     print(summary(rep))
     print(f"wrote {out / 'report.json'}, {out / 'image.png'}, {out / 'hits.npz'}")
@@ -256,10 +306,11 @@ def summary(rep: dict) -> str:
             f"{(b['cycles_per_wall_s'] or 0) / 1e3:.0f}K cycles/s")
     r = rep.get("resources")
     if r:
-        lines.append(f"peak RSS {r['peak_rss_mb']['host'] / 1024:.2f} GB host, "
-                     f"{r['peak_rss_mb']['largest_child'] / 1024:.2f} GB largest child "
-                     f"(simulator or model worker); disk {r['disk_mb']['bench_files']:.0f} MB "
-                     f"bench files")
+        pss = r.get("peak_tree_pss_mb")
+        lines.append(f"peak memory {pss / 1024 if pss else 0:.2f} GB (PSS of the process tree; RSS "
+                     f"{r['peak_rss_mb']['host'] / 1024:.2f} GB host, "
+                     f"{r['peak_rss_mb']['largest_child'] / 1024:.2f} GB largest child); "
+                     f"disk {r['disk_mb']['bench_files']:.0f} MB bench files")
     lines.append("wall: " + ", ".join(f"{k} {v:.1f}s" for k, v in rep["wall_s"].items()))
     return "\n".join(lines)
 
