@@ -120,8 +120,9 @@ class RtlConfig:
 
 MEM_WORDS_LOG2_MAX = 30     # tni_top's 32-bit byte addresses: a memory image of 4 GiB
 MAX_RAYS_LOG2_MAX = 24      # ray-source memory of one run (1 GiB); larger batches run in parts
-# the smallest sizes of each simulator: Verilator's cover the shipped scenes, so that
-# they share one model build; Icarus elaborates memories slowly, so it gets the least
+# the smallest sizes of each simulator: Verilator's (32 MiB of DRAM, 2^20 rays a run)
+# cover the shipped procedural scenes, so that they share one model build; Icarus
+# elaborates memories slowly, so it gets the least
 MIN_LOG2 = {"verilator": (23, 20), "icarus": (12, 6)}
 
 

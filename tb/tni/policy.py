@@ -117,13 +117,14 @@ def merge_runs(parts: list[tuple[np.ndarray, RtlRun]], n: int) -> Result:
 
 def run_batch(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image, order=None,
               label: str = "rays", trace: bool = True, progress: bool = False,
-              **kw) -> tuple[Result, list[RtlRun]]:
-    """One batch through the RTL, in parts of at most the bench's ray memory,
-    each part consecutive in send order.  Returns the RTL's hits (model counters
-    are in each run) and the runs."""
+              part_rays: int | None = None, **kw) -> tuple[Result, list[RtlRun]]:
+    """One batch through the RTL, in parts of at most the bench's ray memory (or
+    part_rays), each part consecutive in send order.  Returns the RTL's hits
+    (model counters are in each run) and the runs."""
     n = len(rays)
     order = np.arange(n) if order is None else np.asarray(order, dtype=np.int64)
-    most = 1 << (cfg.max_rays_log2 if cfg.max_rays_log2 is not None else MAX_RAYS_LOG2_MAX)
+    most = part_rays or 1 << (cfg.max_rays_log2 if cfg.max_rays_log2 is not None
+                              else MAX_RAYS_LOG2_MAX)
     parts = []
     for lo in range(0, n, most):
         sel = np.sort(order[lo:lo + most])            # this part's rays ...

@@ -47,7 +47,7 @@ MAKE_A = dict(SCENE="scenes/default.toml", RES="12x8", ARCH="single", FORMAT="5/
                        "--stall 10")
 MAIN_B = ["--res", "8x8", "--arch", "single", "--format", "5/10", "--n-trv", "2", "--slots", "16",
           "--tri-test", "wt", "--no-trace", "--only", "primary"]
-MAKE_C = dict(SIM="icarus", RES="4x4", N_TRV=1, STACK_DEPTH=2, SIM_ARGS="--slots 4")
+MAKE_C = dict(SIM="icarus", RES="4x2", N_TRV=1, STACK_DEPTH=2, SIM_ARGS="--slots 4")
 
 
 def test_every_documented_option_is_run():

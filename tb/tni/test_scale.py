@@ -34,8 +34,8 @@ def _env():
 
 @needs_verilator
 def test_memory_beyond_32_mib(tmp_path):
-    """A 358K-triangle forest: its 36 MiB memory image gets a 64 MiB bench DRAM,
-    and rays hit triangles stored beyond the old 32 MiB limit."""
+    """A 358K-triangle forest: its 36 MiB memory image gets a 64 MiB bench DRAM
+    (beyond the old fixed 32 MiB), and rays hit triangles stored beyond 32 MiB."""
     tris = procedural.forest(seed=SEED, trees=110, leaves=3000)[0]
     scene = bvh.build_scene(tris)
     img = bvh.memory_image(scene)
@@ -113,6 +113,7 @@ def test_bench_sizes_follow_the_scene():
         bench_sizes(RtlConfig(), (1 << 30) + 1, 10)
     with pytest.raises(BenchLimitError, match="does not fit"):
         bench_sizes(RtlConfig(mem_words_log2=16), 1 << 17, 10)
+    assert bench_sizes(RtlConfig(), 5 << 22, 10).mem_words_log2 == 25
     # batches beyond the ray memory run in parts, in send order
     assert bench_sizes(RtlConfig(), 10, 1 << 26).max_rays_log2 == 24
 
@@ -206,3 +207,24 @@ def test_interior_scene_combines_two_real_meshes():
     spec = load_scene(ROOT / "scenes" / "interior.toml", 8, 8)
     assert len(spec.tris) == 262_205 + 75_284
     assert {m.name for m in spec.materials} >= {"stone", "marble"}
+
+
+@needs_verilator
+def test_batches_beyond_the_ray_memory_run_in_parts(tmp_path):
+    """A batch of 600 rays in parts of 256 (as a batch beyond the bench's ray memory
+    runs): three runs, each consecutive in the send order, every hit and step
+    checked, the hits merged back in ray order."""
+    from model.traverse import traverse
+    cfg = RtlConfig()
+    rng = np.random.default_rng([SEED, 23])
+    scene = random_scene(SEED + 23, n=600)
+    rays = random_rays(rng, 600)
+    order = rng.permutation(len(rays))
+    res, runs = policy.run_batch(scene, rays, cfg, tmp_path, image=bvh.memory_image(scene),
+                                 order=order, part_rays=256)
+    assert [r.rays for r in runs] == [256, 256, 88]
+    for r in runs:
+        check(r, "part")
+    want = traverse("two", scene, rays, cfg.numerics(), cfg.stack_depth)
+    assert np.array_equal(res.hit, want.hit) and np.array_equal(res.prim, want.prim)
+    assert np.array_equal(res.t[res.hit], want.t[want.hit])
