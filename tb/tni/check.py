@@ -50,16 +50,6 @@ def record_columns(words: np.ndarray, rec, cols) -> np.ndarray:
         np.zeros((0, len(cols)), dtype=np.int64)
 
 
-def column_records(cols: np.ndarray, rec, names) -> np.ndarray:
-    """The inverse of record_columns (tests write streams the bench would write)."""
-    w = np.zeros((len(cols), rec.words), dtype=np.uint64)
-    for i, name in enumerate(names):
-        f = rec.field(name)
-        w[:, f.word] |= (np.asarray(cols[:, i], dtype=np.uint64) & np.uint64((1 << f.width) - 1)) \
-            << np.uint64(f.lsb)
-    return w.astype(np.uint32)
-
-
 def split_runs(words: np.ndarray) -> list[tuple[bool, np.ndarray]]:
     """Cut a block of records at the MARK records: [(starts_a_run, records), ...];
     records before the first mark come first, with starts_a_run False."""
