@@ -52,7 +52,7 @@ from tb.tni.main import rtl_section  # noqa: E402
 
 OUT = ROOT / "sim_build" / "bench"
 SYNTH_JSON = ROOT / "sim_build" / "synth" / "whole.json"
-SYNTH_UNITS = ["tni_trv2", "tni_trv1", "tni_top_two", "tni_top_single"]
+SYNTH_UNITS = ["tni_trv_two", "tni_trv_single", "tni_top_two", "tni_top_single"]
 ARCHS = ["two", "single"]
 # the paper's Table 1 (HD primary rays, 500 MHz): single pipeline, two-AABB
 PAPER = {"forest": {"single": 18.57, "two": 54.41}, "car": {"single": 18.02, "two": 51.83},
@@ -129,7 +129,7 @@ def gates_table(rep: dict | None) -> dict | None:
     by = {r["unit"]: r for r in rep["rows"]}
     out = {}
     for arch in ARCHS:
-        trv = by[f"tni_trv{2 if arch == 'two' else 1}"]
+        trv = by[f"tni_trv_{arch}"]
         top = by[f"tni_top_{arch}"]
         out[arch] = {k: {"logic_nand2": r["logic_nand2"], "flip_flops": r["flip_flops"],
                          "logic_ff_nand2": r["total_nand2"], "storage_bits": r["storage_bits"]}

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import bvh, layout, render, report
+from . import buses, bvh, layout, render, report
 from .fp import Format
 from .geometry import BOX_DIRECTED, BOX_RNE, MT, WATERTIGHT, Numerics
 from .scene import SceneError, load_scene
@@ -130,13 +130,16 @@ def main(argv=None) -> int:
     s.add_argument("--workers", type=int, default=os.cpu_count() or 1,
                    help="processes for the model (default: all cores)")
     s.add_argument("--quiet", action="store_true")
-    sub.add_parser("layout", help="write rtl/include/tni_layout.vh and docs/layout.md from model/layout.py")
+    sub.add_parser("layout", help="write rtl/include/tni_layout.vh, tni_bus*.vh and docs/layout.md "
+                                  "from model/layout.py and model/buses.py")
     args = ap.parse_args(argv)
     try:
         if args.cmd == "sim":
             run_sim(args)
         elif args.cmd == "layout":
             print(f"wrote {layout.write_verilog_header()}")
+            for p in buses.write_verilog_headers():
+                print(f"wrote {p}")
             print(f"wrote {layout.write_docs()}")
     except (SceneError, UsageError) as e:
         print(f"error: {e}", file=sys.stderr)

@@ -9,7 +9,7 @@ synth/cells.lib (areas in NAND2 units) and read the area.  Flip-flops are
 reported as a count (and as NAND2-eq at FF_NAND2 each, in the total) so that
 storage can be told apart.
 
-Whole units (tni_trv1, tni_trv2, tni_top_two, tni_top_single) keep their
+Whole units (tni_trv_two, tni_trv_single, tni_top_two, tni_top_single) keep their
 register arrays -- ray buffer, FIFOs, cache tags and data -- as memories: they
 would be register files or SRAM macros, so they are reported as storage bits and
 their read and write ports are not in the logic count.  These units are mapped
@@ -51,20 +51,20 @@ UNITS = {
 }
 # whole units: the register arrays (ray buffer, FIFOs, cache tags and data) stay
 # memories, reported as storage bits; the rest is mapped as logic
-ALL_RTL = ["tni_top", "tni_trv1", "tni_trv2", "tni_stack_next", "tni_ist", "tni_l1",
+ALL_RTL = ["tni_top", "tni_trv", "tni_step_two", "tni_step_single", "tni_stack_next", "tni_ist", "tni_l1",
            "tni_mem_arb", "tni_fifo", "tni_arb", "tni_ray_aabb1", "tni_ray_aabb2",
            "tni_ray_valid_c", "tni_ist_dp", "tni_tri_mt_c", "tni_tri_wt_c", "tni_ray_box_c", *GEOM]
-TRV_RTL = ["tni_trv1", "tni_trv2", "tni_stack_next", "tni_fifo", "tni_ray_aabb1",
+TRV_RTL = ["tni_trv", "tni_step_two", "tni_step_single", "tni_stack_next", "tni_fifo", "tni_ray_aabb1",
            "tni_ray_aabb2", "tni_ray_valid_c", "tni_ray_box_c", *GEOM]
 UNITS.update({
-    "tni_trv2": (TRV_RTL, {"SLOTS": 128}),     # as in tni_top's default configuration
-    "tni_trv1": (TRV_RTL, {"SLOTS": 128}),
+    "tni_trv_two": (TRV_RTL, {"ARCH": 0, "SLOTS": 128}),   # as in tni_top's default configuration
+    "tni_trv_single": (TRV_RTL, {"ARCH": 1, "SLOTS": 128}),
     "tni_top_two": (ALL_RTL, {"ARCH": 0}),
     "tni_top_single": (ALL_RTL, {"ARCH": 1}),
 })
-WHOLE = {"tni_trv2", "tni_trv1", "tni_top_two", "tni_top_single"}
+WHOLE = {"tni_trv_two", "tni_trv_single", "tni_top_two", "tni_top_single"}
 TOPS = {"tni_ist_dp_mt": "tni_ist_dp", "tni_ist_dp_wt": "tni_ist_dp", "tni_top_two": "tni_top",
-        "tni_top_single": "tni_top"}
+        "tni_top_single": "tni_top", "tni_trv_two": "tni_trv", "tni_trv_single": "tni_trv"}
 DEFAULT_UNITS = [u for u in UNITS if u not in WHOLE]
 
 

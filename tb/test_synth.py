@@ -37,7 +37,8 @@ def test_memory_bits_counts_every_instance():
 
 
 def trv1_storage_bits(exp_w: int, man_w: int, slots: int, depth: int) -> int:
-    """Bits of tni_trv1's register arrays, from its declarations."""
+    """Bits of the single-pipeline TRV's register arrays (tni_trv and
+    tni_step_single), from their declarations."""
     w = exp_w + man_w + 1
     sw = max(1, (slots - 1).bit_length())
     pw = depth.bit_length()
@@ -54,6 +55,6 @@ def trv1_storage_bits(exp_w: int, man_w: int, slots: int, depth: int) -> int:
 
 @pytest.mark.skipif(not shutil.which("yosys"), reason="yosys not available")
 def test_whole_trv_storage_and_logic():
-    r = synth.synth_one("tni_trv1", (5, 10), 1, False)
+    r = synth.synth_one("tni_trv_single", (5, 10), 1, False)
     assert r["storage_bits"] == trv1_storage_bits(5, 10, 128, 8)
     assert r["logic_nand2"] > 10000 and r["flip_flops"] > 0

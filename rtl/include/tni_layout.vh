@@ -29,7 +29,7 @@ localparam integer TNI_TWO_NODE_RPRIMS_NUM_W = 14;  // 0 = inner, n > 0 = leaf o
 localparam integer TNI_TWO_NODE_RPRIMS_NUM_LSB = 16;
 localparam integer TNI_TWO_NODE_RPRIMS_NUM_BITS = 16;
 localparam integer TNI_TWO_NODE_PARENT_W = 15;  // two-BVH index of the node pointing here; NULL at the root
-// classic BVH node for the single-pipeline baseline; siblings are adjacent, the root alone at 0 and every left child at an odd index (tni_trv1 backtracks on that)
+// classic BVH node for the single-pipeline baseline; siblings are adjacent, the root alone at 0 and every left child at an odd index (tni_step_single backtracks on that)
 localparam integer TNI_CLASSIC_NODE_WORDS = 8;
 localparam integer TNI_CLASSIC_NODE_BOX_MIN_X_W = 0;
 localparam integer TNI_CLASSIC_NODE_BOX_MIN_Y_W = 1;

@@ -26,7 +26,7 @@ module tni_ist #(
     input  wire                        clk,
     input  wire                        rst,
     input  wire [31:0]                 cfg_tri_base,   // byte address of the triangle region
-    input  wire [JOB_CORE+TAG_W-1:0]   s_job,
+    input  wire [JOB_BITS+TAG_W-1:0]   s_job,
     input  wire                        s_job_valid,
     output wire                        s_job_ready,
     output wire [31:0]                 tri_req_addr,
@@ -37,7 +37,7 @@ module tni_ist #(
     input  wire                        tri_rsp_user,
     input  wire                        tri_rsp_valid,
     output wire                        tri_rsp_ready,
-    output wire [RES_CORE+TAG_W-1:0]   m_res,
+    output wire [RES_BITS+TAG_W-1:0]   m_res,
     output wire                        m_res_valid,
     input  wire                        m_res_ready,
     output reg  [31:0]                 cnt_tests,
@@ -48,14 +48,24 @@ localparam W = EXP_W + MAN_W + 1;
 
 `include "tni_layout.vh"
 `include "tni_bus.vh"
+`include "tni_bus_ist.vh"
 
-localparam RAYD_W = JOB_CORE - 49 + TAG_W;   // a job without first/count, plus its tag
+localparam RAYD_W = JRAY_BITS + TAG_W;   // the job's ray, and its tag above
 localparam [W-1:0] F_INF = {1'b0, {EXP_W{1'b1}}, {MAN_W{1'b0}}};
+
+generate
+if (JOBQ < 2 || (JOBQ & (JOBQ - 1)) != 0) begin : g_bad_jobq
+    tni_ist_JOBQ_must_be_a_power_of_two_of_at_least_2 u_error ();
+end
+if (TRI_TEST != 0 && TRI_TEST != 1) begin : g_bad_tri_test
+    tni_ist_TRI_TEST_must_be_0_or_1 u_error ();
+end
+endgenerate
 
 // ------------------------------------------------------------ job queues
 wire        jq_ready, jq_valid, jd_ready, jd_valid;
-wire [48:0] jq_out;
-wire [RAYD_W-1:0] jd_in  = {s_job[JOB_CORE +: TAG_W], s_job[0 +: JOB_CORE - 49]};
+wire [JLIST_BITS-1:0] jq_out;
+wire [RAYD_W-1:0] jd_in  = {s_job[JOB_BITS +: TAG_W], s_job[JB_RAY +: JB_RAY_BITS]};
 wire [RAYD_W-1:0] jd_out;
 wire        seq_last, jq_pop, jd_pop;
 /* verilator lint_off UNUSEDSIGNAL */
@@ -66,8 +76,8 @@ wire [$clog2(JOBQ):0] jd_count;
 assign s_job_ready = jq_ready && jd_ready;
 wire job_fire = s_job_valid && s_job_ready;
 
-tni_fifo #(.WIDTH(49), .DEPTH(JOBQ)) u_jq (
-    .clk(clk), .rst(rst), .s_data({s_job[JB_COUNT +: 17], s_job[JB_FIRST +: 32]}),
+tni_fifo #(.WIDTH(JLIST_BITS), .DEPTH(JOBQ)) u_jq (
+    .clk(clk), .rst(rst), .s_data(s_job[JB_LIST +: JB_LIST_BITS]),
     .s_valid(job_fire), .s_ready(jq_ready),
     .m_data(jq_out), .m_valid(jq_valid), .m_ready(jq_pop), .count(jq_count));
 tni_fifo #(.WIDTH(RAYD_W), .DEPTH(JOBQ)) u_jd (
@@ -76,8 +86,8 @@ tni_fifo #(.WIDTH(RAYD_W), .DEPTH(JOBQ)) u_jd (
 
 // ------------------------------------------------------------- sequencer
 reg  [16:0] idx;
-wire [31:0] q_first = jq_out[31:0];
-wire [16:0] q_count = jq_out[48:32];
+wire [31:0] q_first = jq_out[JL_FIRST +: JL_FIRST_BITS];
+wire [16:0] q_count = jq_out[JL_COUNT +: JL_COUNT_BITS];
 wire [31:0] prim    = q_first + {15'd0, idx};
 
 assign seq_last      = idx == q_count - 1'b1;
@@ -98,7 +108,15 @@ wire [3*W-1:0] v1 = {rec_f(tri_rsp_data, TNI_TRIANGLE_V1_Z_W), rec_f(tri_rsp_dat
 wire [3*W-1:0] v2 = {rec_f(tri_rsp_data, TNI_TRIANGLE_V2_Z_W), rec_f(tri_rsp_data, TNI_TRIANGLE_V2_Y_W), rec_f(tri_rsp_data, TNI_TRIANGLE_V2_X_W)};
 wire [31:0] prim_id = tri_rsp_data[32 * TNI_TRIANGLE_PRIM_ID_W +: 32];
 
-wire [TAG_W-1:0] jd_tag = jd_out[RAYD_W-1 -: TAG_W];
+wire [TAG_W-1:0] jd_tag = jd_out[JRAY_BITS +: TAG_W];
+reg  [ISTU_BITS-1:0] dp_user;
+always @* begin
+    dp_user = {ISTU_BITS{1'b0}};
+    dp_user[IU_TAG +: IU_TAG_BITS]   = jd_tag;
+    dp_user[IU_ANY +: IU_ANY_BITS]   = jd_out[JR_ANY];
+    dp_user[IU_LAST +: IU_LAST_BITS] = tri_rsp_user;
+    dp_user[IU_PRIM +: IU_PRIM_BITS] = prim_id;
+end
 wire dp_s_ready;
 wire dp_fire = tri_rsp_valid && jd_valid && dp_s_ready;
 assign tri_rsp_ready = jd_valid && dp_s_ready;
@@ -106,25 +124,26 @@ assign jd_pop        = dp_fire && tri_rsp_user;
 
 wire             m_ok, m_accept, m_valid, m_ready;
 wire [W-1:0]     m_t, m_u, m_v;
-wire [TAG_W+34-1:0] m_user;
+wire [ISTU_BITS-1:0] m_user;
 
 tni_ist_dp #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TRI_TEST(TRI_TEST), .STAGES(IST_STAGES),
-             .USER_W(TAG_W + 34)) u_dp (
+             .USER_W(ISTU_BITS)) u_dp (
     .clk(clk), .rst(rst),
-    .s_org(jd_out[JB_ORG +: 3*W]), .s_dir(jd_out[JB_DIR +: 3*W]), .s_k(jd_out[JB_K +: 6]),
-    .s_shear(jd_out[JB_SHEAR +: 3*W]), .s_v0(v0), .s_v1(v1), .s_v2(v2),
-    .s_tmin(jd_out[JB_TMIN +: W]), .s_tmax(jd_out[JB_TMAX +: W]),
-    .s_has_hit(jd_out[JB_HAS]), .s_any_hit(jd_out[JB_ANY]),
-    .s_user({jd_tag, jd_out[JB_ANY], tri_rsp_user, prim_id}),
+    .s_org(jd_out[JR_ORG +: JR_ORG_BITS]), .s_dir(jd_out[JR_DIR +: JR_DIR_BITS]),
+    .s_k(jd_out[JR_K +: JR_K_BITS]), .s_shear(jd_out[JR_SHEAR +: JR_SHEAR_BITS]),
+    .s_v0(v0), .s_v1(v1), .s_v2(v2),
+    .s_tmin(jd_out[JR_TMIN +: JR_TMIN_BITS]), .s_tmax(jd_out[JR_TMAX +: JR_TMAX_BITS]),
+    .s_has_hit(jd_out[JR_HAS]), .s_any_hit(jd_out[JR_ANY]),
+    .s_user(dp_user),
     .s_valid(tri_rsp_valid && jd_valid), .s_ready(dp_s_ready),
     .m_ok(m_ok), .m_accept(m_accept), .m_t(m_t), .m_u(m_u), .m_v(m_v), .m_user(m_user),
     .m_valid(m_valid), .m_ready(m_ready));
 
 // --------------------------------------------------------- accept stage
-wire [TAG_W-1:0] m_tag  = m_user[TAG_W+33 -: TAG_W];
-wire             m_any  = m_user[33];
-wire             m_last = m_user[32];
-wire [31:0]      m_prim = m_user[31:0];
+wire [TAG_W-1:0] m_tag  = m_user[IU_TAG +: IU_TAG_BITS];
+wire             m_any  = m_user[IU_ANY];
+wire             m_last = m_user[IU_LAST];
+wire [31:0]      m_prim = m_user[IU_PRIM +: IU_PRIM_BITS];
 
 reg          b_valid;
 reg [W-1:0]  b_t, b_u, b_v;
@@ -148,8 +167,17 @@ wire [W-1:0]     r_t     = take ? m_t : b_valid ? b_t : F_INF;
 wire [W-1:0]     r_u     = take ? m_u : b_valid ? b_u : {W{1'b0}};
 wire [W-1:0]     r_v     = take ? m_v : b_valid ? b_v : {W{1'b0}};
 
-tni_fifo #(.WIDTH(RES_CORE + TAG_W), .DEPTH(4)) u_res (
-    .clk(clk), .rst(rst), .s_data({m_tag, r_v, r_u, r_t, r_prim, r_found}),
+reg [RES_BITS-1:0] res;
+always @* begin
+    res = {RES_BITS{1'b0}};
+    res[XB_FOUND]                = r_found;
+    res[XB_PRIM +: XB_PRIM_BITS] = r_prim;
+    res[XB_T +: XB_T_BITS]       = r_t;
+    res[XB_U +: XB_U_BITS]       = r_u;
+    res[XB_V +: XB_V_BITS]       = r_v;
+end
+tni_fifo #(.WIDTH(RES_BITS + TAG_W), .DEPTH(4)) u_res (
+    .clk(clk), .rst(rst), .s_data({m_tag, res}),
     .s_valid(m_valid && m_last), .s_ready(res_ready),
     .m_data(m_res), .m_valid(m_res_valid), .m_ready(m_res_ready), .count(res_count));
 

@@ -5,19 +5,16 @@
 
 // T&I unit: N_TRV traversal units and N_IST intersection units, an L1 per unit,
 // one memory port (DESIGN sections 1 and 6).  ARCH picks the traversal unit:
-// 0 the two-AABB TRV (tni_trv2, 64-byte two-BVH nodes), 1 the single-pipeline
-// baseline (tni_trv1, 32-byte classic nodes, two per cache line); everything
-// else is the same in both builds.
+// 0 the two-AABB TRV (tni_trv with tni_step_two, 64-byte two-BVH nodes), 1 the
+// single-pipeline baseline (tni_step_single, 32-byte classic nodes, two per
+// cache line); everything else is the same in both builds.
 //
 //   s_ray ─► distributor ─► TRV[i] ─► job arbiter ─► IST[k] ─► result router ─► TRV[i]
 //                              └──► hit arbiter ─► m_hit
 //   L1 (nodes) per TRV, L1 (triangles) per IST ─► memory-port arbiter ─► mem_*
 //
-// Counters (32 bits each, summed over units), index: 0 TRV passes, 1 backtrack
-// passes, 2 pushes, 3 pops, 4 stack drops, 5 IST jobs, 6 rays done, 7 rays
-// overflowed, 8 triangle tests, 9 IST jobs taken, 10 node L1 hits, 11 node L1
-// misses, 12 triangle L1 hits, 13 triangle L1 misses, 14 LCHD passes, 15 RCHD
-// passes, 16 POST passes (14-16: single pipeline only).
+// Counters (32 bits each, summed over units): the CT_* indices of tni_bus.vh
+// (generated from model/buses.py COUNTERS).
 module tni_top #(
     parameter ARCH        = 0,    // 0 two-AABB, 1 single pipeline
     parameter EXP_W       = 8,
@@ -70,13 +67,37 @@ localparam SW    = SLOTS > 1 ? $clog2(SLOTS) : 1;
 localparam TI    = N_TRV > 1 ? $clog2(N_TRV) : 1;
 localparam II    = N_IST > 1 ? $clog2(N_IST) : 1;
 localparam TAG_W = TI + SW;
-localparam TOK_W = ARCH == 1 ? SW + 32 + 2 + 1 + 32 : SW + 32 + 1 + 32;   // the TRV's token
-localparam NODE_BITS = ARCH == 1 ? 256 : 512;                            // node record
 localparam LINE_BITS = 512 * LINE_RECS;
-localparam N_CNT = 17;
 localparam NP    = N_TRV + N_IST;    // memory ports
 
+`include "tni_layout.vh"
 `include "tni_bus.vh"
+localparam ST_W      = arch_st_w(ARCH);      // the TRV's token state
+localparam NODE_BITS = arch_node_bits(ARCH);  // node record
+`include "tni_bus_tok.vh"
+
+generate
+if (N_TRV < 1) begin : g_bad_n_trv
+    tni_top_N_TRV_must_be_at_least_1 u_error ();
+end
+if (N_IST < 1) begin : g_bad_n_ist
+    tni_top_N_IST_must_be_at_least_1 u_error ();
+end
+if (EXP_W < 2 || MAN_W < 1 || EXP_W + MAN_W + 1 > 32) begin : g_bad_format
+    tni_top_EXP_W_MAN_W_must_fit_a_32_bit_word u_error ();
+end
+if (LINE_RECS < 1 || (LINE_RECS & (LINE_RECS - 1)) != 0) begin : g_bad_line_recs
+    tni_top_LINE_RECS_must_be_a_power_of_two u_error ();
+end
+if (L1T_SETS < 1 || (L1T_SETS & (L1T_SETS - 1)) != 0 || L1I_SETS < 1
+    || (L1I_SETS & (L1I_SETS - 1)) != 0) begin : g_bad_sets
+    tni_top_L1T_SETS_and_L1I_SETS_must_be_powers_of_two u_error ();
+end
+if (L1_PEND < 2 || (L1_PEND & (L1_PEND - 1)) != 0 || L1_MSHR < 1
+    || (L1_MSHR & (L1_MSHR - 1)) != 0) begin : g_bad_l1
+    tni_top_L1_PEND_and_L1_MSHR_must_be_powers_of_two u_error ();
+end
+endgenerate
 
 // ---------------------------------------------------------- ray distributor
 // a new ray goes to the first TRV that can take it, starting after the last one:
@@ -94,13 +115,13 @@ tni_arb #(.N(N_TRV), .WIDTH(1)) u_ray_dist (
 assign s_ray_ready = rd_found;
 
 // ------------------------------------------------------------- TRV units
-wire [N_TRV*(JOB_CORE+SW)-1:0] trv_job;
+wire [N_TRV*(JOB_BITS+SW)-1:0] trv_job;
 wire [N_TRV-1:0]               trv_job_valid, trv_job_ready;
-wire [N_TRV*(RES_CORE+SW)-1:0] trv_res;
+wire [N_TRV*(RES_BITS+SW)-1:0] trv_res;
 wire [N_TRV-1:0]               trv_res_valid, trv_res_ready;
 wire [N_TRV*HIT_BITS-1:0]      trv_hit;
 wire [N_TRV-1:0]               trv_hit_valid, trv_hit_ready;
-wire [N_TRV*C_TRV_N*32-1:0]    trv_cnt;
+wire [N_TRV*N_CNT*32-1:0]      trv_cnt;
 wire [NP*32-1:0]               l1_req_addr;
 wire [NP-1:0]                  l1_req_valid, l1_req_ready, l1_rsp_valid, l1_rsp_ready;
 wire [LINE_BITS-1:0]           l1_rsp_data;
@@ -110,55 +131,33 @@ genvar g;
 generate
 for (g = 0; g < N_TRV; g = g + 1) begin : g_trv
     wire [31:0]      nreq_addr;
-    wire [TOK_W-1:0] nreq_user, nrsp_user;
+    wire [TOK_BITS-1:0] nreq_user, nrsp_user;
     wire             nreq_bypass, nreq_valid, nreq_ready, nrsp_valid, nrsp_ready;
     wire [NODE_BITS-1:0] nrsp_data;
 
-    if (ARCH == 1) begin : g_arch   // the same name in both branches: one path for probes
-        tni_trv1 #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STACK_DEPTH(STACK_DEPTH), .SLOTS(SLOTS),
-                   .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES),
-                   .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * g)) u_trv (
-            .clk(clk), .rst(rst), .cfg_classic_base(cfg_classic_base),
-            .s_ray(s_ray), .s_ray_valid(s_ray_valid && rd_found && rd_pick == g),
-            .s_ray_ready(trv_ray_ready[g]),
-            .node_req_addr(nreq_addr), .node_req_user(nreq_user), .node_req_bypass(nreq_bypass),
-            .node_req_valid(nreq_valid), .node_req_ready(nreq_ready),
-            .node_rsp_data(nrsp_data), .node_rsp_user(nrsp_user), .node_rsp_valid(nrsp_valid),
-            .node_rsp_ready(nrsp_ready),
-            .m_job(trv_job[g*(JOB_CORE+SW) +: JOB_CORE+SW]), .m_job_valid(trv_job_valid[g]),
-            .m_job_ready(trv_job_ready[g]),
-            .s_res(trv_res[g*(RES_CORE+SW) +: RES_CORE+SW]), .s_res_valid(trv_res_valid[g]),
-            .s_res_ready(trv_res_ready[g]),
-            .m_hit(trv_hit[g*HIT_BITS +: HIT_BITS]), .m_hit_valid(trv_hit_valid[g]),
-            .m_hit_ready(trv_hit_ready[g]),
-            .tr_pass(tr_data[(2*g)*TR_BITS +: TR_BITS]), .tr_pass_valid(tr_valid[2*g]),
-            .tr_ist(tr_data[(2*g+1)*TR_BITS +: TR_BITS]), .tr_ist_valid(tr_valid[2*g+1]),
-            .counters(trv_cnt[g*C_TRV_N*32 +: C_TRV_N*32]));
-    end else begin : g_arch
-        tni_trv2 #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STACK_DEPTH(STACK_DEPTH), .SLOTS(SLOTS),
-                   .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES),
-                   .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * g)) u_trv (
-            .clk(clk), .rst(rst), .cfg_two_base(cfg_two_base),
-            .s_ray(s_ray), .s_ray_valid(s_ray_valid && rd_found && rd_pick == g),
-            .s_ray_ready(trv_ray_ready[g]),
-            .node_req_addr(nreq_addr), .node_req_user(nreq_user), .node_req_valid(nreq_valid),
-            .node_req_ready(nreq_ready),
-            .node_rsp_data(nrsp_data), .node_rsp_user(nrsp_user), .node_rsp_valid(nrsp_valid),
-            .node_rsp_ready(nrsp_ready),
-            .m_job(trv_job[g*(JOB_CORE+SW) +: JOB_CORE+SW]), .m_job_valid(trv_job_valid[g]),
-            .m_job_ready(trv_job_ready[g]),
-            .s_res(trv_res[g*(RES_CORE+SW) +: RES_CORE+SW]), .s_res_valid(trv_res_valid[g]),
-            .s_res_ready(trv_res_ready[g]),
-            .m_hit(trv_hit[g*HIT_BITS +: HIT_BITS]), .m_hit_valid(trv_hit_valid[g]),
-            .m_hit_ready(trv_hit_ready[g]),
-            .tr_pass(tr_data[(2*g)*TR_BITS +: TR_BITS]), .tr_pass_valid(tr_valid[2*g]),
-            .tr_ist(tr_data[(2*g+1)*TR_BITS +: TR_BITS]), .tr_ist_valid(tr_valid[2*g+1]),
-            .counters(trv_cnt[g*C_TRV_N*32 +: C_TRV_N*32]));
-        assign nreq_bypass = 1'b0;
-    end
+    tni_trv #(.ARCH(ARCH), .EXP_W(EXP_W), .MAN_W(MAN_W), .STACK_DEPTH(STACK_DEPTH),
+              .SLOTS(SLOTS), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES),
+              .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * g)) u_trv (
+        .clk(clk), .rst(rst),
+        .cfg_node_base(ARCH == ARCH_SINGLE ? cfg_classic_base : cfg_two_base),
+        .s_ray(s_ray), .s_ray_valid(s_ray_valid && rd_found && rd_pick == g),
+        .s_ray_ready(trv_ray_ready[g]),
+        .node_req_addr(nreq_addr), .node_req_user(nreq_user), .node_req_bypass(nreq_bypass),
+        .node_req_valid(nreq_valid), .node_req_ready(nreq_ready),
+        .node_rsp_data(nrsp_data), .node_rsp_user(nrsp_user), .node_rsp_valid(nrsp_valid),
+        .node_rsp_ready(nrsp_ready),
+        .m_job(trv_job[g*(JOB_BITS+SW) +: JOB_BITS+SW]), .m_job_valid(trv_job_valid[g]),
+        .m_job_ready(trv_job_ready[g]),
+        .s_res(trv_res[g*(RES_BITS+SW) +: RES_BITS+SW]), .s_res_valid(trv_res_valid[g]),
+        .s_res_ready(trv_res_ready[g]),
+        .m_hit(trv_hit[g*HIT_BITS +: HIT_BITS]), .m_hit_valid(trv_hit_valid[g]),
+        .m_hit_ready(trv_hit_ready[g]),
+        .tr_pass(tr_data[(2*g)*TR_BITS +: TR_BITS]), .tr_pass_valid(tr_valid[2*g]),
+        .tr_ist(tr_data[(2*g+1)*TR_BITS +: TR_BITS]), .tr_ist_valid(tr_valid[2*g+1]),
+        .counters(trv_cnt[g*N_CNT*32 +: N_CNT*32]));
 
     tni_l1 #(.REC_BITS(NODE_BITS), .LINE_RECS(LINE_BITS / NODE_BITS), .SETS(L1T_SETS),
-             .WAYS(L1T_WAYS), .PEND(L1_PEND), .MSHR(L1_MSHR), .USER_W(TOK_W),
+             .WAYS(L1T_WAYS), .PEND(L1_PEND), .MSHR(L1_MSHR), .USER_W(TOK_BITS),
              .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * g + 2)) u_l1 (
         .clk(clk), .rst(rst),
         .s_addr(nreq_addr), .s_user(nreq_user), .s_bypass(nreq_bypass), .s_valid(nreq_valid),
@@ -172,14 +171,14 @@ end
 endgenerate
 
 // ------------------------------------------------- jobs: TRVs -> ISTs
-wire [JOB_CORE+SW-1:0] job_d;
+wire [JOB_BITS+SW-1:0] job_d;
 wire [TI-1:0]          job_trv;
 wire                   job_valid, job_ready;
-tni_arb #(.N(N_TRV), .WIDTH(JOB_CORE + SW)) u_job_arb (
+tni_arb #(.N(N_TRV), .WIDTH(JOB_BITS + SW)) u_job_arb (
     .clk(clk), .rst(rst), .s_data(trv_job), .s_valid(trv_job_valid), .s_ready(trv_job_ready),
     .m_data(job_d), .m_index(job_trv), .m_valid(job_valid), .m_ready(job_ready));
 // the job's tag is {TRV, slot}
-wire [JOB_CORE+TAG_W-1:0] job_tagged = {job_trv, job_d};
+wire [JOB_BITS+TAG_W-1:0] job_tagged = {job_trv, job_d};
 
 wire [N_IST-1:0] ist_job_ready;
 reg  [II-1:0]    ji_pick;
@@ -197,7 +196,7 @@ end
 assign job_ready = ji_found;
 
 // ------------------------------------------------------------- IST units
-wire [N_IST*(RES_CORE+TAG_W)-1:0] ist_res;
+wire [N_IST*(RES_BITS+TAG_W)-1:0] ist_res;
 wire [N_IST-1:0]                  ist_res_valid;
 wire [N_IST*N_TRV-1:0]            ist_res_ready_to;   // [k*N_TRV + i]
 wire [N_IST*32-1:0]               ist_tests, ist_jobs;
@@ -217,7 +216,7 @@ for (g = 0; g < N_IST; g = g + 1) begin : g_ist
         .tri_req_ready(treq_ready),
         .tri_rsp_data(trsp_data), .tri_rsp_user(trsp_user), .tri_rsp_valid(trsp_valid),
         .tri_rsp_ready(trsp_ready),
-        .m_res(ist_res[g*(RES_CORE+TAG_W) +: RES_CORE+TAG_W]), .m_res_valid(ist_res_valid[g]),
+        .m_res(ist_res[g*(RES_BITS+TAG_W) +: RES_BITS+TAG_W]), .m_res_valid(ist_res_valid[g]),
         .m_res_ready(|ist_res_ready_to[g*N_TRV +: N_TRV]),
         .cnt_tests(ist_tests[g*32 +: 32]), .cnt_jobs(ist_jobs[g*32 +: 32]));
 
@@ -239,22 +238,22 @@ endgenerate
 // -------------------------------------------- results: ISTs -> their TRV
 generate
 for (g = 0; g < N_TRV; g = g + 1) begin : g_res
-    wire [N_IST*(RES_CORE+SW)-1:0] in_d;
+    wire [N_IST*(RES_BITS+SW)-1:0] in_d;
     wire [N_IST-1:0]               in_v, in_r;
     /* verilator lint_off UNUSEDSIGNAL */
     wire [II-1:0]                  unused_idx;
     /* verilator lint_on UNUSEDSIGNAL */
     genvar k;
     for (k = 0; k < N_IST; k = k + 1) begin : g_in
-        wire [RES_CORE+TAG_W-1:0] r = ist_res[k*(RES_CORE+TAG_W) +: RES_CORE+TAG_W];
-        wire [TI-1:0] dest = r[RES_CORE + SW +: TI];
-        assign in_d[k*(RES_CORE+SW) +: RES_CORE+SW] = r[RES_CORE+SW-1:0];
+        wire [RES_BITS+TAG_W-1:0] r = ist_res[k*(RES_BITS+TAG_W) +: RES_BITS+TAG_W];
+        wire [TI-1:0] dest = r[RES_BITS + SW +: TI];
+        assign in_d[k*(RES_BITS+SW) +: RES_BITS+SW] = r[RES_BITS+SW-1:0];
         assign in_v[k] = ist_res_valid[k] && (N_TRV == 1 || dest == g);
         assign ist_res_ready_to[k*N_TRV + g] = in_r[k];
     end
-    tni_arb #(.N(N_IST), .WIDTH(RES_CORE + SW)) u_res_arb (
+    tni_arb #(.N(N_IST), .WIDTH(RES_BITS + SW)) u_res_arb (
         .clk(clk), .rst(rst), .s_data(in_d), .s_valid(in_v), .s_ready(in_r),
-        .m_data(trv_res[g*(RES_CORE+SW) +: RES_CORE+SW]), .m_index(unused_idx),
+        .m_data(trv_res[g*(RES_BITS+SW) +: RES_BITS+SW]), .m_index(unused_idx),
         .m_valid(trv_res_valid[g]), .m_ready(trv_res_ready[g]));
 end
 endgenerate
@@ -281,18 +280,16 @@ integer ci, cu;
 always @* begin
     sum = {32*N_CNT{1'b0}};
     for (cu = 0; cu < N_TRV; cu = cu + 1) begin
-        for (ci = 0; ci < 8; ci = ci + 1)
-            sum[ci*32 +: 32] = sum[ci*32 +: 32] + trv_cnt[(cu*C_TRV_N + ci)*32 +: 32];
-        for (ci = 0; ci < 3; ci = ci + 1)
-            sum[(14+ci)*32 +: 32] = sum[(14+ci)*32 +: 32] + trv_cnt[(cu*C_TRV_N + C_LCHD + ci)*32 +: 32];
-        sum[10*32 +: 32] = sum[10*32 +: 32] + l1_hits[cu*32 +: 32];
-        sum[11*32 +: 32] = sum[11*32 +: 32] + l1_misses[cu*32 +: 32];
+        for (ci = 0; ci < N_CNT; ci = ci + 1)
+            sum[ci*32 +: 32] = sum[ci*32 +: 32] + trv_cnt[(cu*N_CNT + ci)*32 +: 32];
+        sum[CT_NODE_L1_HITS*32 +: 32]   = sum[CT_NODE_L1_HITS*32 +: 32] + l1_hits[cu*32 +: 32];
+        sum[CT_NODE_L1_MISSES*32 +: 32] = sum[CT_NODE_L1_MISSES*32 +: 32] + l1_misses[cu*32 +: 32];
     end
     for (cu = 0; cu < N_IST; cu = cu + 1) begin
-        sum[8*32 +: 32]  = sum[8*32 +: 32] + ist_tests[cu*32 +: 32];
-        sum[9*32 +: 32]  = sum[9*32 +: 32] + ist_jobs[cu*32 +: 32];
-        sum[12*32 +: 32] = sum[12*32 +: 32] + l1_hits[(N_TRV+cu)*32 +: 32];
-        sum[13*32 +: 32] = sum[13*32 +: 32] + l1_misses[(N_TRV+cu)*32 +: 32];
+        sum[CT_TRI_TESTS*32 +: 32]      = sum[CT_TRI_TESTS*32 +: 32] + ist_tests[cu*32 +: 32];
+        sum[CT_IST_JOBS_TAKEN*32 +: 32] = sum[CT_IST_JOBS_TAKEN*32 +: 32] + ist_jobs[cu*32 +: 32];
+        sum[CT_TRI_L1_HITS*32 +: 32]    = sum[CT_TRI_L1_HITS*32 +: 32] + l1_hits[(N_TRV+cu)*32 +: 32];
+        sum[CT_TRI_L1_MISSES*32 +: 32]  = sum[CT_TRI_L1_MISSES*32 +: 32] + l1_misses[(N_TRV+cu)*32 +: 32];
     end
 end
 assign counters = sum;

@@ -59,8 +59,9 @@ def all_rtl_modules() -> list[str]:
 def run(*, sim: str, toplevel: str, modules: list[str], test_module: str, parameters: dict,
         build_id: str, extra_env: dict | None = None, testcase=None,
         plusargs: list[str] | None = None, quiet: bool = True, public: bool = True,
-        test_dir: Path | None = None) -> Path:
-    """public=False (Verilator): only the top-level ports are visible to cocotb.  The
+        test_dir: Path | None = None, includes: list[Path] | None = None) -> Path:
+    """includes: header directories searched before rtl/include.
+    public=False (Verilator): only the top-level ports are visible to cocotb.  The
     runner's --public-flat-rw makes Verilator re-evaluate all combinational logic on
     every eval() call; benches that touch only ports run about twice as fast without."""
     from cocotb_tools.runner import get_runner
@@ -91,10 +92,12 @@ def run(*, sim: str, toplevel: str, modules: list[str], test_module: str, parame
             if vlt.exists():
                 build_args.append(str(vlt))
     sources = rtl_sources(*modules)
+    includes = [*(includes or []), RTL / "include"]
     # the runner does not notice edited sources: rebuild when any input changed
     h = hashlib.sha256(repr((toplevel, sorted(parameters.items()), build_args,
                              CXX_OPT if sim == "verilator" else "")).encode())
-    for f in sources + sorted((RTL / "include").glob("*.vh")) + sorted(TB_HDL.glob("*.vlt")):
+    for f in sources + [h for d in includes for h in sorted(Path(d).glob("*.vh"))] \
+            + sorted(TB_HDL.glob("*.vlt")):
         h.update(f.read_bytes())
     stamp = build_dir / "inputs.sha256"
     # pytest-xdist workers may want the same build at once: one builds, the others wait
@@ -108,7 +111,7 @@ def run(*, sim: str, toplevel: str, modules: list[str], test_module: str, parame
             print(f"building {toplevel} for {sim} (log: {build_dir / 'build.log'})",
                   file=sys.stderr, flush=True)
         runner.build(
-            sources=sources, includes=[RTL / "include"], hdl_toplevel=toplevel,
+            sources=sources, includes=includes, hdl_toplevel=toplevel,
             parameters=parameters, build_dir=build_dir, build_args=build_args,
             timescale=("1ns", "1ps"), waves=waves, always=stale, log_file=build_dir / "build.log")
         stamp.write_text(h.hexdigest())

@@ -28,10 +28,35 @@ async def reset(dut, cycles: int = 3):
     await RisingEdge(dut.clk)
 
 
+class RuleCheck:
+    """The valid/ready rule on one output stream, sampled once per cycle where the
+    bench decides ready: once valid is high, valid and data hold until the
+    transfer.  `breaks` counts the cycles that break it."""
+
+    def __init__(self, name: str):
+        self.name = name
+        self.breaks = 0
+        self.first = None
+        self._waiting = None       # data of a refused beat
+
+    def sample(self, cycle: int, valid: bool, ready: bool, data) -> None:
+        if self._waiting is not None and (not valid or data != self._waiting):
+            self.breaks += 1
+            if self.first is None:
+                self.first = (f"{self.name}: cycle {cycle}: "
+                              + (f"data {data} replaced {self._waiting}" if valid else "valid dropped")
+                              + " while valid was high and ready low")
+        self._waiting = data if valid and not ready else None
+
+    def check(self) -> None:
+        assert self.breaks == 0, f"valid/ready rule broken {self.breaks} times; first {self.first}"
+
+
 async def stream(dut, inputs: list[dict], outputs: list[str], idle: float = 0.0,
                  stall: float = 0.0, seed: int = SEED, max_cycles: int | None = None):
     """Send every input beat (a dict of signal name -> int), collect as many output
-    beats (tuples of the named outputs, as ints).  Returns (beats, stats)."""
+    beats (tuples of the named outputs, as ints), and check the valid/ready rule
+    on the output.  Returns (beats, stats)."""
     rng = random.Random(seed)
     n = len(inputs)
     got = []
@@ -41,6 +66,7 @@ async def stream(dut, inputs: list[dict], outputs: list[str], idle: float = 0.0,
     sig_out = [getattr(dut, s) for s in outputs]
     limit = max_cycles or (20 * n + 1000)
     held = False
+    rule = RuleCheck("m")
     while len(got) < n:
         await FallingEdge(dut.clk)
         cycles += 1
@@ -49,8 +75,11 @@ async def stream(dut, inputs: list[dict], outputs: list[str], idle: float = 0.0,
         # output side
         ready = rng.random() >= stall
         dut.m_ready.value = int(ready)
-        if ready and dut.m_valid.value == 1:
-            got.append(tuple(int(s.value) for s in sig_out))
+        valid = dut.m_valid.value == 1
+        beat = tuple(int(s.value) for s in sig_out) if valid else None
+        rule.sample(cycles, valid, ready, beat)
+        if ready and valid:
+            got.append(beat)
         # input side: a refused beat stays valid and unchanged (stream rule)
         if i < n and (held or rng.random() >= idle):
             for k, v in inputs[i].items():
@@ -65,4 +94,5 @@ async def stream(dut, inputs: list[dict], outputs: list[str], idle: float = 0.0,
         else:
             dut.s_valid.value = 0
     dut.s_valid.value = 0
+    rule.check()
     return got, {"cycles": cycles, "accept_span": (last_in - first_in + 1) if n else 0}

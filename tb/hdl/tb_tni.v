@@ -61,7 +61,8 @@ module tb_tni #(
     output reg  [63:0] first_cycle,
     output reg  [63:0] last_cycle,
     output reg  [63:0] dram_lines,
-    output wire [17*32-1:0] counters
+    output wire [N_CNT*32-1:0] counters,
+    output wire [31:0] rule_errors     // valid/ready rule breaks on tni_top's streams
 );
 
 localparam W = EXP_W + MAN_W + 1;
@@ -252,6 +253,21 @@ always @(posedge clk) begin
     end
 end
 
+// ------------------------------- the valid/ready rule on every stream of tni_top
+// its outputs (m_hit, mem_req) and, to keep the bench honest, its inputs
+wire [31:0] re_ray, re_hit, re_req, re_rsp;
+tni_rule_check #(.WIDTH(RAY_BITS), .NAME("s_ray")) u_rule_ray (
+    .clk(clk), .rst(rst), .data(s_ray), .valid(s_ray_valid), .ready(s_ray_ready), .errors(re_ray));
+tni_rule_check #(.WIDTH(HIT_BITS), .NAME("m_hit")) u_rule_hit (
+    .clk(clk), .rst(rst), .data(m_hit), .valid(m_hit_valid), .ready(m_hit_ready), .errors(re_hit));
+tni_rule_check #(.WIDTH(32), .NAME("mem_req")) u_rule_req (
+    .clk(clk), .rst(rst), .data(mem_req_addr), .valid(mem_req_valid), .ready(mem_req_ready),
+    .errors(re_req));
+tni_rule_check #(.WIDTH(LINE_BITS), .NAME("mem_rsp")) u_rule_rsp (
+    .clk(clk), .rst(rst), .data(mem_rsp_data), .valid(mem_rsp_valid), .ready(mem_rsp_ready),
+    .errors(re_rsp));
+assign rule_errors = re_ray + re_hit + re_req + re_rsp;
+
 // ------------------------------------------ +debug: profile; +debug_events: every event
 reg debug, debug_events;
 initial begin
@@ -270,12 +286,12 @@ always @(posedge clk)
 reg [63:0] p_a_idle, p_a_block, p_d_valid, p_d_stall, p_busy_slots, p_l1_out, p_ist_dp, p_ist_seq_block, p_ist_jq_empty, p_l1_pend;
 always @(posedge clk) begin
     if (running && debug) begin
-        p_a_idle  <= p_a_idle  + {63'd0, !dut.g_trv[0].g_arch.u_trv.node_req_valid};
-        p_a_block <= p_a_block + {63'd0, dut.g_trv[0].g_arch.u_trv.node_req_valid && !dut.g_trv[0].g_arch.u_trv.node_req_ready};
-        p_d_valid <= p_d_valid + {63'd0, dut.g_trv[0].g_arch.u_trv.d_valid};
-        p_d_stall <= p_d_stall + {63'd0, dut.g_trv[0].g_arch.u_trv.d_valid && !dut.g_trv[0].g_arch.u_trv.d_ready};
-        p_busy_slots <= p_busy_slots + $countones(dut.g_trv[0].g_arch.u_trv.busy);
-        p_l1_out  <= p_l1_out + {63'd0, dut.g_trv[0].g_arch.u_trv.node_rsp_valid};
+        p_a_idle  <= p_a_idle  + {63'd0, !dut.g_trv[0].u_trv.node_req_valid};
+        p_a_block <= p_a_block + {63'd0, dut.g_trv[0].u_trv.node_req_valid && !dut.g_trv[0].u_trv.node_req_ready};
+        p_d_valid <= p_d_valid + {63'd0, dut.g_trv[0].u_trv.d_valid};
+        p_d_stall <= p_d_stall + {63'd0, dut.g_trv[0].u_trv.d_valid && !dut.g_trv[0].u_trv.d_ready};
+        p_busy_slots <= p_busy_slots + $countones(dut.g_trv[0].u_trv.busy);
+        p_l1_out  <= p_l1_out + {63'd0, dut.g_trv[0].u_trv.node_rsp_valid};
         p_l1_pend <= p_l1_pend + dut.g_trv[0].u_l1.q_count;
         p_ist_dp  <= p_ist_dp + {63'd0, dut.g_ist[0].u_ist.dp_fire};
         p_ist_seq_block <= p_ist_seq_block + {63'd0, dut.g_ist[0].u_ist.tri_req_valid && !dut.g_ist[0].u_ist.tri_req_ready};

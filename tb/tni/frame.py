@@ -17,9 +17,7 @@ import cocotb
 from cocotb.clock import Clock
 from cocotb.triggers import ClockCycles, Timer
 
-COUNTERS = ["trv_passes", "bt_passes", "pushes", "pops", "stack_drops", "ist_jobs", "rays_done",
-            "rays_overflowed", "tri_tests", "ist_jobs_taken", "node_l1_hits", "node_l1_misses",
-            "tri_l1_hits", "tri_l1_misses", "lchd_passes", "rchd_passes", "post_passes"]
+from model.buses import COUNTER_NAMES as COUNTERS   # tni_top's counters port, in order
 PERIOD_NS = 2  # 500 MHz
 
 
@@ -87,6 +85,7 @@ async def frame(dut):
         "last_cycle": int(dut.last_cycle.value),
         "cycle": int(dut.cycle.value),
         "dram_lines": int(dut.dram_lines.value),
+        "rule_errors": int(dut.rule_errors.value),
         "resets": resets,
         "wall_s": wall,
         "counters": {k: (cnt >> (32 * i)) & 0xFFFFFFFF for i, k in enumerate(COUNTERS)},

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from model import bvh, fp
+from model import buses, bvh, fp
 from model.bvh import Scene
 from model.fp import Format
 from model.geometry import BOX_DIRECTED, MT, WATERTIGHT, Numerics
@@ -35,7 +35,7 @@ from tb.tni import check
 
 ROOT = Path(__file__).resolve().parents[2]
 LINE_BYTES = 64
-ARCH_PARAM = {"two": 0, "single": 1}     # tni_top's ARCH
+ARCH_PARAM = {k: a.value for k, a in buses.ARCHS.items()}     # tni_top's ARCH
 
 
 @dataclass
@@ -62,6 +62,9 @@ class RtlConfig:
     mem_words_log2: int | None = None   # DRAM model size; None: sized to the scene (bench_sizes)
     max_rays_log2: int | None = None    # ray-source capacity of a run; None: sized to the batch
     sim: str = "verilator"
+    # verification: a directory of generated bus headers that goes before rtl/include
+    # (tb/tni/test_tni.py builds the RTL on a reordered model/buses.py table with it)
+    include: str | None = None
     # bench, per run (no rebuild)
     dram_lat: int = 50           # cycles (100 ns at 500 MHz)
     dram_bytes_per_cycle: int = 16
@@ -86,7 +89,7 @@ class RtlConfig:
     def build_id(self) -> str:
         """Readable and unique: the main parameters, then a hash of all of them."""
         p = self.parameters()
-        digest = hashlib.sha1(repr(sorted(p.items())).encode()).hexdigest()[:10]
+        digest = hashlib.sha1(repr((sorted(p.items()), self.include)).encode()).hexdigest()[:10]
         return (f"tni-{self.arch}-{self.fmt.exp_w}-{self.fmt.man_w}-t{self.n_trv}-i{self.n_ist}-"
                 f"d{self.stack_depth}-s{self.slots}{'-stall' if self.stall_seed else ''}-{digest}")
 
@@ -167,6 +170,7 @@ class RtlRun:
     trace_mismatches: int
     trace_checked: bool
     first_mismatches: list = field(default_factory=list)
+    rule_errors: int = 0                    # valid/ready rule breaks on tni_top's streams
     resets: int = 0
     model_steps: np.ndarray | None = None   # the model's steps per ray
     bad_rays: np.ndarray | None = None      # rays whose hit or steps differ
@@ -176,7 +180,7 @@ class RtlRun:
 
     @property
     def mismatches(self) -> int:
-        return self.hit_mismatches + self.trace_mismatches
+        return self.hit_mismatches + self.trace_mismatches + self.rule_errors
 
     def mrps(self, clock_mhz: float = 500.0) -> float:
         return self.rays / (self.cycles / clock_mhz) if self.cycles else 0.0
@@ -306,10 +310,11 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
                 checker = check.TraceChecker(models)
                 reader = check.PipeReader(trace_path, checker, block_records)
                 plus.append(f"+trace={trace_path}")
-            sim.run(sim=cfg.sim, toplevel="tb_tni", modules=["tb_tni", *sim.all_rtl_modules()],
+            sim.run(sim=cfg.sim, toplevel="tb_tni", modules=["tb_tni", "tni_rule_check", *sim.all_rtl_modules()],
                     test_module="tb.tni.frame", parameters=cfg.parameters(),
                     build_id=cfg.build_id(), extra_env={"TNI_RUN": json.dumps(run)},
-                    plusargs=plus, quiet=not VERBOSE, public=False, test_dir=work)
+                    plusargs=plus, quiet=not VERBOSE, public=False, test_dir=work,
+                    includes=[Path(cfg.include)] if cfg.include else None)
         finally:
             if bar is not None:
                 bar.close()
@@ -337,7 +342,11 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
     return RtlRun(result=res, model=models.result(keep_trace=True), rays=n, cycles=cycles,
                   counters=c, dram_bytes=out["dram_lines"] * LINE_BYTES * cfg.line_recs,
                   wall_s=time.time() - t0, sim_s=out["wall_s"], hit_mismatches=len(hbad),
-                  trace_mismatches=tb_, trace_checked=trace, first_mismatches=hmsgs + msgs,
+                  trace_mismatches=tb_, trace_checked=trace,
+                  first_mismatches=hmsgs + msgs + ([f"{out['rule_errors']} cycles break the "
+                                                    "valid/ready rule (simulator log)"]
+                                                   if out["rule_errors"] else []),
+                  rule_errors=out["rule_errors"],
                   resets=out["resets"], model_steps=models.steps if trace else None,
                   bad_rays=np.union1d(hbad, tbad), trace_records=checker.records if checker else 0,
                   max_open_chunks=models.max_open, files=files)

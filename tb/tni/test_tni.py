@@ -171,6 +171,24 @@ def test_reset_mid_frame(arch, tmp_path):
     assert r.cycles > 0
 
 
+def test_bus_table_reordered(tmp_path):
+    """Fields of the token, job and job-ray buses swapped in model/buses.py: the
+    RTL built on the headers generated from that table still matches the model
+    hit for hit and step for step (nothing in rtl/ assumes a field order)."""
+    from model import buses as B
+    table = B.BUSES
+    for bus, a, b in ((B.TOKEN, "node", "cur"), (B.JOB, "ray", "list"),
+                      (B.JLIST, "first", "count"), (B.JRAY, "org", "tmax")):
+        table = B.reordered(bus, a, b, table)
+    inc = tmp_path / "include"
+    B.write_verilog_headers(inc, table)
+    assert sorted(B.stale_headers(inc)) == ["tni_bus.vh", "tni_bus_tok.vh"]
+    cfg = RtlConfig(n_trv=2, slots=16, stack_depth=2, include=str(inc))
+    rng = np.random.default_rng([SEED, 16])
+    r = run_rays(random_scene(SEED + 16, n=400), random_rays(rng, 200), cfg, tmp_path)
+    check(r, "reordered buses")
+
+
 def test_scoreboard_catches_errors():
     """The comparison itself: a flipped hit bit, a wrong step, a lost and a
     duplicated ray are all reported (no simulator needed)."""
@@ -215,16 +233,6 @@ def test_shadow_order_follows_the_hits():
     hit[[3, 10, 17]] = True                 # pixels 3 and 17 in the first tile, 10 in the second
     o = shadow_order(pix, hit, 2)          # render lists [light 0: 3 10 17, light 1: 3 10 17]
     assert o.tolist() == [0, 3, 2, 5, 1, 4]
-
-
-def test_bus_constants_match_model():
-    """Trace kinds and action bits in rtl/include/tni_bus.vh are the model's."""
-    text = (ROOT / "rtl" / "include" / "tni_bus.vh").read_text()
-    import re
-    vals = {k: int(v) for k, v in re.findall(r"\b([KA]_[A-Z]+) = \d+'d(\d+)", text)}
-    for name in ("K_TRV", "K_BT", "K_IST", "K_LCHD", "K_RCHD", "K_POST", "A_PUSH", "A_POP", "A_IST", "A_SHD", "A_BT",
-                 "A_DROP", "A_HIT"):
-        assert vals[name] == getattr(T, name), name
 
 
 @pytest.mark.parametrize("arch", ARCHS)

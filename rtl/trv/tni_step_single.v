@@ -1,0 +1,293 @@
+// SPDX-License-Identifier: MIT
+`resetall
+`timescale 1ns / 1ps
+`default_nettype none
+
+// Step module of the single-pipeline TRV (the paper's baseline, DESIGN section
+// 5), inside tni_trv: one ray-AABB unit over 32-byte classic nodes, so a ray
+// passes the pipeline once per state (S1 bus st), the rules of
+// docs/traversal.md and model/traverse.py single_pipeline():
+//
+//   TRV   fetch the node: leaf test, child and parent pointers (the very first
+//         pass also tests the root's own box; a miss ends the ray).  A leaf goes
+//         to the IST and pops at the bottom of this pass.
+//   LCHD  fetch the left child, test its box.
+//   RCHD  fetch the right child (left + 1), test its box.
+//   POST  near child first and push the far one, the one hit child, or pop.
+//         It needs no record and passes the L1 without a lookup; a backtrack
+//         POST fetches its node for the parent pointer it may climb to.
+//
+// The hits and entry distances of LCHD and RCHD wait in this module's per-slot
+// registers for POST, with the node's left child and parent.  Backtracking
+// (short stack) is LCHD, RCHD, POST at p = parent(cur).  p's left child is cur's
+// left sibling: the classic layout puts left children at odd indices (root
+// alone at 0), so it is (cur - 1) | 1 and needs no fetch of p.
+module tni_step_single #(
+    parameter EXP_W      = 8,
+    parameter MAN_W      = 23,
+    parameter SLOTS      = 32,
+    parameter DIRECTED   = 1,
+    parameter BOX_ULPS   = 2,
+    parameter BOX_STAGES = 2
+) (
+    input  wire                  clk,
+    input  wire                  rst,
+    input  wire [31:0]           cfg_node_base,
+    // stage A: the token sent to the node L1 this cycle
+    input  wire [TOK_BITS-1:0]   a_tok,
+    output wire [31:0]           a_addr,
+    output wire                  a_bypass,
+    input  wire                  new_fire,
+    input  wire [SW-1:0]         new_slot,
+    // stage C: the node record and the ray's box-test fields
+    input  wire [NODE_BITS-1:0]  c_data,
+    input  wire [TOK_BITS-1:0]   c_tok,
+    input  wire                  c_valid,
+    output wire                  c_ready,
+    input  wire [3*W-1:0]        c_org,
+    input  wire [3*W-1:0]        c_inv,
+    input  wire [W-1:0]          c_tmin,
+    input  wire [W-1:0]          c_tmax,
+    // stage D: the pass and its decision (tni_trv completes it with the pop)
+    output wire [TOK_BITS-1:0]   d_tok,
+    output wire                  d_valid,
+    input  wire                  d_ready,
+    input  wire                  d_pop_bt,
+    input  wire                  d_ok,
+    output reg  [31:0]           d_node_n,
+    output reg  [ST_W-1:0]       d_state_n,
+    output reg  [31:0]           d_cur_n,
+    output reg                   d_ist,
+    output wire [31:0]           d_jfirst,
+    output wire [16:0]           d_jcount,
+    output reg                   d_shd,
+    output reg  [7:0]            d_act,
+    output reg                   d_push,
+    output wire [31:0]           d_push_node,
+    output wire [W-1:0]          d_push_entry,
+    output reg                   d_pop,
+    output reg  [31:0]           d_pop_par,
+    output wire [ST_W-1:0]       d_bt_state,
+    output wire [2:0]            d_kind,
+    output reg  [7:0]            d_hits,
+    output reg  [31:0]           d_next,
+    output reg  [N_CNT-1:0]      d_cnt,
+    // IST results: the single pipeline's IST step carries no backtrack bit
+    /* verilator lint_off UNUSEDSIGNAL */
+    input  wire [ST_W-1:0]       r_state,
+    /* verilator lint_on UNUSEDSIGNAL */
+    output wire                  r_bt
+);
+
+localparam W  = EXP_W + MAN_W + 1;
+localparam SW = SLOTS > 1 ? $clog2(SLOTS) : 1;
+
+`include "tni_layout.vh"
+`include "tni_bus.vh"
+localparam ST_W      = arch_st_w(ARCH_SINGLE);
+localparam NODE_BITS = arch_node_bits(ARCH_SINGLE);
+`include "tni_bus_tok.vh"
+
+localparam U_W = TOK_BITS + M1_BITS;   // what rides through the ray-AABB pipeline
+
+function [ST_W-1:0] state;
+    input [1:0] st;
+    input       bt;
+    begin
+        state = {ST_W{1'b0}};
+        state[S1_ST +: S1_ST_BITS] = st;
+        state[S1_BT +: S1_BT_BITS] = bt;
+    end
+endfunction
+
+// ------------------------------------------------------- per-slot state
+reg         rb_first [0:SLOTS-1];   // the next TRV pass is the ray's first (root box)
+reg [31:0]  rb_child [0:SLOTS-1];   // left child of the node the ray is at
+reg [31:0]  rb_par   [0:SLOTS-1];   // parent of that node (from its TRV pass)
+reg         rb_hl    [0:SLOTS-1];   // LCHD / RCHD results for POST
+reg         rb_hr    [0:SLOTS-1];
+reg [W-1:0] rb_tl    [0:SLOTS-1];
+reg [W-1:0] rb_tr    [0:SLOTS-1];
+
+// ---------------------------------------------------------------- stage A
+// what the pass fetches: TRV and a backtrack POST their node, LCHD and RCHD a child
+wire [SW-1:0] a_slot  = a_tok[TK_SLOT +: TK_SLOT_BITS];
+wire [31:0]   a_node  = a_tok[TK_NODE +: TK_NODE_BITS];
+wire [1:0]    a_st    = a_tok[TK_STATE + S1_ST +: S1_ST_BITS];
+wire          a_bt    = a_tok[TK_STATE + S1_BT];
+wire [31:0]   a_child = rb_child[a_slot];
+wire [31:0]   a_fetch = a_st == ST1_LCHD ? a_child : a_st == ST1_RCHD ? a_child + 32'd1 : a_node;
+
+assign a_bypass = a_st == ST1_POST && !a_bt;
+assign a_addr   = cfg_node_base + (a_fetch << $clog2(TNI_CLASSIC_NODE_WORDS * 4));
+assign r_bt     = 1'b0;
+
+// ------------------------------------------------ stage C: ray-AABB
+function [W-1:0] cn_f;   // float field of word i of a classic node
+    input [NODE_BITS-1:0] d;
+    input integer i;
+    cn_f = d[32 * i +: W];
+endfunction
+
+wire [3*W-1:0] c_bmin = {cn_f(c_data, TNI_CLASSIC_NODE_BOX_MIN_Z_W),
+                         cn_f(c_data, TNI_CLASSIC_NODE_BOX_MIN_Y_W),
+                         cn_f(c_data, TNI_CLASSIC_NODE_BOX_MIN_X_W)};
+wire [3*W-1:0] c_bmax = {cn_f(c_data, TNI_CLASSIC_NODE_BOX_MAX_Z_W),
+                         cn_f(c_data, TNI_CLASSIC_NODE_BOX_MAX_Y_W),
+                         cn_f(c_data, TNI_CLASSIC_NODE_BOX_MAX_X_W)};
+wire [23:0] c_par24 = c_data[32 * TNI_CLASSIC_NODE_PARENT_W + TNI_CLASSIC_NODE_PARENT_LSB +: TNI_CLASSIC_NODE_PARENT_BITS];
+reg [U_W-1:0] c_user;
+always @* begin
+    c_user = {U_W{1'b0}};
+    c_user[M1_BITS +: TOK_BITS]       = c_tok;
+    c_user[M1_CHILD +: M1_CHILD_BITS] = c_data[32 * TNI_CLASSIC_NODE_CHILD_W +: 32];
+    c_user[M1_COUNT +: M1_COUNT_BITS] = c_data[32 * TNI_CLASSIC_NODE_COUNT_W + TNI_CLASSIC_NODE_COUNT_LSB +: TNI_CLASSIC_NODE_COUNT_BITS];
+    c_user[M1_PAR +: M1_PAR_BITS]     = &c_par24 ? TNI_NULL : {8'd0, c_par24};
+end
+
+wire           h_raw;
+wire [W-1:0]   e;
+wire [U_W-1:0] d_user;
+tni_ray_aabb1 #(.EXP_W(EXP_W), .MAN_W(MAN_W), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS),
+                .STAGES(BOX_STAGES), .USER_W(U_W)) u_box (
+    .clk(clk), .rst(rst),
+    .s_org(c_org), .s_inv(c_inv), .s_tmin(c_tmin), .s_tmax(c_tmax),
+    .s_bmin(c_bmin), .s_bmax(c_bmax), .s_user(c_user), .s_valid(c_valid), .s_ready(c_ready),
+    .m_hit(h_raw), .m_entry(e), .m_user(d_user), .m_valid(d_valid), .m_ready(d_ready));
+
+// ------------------------------------------------ stage D: next state
+assign d_tok = d_user[M1_BITS +: TOK_BITS];
+wire [SW-1:0] slot  = d_tok[TK_SLOT +: TK_SLOT_BITS];
+wire [31:0]   node  = d_tok[TK_NODE +: TK_NODE_BITS];
+wire [31:0]   cur   = d_tok[TK_CUR +: TK_CUR_BITS];
+wire [1:0]    st    = d_tok[TK_STATE + S1_ST +: S1_ST_BITS];
+wire          bt    = d_tok[TK_STATE + S1_BT];
+wire [31:0]   child = d_user[M1_CHILD +: M1_CHILD_BITS];   // of the fetched record
+wire [7:0]    count = d_user[M1_COUNT +: M1_COUNT_BITS];
+wire [31:0]   par   = d_user[M1_PAR +: M1_PAR_BITS];
+// a POST pass's box result is not looked at (in a bypass it is undefined)
+wire          h     = h_raw && d_ok && st != ST1_POST;
+// POST: the node's children and the LCHD / RCHD results
+wire [31:0]   p_lc  = rb_child[slot];
+wire [31:0]   p_rc  = p_lc + 32'd1;
+wire          p_hl  = rb_hl[slot];
+wire          p_hr  = rb_hr[slot];
+
+wire near_l;
+/* verilator lint_off UNUSEDSIGNAL */
+wire unused_lt;
+/* verilator lint_on UNUSEDSIGNAL */
+tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_order (
+    .a(rb_tl[slot]), .b(rb_tr[slot]), .le(near_l), .lt(unused_lt));
+wire [31:0] near = near_l ? p_lc : p_rc;
+wire [31:0] far  = near_l ? p_rc : p_lc;
+// a climb to the parent is a backtrack pass there; its left child is our left sibling
+wire [31:0] sibling = (node - 32'd1) | 32'd1;
+
+assign d_push_node  = far;
+assign d_push_entry = near_l ? rb_tr[slot] : rb_tl[slot];
+assign d_bt_state   = state(ST1_LCHD, 1'b1);
+assign d_jfirst     = child;
+assign d_jcount     = {9'd0, count};
+assign d_kind       = st == ST1_TRV ? K_TRV : st == ST1_LCHD ? K_LCHD : st == ST1_RCHD ? K_RCHD : K_POST;
+
+reg        set_child;
+reg [31:0] set_child_v;
+always @* begin
+    d_node_n    = node;
+    d_state_n   = state(ST1_TRV, 1'b0);
+    d_cur_n     = TNI_NULL;
+    d_ist       = 1'b0;
+    d_shd       = 1'b0;
+    d_act       = 8'd0;
+    d_push      = 1'b0;
+    d_pop       = 1'b0;
+    d_pop_par   = par;
+    d_hits      = 8'd0;
+    d_next      = TNI_NULL;
+    set_child   = 1'b0;
+    set_child_v = child;
+    d_cnt       = {N_CNT{1'b0}};
+    d_cnt[CT_TRV_PASSES]  = st == ST1_TRV;
+    d_cnt[CT_LCHD_PASSES] = st == ST1_LCHD;
+    d_cnt[CT_RCHD_PASSES] = st == ST1_RCHD;
+    d_cnt[CT_POST_PASSES] = st == ST1_POST;
+    d_cnt[CT_BT_PASSES]   = st == ST1_POST && bt;
+    case (st)
+    ST1_TRV: begin
+        if (rb_first[slot])
+            d_hits = {7'd0, h};
+        if (rb_first[slot] && !h) begin              // the root's box is missed
+            d_shd = 1'b1;
+            d_act = A_SHD;
+        end else if (count != 8'd0) begin            // a leaf: IST job, then pop
+            d_ist = 1'b1;
+            d_pop = 1'b1;
+        end else begin                               // inner: test the children
+            d_state_n = state(ST1_LCHD, 1'b0);
+            d_next    = node;
+            set_child = 1'b1;
+        end
+    end
+    ST1_LCHD, ST1_RCHD: begin
+        d_state_n = state(st == ST1_LCHD ? ST1_RCHD : ST1_POST, bt);
+        d_cur_n   = cur;
+        d_hits    = {7'd0, h};
+        d_act     = bt ? A_BT : 8'd0;
+        d_next    = st == ST1_LCHD ? p_lc : p_rc;
+    end
+    default: begin   // ST1_POST
+        d_hits = {6'd0, p_hr, p_hl};
+        if (!bt) begin
+            if (p_hl && p_hr) begin d_node_n = near; d_push = 1'b1; end
+            else if (p_hl)    d_node_n = p_lc;
+            else if (p_hr)    d_node_n = p_rc;
+            else begin        d_pop = 1'b1; d_pop_par = rb_par[slot]; end
+            d_next = d_node_n;
+        end else if (near == cur && (near_l ? p_hr : p_hl)) begin
+            d_node_n = far;                          // backtrack down to the far child
+            d_next   = far;
+        end else if (par == TNI_NULL) begin
+            d_shd = 1'b1;
+            d_act = A_SHD;
+        end else begin                               // climb to the parent
+            d_node_n    = par;
+            d_state_n   = d_bt_state;
+            d_cur_n     = node;
+            d_act       = A_BT;
+            d_next      = par;
+            set_child   = 1'b1;
+            set_child_v = sibling;
+        end
+    end
+    endcase
+end
+
+// ------------------------------------------------------- per-slot update
+wire d_fire = d_valid && d_ready;
+always @(posedge clk) begin
+    // rb_first: set by a new ray, cleared by its first TRV pass (never both at once:
+    // the slot of a new ray has no token in D)
+    if (new_fire)
+        rb_first[new_slot] <= 1'b1;
+    if (d_fire) begin
+        if (st == ST1_TRV) begin
+            rb_first[slot] <= 1'b0;
+            rb_par[slot]   <= par;
+        end
+        if (st == ST1_LCHD) begin
+            rb_hl[slot] <= h;
+            rb_tl[slot] <= e;
+        end
+        if (st == ST1_RCHD) begin
+            rb_hr[slot] <= h;
+            rb_tr[slot] <= e;
+        end
+        if (set_child || d_pop_bt)
+            rb_child[slot] <= d_pop_bt ? sibling : set_child_v;
+    end
+end
+
+endmodule
+
+`resetall

@@ -1,0 +1,210 @@
+// SPDX-License-Identifier: MIT
+`resetall
+`timescale 1ns / 1ps
+`default_nettype none
+
+// Step module of the two-AABB TRV (the paper's proposal), inside tni_trv: one
+// pass per node visit.  C fetches a 64-byte two-BVH node, tests the ray against
+// both child boxes at once (tni_ray_aabb2); D decides the next state, the
+// rules of docs/traversal.md and model/traverse.py two_aabb().  Its state is
+// the backtrack bit (S2 bus): a backtrack pass at a node, coming up from
+// d_cur, goes down to the far child if it came from the near one and the far
+// one was hit, else climbs on.
+//
+//   normal pass, hit (l, r)   inner / inner     visit the near child, push the far one
+//                             leaf / inner      IST job for the leaf, continue at the inner child
+//                             leaf / leaf       one IST job for both lists, pop after it
+//                             one hit           visit it (inner) or IST job and pop (leaf)
+//                             none              pop
+//   backtrack pass            came from near, far hit: visit far; root: done; else climb
+//
+// A pop (the core resolves it): the top entry, a climb to the parent when the
+// stack has overflowed before, or the end of the ray.
+module tni_step_two #(
+    parameter EXP_W      = 8,
+    parameter MAN_W      = 23,
+    parameter SLOTS      = 32,
+    parameter DIRECTED   = 1,
+    parameter BOX_ULPS   = 2,
+    parameter BOX_STAGES = 2
+) (
+    input  wire                  clk,
+    input  wire                  rst,
+    input  wire [31:0]           cfg_node_base,
+    // stage A: the token sent to the node L1 this cycle
+    /* verilator lint_off UNUSEDSIGNAL */     // the fetch needs its node only
+    input  wire [TOK_BITS-1:0]   a_tok,
+    /* verilator lint_on UNUSEDSIGNAL */
+    output wire [31:0]           a_addr,
+    output wire                  a_bypass,
+    /* verilator lint_off UNUSEDSIGNAL */     // no per-slot state here
+    input  wire                  new_fire,
+    input  wire [SW-1:0]         new_slot,
+    /* verilator lint_on UNUSEDSIGNAL */
+    // stage C: the node record and the ray's box-test fields
+    input  wire [NODE_BITS-1:0]  c_data,
+    input  wire [TOK_BITS-1:0]   c_tok,
+    input  wire                  c_valid,
+    output wire                  c_ready,
+    input  wire [3*W-1:0]        c_org,
+    input  wire [3*W-1:0]        c_inv,
+    input  wire [W-1:0]          c_tmin,
+    input  wire [W-1:0]          c_tmax,
+    // stage D: the pass and its decision (tni_trv completes it with the pop)
+    output wire [TOK_BITS-1:0]   d_tok,
+    output wire                  d_valid,
+    input  wire                  d_ready,
+    /* verilator lint_off UNUSEDSIGNAL */
+    input  wire                  d_pop_bt,    // the pop climbs (no per-slot state here)
+    /* verilator lint_on UNUSEDSIGNAL */
+    input  wire                  d_ok,
+    output reg  [31:0]           d_node_n,
+    output reg  [ST_W-1:0]       d_state_n,
+    output reg  [31:0]           d_cur_n,
+    output reg                   d_ist,
+    output reg  [31:0]           d_jfirst,
+    output reg  [16:0]           d_jcount,
+    output reg                   d_shd,
+    output reg  [7:0]            d_act,
+    output reg                   d_push,
+    output wire [31:0]           d_push_node,
+    output wire [W-1:0]          d_push_entry,
+    output reg                   d_pop,
+    output wire [31:0]           d_pop_par,
+    output wire [ST_W-1:0]       d_bt_state,
+    output wire [2:0]            d_kind,
+    output wire [7:0]            d_hits,
+    output wire [31:0]           d_next,
+    output reg  [N_CNT-1:0]      d_cnt,
+    // IST results: the continuation is a backtrack pass
+    input  wire [ST_W-1:0]       r_state,
+    output wire                  r_bt
+);
+
+localparam W  = EXP_W + MAN_W + 1;
+localparam SW = SLOTS > 1 ? $clog2(SLOTS) : 1;
+
+`include "tni_layout.vh"
+`include "tni_bus.vh"
+localparam ST_W      = arch_st_w(ARCH_TWO);
+localparam NODE_BITS = arch_node_bits(ARCH_TWO);
+`include "tni_bus_tok.vh"
+
+localparam U_W = TOK_BITS + M2_BITS;   // what rides through the ray-AABB pipeline
+
+function [ST_W-1:0] state;
+    input bt;
+    begin
+        state = {ST_W{1'b0}};
+        state[S2_BT +: S2_BT_BITS] = bt;
+    end
+endfunction
+
+// ---------------------------------------------------------------- stage A
+assign a_addr   = cfg_node_base + (a_tok[TK_NODE +: TK_NODE_BITS] << $clog2(TNI_TWO_NODE_WORDS * 4));
+assign a_bypass = 1'b0;
+assign r_bt     = r_state[S2_BT];
+
+// ------------------------------------------------ stage C: dual ray-AABB
+wire [3*W-1:0] c_lmin = {rec_f(c_data, TNI_TWO_NODE_LC_MIN_Z_W), rec_f(c_data, TNI_TWO_NODE_LC_MIN_Y_W), rec_f(c_data, TNI_TWO_NODE_LC_MIN_X_W)};
+wire [3*W-1:0] c_lmax = {rec_f(c_data, TNI_TWO_NODE_LC_MAX_Z_W), rec_f(c_data, TNI_TWO_NODE_LC_MAX_Y_W), rec_f(c_data, TNI_TWO_NODE_LC_MAX_X_W)};
+wire [3*W-1:0] c_rmin = {rec_f(c_data, TNI_TWO_NODE_RC_MIN_Z_W), rec_f(c_data, TNI_TWO_NODE_RC_MIN_Y_W), rec_f(c_data, TNI_TWO_NODE_RC_MIN_X_W)};
+wire [3*W-1:0] c_rmax = {rec_f(c_data, TNI_TWO_NODE_RC_MAX_Z_W), rec_f(c_data, TNI_TWO_NODE_RC_MAX_Y_W), rec_f(c_data, TNI_TWO_NODE_RC_MAX_X_W)};
+reg [U_W-1:0] c_user;
+always @* begin
+    c_user = {U_W{1'b0}};
+    c_user[M2_BITS +: TOK_BITS] = c_tok;
+    c_user[M2_LCH +: M2_LCH_BITS]   = c_data[32 * TNI_TWO_NODE_LCHILD_W +: 32];
+    c_user[M2_RCH +: M2_RCH_BITS]   = c_data[32 * TNI_TWO_NODE_RCHILD_W +: 32];
+    c_user[M2_PAR +: M2_PAR_BITS]   = c_data[32 * TNI_TWO_NODE_PARENT_W +: 32];
+    c_user[M2_LNUM +: M2_LNUM_BITS] = c_data[32 * TNI_TWO_NODE_LPRIMS_NUM_W + TNI_TWO_NODE_LPRIMS_NUM_LSB +: TNI_TWO_NODE_LPRIMS_NUM_BITS];
+    c_user[M2_RNUM +: M2_RNUM_BITS] = c_data[32 * TNI_TWO_NODE_RPRIMS_NUM_W + TNI_TWO_NODE_RPRIMS_NUM_LSB +: TNI_TWO_NODE_RPRIMS_NUM_BITS];
+end
+
+wire           hl_raw, hr_raw;
+wire [W-1:0]   tl, tr;
+wire [U_W-1:0] d_user;
+tni_ray_aabb2 #(.EXP_W(EXP_W), .MAN_W(MAN_W), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS),
+                .STAGES(BOX_STAGES), .USER_W(U_W)) u_box (
+    .clk(clk), .rst(rst),
+    .s_org(c_org), .s_inv(c_inv), .s_tmin(c_tmin), .s_tmax(c_tmax),
+    .s_lmin(c_lmin), .s_lmax(c_lmax), .s_rmin(c_rmin), .s_rmax(c_rmax),
+    .s_user(c_user), .s_valid(c_valid), .s_ready(c_ready),
+    .m_hit_l(hl_raw), .m_hit_r(hr_raw), .m_entry_l(tl), .m_entry_r(tr), .m_user(d_user),
+    .m_valid(d_valid), .m_ready(d_ready));
+
+// ------------------------------------------------ stage D: next state
+assign d_tok = d_user[M2_BITS +: TOK_BITS];
+wire [31:0] node = d_tok[TK_NODE +: TK_NODE_BITS];
+wire [31:0] cur  = d_tok[TK_CUR +: TK_CUR_BITS];
+wire        bt   = d_tok[TK_STATE + S2_BT];
+wire [31:0] lch  = d_user[M2_LCH +: M2_LCH_BITS];
+wire [31:0] rch  = d_user[M2_RCH +: M2_RCH_BITS];
+wire [31:0] par  = d_user[M2_PAR +: M2_PAR_BITS];
+wire [15:0] lnum = d_user[M2_LNUM +: M2_LNUM_BITS];
+wire [15:0] rnum = d_user[M2_RNUM +: M2_RNUM_BITS];
+wire        hl   = hl_raw && d_ok;
+wire        hr   = hr_raw && d_ok;
+wire        lleaf = lnum != 16'd0;
+wire        rleaf = rnum != 16'd0;
+
+wire left_first;
+/* verilator lint_off UNUSEDSIGNAL */
+wire unused_lt;
+/* verilator lint_on UNUSEDSIGNAL */
+tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_order (.a(tl), .b(tr), .le(left_first), .lt(unused_lt));
+wire [31:0] near = left_first ? lch : rch;
+wire [31:0] far  = left_first ? rch : lch;
+
+assign d_push_node  = far;
+assign d_push_entry = left_first ? tr : tl;
+assign d_pop_par    = par;
+assign d_bt_state   = state(1'b1);
+assign d_kind       = bt ? K_BT : K_TRV;
+assign d_hits       = {6'd0, hr, hl};
+assign d_next       = d_node_n;
+
+always @* begin
+    d_node_n  = TNI_NULL;
+    d_state_n = state(1'b0);
+    d_cur_n   = TNI_NULL;
+    d_ist     = 1'b0;
+    d_jfirst  = lch;
+    d_jcount  = {1'b0, lnum};
+    d_shd     = 1'b0;
+    d_act     = 8'd0;
+    d_push    = 1'b0;
+    d_pop     = 1'b0;
+    d_cnt     = {N_CNT{1'b0}};
+    d_cnt[CT_TRV_PASSES] = 1'b1;
+    d_cnt[CT_BT_PASSES]  = bt;
+    casez ({bt, hl, hr, lleaf, rleaf})
+    5'b0_00_??: d_pop = 1'b1;                                          // no child hit
+    5'b0_10_0?: d_node_n = lch;                                        // one inner child
+    5'b0_01_?0: d_node_n = rch;
+    5'b0_10_1?: begin d_ist = 1'b1; d_pop = 1'b1; end                 // one leaf
+    5'b0_01_?1: begin d_ist = 1'b1; d_pop = 1'b1; d_jfirst = rch; d_jcount = {1'b0, rnum}; end
+    5'b0_11_00: begin d_node_n = near; d_push = 1'b1; end              // both inner
+    5'b0_11_10: begin d_ist = 1'b1; d_node_n = rch; end                // leaf and inner
+    5'b0_11_01: begin d_ist = 1'b1; d_node_n = lch; d_jfirst = rch; d_jcount = {1'b0, rnum}; end
+    5'b0_11_11: begin d_ist = 1'b1; d_pop = 1'b1;                       // both leaves: one job
+                      d_jcount = {1'b0, lnum} + {1'b0, rnum}; end
+    default: begin                                                       // backtrack pass
+        if (!lleaf && !rleaf && near == cur && (left_first ? hr : hl)) begin
+            d_node_n = far;
+        end else if (par == TNI_NULL) begin
+            d_shd = 1'b1;
+            d_act = A_SHD;
+        end else begin
+            d_node_n  = par;
+            d_state_n = state(1'b1);
+            d_cur_n   = node;
+            d_act     = A_BT;
+        end
+    end
+    endcase
+end
+
+endmodule
+
+`resetall

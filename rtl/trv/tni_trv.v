@@ -1,0 +1,524 @@
+// SPDX-License-Identifier: MIT
+`resetall
+`timescale 1ns / 1ps
+`default_nettype none
+
+// Traversal unit (TRV): the machine every architecture shares, around the step
+// module of one architecture (ARCH: tni_step_two, the paper's two-AABB TRV, or
+// tni_step_single, its single-pipeline baseline).  docs/rtl.md draws the split.
+//
+//   FIFO#2 (s_ray) ──┐                              ┌──────── step module ────────┐
+//   FIFO#1 (s_res) ──┼─► A: arbiter ─► node L1 ─►   │ C: node decode, ray-AABB(s) │ ─► D ─┬─► FIFO#0
+//   FIFO#0 ──────────┘   (ray buffer)               │ D: next-state decision      │       ├─► job FIFO ─► m_job (IST)
+//                                                   └─────────────────────────────┘       └─► hit queue ─► m_hit
+//
+// The core holds what does not depend on the architecture: the ray buffer (one
+// slot per ray in flight: the ray, its hit record, short stack, continuation
+// after an IST job), slot allocation, FIFO#0 and FIFO#1 and the arbiter over
+// them (stage A), the short stack's next state and pops (tni_stack_next), the
+// job FIFO and the hit queue, the update from IST results, counters and the
+// step trace.  The step module decodes the node record, tests the boxes and
+// decides the ray's next state at stage D; the core turns its decision into a
+// token for FIFO#0, a job or a finished ray.
+//
+// Every ray in flight owns one slot and exactly one token (tni_bus_tok.vh) that
+// circulates: A, the node L1, the step pipeline, D, and FIFO#0, or the IST and
+// FIFO#1.  FIFO#0 and FIFO#1 hold SLOTS tokens each, so D and the IST can always
+// hand on a token and the loop cannot deadlock.
+//
+// A: in priority order a result back from the IST (update tmax and the hit,
+//    then continue or finish), a new ray into a free slot, a token from FIFO#0.
+// D: the step's decision; a pop (skipping entries beyond tmax) in the same pass
+//    takes the top entry, climbs to the parent when the stack overflowed
+//    before, or finishes the ray.
+module tni_trv #(
+    parameter ARCH        = 0,    // ARCH_TWO (0) or ARCH_SINGLE (1), tni_bus.vh
+    parameter EXP_W       = 8,    // exponent bits
+    parameter MAN_W       = 23,   // fraction bits
+    parameter STACK_DEPTH = 8,    // short-stack entries per ray (>= 1)
+    parameter SLOTS       = 32,   // rays in flight (power of two)
+    parameter DIRECTED    = 1,    // box rounding: 1 directed, 0 RNE
+    parameter BOX_ULPS    = 2,    // box interval widening in ulps
+    parameter BOX_STAGES  = 2,    // ray-AABB pipeline stages
+    parameter STALL_SEED  = 0     // verification: random stalls on FIFO#0/#1 (0 = off)
+) (
+    input  wire                        clk,
+    input  wire                        rst,
+    input  wire [31:0]                 cfg_node_base,  // byte address of the architecture's BVH
+    // new rays (FIFO#2 side)
+    input  wire [RAY_BITS-1:0]         s_ray,
+    input  wire                        s_ray_valid,
+    output wire                        s_ray_ready,
+    // node fetch through the L1 (the token rides along as user bits)
+    output wire [31:0]                 node_req_addr,
+    output wire [TOK_BITS-1:0]         node_req_user,
+    output wire                        node_req_bypass,
+    output wire                        node_req_valid,
+    input  wire                        node_req_ready,
+    input  wire [NODE_BITS-1:0]        node_rsp_data,
+    input  wire [TOK_BITS-1:0]         node_rsp_user,
+    input  wire                        node_rsp_valid,
+    output wire                        node_rsp_ready,
+    // intersection jobs out, results back (into FIFO#1)
+    output wire [JOB_BITS+SW-1:0]      m_job,
+    output wire                        m_job_valid,
+    input  wire                        m_job_ready,
+    input  wire [RES_BITS+SW-1:0]      s_res,
+    input  wire                        s_res_valid,
+    output wire                        s_res_ready,
+    // finished rays
+    output wire [HIT_BITS-1:0]         m_hit,
+    output wire                        m_hit_valid,
+    input  wire                        m_hit_ready,
+    // step trace (observation only, never stalls the unit)
+    output wire [TR_BITS-1:0]          tr_pass,
+    output wire                        tr_pass_valid,
+    output wire [TR_BITS-1:0]          tr_ist,
+    output wire                        tr_ist_valid,
+    // counters (tni_bus.vh CT_*; the ones a TRV does not keep are 0)
+    output wire [N_CNT*32-1:0]         counters
+);
+
+localparam W   = EXP_W + MAN_W + 1;
+localparam SW  = SLOTS > 1 ? $clog2(SLOTS) : 1;
+localparam D   = STACK_DEPTH;
+localparam PW  = $clog2(D + 1);          // stack pointer bits (0..D)
+
+`include "tni_layout.vh"
+`include "tni_bus.vh"
+localparam ST_W      = arch_st_w(ARCH);
+localparam NODE_BITS = arch_node_bits(ARCH);
+`include "tni_bus_tok.vh"
+
+localparam [W-1:0] F_INF = {1'b0, {EXP_W{1'b1}}, {MAN_W{1'b0}}};
+
+// parameter checks: a bad value stops elaboration (every simulator and yosys)
+// with the missing module's name as the message
+generate
+if (ST_W == 0) begin : g_bad_arch
+    tni_trv_ARCH_is_not_an_architecture_of_tni_bus_vh u_error ();
+end
+if (SLOTS < 1 || (SLOTS & (SLOTS - 1)) != 0) begin : g_bad_slots
+    tni_trv_SLOTS_must_be_a_power_of_two u_error ();
+end
+if (STACK_DEPTH < 1 || STACK_DEPTH > 127) begin : g_bad_depth
+    tni_trv_STACK_DEPTH_must_be_1_to_127 u_error ();
+end
+endgenerate
+
+function [TOK_BITS-1:0] tok;
+    input [SW-1:0]   slot;
+    input [31:0]     node;
+    input [ST_W-1:0] state;
+    input [31:0]     cur;
+    begin
+        tok = {TOK_BITS{1'b0}};
+        tok[TK_SLOT +: TK_SLOT_BITS]   = slot;
+        tok[TK_NODE +: TK_NODE_BITS]   = node;
+        tok[TK_STATE +: TK_STATE_BITS] = state;
+        tok[TK_CUR +: TK_CUR_BITS]     = cur;
+    end
+endfunction
+
+function [HIT_BITS-1:0] hit_rec;
+    input [31:0]  id;
+    input         hit;
+    input [31:0]  prim;
+    input [W-1:0] t, u, v;
+    begin
+        hit_rec = {HIT_BITS{1'b0}};
+        hit_rec[HB_ID +: HB_ID_BITS]     = id;
+        hit_rec[HB_HIT +: HB_HIT_BITS]   = hit;
+        hit_rec[HB_PRIM +: HB_PRIM_BITS] = prim;
+        hit_rec[HB_T +: HB_T_BITS]       = t;
+        hit_rec[HB_U +: HB_U_BITS]       = u;
+        hit_rec[HB_V +: HB_V_BITS]       = v;
+    end
+endfunction
+
+function [TR_BITS-1:0] tr_rec;
+    input [31:0] ray;
+    input [2:0]  kind;
+    input [31:0] node;
+    input [7:0]  hits, act;
+    input [31:0] next;
+    input [7:0]  npop;
+    begin
+        tr_rec = {TR_BITS{1'b0}};
+        tr_rec[TB_RAY +: TB_RAY_BITS]   = ray;
+        tr_rec[TB_KIND +: TB_KIND_BITS] = kind;
+        tr_rec[TB_NODE +: TB_NODE_BITS] = node;
+        tr_rec[TB_HITS +: TB_HITS_BITS] = hits;
+        tr_rec[TB_ACT +: TB_ACT_BITS]   = act;
+        tr_rec[TB_NEXT +: TB_NEXT_BITS] = next;
+        tr_rec[TB_NPOP +: TB_NPOP_BITS] = npop;
+    end
+endfunction
+
+// ---------------------------------------------------------------- ray buffer
+reg [31:0]     rb_id    [0:SLOTS-1];
+reg            rb_any   [0:SLOTS-1];
+reg            rb_ok    [0:SLOTS-1];
+reg [5:0]      rb_k     [0:SLOTS-1];
+reg [3*W-1:0]  rb_org   [0:SLOTS-1];
+reg [3*W-1:0]  rb_dir   [0:SLOTS-1];
+reg [3*W-1:0]  rb_inv   [0:SLOTS-1];
+reg [3*W-1:0]  rb_shear [0:SLOTS-1];
+reg [W-1:0]    rb_tmin  [0:SLOTS-1];
+reg [W-1:0]    rb_tmax  [0:SLOTS-1];
+reg            rb_hit   [0:SLOTS-1];
+reg [31:0]     rb_prim  [0:SLOTS-1];
+reg [W-1:0]    rb_t     [0:SLOTS-1];
+reg [W-1:0]    rb_u     [0:SLOTS-1];
+reg [W-1:0]    rb_v     [0:SLOTS-1];
+reg [32*D-1:0] rb_sn    [0:SLOTS-1];   // stack nodes, entry 0 the oldest
+reg [W*D-1:0]  rb_se    [0:SLOTS-1];   // stack entry distances
+reg [PW-1:0]   rb_sp    [0:SLOTS-1];
+reg            rb_ovf   [0:SLOTS-1];
+reg [31:0]     rb_cnode [0:SLOTS-1];   // continuation after the IST job
+reg [ST_W-1:0] rb_cst   [0:SLOTS-1];
+reg [31:0]     rb_ccur  [0:SLOTS-1];
+reg            rb_cshd  [0:SLOTS-1];
+reg [31:0]     rb_jfirst[0:SLOTS-1];
+reg [16:0]     rb_jcount[0:SLOTS-1];
+reg [SLOTS-1:0] busy;
+
+// lowest free slot
+reg [SW-1:0] free_slot;
+reg          have_free;
+integer      fs;
+always @* begin
+    free_slot = {SW{1'b0}};
+    have_free = 1'b0;
+    for (fs = SLOTS - 1; fs >= 0; fs = fs - 1)
+        if (!busy[fs]) begin
+            free_slot = fs[SW-1:0];
+            have_free = 1'b1;
+        end
+end
+
+wire new_ok;
+tni_ray_valid_c #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_valid (
+    .org(s_ray[RB_ORG +: RB_ORG_BITS]), .dir(s_ray[RB_DIR +: RB_DIR_BITS]),
+    .tmin(s_ray[RB_TMIN +: RB_TMIN_BITS]), .tmax(s_ray[RB_TMAX +: RB_TMAX_BITS]), .ok(new_ok));
+
+// ------------------------------------------------------- FIFO#0 and FIFO#1
+wire [TOK_BITS-1:0] f0_in, f0_out;
+wire             f0_in_valid, f0_ready, f0_valid, f0_pop;
+wire [RES_BITS+SW-1:0] f1_out;
+wire             f1_valid, f1_pop;
+/* verilator lint_off UNUSEDSIGNAL */
+wire [SW:0]      f0_count, f1_count;
+/* verilator lint_on UNUSEDSIGNAL */
+
+tni_fifo #(.WIDTH(TOK_BITS), .DEPTH(SLOTS < 2 ? 2 : SLOTS), .STALL_SEED(STALL_SEED)) u_fifo0 (
+    .clk(clk), .rst(rst), .s_data(f0_in), .s_valid(f0_in_valid), .s_ready(f0_ready),
+    .m_data(f0_out), .m_valid(f0_valid), .m_ready(f0_pop), .count(f0_count));
+tni_fifo #(.WIDTH(RES_BITS + SW), .DEPTH(SLOTS < 2 ? 2 : SLOTS),
+           .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 1)) u_fifo1 (
+    .clk(clk), .rst(rst), .s_data(s_res), .s_valid(s_res_valid), .s_ready(s_res_ready),
+    .m_data(f1_out), .m_valid(f1_valid), .m_ready(f1_pop), .count(f1_count));
+
+// ---------------------------------------------------------------- stage A
+wire [SW-1:0] a1_slot  = f1_out[RES_BITS +: SW];
+wire          a1_found = f1_out[XB_FOUND];
+wire [31:0]   a1_prim  = f1_out[XB_PRIM +: XB_PRIM_BITS];
+wire [W-1:0]  a1_t     = f1_out[XB_T +: XB_T_BITS];
+wire [W-1:0]  a1_u     = f1_out[XB_U +: XB_U_BITS];
+wire [W-1:0]  a1_v     = f1_out[XB_V +: XB_V_BITS];
+wire          a1_shd   = (a1_found && rb_any[a1_slot]) || rb_cshd[a1_slot];
+
+wire hit_q_ready;
+wire d_hit_req;                         // D sends a finished ray this cycle
+wire a1_wants_pipe = f1_valid && !a1_shd;
+wire a1_shd_go     = f1_valid && a1_shd && !d_hit_req && hit_q_ready;
+// A new ray goes before FIFO#0 while a slot is free: the buffer then stays full
+// and the rays in flight hide the memory and IST latency.  FIFO#0 is never
+// starved for long: every new ray takes a slot.
+wire sel_r1  = a1_wants_pipe;
+wire sel_new = !sel_r1 && s_ray_valid && have_free;
+wire sel_r0  = !sel_r1 && !sel_new && f0_valid;
+
+assign s_ray_ready    = !a1_wants_pipe && have_free && node_req_ready;
+assign node_req_valid = sel_r1 || sel_r0 || sel_new;
+assign f1_pop         = (sel_r1 && node_req_ready) || a1_shd_go;
+assign f0_pop         = sel_r0 && node_req_ready;
+wire   new_fire       = sel_new && node_req_ready;
+
+wire [TOK_BITS-1:0] tok_r1  = tok(a1_slot, rb_cnode[a1_slot], rb_cst[a1_slot], rb_ccur[a1_slot]);
+wire [TOK_BITS-1:0] tok_new = tok(free_slot, 32'd0, {ST_W{1'b0}}, TNI_NULL);
+wire [TOK_BITS-1:0] tok_a   = sel_r1 ? tok_r1 : sel_r0 ? f0_out : tok_new;
+assign node_req_user = tok_a;
+
+// IST step trace; r_bt: the step says whether the continuation is a backtrack pass
+wire        r_bt;
+wire [16:0] a1_cnt = rb_jcount[a1_slot];
+wire [7:0]  a1_act = (a1_shd ? A_SHD : 8'd0) | (a1_found ? A_HIT : 8'd0)
+                   | ((r_bt && !a1_shd) ? A_BT : 8'd0);
+assign tr_ist_valid = f1_pop;
+assign tr_ist = tr_rec(rb_id[a1_slot], K_IST, rb_jfirst[a1_slot],
+                       (a1_cnt > 17'd127) ? 8'd127 : a1_cnt[7:0], a1_act,
+                       a1_shd ? TNI_NULL : rb_cnode[a1_slot], 8'd0);
+
+// ------------------------------------------------ stages C and D: the step
+wire [SW-1:0] c_slot = node_rsp_user[TK_SLOT +: TK_SLOT_BITS];
+
+/* verilator lint_off UNUSEDSIGNAL */   // D reads the token's slot and node
+wire [TOK_BITS-1:0] d_tok;
+/* verilator lint_on UNUSEDSIGNAL */
+wire                d_valid, d_ready;
+wire [31:0]         s_node, s_cur, s_jfirst, s_push_node, s_pop_par, s_next;
+wire [ST_W-1:0]     s_state, s_bt_state;
+wire [16:0]         s_jcount;
+wire                s_ist, s_shd, s_push, s_pop;
+wire [W-1:0]        s_push_entry;
+wire [7:0]          s_act, s_hits;
+wire [2:0]          s_kind;
+wire [N_CNT-1:0]    s_cnt;
+reg                 pop_bt;
+
+wire [SW-1:0] d_slot = d_tok[TK_SLOT +: TK_SLOT_BITS];
+wire [31:0]   d_node = d_tok[TK_NODE +: TK_NODE_BITS];
+wire [W-1:0]  d_tmax = rb_tmax[d_slot];
+wire          d_ovf  = rb_ovf[d_slot];
+wire          d_fire = d_valid && d_ready;
+
+generate
+if (ARCH == ARCH_SINGLE) begin : g_step
+    tni_step_single #(.EXP_W(EXP_W), .MAN_W(MAN_W), .SLOTS(SLOTS), .DIRECTED(DIRECTED),
+                      .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES)) u_step (
+        .clk(clk), .rst(rst), .cfg_node_base(cfg_node_base),
+        .a_tok(tok_a), .a_addr(node_req_addr), .a_bypass(node_req_bypass),
+        .new_fire(new_fire), .new_slot(free_slot),
+        .c_data(node_rsp_data), .c_tok(node_rsp_user), .c_valid(node_rsp_valid),
+        .c_ready(node_rsp_ready),
+        .c_org(rb_org[c_slot]), .c_inv(rb_inv[c_slot]), .c_tmin(rb_tmin[c_slot]),
+        .c_tmax(rb_tmax[c_slot]),
+        .d_tok(d_tok), .d_valid(d_valid), .d_ready(d_ready), .d_ok(rb_ok[d_slot]),
+        .d_pop_bt(pop_bt),
+        .d_node_n(s_node), .d_state_n(s_state), .d_cur_n(s_cur), .d_ist(s_ist),
+        .d_jfirst(s_jfirst), .d_jcount(s_jcount), .d_shd(s_shd), .d_act(s_act),
+        .d_push(s_push), .d_push_node(s_push_node), .d_push_entry(s_push_entry),
+        .d_pop(s_pop), .d_pop_par(s_pop_par), .d_bt_state(s_bt_state),
+        .d_kind(s_kind), .d_hits(s_hits), .d_next(s_next), .d_cnt(s_cnt),
+        .r_state(rb_cst[a1_slot]), .r_bt(r_bt));
+end else begin : g_step
+    tni_step_two #(.EXP_W(EXP_W), .MAN_W(MAN_W), .SLOTS(SLOTS), .DIRECTED(DIRECTED),
+                   .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES)) u_step (
+        .clk(clk), .rst(rst), .cfg_node_base(cfg_node_base),
+        .a_tok(tok_a), .a_addr(node_req_addr), .a_bypass(node_req_bypass),
+        .new_fire(new_fire), .new_slot(free_slot),
+        .c_data(node_rsp_data), .c_tok(node_rsp_user), .c_valid(node_rsp_valid),
+        .c_ready(node_rsp_ready),
+        .c_org(rb_org[c_slot]), .c_inv(rb_inv[c_slot]), .c_tmin(rb_tmin[c_slot]),
+        .c_tmax(rb_tmax[c_slot]),
+        .d_tok(d_tok), .d_valid(d_valid), .d_ready(d_ready), .d_ok(rb_ok[d_slot]),
+        .d_pop_bt(pop_bt),
+        .d_node_n(s_node), .d_state_n(s_state), .d_cur_n(s_cur), .d_ist(s_ist),
+        .d_jfirst(s_jfirst), .d_jcount(s_jcount), .d_shd(s_shd), .d_act(s_act),
+        .d_push(s_push), .d_push_node(s_push_node), .d_push_entry(s_push_entry),
+        .d_pop(s_pop), .d_pop_par(s_pop_par), .d_bt_state(s_bt_state),
+        .d_kind(s_kind), .d_hits(s_hits), .d_next(s_next), .d_cnt(s_cnt),
+        .r_state(rb_cst[a1_slot]), .r_bt(r_bt));
+end
+endgenerate
+
+// ------------------------------------------------ stage D: the short stack
+wire            st_found, st_full;
+wire [31:0]     st_node;
+wire [7:0]      st_npop;
+wire [32*D-1:0] n_sn;
+wire [W*D-1:0]  n_se;
+wire [PW-1:0]   n_sp;
+wire            n_ovf;
+tni_stack_next #(.EXP_W(EXP_W), .MAN_W(MAN_W), .DEPTH(D)) u_stack (
+    .sn(rb_sn[d_slot]), .se(rb_se[d_slot]), .sp(rb_sp[d_slot]), .ovf(d_ovf), .tmax(d_tmax),
+    .push(s_push), .push_node(s_push_node), .push_entry(s_push_entry), .pop(s_pop),
+    .found(st_found), .node(st_node), .npop(st_npop), .full(st_full),
+    .n_sn(n_sn), .n_se(n_se), .n_sp(n_sp), .n_ovf(n_ovf));
+
+// the step's decision, completed by its pop:
+//   entry found         visit it (state 0: a first visit)
+//   none, overflowed    climb to the step's parent in its backtrack state
+//   none                the ray is done
+reg [31:0]     n_node, n_cur, n_next;
+reg [ST_W-1:0] n_state;
+reg            shd;
+reg [7:0]      act, npop;
+always @* begin
+    n_node  = s_node;
+    n_state = s_state;
+    n_cur   = s_cur;
+    n_next  = s_next;
+    shd     = s_shd;
+    act     = s_act;
+    npop    = 8'd0;
+    pop_bt  = 1'b0;
+    if (s_push)
+        act = act | A_PUSH | (st_full ? A_DROP : 8'd0);
+    if (s_pop) begin
+        act  = act | A_POP;
+        npop = st_npop;
+        if (st_found) begin
+            n_node  = st_node;
+            n_state = {ST_W{1'b0}};
+            n_cur   = TNI_NULL;
+            n_next  = st_node;
+        end else if (d_ovf && s_pop_par != TNI_NULL) begin
+            n_node  = s_pop_par;
+            n_state = s_bt_state;
+            n_cur   = d_node;
+            n_next  = s_pop_par;
+            act     = act | A_BT;
+            pop_bt  = 1'b1;
+        end else begin
+            shd    = 1'b1;
+            act    = act | A_SHD;
+            n_next = TNI_NULL;
+        end
+    end
+    if (s_ist) act = act | A_IST;
+end
+
+wire d_to_hit = shd && !s_ist;
+assign d_hit_req  = d_valid && d_to_hit;
+assign d_ready    = s_ist ? job_q_ready : d_to_hit ? hit_q_ready : f0_ready;
+
+assign f0_in       = tok(d_slot, n_node, n_state, n_cur);
+assign f0_in_valid = d_valid && !s_ist && !d_to_hit;
+
+assign tr_pass_valid = d_fire;
+assign tr_pass = tr_rec(rb_id[d_slot], s_kind, d_node, s_hits, act, n_next, npop);
+
+// jobs wait in a FIFO of SLOTS entries: D never stalls on a busy IST, so rays
+// that do not need it keep traversing
+reg [JOB_BITS-1:0] job_d;
+always @* begin
+    job_d = {JOB_BITS{1'b0}};
+    job_d[JB_RAY + JR_ORG +: JR_ORG_BITS]     = rb_org[d_slot];
+    job_d[JB_RAY + JR_DIR +: JR_DIR_BITS]     = rb_dir[d_slot];
+    job_d[JB_RAY + JR_K +: JR_K_BITS]         = rb_k[d_slot];
+    job_d[JB_RAY + JR_SHEAR +: JR_SHEAR_BITS] = rb_shear[d_slot];
+    job_d[JB_RAY + JR_TMIN +: JR_TMIN_BITS]   = rb_tmin[d_slot];
+    job_d[JB_RAY + JR_TMAX +: JR_TMAX_BITS]   = d_tmax;
+    job_d[JB_RAY + JR_HAS +: JR_HAS_BITS]     = rb_hit[d_slot];
+    job_d[JB_RAY + JR_ANY +: JR_ANY_BITS]     = rb_any[d_slot];
+    job_d[JB_LIST + JL_FIRST +: JL_FIRST_BITS] = s_jfirst;
+    job_d[JB_LIST + JL_COUNT +: JL_COUNT_BITS] = s_jcount;
+end
+wire job_q_ready;
+/* verilator lint_off UNUSEDSIGNAL */
+wire [SW:0] job_q_count;
+/* verilator lint_on UNUSEDSIGNAL */
+tni_fifo #(.WIDTH(JOB_BITS + SW), .DEPTH(SLOTS < 2 ? 2 : SLOTS)) u_jobq (
+    .clk(clk), .rst(rst), .s_data({d_slot, job_d}), .s_valid(d_valid && s_ist),
+    .s_ready(job_q_ready),
+    .m_data(m_job), .m_valid(m_job_valid), .m_ready(m_job_ready), .count(job_q_count));
+
+// ------------------------------------------------------------ hit output
+wire [HIT_BITS-1:0] hit_d = hit_rec(rb_id[d_slot], rb_hit[d_slot], rb_prim[d_slot],
+                                    rb_t[d_slot], rb_u[d_slot], rb_v[d_slot]);
+wire [HIT_BITS-1:0] hit_a = a1_found ? hit_rec(rb_id[a1_slot], 1'b1, a1_prim, a1_t, a1_u, a1_v)
+                                     : hit_rec(rb_id[a1_slot], rb_hit[a1_slot], rb_prim[a1_slot],
+                                               rb_t[a1_slot], rb_u[a1_slot], rb_v[a1_slot]);
+/* verilator lint_off UNUSEDSIGNAL */
+wire [2:0] hit_q_count;
+/* verilator lint_on UNUSEDSIGNAL */
+tni_fifo #(.WIDTH(HIT_BITS), .DEPTH(4)) u_hitq (
+    .clk(clk), .rst(rst),
+    .s_data(d_hit_req ? hit_d : hit_a), .s_valid((d_hit_req && d_fire) || a1_shd_go),
+    .s_ready(hit_q_ready),
+    .m_data(m_hit), .m_valid(m_hit_valid), .m_ready(m_hit_ready), .count(hit_q_count));
+
+// ------------------------------------------------------------ state update
+wire d_free = d_fire && d_to_hit;
+wire a_free = a1_shd_go;
+
+always @(posedge clk) begin
+    if (new_fire) begin
+        rb_id[free_slot]    <= s_ray[RB_ID +: RB_ID_BITS];
+        rb_any[free_slot]   <= s_ray[RB_ANY];
+        rb_ok[free_slot]    <= new_ok;
+        rb_k[free_slot]     <= s_ray[RB_K +: RB_K_BITS];
+        rb_org[free_slot]   <= s_ray[RB_ORG +: RB_ORG_BITS];
+        rb_dir[free_slot]   <= s_ray[RB_DIR +: RB_DIR_BITS];
+        rb_inv[free_slot]   <= s_ray[RB_INV +: RB_INV_BITS];
+        rb_shear[free_slot] <= s_ray[RB_SHEAR +: RB_SHEAR_BITS];
+        rb_tmin[free_slot]  <= s_ray[RB_TMIN +: RB_TMIN_BITS];
+        rb_tmax[free_slot]  <= s_ray[RB_TMAX +: RB_TMAX_BITS];
+        rb_hit[free_slot]   <= 1'b0;
+        rb_prim[free_slot]  <= TNI_NULL;
+        rb_t[free_slot]     <= F_INF;
+        rb_u[free_slot]     <= {W{1'b0}};
+        rb_v[free_slot]     <= {W{1'b0}};
+        rb_sp[free_slot]    <= {PW{1'b0}};
+        rb_ovf[free_slot]   <= 1'b0;
+    end
+    // a result back from the IST
+    if (f1_pop && a1_found) begin
+        rb_hit[a1_slot]  <= 1'b1;
+        rb_prim[a1_slot] <= a1_prim;
+        rb_t[a1_slot]    <= a1_t;
+        rb_u[a1_slot]    <= a1_u;
+        rb_v[a1_slot]    <= a1_v;
+        if (!rb_any[a1_slot])
+            rb_tmax[a1_slot] <= a1_t;
+    end
+    if (d_fire) begin
+        rb_sn[d_slot]  <= n_sn;
+        rb_se[d_slot]  <= n_se;
+        rb_sp[d_slot]  <= n_sp;
+        rb_ovf[d_slot] <= n_ovf;
+        if (s_ist) begin
+            rb_cnode[d_slot]  <= n_node;
+            rb_cst[d_slot]    <= n_state;
+            rb_ccur[d_slot]   <= n_cur;
+            rb_cshd[d_slot]   <= shd;
+            rb_jfirst[d_slot] <= s_jfirst;
+            rb_jcount[d_slot] <= s_jcount;
+        end
+    end
+    // slots: taken by a new ray, given back when a ray leaves
+    if (new_fire) busy[free_slot] <= 1'b1;
+    if (d_free)   busy[d_slot]    <= 1'b0;
+    if (a_free)   busy[a1_slot]   <= 1'b0;
+    if (rst)
+        busy <= {SLOTS{1'b0}};
+end
+
+// ------------------------------------------------------------ counters
+// per pass: the step's own (s_cnt) and the stack's and jobs'; per ray leaving
+/* verilator lint_off UNUSEDSIGNAL */   // only the KEEP entries count
+reg [N_CNT-1:0] inc_d;
+/* verilator lint_on UNUSEDSIGNAL */
+always @* begin
+    inc_d = s_cnt;
+    inc_d[CT_PUSHES]      = s_push;
+    inc_d[CT_POPS]        = s_pop && st_found;
+    inc_d[CT_STACK_DROPS] = s_push && st_full;
+    inc_d[CT_IST_JOBS]    = s_ist;
+end
+localparam [N_CNT-1:0] KEEP = arch_counters(ARCH);
+genvar ci;
+generate
+for (ci = 0; ci < N_CNT; ci = ci + 1) begin : g_cnt
+    if (KEEP[ci]) begin : g_keep
+        wire [1:0] add = ci == CT_RAYS_DONE ? {1'b0, d_free} + {1'b0, a_free}
+                       : ci == CT_RAYS_OVERFLOWED ? {1'b0, d_free && n_ovf}
+                                                    + {1'b0, a_free && rb_ovf[a1_slot]}
+                       : {1'b0, d_fire && inc_d[ci]};
+        reg [31:0] c;
+        always @(posedge clk) begin
+            c <= c + {30'd0, add};
+            if (rst) c <= 32'd0;
+        end
+        assign counters[ci*32 +: 32] = c;
+    end else begin : g_zero
+        assign counters[ci*32 +: 32] = 32'd0;
+    end
+end
+endgenerate
+
+endmodule
+
+`resetall
