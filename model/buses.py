@@ -299,10 +299,14 @@ def _constants() -> list[str]:
 
 
 def _arch_functions() -> list[str]:
-    """Constant functions of ARCH: token state bits, node record bits, counters kept."""
+    """Constant functions of ARCH: token state bits, node record bits, counters kept
+    (an unknown ARCH gets the first architecture's, so that elaboration reaches the
+    arch_ok check and stops there with its name)."""
+    first = next(iter(ARCHS.values()))
+
     def fn(name, width, doc, value):
         out = [f"// {doc}", f"function {width} {name};", "    input integer arch;", "    begin",
-               f"        {name} = 0;"]
+               f"        {name} = {value(first)};"]
         for k, a in ARCHS.items():
             out.append(f"        if (arch == ARCH_{k.upper()}) {name} = {value(a)};")
         return out + ["    end", "endfunction"]
@@ -311,7 +315,11 @@ def _arch_functions() -> list[str]:
         names = set(CORE_COUNTERS) | set(a.counters)
         return f"{len(COUNTERS)}'b" + "".join("1" if n in names else "0"
                                               for n in reversed(COUNTER_NAMES))
-    return (fn("arch_st_w", "integer", "token state bits (the architecture's S<n> bus)",
+    return (fn("arch_ok", "integer", "1 for a known architecture", lambda a: 1)[:4]
+            + ["        arch_ok = 0;"]
+            + [f"        if (arch == ARCH_{k.upper()}) arch_ok = 1;" for k in ARCHS]
+            + ["    end", "endfunction"]
+            + fn("arch_st_w", "integer", "token state bits (the architecture's S<n> bus)",
                lambda a: f"{a.state.name}_BITS")
             + fn("arch_node_bits", "integer", "node record bits",
                  lambda a: f"32 * TNI_{a.node.name.upper()}_WORDS")

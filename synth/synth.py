@@ -35,13 +35,13 @@ LIB = ROOT / "synth" / "cells.lib"
 OUT = ROOT / "sim_build" / "synth"
 FF_NAND2 = 4.5  # NAND2-eq of one D flip-flop, for the totals
 
-GEOM = ["tni_fpc_add", "tni_fpc_mul", "tni_fpc_rcp", "tni_fpc_sel", "tni_fpc_le", "tni_fpc_key",
+GEOM = ["tni_fpc_add", "tni_fpc_mul", "tni_fpc_round", "tni_fpc_rcp", "tni_fpc_sel", "tni_fpc_le", "tni_fpc_key",
         "tni_fpc_step", "tni_fpc_vec", "tni_pipe", "tni_skid"]
 
 # unit -> (modules to read, extra parameters)
 UNITS = {
-    "tni_fp_add": (["tni_fp_add", "tni_fpc_add", "tni_pipe", "tni_skid"], {}),
-    "tni_fp_mul": (["tni_fp_mul", "tni_fpc_mul", "tni_pipe", "tni_skid"], {}),
+    "tni_fp_add": (["tni_fp_add", "tni_fpc_add", "tni_fpc_round", "tni_pipe", "tni_skid"], {}),
+    "tni_fp_mul": (["tni_fp_mul", "tni_fpc_mul", "tni_fpc_round", "tni_pipe", "tni_skid"], {}),
     "tni_fp_rcp": (["tni_fp_rcp", "tni_fpc_rcp", "tni_pipe", "tni_skid"], {}),
     "tni_fp_minmax": (["tni_fp_minmax", "tni_fpc_cmp", "tni_fpc_key", "tni_pipe", "tni_skid"], {}),
     "tni_ray_aabb2": (["tni_ray_aabb2", "tni_ray_box_c", *GEOM], {}),

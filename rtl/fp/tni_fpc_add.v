@@ -4,7 +4,7 @@
 `default_nettype none
 
 // Floating-point add/subtract, combinational.  y = a + (sub ? -b : b), rounded by
-// rm (0 RNE, 1 RTZ, 2 RDN, 3 RUP).  FTZ/DAZ with tininess after rounding,
+// rm (tni_bus.vh RM_*) in tni_fpc_round.  FTZ/DAZ with tininess after rounding,
 // canonical NaN; the rules of docs/numerics.md, bit-exact with model/fp.py.
 // Alignment keeps guard, round and sticky bits (enough for every mode).
 module tni_fpc_add #(
@@ -62,11 +62,15 @@ wire [EXP_W-1:0] d    = el - es;
 reg [SX-2:0]    big, small_full, small_sh, shmask;
 reg             sticky;
 reg [SX-1:0]    sum, norm;
-reg [P:0]       kept_r;
 reg [P-1:0]     kept;
-reg             rbit, sbit, inc, eff_sub;
+reg             rbit, sbit, eff_sub;
 reg signed [EW-1:0] e_res;
 reg [7:0]       lz;
+
+wire [P:0] kept_r;
+wire       ovf_max, neg_zero;
+tni_fpc_round #(.P(P)) u_round (.rm(rm), .sign(sl), .kept(kept), .rbit(rbit), .sbit(sbit),
+                                .rounded(kept_r), .ovf_max(ovf_max), .neg_zero(neg_zero));
 
 always @* begin
     eff_sub    = sl ^ ss;
@@ -81,13 +85,6 @@ always @* begin
     kept       = norm[SX-1:4];
     rbit       = norm[3];
     sbit       = |norm[2:0];
-    case (rm)
-        2'd0:    inc = rbit && (sbit || kept[0]);
-        2'd2:    inc = sl && (rbit || sbit);
-        2'd3:    inc = !sl && (rbit || sbit);
-        default: inc = 1'b0;
-    endcase
-    kept_r = {1'b0, kept} + inc;
     e_res  = $signed({{(EW-EXP_W){1'b0}}, el}) - $signed({{(EW-8){1'b0}}, lz})
              + $signed({{(EW-1){1'b0}}, kept_r[P]}) + 16'sd1;
 
@@ -99,18 +96,18 @@ always @* begin
         y = {sb, {EXP_W{1'b1}}, {MAN_W{1'b0}}};
     end else if (a_zero && b_zero) begin
         // (-0)+(-0) = -0; in RDN any zero sum with a -0 is -0
-        y = {(rm == 2'd2) ? (sa | sb) : (sa & sb), {(W-1){1'b0}}};
+        y = {neg_zero ? (sa | sb) : (sa & sb), {(W-1){1'b0}}};
     end else if (a_zero) begin
         y = {sb, eb, fb};
     end else if (b_zero) begin
         y = {sa, ea, fa};
     end else if (sum == 0) begin
-        y = {rm == 2'd2, {(W-1){1'b0}}};        // exact cancellation
+        y = {neg_zero, {(W-1){1'b0}}};          // exact cancellation
     end else if (e_res <= 0) begin
         y = {sl, {(W-1){1'b0}}};                // FTZ after rounding
     end else if (e_res >= EMAX) begin
         // overflow: inf, or the largest finite value when rounding toward zero
-        if (rm == 2'd1 || (rm == 2'd2 && !sl) || (rm == 2'd3 && sl))
+        if (ovf_max)
             y = {sl, {(EXP_W-1){1'b1}}, 1'b0, {MAN_W{1'b1}}};
         else
             y = {sl, {EXP_W{1'b1}}, {MAN_W{1'b0}}};

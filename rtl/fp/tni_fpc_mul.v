@@ -3,8 +3,8 @@
 `timescale 1ns / 1ps
 `default_nettype none
 
-// Floating-point multiply, combinational, rounded by rm (0 RNE, 1 RTZ, 2 RDN,
-// 3 RUP); FTZ/DAZ with tininess after rounding; canonical NaN.  Bit-exact with
+// Floating-point multiply, combinational, rounded by rm (tni_bus.vh RM_*) in
+// tni_fpc_round; FTZ/DAZ with tininess after rounding; canonical NaN.  Bit-exact with
 // model/fp.py mul().
 module tni_fpc_mul #(
     parameter EXP_W = 8,   // exponent bits
@@ -41,9 +41,16 @@ wire b_nan  = eb == EMAX && fb != 0;
 reg [2*P-1:0]  prod;
 reg [2*P+1:0]  norm;     // product with two spare low bits (P >= 2 safe)
 reg [P-1:0]    kept;
-reg [P:0]      kept_r;
-reg            rbit, sbit, inc;
+reg            rbit, sbit;
 reg signed [EW-1:0] e_res;
+
+wire [P:0] kept_r;
+wire       ovf_max;
+/* verilator lint_off UNUSEDSIGNAL */
+wire       unused_neg_zero;   // a product of nonzero numbers is never an exact zero
+/* verilator lint_on UNUSEDSIGNAL */
+tni_fpc_round #(.P(P)) u_round (.rm(rm), .sign(sy), .kept(kept), .rbit(rbit), .sbit(sbit),
+                                .rounded(kept_r), .ovf_max(ovf_max), .neg_zero(unused_neg_zero));
 
 always @* begin
     prod = {1'b1, fa} * {1'b1, fb};
@@ -51,13 +58,6 @@ always @* begin
     kept = norm[2*P+1:P+2];
     rbit = norm[P+1];
     sbit = |norm[P:0];
-    case (rm)
-        2'd0:    inc = rbit && (sbit || kept[0]);
-        2'd2:    inc = sy && (rbit || sbit);
-        2'd3:    inc = !sy && (rbit || sbit);
-        default: inc = 1'b0;
-    endcase
-    kept_r = {1'b0, kept} + inc;
     e_res  = $signed({{(EW-EXP_W){1'b0}}, ea}) + $signed({{(EW-EXP_W){1'b0}}, eb}) - BIAS
              + prod[2*P-1] + kept_r[P];
 
@@ -70,7 +70,7 @@ always @* begin
     end else if (e_res <= 0) begin
         y = {sy, {(W-1){1'b0}}};
     end else if (e_res >= EMAX) begin
-        if (rm == 2'd1 || (rm == 2'd2 && !sy) || (rm == 2'd3 && sy))
+        if (ovf_max)
             y = {sy, {(EXP_W-1){1'b1}}, 1'b0, {MAN_W{1'b1}}};
         else
             y = {sy, {EXP_W{1'b1}}, {MAN_W{1'b0}}};

@@ -17,6 +17,8 @@ module tni_fpc_vec #(
 );
 
 localparam W = EXP_W + MAN_W + 1;
+`include "tni_layout.vh"
+`include "tni_bus.vh"   // RM_* rounding modes
 
 wire [W-1:0] ax = a[0 +: W], ay = a[W +: W], az = a[2*W +: W];
 wire [W-1:0] bx = b[0 +: W], by = b[W +: W], bz = b[2*W +: W];
@@ -24,30 +26,30 @@ wire [W-1:0] bx = b[0 +: W], by = b[W +: W], bz = b[2*W +: W];
 generate
 if (OP == 0) begin : g_sub
     wire [W-1:0] x, yy, z;
-    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_x (.a(ax), .b(bx), .sub(1'b1), .rm(2'd0), .y(x));
-    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_y (.a(ay), .b(by), .sub(1'b1), .rm(2'd0), .y(yy));
-    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_z (.a(az), .b(bz), .sub(1'b1), .rm(2'd0), .y(z));
+    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_x (.a(ax), .b(bx), .sub(1'b1), .rm(RM_RNE), .y(x));
+    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_y (.a(ay), .b(by), .sub(1'b1), .rm(RM_RNE), .y(yy));
+    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_z (.a(az), .b(bz), .sub(1'b1), .rm(RM_RNE), .y(z));
     assign y = {z, yy, x};
 end else if (OP == 1) begin : g_cross
     // x = ay*bz - az*by, y = az*bx - ax*bz, z = ax*by - ay*bx
     wire [W-1:0] p0, p1, p2, p3, p4, p5, x, yy, z;
-    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_p0 (.a(ay), .b(bz), .rm(2'd0), .y(p0));
-    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_p1 (.a(az), .b(by), .rm(2'd0), .y(p1));
-    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_p2 (.a(az), .b(bx), .rm(2'd0), .y(p2));
-    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_p3 (.a(ax), .b(bz), .rm(2'd0), .y(p3));
-    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_p4 (.a(ax), .b(by), .rm(2'd0), .y(p4));
-    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_p5 (.a(ay), .b(bx), .rm(2'd0), .y(p5));
-    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_x (.a(p0), .b(p1), .sub(1'b1), .rm(2'd0), .y(x));
-    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_y (.a(p2), .b(p3), .sub(1'b1), .rm(2'd0), .y(yy));
-    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_z (.a(p4), .b(p5), .sub(1'b1), .rm(2'd0), .y(z));
+    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_p0 (.a(ay), .b(bz), .rm(RM_RNE), .y(p0));
+    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_p1 (.a(az), .b(by), .rm(RM_RNE), .y(p1));
+    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_p2 (.a(az), .b(bx), .rm(RM_RNE), .y(p2));
+    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_p3 (.a(ax), .b(bz), .rm(RM_RNE), .y(p3));
+    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_p4 (.a(ax), .b(by), .rm(RM_RNE), .y(p4));
+    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_p5 (.a(ay), .b(bx), .rm(RM_RNE), .y(p5));
+    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_x (.a(p0), .b(p1), .sub(1'b1), .rm(RM_RNE), .y(x));
+    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_y (.a(p2), .b(p3), .sub(1'b1), .rm(RM_RNE), .y(yy));
+    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_z (.a(p4), .b(p5), .sub(1'b1), .rm(RM_RNE), .y(z));
     assign y = {z, yy, x};
 end else begin : g_dot
     wire [W-1:0] px, py, pz, sxy, d;
-    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_px (.a(ax), .b(bx), .rm(2'd0), .y(px));
-    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_py (.a(ay), .b(by), .rm(2'd0), .y(py));
-    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_pz (.a(az), .b(bz), .rm(2'd0), .y(pz));
-    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_s0 (.a(px), .b(py), .sub(1'b0), .rm(2'd0), .y(sxy));
-    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_s1 (.a(sxy), .b(pz), .sub(1'b0), .rm(2'd0), .y(d));
+    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_px (.a(ax), .b(bx), .rm(RM_RNE), .y(px));
+    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_py (.a(ay), .b(by), .rm(RM_RNE), .y(py));
+    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_pz (.a(az), .b(bz), .rm(RM_RNE), .y(pz));
+    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_s0 (.a(px), .b(py), .sub(1'b0), .rm(RM_RNE), .y(sxy));
+    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_s1 (.a(sxy), .b(pz), .sub(1'b0), .rm(RM_RNE), .y(d));
     assign y = {{(2*W){1'b0}}, d};
 end
 endgenerate

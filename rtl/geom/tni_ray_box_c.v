@@ -26,8 +26,10 @@ module tni_ray_box_c #(
 );
 
 localparam W = EXP_W + MAN_W + 1;
-localparam [1:0] RM_NEAR = DIRECTED ? 2'd2 : 2'd0;  // RDN
-localparam [1:0] RM_FAR  = DIRECTED ? 2'd3 : 2'd0;  // RUP
+`include "tni_layout.vh"
+`include "tni_bus.vh"   // RM_* rounding modes
+localparam [1:0] RM_NEAR = DIRECTED ? RM_RDN : RM_RNE;
+localparam [1:0] RM_FAR  = DIRECTED ? RM_RUP : RM_RNE;
 
 wire [W-1:0] t_near [0:2];
 wire [W-1:0] t_far  [0:2];

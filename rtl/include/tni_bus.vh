@@ -171,11 +171,20 @@ localparam integer CT_POST_PASSES = 16;  // single pipeline only
 localparam integer N_CNT = 17;
 /* verilator lint_on UNUSEDPARAM */
 /* verilator lint_off VARHIDDEN */
+// 1 for a known architecture
+function integer arch_ok;
+    input integer arch;
+    begin
+        arch_ok = 0;
+        if (arch == ARCH_TWO) arch_ok = 1;
+        if (arch == ARCH_SINGLE) arch_ok = 1;
+    end
+endfunction
 // token state bits (the architecture's S<n> bus)
 function integer arch_st_w;
     input integer arch;
     begin
-        arch_st_w = 0;
+        arch_st_w = S2_BITS;
         if (arch == ARCH_TWO) arch_st_w = S2_BITS;
         if (arch == ARCH_SINGLE) arch_st_w = S1_BITS;
     end
@@ -184,7 +193,7 @@ endfunction
 function integer arch_node_bits;
     input integer arch;
     begin
-        arch_node_bits = 0;
+        arch_node_bits = 32 * TNI_TWO_NODE_WORDS;
         if (arch == ARCH_TWO) arch_node_bits = 32 * TNI_TWO_NODE_WORDS;
         if (arch == ARCH_SINGLE) arch_node_bits = 32 * TNI_CLASSIC_NODE_WORDS;
     end
@@ -193,7 +202,7 @@ endfunction
 function [N_CNT-1:0] arch_counters;
     input integer arch;
     begin
-        arch_counters = 0;
+        arch_counters = 17'b00000000011111111;
         if (arch == ARCH_TWO) arch_counters = 17'b00000000011111111;
         if (arch == ARCH_SINGLE) arch_counters = 17'b11100000011111111;
     end

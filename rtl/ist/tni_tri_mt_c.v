@@ -21,6 +21,8 @@ module tni_tri_mt_c #(
 );
 
 localparam W  = EXP_W + MAN_W + 1;
+`include "tni_layout.vh"
+`include "tni_bus.vh"   // RM_* rounding modes
 localparam [W-1:0] ONE  = {2'b00, {(EXP_W-1){1'b1}}, {MAN_W{1'b0}}};
 localparam [W-1:0] ZERO = {W{1'b0}};
 
@@ -41,10 +43,10 @@ tni_fpc_vec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OP(2)) u_tn (.a(e2), .b(qv), .y(tn3
 wire [W-1:0] det = det3[W-1:0];
 wire [W-1:0] r, uv;
 tni_fpc_rcp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_rcp (.x(det), .y(r));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_t (.a(tn3[W-1:0]), .b(r), .rm(2'd0), .y(t));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_u (.a(un3[W-1:0]), .b(r), .rm(2'd0), .y(u));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_v (.a(vn3[W-1:0]), .b(r), .rm(2'd0), .y(v));
-tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_uv (.a(u), .b(v), .sub(1'b0), .rm(2'd0), .y(uv));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_t (.a(tn3[W-1:0]), .b(r), .rm(RM_RNE), .y(t));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_u (.a(un3[W-1:0]), .b(r), .rm(RM_RNE), .y(u));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_v (.a(vn3[W-1:0]), .b(r), .rm(RM_RNE), .y(v));
+tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_uv (.a(u), .b(v), .sub(1'b0), .rm(RM_RNE), .y(uv));
 
 wire u_ge0, v_ge0, uv_le1;
 /* verilator lint_off UNUSEDSIGNAL */

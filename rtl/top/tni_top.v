@@ -77,6 +77,9 @@ localparam NODE_BITS = arch_node_bits(ARCH);  // node record
 `include "tni_bus_tok.vh"
 
 generate
+if (arch_ok(ARCH) == 0) begin : g_bad_arch
+    tni_top_ARCH_is_not_an_architecture_of_tni_bus_vh u_error ();
+end
 if (N_TRV < 1) begin : g_bad_n_trv
     tni_top_N_TRV_must_be_at_least_1 u_error ();
 end
@@ -109,7 +112,7 @@ wire             rd_found;
 wire [N_TRV-1:0] unused_rd_ready;
 wire             unused_rd_data;
 /* verilator lint_on UNUSEDSIGNAL */
-tni_arb #(.N(N_TRV), .WIDTH(1)) u_ray_dist (
+tni_arb #(.N(N_TRV), .WIDTH(1), .HOLD(0)) u_ray_dist (
     .clk(clk), .rst(rst), .s_data({N_TRV{1'b0}}), .s_valid(trv_ray_ready), .s_ready(unused_rd_ready),
     .m_data(unused_rd_data), .m_index(rd_pick), .m_valid(rd_found), .m_ready(s_ray_valid));
 assign s_ray_ready = rd_found;

@@ -23,72 +23,20 @@
 // left sibling: the classic layout puts left children at odd indices (root
 // alone at 0), so it is (cur - 1) | 1 and needs no fetch of p.
 module tni_step_single #(
-    parameter EXP_W      = 8,
-    parameter MAN_W      = 23,
-    parameter SLOTS      = 32,
-    parameter DIRECTED   = 1,
-    parameter BOX_ULPS   = 2,
-    parameter BOX_STAGES = 2
+`include "tni_step_params.vh"
 ) (
-    input  wire                  clk,
-    input  wire                  rst,
-    input  wire [31:0]           cfg_node_base,
-    // stage A: the token sent to the node L1 this cycle
-    input  wire [TOK_BITS-1:0]   a_tok,
-    output wire [31:0]           a_addr,
-    output wire                  a_bypass,
-    input  wire                  new_fire,
-    input  wire [SW-1:0]         new_slot,
-    // stage C: the node record and the ray's box-test fields
-    input  wire [NODE_BITS-1:0]  c_data,
-    input  wire [TOK_BITS-1:0]   c_tok,
-    input  wire                  c_valid,
-    output wire                  c_ready,
-    input  wire [3*W-1:0]        c_org,
-    input  wire [3*W-1:0]        c_inv,
-    input  wire [W-1:0]          c_tmin,
-    input  wire [W-1:0]          c_tmax,
-    // stage D: the pass and its decision (tni_trv completes it with the pop)
-    output wire [TOK_BITS-1:0]   d_tok,
-    output wire                  d_valid,
-    input  wire                  d_ready,
-    input  wire                  d_pop_bt,
-    input  wire                  d_ok,
-    output reg  [31:0]           d_node_n,
-    output reg  [ST_W-1:0]       d_state_n,
-    output reg  [31:0]           d_cur_n,
-    output reg                   d_ist,
-    output wire [31:0]           d_jfirst,
-    output wire [16:0]           d_jcount,
-    output reg                   d_shd,
-    output reg  [7:0]            d_act,
-    output reg                   d_push,
-    output wire [31:0]           d_push_node,
-    output wire [W-1:0]          d_push_entry,
-    output reg                   d_pop,
-    output reg  [31:0]           d_pop_par,
-    output wire [ST_W-1:0]       d_bt_state,
-    output wire [2:0]            d_kind,
-    output reg  [7:0]            d_hits,
-    output reg  [31:0]           d_next,
-    output reg  [N_CNT-1:0]      d_cnt,
-    // IST results: the single pipeline's IST step carries no backtrack bit
-    /* verilator lint_off UNUSEDSIGNAL */
-    input  wire [ST_W-1:0]       r_state,
-    /* verilator lint_on UNUSEDSIGNAL */
-    output wire                  r_bt
+`include "tni_step_ports.vh"
 );
 
-localparam W  = EXP_W + MAN_W + 1;
-localparam SW = SLOTS > 1 ? $clog2(SLOTS) : 1;
-
-`include "tni_layout.vh"
-`include "tni_bus.vh"
-localparam ST_W      = arch_st_w(ARCH_SINGLE);
-localparam NODE_BITS = arch_node_bits(ARCH_SINGLE);
-`include "tni_bus_tok.vh"
+`define TNI_STEP_ARCH ARCH_SINGLE
+`include "tni_step_head.vh"
 
 localparam U_W = TOK_BITS + M1_BITS;   // what rides through the ray-AABB pipeline
+
+// the single pipeline's IST step carries no backtrack bit
+/* verilator lint_off UNUSEDSIGNAL */
+wire unused_in = &{1'b0, r_state};
+/* verilator lint_on UNUSEDSIGNAL */
 
 function [ST_W-1:0] state;
     input [1:0] st;
@@ -191,71 +139,80 @@ assign d_jfirst     = child;
 assign d_jcount     = {9'd0, count};
 assign d_kind       = st == ST1_TRV ? K_TRV : st == ST1_LCHD ? K_LCHD : st == ST1_RCHD ? K_RCHD : K_POST;
 
+// the decision (tni_step_ports.vh d_*)
+reg [31:0]      x_node_n, x_cur_n, x_pop_par, x_next;
+reg [ST_W-1:0]  x_state_n;
+reg             x_ist, x_shd, x_push, x_pop;
+reg [7:0]       x_act, x_hits;
+reg [N_CNT-1:0] x_cnt;
+assign {d_node_n, d_state_n, d_cur_n, d_ist, d_shd, d_act, d_push, d_pop, d_pop_par, d_hits, d_next, d_cnt}
+     = {x_node_n, x_state_n, x_cur_n, x_ist, x_shd, x_act, x_push, x_pop, x_pop_par, x_hits, x_next, x_cnt};
+
 reg        set_child;
 reg [31:0] set_child_v;
 always @* begin
-    d_node_n    = node;
-    d_state_n   = state(ST1_TRV, 1'b0);
-    d_cur_n     = TNI_NULL;
-    d_ist       = 1'b0;
-    d_shd       = 1'b0;
-    d_act       = 8'd0;
-    d_push      = 1'b0;
-    d_pop       = 1'b0;
-    d_pop_par   = par;
-    d_hits      = 8'd0;
-    d_next      = TNI_NULL;
+    x_node_n    = node;
+    x_state_n   = state(ST1_TRV, 1'b0);
+    x_cur_n     = TNI_NULL;
+    x_ist       = 1'b0;
+    x_shd       = 1'b0;
+    x_act       = 8'd0;
+    x_push      = 1'b0;
+    x_pop       = 1'b0;
+    x_pop_par   = par;
+    x_hits      = 8'd0;
+    x_next      = TNI_NULL;
     set_child   = 1'b0;
     set_child_v = child;
-    d_cnt       = {N_CNT{1'b0}};
-    d_cnt[CT_TRV_PASSES]  = st == ST1_TRV;
-    d_cnt[CT_LCHD_PASSES] = st == ST1_LCHD;
-    d_cnt[CT_RCHD_PASSES] = st == ST1_RCHD;
-    d_cnt[CT_POST_PASSES] = st == ST1_POST;
-    d_cnt[CT_BT_PASSES]   = st == ST1_POST && bt;
+    x_cnt       = {N_CNT{1'b0}};
+    x_cnt[CT_TRV_PASSES]  = st == ST1_TRV;
+    x_cnt[CT_LCHD_PASSES] = st == ST1_LCHD;
+    x_cnt[CT_RCHD_PASSES] = st == ST1_RCHD;
+    x_cnt[CT_POST_PASSES] = st == ST1_POST;
+    x_cnt[CT_BT_PASSES]   = st == ST1_POST && bt;
     case (st)
     ST1_TRV: begin
         if (rb_first[slot])
-            d_hits = {7'd0, h};
+            x_hits = {7'd0, h};
         if (rb_first[slot] && !h) begin              // the root's box is missed
-            d_shd = 1'b1;
-            d_act = A_SHD;
+            x_shd = 1'b1;
+            x_act = A_SHD;
         end else if (count != 8'd0) begin            // a leaf: IST job, then pop
-            d_ist = 1'b1;
-            d_pop = 1'b1;
+            x_ist = 1'b1;
+            x_pop = 1'b1;
         end else begin                               // inner: test the children
-            d_state_n = state(ST1_LCHD, 1'b0);
-            d_next    = node;
+            x_state_n = state(ST1_LCHD, 1'b0);
+            x_next    = node;
             set_child = 1'b1;
         end
     end
     ST1_LCHD, ST1_RCHD: begin
-        d_state_n = state(st == ST1_LCHD ? ST1_RCHD : ST1_POST, bt);
-        d_cur_n   = cur;
-        d_hits    = {7'd0, h};
-        d_act     = bt ? A_BT : 8'd0;
-        d_next    = st == ST1_LCHD ? p_lc : p_rc;
+        x_state_n = state(st == ST1_LCHD ? ST1_RCHD : ST1_POST, bt);
+        x_cur_n   = cur;
+        x_hits    = {7'd0, h};
+        x_act     = bt ? A_BT : 8'd0;
+        x_next    = st == ST1_LCHD ? p_lc : p_rc;
     end
     default: begin   // ST1_POST
-        d_hits = {6'd0, p_hr, p_hl};
+        x_hits = {6'd0, p_hr, p_hl};
         if (!bt) begin
-            if (p_hl && p_hr) begin d_node_n = near; d_push = 1'b1; end
-            else if (p_hl)    d_node_n = p_lc;
-            else if (p_hr)    d_node_n = p_rc;
-            else begin        d_pop = 1'b1; d_pop_par = rb_par[slot]; end
-            d_next = d_node_n;
+            if (p_hl && p_hr) begin x_node_n = near; x_push = 1'b1; end
+            else if (p_hl)    x_node_n = p_lc;
+            else if (p_hr)    x_node_n = p_rc;
+            else begin        x_pop = 1'b1; x_pop_par = rb_par[slot]; end
+            x_next = x_node_n;
         end else if (near == cur && (near_l ? p_hr : p_hl)) begin
-            d_node_n = far;                          // backtrack down to the far child
-            d_next   = far;
+            x_node_n = far;                          // backtrack down to the far child
+            x_next   = far;
         end else if (par == TNI_NULL) begin
-            d_shd = 1'b1;
-            d_act = A_SHD;
+            x_shd = 1'b1;
+            x_act = A_SHD;
         end else begin                               // climb to the parent
-            d_node_n    = par;
-            d_state_n   = d_bt_state;
-            d_cur_n     = node;
-            d_act       = A_BT;
-            d_next      = par;
+            x_node_n    = par;
+            x_state_n   = d_bt_state;
+            x_cur_n     = node;
+            x_act       = A_BT;
+            x_next      = par;
             set_child   = 1'b1;
             set_child_v = sibling;
         end

@@ -21,76 +21,20 @@
 // A pop (the core resolves it): the top entry, a climb to the parent when the
 // stack has overflowed before, or the end of the ray.
 module tni_step_two #(
-    parameter EXP_W      = 8,
-    parameter MAN_W      = 23,
-    parameter SLOTS      = 32,
-    parameter DIRECTED   = 1,
-    parameter BOX_ULPS   = 2,
-    parameter BOX_STAGES = 2
+`include "tni_step_params.vh"
 ) (
-    input  wire                  clk,
-    input  wire                  rst,
-    input  wire [31:0]           cfg_node_base,
-    // stage A: the token sent to the node L1 this cycle
-    /* verilator lint_off UNUSEDSIGNAL */     // the fetch needs its node only
-    input  wire [TOK_BITS-1:0]   a_tok,
-    /* verilator lint_on UNUSEDSIGNAL */
-    output wire [31:0]           a_addr,
-    output wire                  a_bypass,
-    /* verilator lint_off UNUSEDSIGNAL */     // no per-slot state here
-    input  wire                  new_fire,
-    input  wire [SW-1:0]         new_slot,
-    /* verilator lint_on UNUSEDSIGNAL */
-    // stage C: the node record and the ray's box-test fields
-    input  wire [NODE_BITS-1:0]  c_data,
-    input  wire [TOK_BITS-1:0]   c_tok,
-    input  wire                  c_valid,
-    output wire                  c_ready,
-    input  wire [3*W-1:0]        c_org,
-    input  wire [3*W-1:0]        c_inv,
-    input  wire [W-1:0]          c_tmin,
-    input  wire [W-1:0]          c_tmax,
-    // stage D: the pass and its decision (tni_trv completes it with the pop)
-    output wire [TOK_BITS-1:0]   d_tok,
-    output wire                  d_valid,
-    input  wire                  d_ready,
-    /* verilator lint_off UNUSEDSIGNAL */
-    input  wire                  d_pop_bt,    // the pop climbs (no per-slot state here)
-    /* verilator lint_on UNUSEDSIGNAL */
-    input  wire                  d_ok,
-    output reg  [31:0]           d_node_n,
-    output reg  [ST_W-1:0]       d_state_n,
-    output reg  [31:0]           d_cur_n,
-    output reg                   d_ist,
-    output reg  [31:0]           d_jfirst,
-    output reg  [16:0]           d_jcount,
-    output reg                   d_shd,
-    output reg  [7:0]            d_act,
-    output reg                   d_push,
-    output wire [31:0]           d_push_node,
-    output wire [W-1:0]          d_push_entry,
-    output reg                   d_pop,
-    output wire [31:0]           d_pop_par,
-    output wire [ST_W-1:0]       d_bt_state,
-    output wire [2:0]            d_kind,
-    output wire [7:0]            d_hits,
-    output wire [31:0]           d_next,
-    output reg  [N_CNT-1:0]      d_cnt,
-    // IST results: the continuation is a backtrack pass
-    input  wire [ST_W-1:0]       r_state,
-    output wire                  r_bt
+`include "tni_step_ports.vh"
 );
 
-localparam W  = EXP_W + MAN_W + 1;
-localparam SW = SLOTS > 1 ? $clog2(SLOTS) : 1;
-
-`include "tni_layout.vh"
-`include "tni_bus.vh"
-localparam ST_W      = arch_st_w(ARCH_TWO);
-localparam NODE_BITS = arch_node_bits(ARCH_TWO);
-`include "tni_bus_tok.vh"
+`define TNI_STEP_ARCH ARCH_TWO
+`include "tni_step_head.vh"
 
 localparam U_W = TOK_BITS + M2_BITS;   // what rides through the ray-AABB pipeline
+
+// no per-slot state here (new rays, climbing pops), the fetch needs the token's node only
+/* verilator lint_off UNUSEDSIGNAL */
+wire unused_in = &{1'b0, new_fire, new_slot, d_pop_bt, a_tok};
+/* verilator lint_on UNUSEDSIGNAL */
 
 function [ST_W-1:0] state;
     input bt;
@@ -162,44 +106,54 @@ assign d_pop_par    = par;
 assign d_bt_state   = state(1'b1);
 assign d_kind       = bt ? K_BT : K_TRV;
 assign d_hits       = {6'd0, hr, hl};
-assign d_next       = d_node_n;
+assign d_next       = x_node_n;
+
+// the decision (tni_step_ports.vh d_*)
+reg [31:0]      x_node_n, x_cur_n, x_jfirst;
+reg [ST_W-1:0]  x_state_n;
+reg [16:0]      x_jcount;
+reg             x_ist, x_shd, x_push, x_pop;
+reg [7:0]       x_act;
+reg [N_CNT-1:0] x_cnt;
+assign {d_node_n, d_state_n, d_cur_n, d_ist, d_jfirst, d_jcount, d_shd, d_act, d_push, d_pop, d_cnt}
+     = {x_node_n, x_state_n, x_cur_n, x_ist, x_jfirst, x_jcount, x_shd, x_act, x_push, x_pop, x_cnt};
 
 always @* begin
-    d_node_n  = TNI_NULL;
-    d_state_n = state(1'b0);
-    d_cur_n   = TNI_NULL;
-    d_ist     = 1'b0;
-    d_jfirst  = lch;
-    d_jcount  = {1'b0, lnum};
-    d_shd     = 1'b0;
-    d_act     = 8'd0;
-    d_push    = 1'b0;
-    d_pop     = 1'b0;
-    d_cnt     = {N_CNT{1'b0}};
-    d_cnt[CT_TRV_PASSES] = 1'b1;
-    d_cnt[CT_BT_PASSES]  = bt;
+    x_node_n  = TNI_NULL;
+    x_state_n = state(1'b0);
+    x_cur_n   = TNI_NULL;
+    x_ist     = 1'b0;
+    x_jfirst  = lch;
+    x_jcount  = {1'b0, lnum};
+    x_shd     = 1'b0;
+    x_act     = 8'd0;
+    x_push    = 1'b0;
+    x_pop     = 1'b0;
+    x_cnt     = {N_CNT{1'b0}};
+    x_cnt[CT_TRV_PASSES] = 1'b1;
+    x_cnt[CT_BT_PASSES]  = bt;
     casez ({bt, hl, hr, lleaf, rleaf})
-    5'b0_00_??: d_pop = 1'b1;                                          // no child hit
-    5'b0_10_0?: d_node_n = lch;                                        // one inner child
-    5'b0_01_?0: d_node_n = rch;
-    5'b0_10_1?: begin d_ist = 1'b1; d_pop = 1'b1; end                 // one leaf
-    5'b0_01_?1: begin d_ist = 1'b1; d_pop = 1'b1; d_jfirst = rch; d_jcount = {1'b0, rnum}; end
-    5'b0_11_00: begin d_node_n = near; d_push = 1'b1; end              // both inner
-    5'b0_11_10: begin d_ist = 1'b1; d_node_n = rch; end                // leaf and inner
-    5'b0_11_01: begin d_ist = 1'b1; d_node_n = lch; d_jfirst = rch; d_jcount = {1'b0, rnum}; end
-    5'b0_11_11: begin d_ist = 1'b1; d_pop = 1'b1;                       // both leaves: one job
-                      d_jcount = {1'b0, lnum} + {1'b0, rnum}; end
+    5'b0_00_??: x_pop = 1'b1;                                          // no child hit
+    5'b0_10_0?: x_node_n = lch;                                        // one inner child
+    5'b0_01_?0: x_node_n = rch;
+    5'b0_10_1?: begin x_ist = 1'b1; x_pop = 1'b1; end                 // one leaf
+    5'b0_01_?1: begin x_ist = 1'b1; x_pop = 1'b1; x_jfirst = rch; x_jcount = {1'b0, rnum}; end
+    5'b0_11_00: begin x_node_n = near; x_push = 1'b1; end              // both inner
+    5'b0_11_10: begin x_ist = 1'b1; x_node_n = rch; end                // leaf and inner
+    5'b0_11_01: begin x_ist = 1'b1; x_node_n = lch; x_jfirst = rch; x_jcount = {1'b0, rnum}; end
+    5'b0_11_11: begin x_ist = 1'b1; x_pop = 1'b1;                       // both leaves: one job
+                      x_jcount = {1'b0, lnum} + {1'b0, rnum}; end
     default: begin                                                       // backtrack pass
         if (!lleaf && !rleaf && near == cur && (left_first ? hr : hl)) begin
-            d_node_n = far;
+            x_node_n = far;
         end else if (par == TNI_NULL) begin
-            d_shd = 1'b1;
-            d_act = A_SHD;
+            x_shd = 1'b1;
+            x_act = A_SHD;
         end else begin
-            d_node_n  = par;
-            d_state_n = state(1'b1);
-            d_cur_n   = node;
-            d_act     = A_BT;
+            x_node_n  = par;
+            x_state_n = state(1'b1);
+            x_cur_n   = node;
+            x_act     = A_BT;
         end
     end
     endcase

@@ -95,7 +95,7 @@ localparam [W-1:0] F_INF = {1'b0, {EXP_W{1'b1}}, {MAN_W{1'b0}}};
 // parameter checks: a bad value stops elaboration (every simulator and yosys)
 // with the missing module's name as the message
 generate
-if (ST_W == 0) begin : g_bad_arch
+if (arch_ok(ARCH) == 0) begin : g_bad_arch
     tni_trv_ARCH_is_not_an_architecture_of_tni_bus_vh u_error ();
 end
 if (SLOTS < 1 || (SLOTS & (SLOTS - 1)) != 0) begin : g_bad_slots
@@ -283,45 +283,31 @@ wire [W-1:0]  d_tmax = rb_tmax[d_slot];
 wire          d_ovf  = rb_ovf[d_slot];
 wire          d_fire = d_valid && d_ready;
 
+// every step module has the ports of tni_step_ports.vh
+`define TNI_STEP_PARAMS .EXP_W(EXP_W), .MAN_W(MAN_W), .SLOTS(SLOTS), .DIRECTED(DIRECTED), \
+                        .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES)
+`define TNI_STEP_PORTS .clk(clk), .rst(rst), .cfg_node_base(cfg_node_base), \
+    .a_tok(tok_a), .a_addr(node_req_addr), .a_bypass(node_req_bypass), \
+    .new_fire(new_fire), .new_slot(free_slot), \
+    .c_data(node_rsp_data), .c_tok(node_rsp_user), .c_valid(node_rsp_valid), \
+    .c_ready(node_rsp_ready), .c_org(rb_org[c_slot]), .c_inv(rb_inv[c_slot]), \
+    .c_tmin(rb_tmin[c_slot]), .c_tmax(rb_tmax[c_slot]), \
+    .d_tok(d_tok), .d_valid(d_valid), .d_ready(d_ready), .d_ok(rb_ok[d_slot]), \
+    .d_pop_bt(pop_bt), .d_node_n(s_node), .d_state_n(s_state), .d_cur_n(s_cur), \
+    .d_ist(s_ist), .d_jfirst(s_jfirst), .d_jcount(s_jcount), .d_shd(s_shd), .d_act(s_act), \
+    .d_push(s_push), .d_push_node(s_push_node), .d_push_entry(s_push_entry), \
+    .d_pop(s_pop), .d_pop_par(s_pop_par), .d_bt_state(s_bt_state), \
+    .d_kind(s_kind), .d_hits(s_hits), .d_next(s_next), .d_cnt(s_cnt), \
+    .r_state(rb_cst[a1_slot]), .r_bt(r_bt)
 generate
 if (ARCH == ARCH_SINGLE) begin : g_step
-    tni_step_single #(.EXP_W(EXP_W), .MAN_W(MAN_W), .SLOTS(SLOTS), .DIRECTED(DIRECTED),
-                      .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES)) u_step (
-        .clk(clk), .rst(rst), .cfg_node_base(cfg_node_base),
-        .a_tok(tok_a), .a_addr(node_req_addr), .a_bypass(node_req_bypass),
-        .new_fire(new_fire), .new_slot(free_slot),
-        .c_data(node_rsp_data), .c_tok(node_rsp_user), .c_valid(node_rsp_valid),
-        .c_ready(node_rsp_ready),
-        .c_org(rb_org[c_slot]), .c_inv(rb_inv[c_slot]), .c_tmin(rb_tmin[c_slot]),
-        .c_tmax(rb_tmax[c_slot]),
-        .d_tok(d_tok), .d_valid(d_valid), .d_ready(d_ready), .d_ok(rb_ok[d_slot]),
-        .d_pop_bt(pop_bt),
-        .d_node_n(s_node), .d_state_n(s_state), .d_cur_n(s_cur), .d_ist(s_ist),
-        .d_jfirst(s_jfirst), .d_jcount(s_jcount), .d_shd(s_shd), .d_act(s_act),
-        .d_push(s_push), .d_push_node(s_push_node), .d_push_entry(s_push_entry),
-        .d_pop(s_pop), .d_pop_par(s_pop_par), .d_bt_state(s_bt_state),
-        .d_kind(s_kind), .d_hits(s_hits), .d_next(s_next), .d_cnt(s_cnt),
-        .r_state(rb_cst[a1_slot]), .r_bt(r_bt));
+    tni_step_single #(`TNI_STEP_PARAMS) u_step (`TNI_STEP_PORTS);
 end else begin : g_step
-    tni_step_two #(.EXP_W(EXP_W), .MAN_W(MAN_W), .SLOTS(SLOTS), .DIRECTED(DIRECTED),
-                   .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES)) u_step (
-        .clk(clk), .rst(rst), .cfg_node_base(cfg_node_base),
-        .a_tok(tok_a), .a_addr(node_req_addr), .a_bypass(node_req_bypass),
-        .new_fire(new_fire), .new_slot(free_slot),
-        .c_data(node_rsp_data), .c_tok(node_rsp_user), .c_valid(node_rsp_valid),
-        .c_ready(node_rsp_ready),
-        .c_org(rb_org[c_slot]), .c_inv(rb_inv[c_slot]), .c_tmin(rb_tmin[c_slot]),
-        .c_tmax(rb_tmax[c_slot]),
-        .d_tok(d_tok), .d_valid(d_valid), .d_ready(d_ready), .d_ok(rb_ok[d_slot]),
-        .d_pop_bt(pop_bt),
-        .d_node_n(s_node), .d_state_n(s_state), .d_cur_n(s_cur), .d_ist(s_ist),
-        .d_jfirst(s_jfirst), .d_jcount(s_jcount), .d_shd(s_shd), .d_act(s_act),
-        .d_push(s_push), .d_push_node(s_push_node), .d_push_entry(s_push_entry),
-        .d_pop(s_pop), .d_pop_par(s_pop_par), .d_bt_state(s_bt_state),
-        .d_kind(s_kind), .d_hits(s_hits), .d_next(s_next), .d_cnt(s_cnt),
-        .r_state(rb_cst[a1_slot]), .r_bt(r_bt));
+    tni_step_two #(`TNI_STEP_PARAMS) u_step (`TNI_STEP_PORTS);
 end
 endgenerate
+`undef TNI_STEP_PARAMS
+`undef TNI_STEP_PORTS
 
 // ------------------------------------------------ stage D: the short stack
 wire            st_found, st_full;

@@ -142,7 +142,7 @@ def _run(simulator, unit, exp_w, man_w, n, stages=2, **env):
         params["K"] = STEP_K
     core = {"tni_fp_add": "tni_fpc_add", "tni_fp_mul": "tni_fpc_mul", "tni_fp_rcp": "tni_fpc_rcp",
             "tni_fp_minmax": "tni_fpc_cmp", "tni_fp_step": "tni_fpc_step"}[unit]
-    mods = [unit, core, "tni_fpc_key", "tni_pipe", "tni_skid"]
+    mods = [unit, core, "tni_fpc_round", "tni_fpc_key", "tni_pipe", "tni_skid"]
     sim.run(sim=simulator, toplevel=unit, modules=list(dict.fromkeys(mods)),
             test_module="tb.fp.test_fp_units", parameters=params,
             build_id=f"{unit}-{exp_w}-{man_w}-s{stages}",
