@@ -13,7 +13,7 @@ import random
 import cocotb
 import pytest
 from cocotb.clock import Clock
-from cocotb.triggers import FallingEdge, RisingEdge
+from cocotb.triggers import FallingEdge, ReadOnly, RisingEdge
 
 from tb.common import sim
 from tb.common.stream import SEED, RuleCheck
@@ -43,31 +43,33 @@ async def arbitrate(dut):
         await FallingEdge(dut.clk)
         cycle += 1
         assert cycle < 20 * N * beats, "arbiter stuck"
-        ready_in = int(dut.s_ready.value)
-        # the output side: what the next rising edge transfers
-        mv = dut.m_valid.value == 1
-        ready = rng.random() >= 0.4
-        beat = (int(dut.m_index.value), int(dut.m_data.value)) if mv else None
-        rule.sample(cycle, mv, ready, beat)
-        dut.m_ready.value = int(ready)
-        # inputs: the beat at the last edge was taken iff valid and s_ready
+        # drive this cycle: a beat once offered stays until taken (the rule)
         for i in range(N):
-            if valid[i] and ready_in >> i & 1:
-                sent[i] += 1
-                valid[i] = False
             if not valid[i] and sent[i] < beats and rng.random() < 0.6:
-                valid[i] = True   # a beat once offered stays until taken (the rule)
+                valid[i] = True
         data = 0
         for i in range(N):
             if valid[i]:
                 data |= queues[i][sent[i]] << (i * WIDTH)
         dut.s_data.value = data
         dut.s_valid.value = sum(1 << i for i in range(N) if valid[i])
+        ready = rng.random() >= 0.4
+        dut.m_ready.value = int(ready)
+        # what the next rising edge transfers, once the logic has settled
+        await ReadOnly()
+        ready_in = int(dut.s_ready.value)
+        mv = dut.m_valid.value == 1
+        beat = (int(dut.m_index.value), int(dut.m_data.value)) if mv else None
+        rule.sample(cycle, mv, ready, beat)
         if mv and ready:
             idx, d = beat
             got[idx].append(d)
             for i in range(N):
                 waited[i] = 0 if i == idx else waited[i] + (1 if valid[i] else 0)
+        for i in range(N):
+            if valid[i] and ready_in >> i & 1:
+                sent[i] += 1
+                valid[i] = False
     for i in range(N):
         assert got[i] == queues[i], f"input {i}: beats lost, duplicated or out of order"
     assert max(waited) <= N, waited

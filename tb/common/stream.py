@@ -15,6 +15,10 @@ from cocotb.clock import Clock
 from cocotb.triggers import FallingEdge, RisingEdge
 
 SEED = int(os.environ.get("SEED", "1"))
+# random vectors per unit-bench run: `make test` uses these, `make test-long`
+# raises them to 100,000 (Verilator) and 10,000 (Icarus) through the environment
+VECTORS = {"icarus": int(os.environ.get("N_ICARUS", "4000")),
+           "verilator": int(os.environ.get("N_VERILATOR", "20000"))}
 
 
 async def reset(dut, cycles: int = 3):

@@ -18,7 +18,7 @@ import pytest
 from model import fp
 from model.fp import Format
 from tb.common import sim
-from tb.common.stream import SEED, reset, stream
+from tb.common.stream import SEED, VECTORS, reset, stream
 
 UNITS = {
     "tni_fp_add": ("a", "b", "sub", "rm"),
@@ -132,8 +132,7 @@ async def run_vectors(dut):
 
 SIMS = [s for s in ("icarus", "verilator") if sim.have(s)]
 FORMATS = [(8, 23), (8, 15), (5, 10)]
-N_BY_SIM = {"icarus": int(os.environ.get("N_ICARUS", "10000")),
-            "verilator": int(os.environ.get("N_VERILATOR", "100000"))}
+N_BY_SIM = VECTORS
 
 
 def _run(simulator, unit, exp_w, man_w, n, stages=2, **env):
