@@ -33,7 +33,7 @@ help:
 	@echo "make bench-rtl  1280x720 forest and car primary frames, two-AABB build, with its bounds"
 	@echo "make lint  verilator --lint-only -Wall over rtl/"
 	@echo "make synth [SYNTH_FORMATS=8/23,5/10] [STAGES=1]  yosys gate counts -> sim_build/synth/report.json"
-	@echo "make layout  regenerate rtl/include/tni_layout.vh from model/layout.py"
+	@echo "make layout  regenerate rtl/include/tni_layout.vh, tni_bus*.vh and docs/layout.md from model/layout.py, model/buses.py"
 	@echo "make clean"
 
 setup:

@@ -26,36 +26,14 @@ sys.path.insert(0, str(ROOT))
 
 
 def runs():
-    """name -> (scene, rays, RtlConfig), built as the tests build them."""
-    import numpy as np
-
-    from model import bvh, procedural
-    from model.fp import Format
-    from model.geometry import WATERTIGHT
-    from model.rays import ANY, make_rays
-    from tb.tni.host import RtlConfig
-    from tb.tni.test_tni import ARCHS, BUILDS, SEED, random_rays, random_scene
+    """name -> a function that makes (scene, rays, RtlConfig), as the tests do."""
+    from tb.tni.test_tni import ARCHS, BUILDS, random_case, watertight_case
 
     out = {}
     for arch in ARCHS:
         for build in sorted(BUILDS):
-            def make(arch=arch, build=build):
-                cfg = RtlConfig(arch=arch, **BUILDS[build])
-                if cfg.stall_seed:
-                    cfg.src_stall_pct, cfg.sink_stall_pct, cfg.dram_jit = 30, 30, 40
-                rng = np.random.default_rng([SEED, cfg.stack_depth, cfg.n_trv])
-                return random_scene(SEED + cfg.stack_depth), random_rays(rng, 600), cfg
-            out[f"{arch}-{build}"] = make
-        def make_wt(arch=arch):
-            cfg = RtlConfig(arch=arch, fmt=Format(5, 10), tri_test=WATERTIGHT, n_trv=2, slots=16)
-            rng = np.random.default_rng([SEED, 12])
-            tris = procedural.random_tris(seed=SEED, n=400, spread=6.0, size=0.8)[0]
-            scene = bvh.build_scene(tris, cfg.fmt)
-            rays = random_rays(rng, 400, spread=7.0)
-            rays = make_rays(rays.org, rays.dir, rays.tmin, np.where(rays.kind == ANY, 8.0, np.inf),
-                             rays.kind, cfg.fmt)
-            return scene, rays, cfg
-        out[f"{arch}-5-10-watertight"] = make_wt
+            out[f"{arch}-{build}"] = lambda arch=arch, build=build: random_case(arch, build)
+        out[f"{arch}-5-10-watertight"] = lambda arch=arch: watertight_case(arch)
     return out
 
 
@@ -68,10 +46,12 @@ def measure(only: list[str] | None) -> dict:
         scene, rays, cfg = make()
         with tempfile.TemporaryDirectory() as tmp:
             r = run_rays(scene, rays, cfg, Path(tmp))
-        row = {"cycles": r.cycles, "mismatches": r.mismatches, **r.counters}
+        row = {"cycles": r.cycles, "mismatches": r.mismatches, "hit_mismatches": r.hit_mismatches,
+               "trace_mismatches": r.trace_mismatches, "rule_errors": r.rule_errors, **r.counters}
         table[name] = row
         print(f"[{i + 1}/{len(todo)}] {name:24s} {r.cycles:8d} cycles  {r.counters['trv_passes']:6d} "
-              f"passes  {r.mismatches} mismatches  ({time.time() - t0:.0f} s)", flush=True)
+              f"passes  {r.mismatches} mismatches ({r.rule_errors} valid/ready rule)  "
+              f"({time.time() - t0:.0f} s)", flush=True)
     return table
 
 

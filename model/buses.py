@@ -5,7 +5,7 @@ the counter indices and the rounding modes: the one definition.
 Every bus is a list of fields packed LSB first.  A width is a linear expression
 in the RTL's parameters (``W`` float bits, ``SW`` slot bits, ``ST_W`` step-state
 bits, ``TAG_W`` job-tag bits) or in the total of a bus defined above it.
-``verilog_header`` turns this table into ``rtl/include/tni_bus.vh``: an offset
+``verilog_headers`` turns this table into ``rtl/include/tni_bus*.vh``: an offset
 ``<P>_<FIELD>`` and a width ``<P>_<FIELD>_BITS`` per field and ``<BUS>_BITS``
 per bus, which the RTL slices with (``x[RB_ORG +: RB_ORG_BITS]``), never with
 numbers.  A test checks the file is current and another reorders fields here

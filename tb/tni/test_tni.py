@@ -76,15 +76,32 @@ SHARED_COUNTERS = {
 }
 
 
-@pytest.mark.parametrize("arch", ARCHS)
-@pytest.mark.parametrize("build", sorted(BUILDS))
-def test_random_scene(build, arch, tmp_path):
+def random_case(arch: str, build: str):
+    """(scene, rays, RtlConfig) of test_random_scene (also bench/cycle_table.py)."""
     cfg = RtlConfig(arch=arch, **BUILDS[build])
     if cfg.stall_seed:
         cfg.src_stall_pct, cfg.sink_stall_pct, cfg.dram_jit = 30, 30, 40
     rng = np.random.default_rng([SEED, cfg.stack_depth, cfg.n_trv])
-    scene = random_scene(SEED + cfg.stack_depth)
-    rays = random_rays(rng, 600)
+    return random_scene(SEED + cfg.stack_depth), random_rays(rng, 600), cfg
+
+
+def watertight_case(arch: str):
+    """(scene, rays, RtlConfig) of test_watertight_and_5_10 (also bench/cycle_table.py)."""
+    from model.fp import Format
+    cfg = RtlConfig(arch=arch, fmt=Format(5, 10), tri_test=WATERTIGHT, n_trv=2, slots=16)
+    rng = np.random.default_rng([SEED, 12])
+    tris = procedural.random_tris(seed=SEED, n=400, spread=6.0, size=0.8)[0]
+    scene = bvh.build_scene(tris, cfg.fmt)
+    rays = random_rays(rng, 400, spread=7.0)
+    rays = make_rays(rays.org, rays.dir, rays.tmin, np.where(rays.kind == ANY, 8.0, np.inf),
+                     rays.kind, cfg.fmt)
+    return scene, rays, cfg
+
+
+@pytest.mark.parametrize("arch", ARCHS)
+@pytest.mark.parametrize("build", sorted(BUILDS))
+def test_random_scene(build, arch, tmp_path):
+    scene, rays, cfg = random_case(arch, build)
     r = run_rays(scene, rays, cfg, tmp_path)
     check(r, build)
     c = r.counters
@@ -113,14 +130,7 @@ def test_icarus_small(arch, tmp_path):
 @pytest.mark.parametrize("arch", ARCHS)
 def test_watertight_and_5_10(arch, tmp_path):
     """The other IST and a reduced format go through the same top."""
-    from model.fp import Format
-    cfg = RtlConfig(arch=arch, fmt=Format(5, 10), tri_test=WATERTIGHT, n_trv=2, slots=16)
-    rng = np.random.default_rng([SEED, 12])
-    tris = procedural.random_tris(seed=SEED, n=400, spread=6.0, size=0.8)[0]
-    scene = bvh.build_scene(tris, cfg.fmt)
-    rays = random_rays(rng, 400, spread=7.0)
-    rays = make_rays(rays.org, rays.dir, rays.tmin, np.where(rays.kind == ANY, 8.0, np.inf),
-                     rays.kind, cfg.fmt)
+    scene, rays, cfg = watertight_case(arch)
     check(run_rays(scene, rays, cfg, tmp_path), "5/10 watertight")
 
 
