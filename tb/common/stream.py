@@ -19,6 +19,9 @@ SEED = int(os.environ.get("SEED", "1"))
 # raises them to 100,000 (Verilator) and 10,000 (Icarus) through the environment
 VECTORS = {"icarus": int(os.environ.get("N_ICARUS", "4000")),
            "verilator": int(os.environ.get("N_VERILATOR", "20000"))}
+# formats of the unit benches' random runs: the widest and the narrowest; with
+# TNI_ALL_FORMATS=1 (make test-long) also 8/15
+FORMATS = [(8, 23), (5, 10)] + ([(8, 15)] if os.environ.get("TNI_ALL_FORMATS") == "1" else [])
 
 
 async def reset(dut, cycles: int = 3):

@@ -18,7 +18,7 @@ import pytest
 from model import fp
 from model.fp import Format
 from tb.common import sim
-from tb.common.stream import SEED, VECTORS, reset, stream
+from tb.common.stream import FORMATS, SEED, VECTORS, reset, stream
 
 UNITS = {
     "tni_fp_add": ("a", "b", "sub", "rm"),
@@ -131,7 +131,6 @@ async def run_vectors(dut):
 # ------------------------------------------------------------------ pytest side
 
 SIMS = [s for s in ("icarus", "verilator") if sim.have(s)]
-FORMATS = [(8, 23), (8, 15), (5, 10)]
 N_BY_SIM = VECTORS
 
 

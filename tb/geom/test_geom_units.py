@@ -12,7 +12,7 @@ import pytest
 from model import geometry as G
 from model.fp import Format
 from tb.common import sim
-from tb.common.stream import SEED, VECTORS, reset, stream
+from tb.common.stream import FORMATS, SEED, VECTORS, reset, stream
 from tb.geom import vectors as V
 
 
@@ -207,7 +207,6 @@ async def ist_vectors(dut):
 # ------------------------------------------------------------------ pytest side
 
 SIMS = [s for s in ("icarus", "verilator") if sim.have(s)]
-FORMATS = [(8, 23), (8, 15), (5, 10)]
 N_BY_SIM = VECTORS
 FP_CORES = ["tni_fpc_add", "tni_fpc_mul", "tni_fpc_round", "tni_fpc_rcp", "tni_fpc_sel", "tni_fpc_le",
             "tni_fpc_key", "tni_fpc_step", "tni_fpc_vec", "tni_pipe", "tni_skid"]
