@@ -242,13 +242,13 @@ def _eval(lin: dict[str, int], env: dict[str, int]) -> int:
     return total
 
 
-def layout(bus: Bus, **symbols: int) -> dict[str, tuple[int, int]]:
-    """Field -> (offset, width) for concrete parameter values, e.g. layout(RAY, W=32)."""
+def field_layout(bus: Bus, **symbols: int) -> dict[str, tuple[int, int]]:
+    """Field -> (offset, width) for concrete parameter values, e.g. field_layout(RAY, W=32)."""
     return {f.name: (_eval(o, symbols), _eval(w, symbols)) for f, o, w in _order(bus)}
 
 
 def bits(bus: Bus, **symbols: int) -> int:
-    return sum(w for _, w in layout(bus, **symbols).values())
+    return sum(w for _, w in field_layout(bus, **symbols).values())
 
 
 # ------------------------------------------------------------ generation

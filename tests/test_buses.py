@@ -32,7 +32,7 @@ def test_a_changed_table_makes_the_headers_stale(tmp_path):
 def test_fields_tile_each_bus(w):
     sym = dict(W=w, SW=7, ST_W=3, TAG_W=9)
     for bus in B.BUSES:
-        lay = B.layout(bus, **sym)
+        lay = B.field_layout(bus, **sym)
         pos = 0
         for f in bus.fields:
             off, width = lay[f.name]
@@ -41,12 +41,12 @@ def test_fields_tile_each_bus(w):
         assert pos == B.bits(bus, **sym)
     assert B.bits(B.RAY, W=32) == 39 + 14 * 32
     assert B.bits(B.JOB, W=w) == B.bits(B.JRAY, W=w) + 49
-    assert B.layout(B.TOKEN, SW=7, ST_W=1)["slot"] == (65, 7)
+    assert B.field_layout(B.TOKEN, SW=7, ST_W=1)["slot"] == (65, 7)
 
 
 def test_reordering_moves_offsets_only():
     swapped = {b.name: b for b in B.reordered(B.JLIST, "first", "count")}["JLIST"]
-    assert B.layout(swapped, W=32) == {"count": (0, 17), "first": (17, 32)}
+    assert B.field_layout(swapped, W=32) == {"count": (0, 17), "first": (17, 32)}
     assert B.bits(swapped, W=32) == B.bits(B.JLIST, W=32)
 
 
@@ -69,7 +69,7 @@ def test_a_width_may_only_use_its_headers_symbols():
     with pytest.raises(ValueError, match="BAD: uses \\['SW'\\]"):
         B.verilog_headers((*B.BUSES, bad))
     with pytest.raises(ValueError, match="not k \\* SYMBOL"):
-        B.layout(B.Bus("X", "X", (B.BusField("a", "W - 1"),), ""), W=32)
+        B.field_layout(B.Bus("X", "X", (B.BusField("a", "W - 1"),), ""), W=32)
 
 
 # signals sliced with numbers that are not buses: LFSR taps, pipeline and lane
