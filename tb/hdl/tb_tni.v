@@ -138,7 +138,7 @@ wire                 m_hit_valid;
 reg                  m_hit_ready;
 wire [31:0]          mem_req_addr;
 wire                 mem_req_valid, mem_req_ready;
-reg  [LINE_BITS-1:0] mem_rsp_data;
+wire [LINE_BITS-1:0] mem_rsp_data;
 wire                 mem_rsp_valid, mem_rsp_ready;
 wire [2*N_TRV*TR_BITS-1:0] tr_data;
 wire [2*N_TRV-1:0]   tr_valid;
@@ -331,7 +331,6 @@ always @(posedge clk)
 
 // ---------------------------------------------------------------- DRAM
 localparam QD = 512;
-reg [31:0] q_addr  [0:QD-1];
 reg [63:0] q_ready [0:QD-1];
 reg [9:0]  q_wr, q_rd;
 reg [63:0] bus_free;     // first cycle the data bus is free
@@ -342,18 +341,23 @@ assign mem_rsp_valid = (q_used != 0) && (cycle >= q_ready[q_rd[8:0]]);
 
 reg [63:0] slot_t, ready_t;
 wire [31:0] jit = (dram_jit == 32'd0) ? 32'd0 : rng_dram % (dram_jit + 32'd1);
+// A request's line is read when it is queued (the memory does not change during
+// a run).  Reading `mem` in an `always @*` instead makes Icarus build an event
+// on every one of its words: the 1,136-cycle `make sim SIM=icarus RES=4x2 N_TRV=1`
+// took 506 s that way and takes 8 s this way.
+reg [LINE_BITS-1:0] q_data [0:QD-1];
+reg [LINE_BITS-1:0] req_line;
+assign mem_rsp_data = q_data[q_rd[8:0]];
 integer mw;
-always @* begin
-    for (mw = 0; mw < LINE_WORDS; mw = mw + 1)
-        mem_rsp_data[mw*32 +: 32] = mem[(q_addr[q_rd[8:0]] >> 2) + mw];
-end
 
 always @(posedge clk) begin
     if (mem_req_valid && mem_req_ready) begin
+        for (mw = 0; mw < LINE_WORDS; mw = mw + 1)
+            req_line[mw*32 +: 32] = mem[(mem_req_addr >> 2) + mw];
+        q_data[q_wr[8:0]] <= req_line;
         slot_t  = (bus_free > cycle) ? bus_free : cycle;
         ready_t = slot_t + dram_cpl + dram_lat + {32'd0, jit};
         if (ready_t < last_ready) ready_t = last_ready;
-        q_addr[q_wr[8:0]]  <= mem_req_addr;
         q_ready[q_wr[8:0]] <= ready_t;
         q_wr       <= q_wr + 1;
         bus_free   <= slot_t + dram_cpl;

@@ -15,7 +15,7 @@ import time
 
 import cocotb
 from cocotb.clock import Clock
-from cocotb.triggers import ClockCycles, Timer
+from cocotb.triggers import ClockCycles, First, RisingEdge, Timer
 
 from model.buses import COUNTER_NAMES as COUNTERS   # tni_top's counters port, in order
 PERIOD_NS = 2  # 500 MHz
@@ -58,8 +58,12 @@ async def frame(dut):
     stuck_limit = int(run.get("stuck_cycles", 200000))
     last_done, last_change = -1, 0
     while not int(dut.done.value):
-        await Timer(poll * PERIOD_NS, unit="ns")
-        sim_cycles += poll
+        # wakes at `done` (a value-change callback, not a per-cycle one) or every
+        # `poll` cycles for the progress and stuck checks, so a short run ends
+        # when its last hit is out instead of at the next poll
+        t_poll = Timer(poll * PERIOD_NS, unit="ns")
+        fired = await First(RisingEdge(dut.done), t_poll)
+        sim_cycles += poll if fired is t_poll else 0
         now = time.time()
         if run.get("progress") and now - last_print > 0.5:
             # the host shows it (tb/tni/host.py): the simulator's own log stays quiet
