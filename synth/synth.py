@@ -1,20 +1,29 @@
 # SPDX-License-Identifier: MIT
-"""Gate counts with yosys: NAND2-equivalents of logic, flip-flops, storage bits.
+"""Area and timing on a real standard-cell library: yosys, ABC and OpenSTA.
 
-    python synth/synth.py [--units a,b] [--formats 8/23,5/10] [--stages N]
+    python synth/synth.py [--lib nangate45|sky130hd] [--units a,b] [--formats 8/23,5/10]
+                          [--stages N] [--clock-mhz 500] [--no-sta]
 
 For every unit and format: read the RTL, set parameters, `synth`, check there
-are no latches, count flip-flops, `dffunmap`, map the logic with abc onto
-synth/cells.lib (areas in NAND2 units) and read the area.  Flip-flops are
-reported as a count (and as NAND2-eq at FF_NAND2 each, in the total) so that
-storage can be told apart.
+are no latches, count flip-flops, map them onto the library's flip-flops
+(`dfflibmap`), map the logic with ABC for the clock target (delay-driven mapping,
+then ABC's buffering and gate sizing), and read the area with `stat -liberty`.
+The netlist is written for OpenSTA (synth/sta.py), which gives the critical
+paths (--no-sta skips it).  Libraries: synth/libs.py (read from ../shared/liberty).
+
+Reported per unit: cell area in um2 and in NAND2 equivalents (area / the
+library's NAND2 X1 area), split into logic and flip-flops; the flip-flop count;
+storage bits; the critical path and the Fmax at which it has zero slack.
 
 Whole units (tni_trv_two, tni_trv_single, tni_top_two, tni_top_single) keep their
 register arrays -- ray buffer, FIFOs, cache tags and data -- as memories: they
-would be register files or SRAM macros, so they are reported as storage bits and
-their read and write ports are not in the logic count.  These units are mapped
-with their hierarchy (each distinct module once, counted per instance).
-Writes sim_build/synth/report.json (--out) and prints a table.
+would be register files or SRAM macros, so they are reported as storage bits with
+an SRAM area estimate (the library's stated bit cell plus periphery overhead) and
+the area the same bits would take as the library's flip-flops, never mixed into
+the logic area.  Their read and write ports are not in the logic count, and they
+are not timed here (a netlist with memory cells is not one OpenSTA can read).
+These units are mapped with their hierarchy (each distinct module once, counted
+per instance).  Writes sim_build/synth/report.json (--out) and prints a table.
 """
 from __future__ import annotations
 
@@ -29,43 +38,53 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
-from tb.common.sim import rtl_sources  # noqa: E402
+from tb.common.sim import rtl_closure, rtl_default, rtl_sources  # noqa: E402
 
-LIB = ROOT / "synth" / "cells.lib"
+sys.path.insert(0, str(ROOT / "synth"))
+import libs  # noqa: E402
+import sta  # noqa: E402
+
 OUT = ROOT / "sim_build" / "synth"
-FF_NAND2 = 4.5  # NAND2-eq of one D flip-flop, for the totals
+CLOCK_MHZ = 500.0
+# ABC ({D} is yosys's "-D period"): after the delay-driven mapping: buffer high fan-out nets and size the gates
+# for the target (without it, X1 cells drive 64-bit selects and paths double)
+ABC_SCRIPT = "+strash;&get,-n;&dch,-f;&nf,{D};&put;cleanup;buffer,-p;upsize,{D};dnsize,{D};stime,-p"
 
-GEOM = ["tni_fpc_add", "tni_fpc_mul", "tni_fpc_round", "tni_fpc_rcp", "tni_fpc_sel", "tni_fpc_le", "tni_fpc_key",
-        "tni_fpc_step", "tni_fpc_vec", "tni_pipe", "tni_skid"]
-
-# unit -> (modules to read, extra parameters)
+# unit -> (top module, extra parameters); the files are the modules the top
+# instantiates (tb.common.sim.rtl_closure)
 UNITS = {
-    "tni_fp_add": (["tni_fp_add", "tni_fpc_add", "tni_fpc_round", "tni_pipe", "tni_skid"], {}),
-    "tni_fp_mul": (["tni_fp_mul", "tni_fpc_mul", "tni_fpc_round", "tni_pipe", "tni_skid"], {}),
-    "tni_fp_rcp": (["tni_fp_rcp", "tni_fpc_rcp", "tni_pipe", "tni_skid"], {}),
-    "tni_fp_minmax": (["tni_fp_minmax", "tni_fpc_cmp", "tni_fpc_key", "tni_pipe", "tni_skid"], {}),
-    "tni_ray_aabb2": (["tni_ray_aabb2", "tni_ray_box_c", *GEOM], {}),
-    "tni_ray_aabb1": (["tni_ray_aabb1", "tni_ray_box_c", *GEOM], {}),
-    "tni_ist_dp_mt": (["tni_ist_dp", "tni_tri_mt_c", "tni_tri_wt_c", *GEOM], {"TRI_TEST": 0}),
-    "tni_ist_dp_wt": (["tni_ist_dp", "tni_tri_mt_c", "tni_tri_wt_c", *GEOM], {"TRI_TEST": 1}),
+    "tni_fp_add": ("tni_fp_add", {}),
+    "tni_fp_mul": ("tni_fp_mul", {}),
+    "tni_fp_rcp": ("tni_fp_rcp", {}),
+    "tni_fp_minmax": ("tni_fp_minmax", {}),
+    "tni_ray_aabb2": ("tni_ray_aabb2", {}),
+    "tni_ray_aabb1": ("tni_ray_aabb1", {}),
+    "tni_ist_dp_mt": ("tni_ist_dp", {"TRI_TEST": 0}),
+    "tni_ist_dp_wt": ("tni_ist_dp", {"TRI_TEST": 1}),
+    # whole units: the register arrays (ray buffer, FIFOs, cache tags and data)
+    # stay memories, reported as storage bits; the rest is mapped as logic
+    "tni_trv_two": ("tni_trv", {"ARCH": 0, "SLOTS": 128}),   # as in tni_top's default configuration
+    "tni_trv_single": ("tni_trv", {"ARCH": 1, "SLOTS": 128}),
+    "tni_top_two": ("tni_top", {"ARCH": 0}),
+    "tni_top_single": ("tni_top", {"ARCH": 1}),
 }
-# whole units: the register arrays (ray buffer, FIFOs, cache tags and data) stay
-# memories, reported as storage bits; the rest is mapped as logic
-ALL_RTL = ["tni_top", "tni_trv", "tni_step_two", "tni_step_single", "tni_stack_next", "tni_ist", "tni_l1",
-           "tni_mem_arb", "tni_fifo", "tni_arb", "tni_ray_aabb1", "tni_ray_aabb2",
-           "tni_ray_valid_c", "tni_ist_dp", "tni_tri_mt_c", "tni_tri_wt_c", "tni_ray_box_c", *GEOM]
-TRV_RTL = ["tni_trv", "tni_step_two", "tni_step_single", "tni_stack_next", "tni_fifo", "tni_ray_aabb1",
-           "tni_ray_aabb2", "tni_ray_valid_c", "tni_ray_box_c", *GEOM]
-UNITS.update({
-    "tni_trv_two": (TRV_RTL, {"ARCH": 0, "SLOTS": 128}),   # as in tni_top's default configuration
-    "tni_trv_single": (TRV_RTL, {"ARCH": 1, "SLOTS": 128}),
-    "tni_top_two": (ALL_RTL, {"ARCH": 0}),
-    "tni_top_single": (ALL_RTL, {"ARCH": 1}),
-})
 WHOLE = {"tni_trv_two", "tni_trv_single", "tni_top_two", "tni_top_single"}
-TOPS = {"tni_ist_dp_mt": "tni_ist_dp", "tni_ist_dp_wt": "tni_ist_dp", "tni_top_two": "tni_top",
-        "tni_top_single": "tni_top", "tni_trv_two": "tni_trv", "tni_trv_single": "tni_trv"}
-DEFAULT_UNITS = [u for u in UNITS if u not in WHOLE]
+# the combinational cores the pipelined units are built of: their delays say
+# where a pipeline needs its registers
+CORES = ["tni_fpc_add", "tni_fpc_mul", "tni_fpc_rcp", "tni_fpc_sel", "tni_fpc_le", "tni_fpc_step",
+         "tni_ray_box_c", "tni_tri_mt_c", "tni_tri_wt_c"]
+UNITS.update({c: (c, {}) for c in CORES})
+DEFAULT_UNITS = [u for u in UNITS if u not in WHOLE and u not in CORES]
+
+
+def default_stages(unit: str) -> int | None:
+    """The STAGES default of a pipelined unit's top module, as its RTL declares it."""
+    top = UNITS[unit][0]
+    src = rtl_sources(top)[0]
+    m = re.search(r"\bparameter\s+STAGES\s*=\s*(?:(\d+)|`TNI_(\w+))", src.read_text())
+    if not m:
+        return None
+    return int(m.group(1)) if m.group(1) else rtl_default(m.group(2))
 
 
 def yosys_bin():
@@ -104,13 +123,20 @@ def memory_bits(dump: str, top: str) -> int:
     return bits(top)
 
 
-def synth_one(unit: str, fmt: tuple[int, int], stages: int, flatten: bool) -> dict:
-    mods, extra = UNITS[unit]
-    top = TOPS.get(unit, unit)
+def synth_one(unit: str, fmt: tuple[int, int], stages: int | None, flatten: bool,
+              lib_name: str = libs.DEFAULT, clock_mhz: float = CLOCK_MHZ,
+              run_sta: bool = True) -> dict:
+    """Map one unit onto ``lib_name`` for ``clock_mhz``; stages None keeps the unit's default."""
+    lib = libs.get(lib_name)
+    lib_path = libs.liberty(lib_name)
+    top, extra = UNITS[unit]
+    mods = rtl_closure(top)
     files = " ".join(str(p) for p in rtl_sources(*mods))
     whole = unit in WHOLE
     params = {"EXP_W": fmt[0], "MAN_W": fmt[1], **extra}
-    if not whole:           # whole units are synthesised as simulated (their defaults)
+    if not whole and unit not in CORES:     # whole units are synthesised as simulated
+        if stages is None:
+            stages = default_stages(unit)
         params["STAGES"] = stages
     chparam = f"chparam {' '.join(f'-set {k} {v}' for k, v in params.items())} {top}"
     if whole:
@@ -128,7 +154,8 @@ def synth_one(unit: str, fmt: tuple[int, int], stages: int, flatten: bool) -> di
         copy.write_text(text)
         files = " ".join(str(copy if p.stem == top else p) for p in rtl_sources(*mods))
         chparam = ""        # the copy has them
-    tag = f"{unit}-{fmt[0]}-{fmt[1]}{'' if whole else f'-s{stages}'}{'-flat' if flatten else ''}"
+    st_tag = "" if whole or unit in CORES or stages is None else f"-s{stages}"
+    tag = f"{unit}-{fmt[0]}-{fmt[1]}{st_tag}{'-flat' if flatten else ''}-{lib_name}-{clock_mhz:g}"
     OUT.mkdir(parents=True, exist_ok=True)
     if whole:
         # synth up to its `fine` step (memory -nomap included), then map without
@@ -142,6 +169,16 @@ abc -fast
 opt -fast"""
     else:
         core = f"synth {'-flatten' if flatten else ''} -top {top}"
+    period_ps = int(round(1e6 / clock_mhz))
+    load = 4 * libs.pin_capacitance(lib_path, lib.inv, "A")
+    (OUT / f"{tag}.constr").write_text(f"set_driving_cell {lib.buf}\nset_load {load:.6f}\n")
+    netlist = OUT / f"{tag}.netlist.v"
+    lo, lo_pin, hi, hi_pin = lib.tie
+    # a netlist OpenSTA reads: no undriven bits, constants from tie cells, and
+    # no assignments between nets (insbuf), written after the area is read
+    write = "" if whole else f"""insbuf -buf {lib.buf} {lib.buf_pins[0]} {lib.buf_pins[1]}
+opt_clean -purge
+write_verilog -noattr -noexpr -nohex -nodec {netlist}"""
     script = f"""
 read_verilog -I{ROOT / 'rtl' / 'include'} {files}
 {chparam}
@@ -149,17 +186,22 @@ hierarchy -check -top {top}
 {core}
 select -assert-none t:$dlatch t:$_DLATCH_*
 tee -o {OUT / (tag + '.ff.txt')} stat -top {top}
-dffunmap
-abc -liberty {LIB}
-opt_clean
-tee -o {OUT / (tag + '.stat.txt')} stat -liberty {LIB} -top {top}
+rename -wire -suffix _reg t:$_*DFF*
+dfflibmap -liberty {lib_path}
+abc -liberty {lib_path} -constr {OUT / (tag + '.constr')} -D {period_ps} -script {ABC_SCRIPT}
+setundef -zero
+opt_clean -purge
+hilomap -locell {lo} {lo_pin} -hicell {hi} {hi_pin}
+tee -o {OUT / (tag + '.stat.txt')} stat -liberty {lib_path} -top {top}
+{write}
 """
     (OUT / f"{tag}.ys").write_text(script)
     t0 = time.time()
-    r = subprocess.run([yosys_bin(), "-q", "-s", str(OUT / f"{tag}.ys")], capture_output=True,
-                       text=True)
+    r = subprocess.run([yosys_bin(), "-q", "-l", str(OUT / f"{tag}.log"), "-s", str(OUT / f"{tag}.ys")],
+                       capture_output=True, text=True)
     if r.returncode != 0:
-        raise SystemExit(f"synth: yosys failed on {tag}:\n{r.stderr[-2000:]}{r.stdout[-2000:]}")
+        raise SystemExit(f"synth: yosys failed on {tag} (log: {OUT / (tag + '.log')}):\n"
+                         f"{r.stderr[-2000:]}{r.stdout[-2000:]}")
     ff_txt = (OUT / f"{tag}.ff.txt").read_text()
     st = (OUT / f"{tag}.stat.txt").read_text()
     # with hierarchy, the totals follow "design hierarchy"; flat designs have one section
@@ -170,38 +212,80 @@ tee -o {OUT / (tag + '.stat.txt')} stat -liberty {LIB} -top {top}
     if whole:
         mem = memory_bits((OUT / f"{tag}.mem.txt").read_text(), top)
     m = re.search(r"Chip area for (?:top )?module '\S+':\s+([\d.]+)", st)
-    logic = float(m.group(1)) if m else 0.0
-    return {"unit": unit, "format": f"{fmt[0]}/{fmt[1]}", "stages": None if whole else stages,
-            "flatten": flatten, "logic_nand2": round(logic, 1), "flip_flops": ffs, "storage_bits": mem,
-            "total_nand2": round(logic + FF_NAND2 * ffs, 1), "seconds": round(time.time() - t0, 1)}
+    area = float(m.group(1)) if m else 0.0
+    nand2 = libs.cell_area(lib_path, lib.nand2)
+    # flip-flop area: every sequential cell of the library the mapped design uses
+    ff_area = 0.0
+    for cell, n in re.findall(r"^\s+(\S+)\s+(\d+)$", st, re.M):
+        if libs.has_cell(lib_path, cell) and libs.is_sequential(lib_path, cell):
+            ff_area += int(n) * libs.cell_area(lib_path, cell)
+    abc_delay = re.findall(r"Delay =\s+([\d.]+) ps", (OUT / f"{tag}.log").read_text())
+    row = {"unit": unit, "format": f"{fmt[0]}/{fmt[1]}",
+           "stages": None if whole or unit in CORES else stages,
+           "flatten": flatten, "lib": lib_name, "clock_mhz": clock_mhz,
+           "area_um2": round(area, 1), "logic_um2": round(area - ff_area, 1),
+           "ff_um2": round(ff_area, 1),
+           "nand2_eq": round(area / nand2, 1), "logic_nand2": round((area - ff_area) / nand2, 1),
+           "flip_flops": ffs, "storage_bits": mem,
+           "storage_sram_um2": round(mem * lib.bitcell_um2 * (1 + lib.sram_overhead), 1),
+           "storage_as_ff_um2": round(mem * libs.cell_area(lib_path, lib.dff), 1),
+           "abc_delay_ns": round(float(abc_delay[-1]) / 1e3, 3) if abc_delay else None,
+           "seconds": None}
+    if run_sta and not whole:
+        t = sta.paths(lib_name, netlist, top, 1e3 / clock_mhz, clocked=ffs > 0,
+                      log=OUT / f"{tag}.sta.log")
+        row["timing"] = t
+        row["min_period_ns"] = t["min_period_ns"]
+        row["fmax_mhz"] = t["fmax_mhz"]
+    row["seconds"] = round(time.time() - t0, 1)
+    return row
 
 
 def main():
     ap = argparse.ArgumentParser()
+    ap.add_argument("--lib", default=libs.DEFAULT, help=f"one of {', '.join(libs.LIBS)}")
     ap.add_argument("--units", default=",".join(DEFAULT_UNITS),
                     help=f"comma list (default: the datapath units; also {', '.join(sorted(WHOLE))})")
     ap.add_argument("--formats", default="8/23,5/10")
-    ap.add_argument("--stages", type=int, default=1)
+    ap.add_argument("--stages", type=int, default=None,
+                    help="pipeline stages of the datapath units (default: each unit's own)")
+    ap.add_argument("--clock-mhz", type=float, default=CLOCK_MHZ, help="the mapping and timing target")
+    ap.add_argument("--no-sta", action="store_true", help="area only, no OpenSTA run")
     ap.add_argument("--out", default=str(OUT / "report.json"), help="report file")
     ap.add_argument("--flatten", action="store_true",
-                    help="flatten before mapping (slower; optimises across module boundaries)")
+                    help="flatten the whole units too (the datapath units always are)")
     a = ap.parse_args()
+    lib = libs.get(a.lib)
+    lib_path = libs.liberty(a.lib)
     rows = []
     units = [u for u in a.units.split(",") if u]
     for u in units:
         if u not in UNITS:
             raise SystemExit(f"synth: unknown unit {u!r} (known: {', '.join(UNITS)})")
-    print(f"{'unit':<16} {'format':>6} {'logic NAND2':>12} {'FFs':>6} {'storage':>8} {'total NAND2':>12}")
+    print(f"{a.lib}: {lib.corner}; NAND2-eq = area / {lib.nand2} "
+          f"({libs.cell_area(lib_path, lib.nand2)} um2); clock target {a.clock_mhz:g} MHz")
+    print(f"{'unit':<16} {'format':>6} {'area um2':>10} {'NAND2-eq':>9} {'logic':>8} {'FFs':>6} "
+          f"{'storage':>8} {'SRAM um2':>9} {'path ns':>8} {'Fmax MHz':>9}")
     for fs in a.formats.split(","):
         fmt = tuple(int(v) for v in fs.split("/"))
         for u in units:
-            r = synth_one(u, fmt, a.stages, a.flatten)
+            r = synth_one(u, fmt, a.stages, a.flatten or u not in WHOLE, a.lib, a.clock_mhz,
+                          not a.no_sta)
             rows.append(r)
-            print(f"{u:<16} {r['format']:>6} {r['logic_nand2']:>12.0f} {r['flip_flops']:>6} "
-                  f"{r['storage_bits']:>8} {r['total_nand2']:>12.0f}", flush=True)
+            path = f"{r['min_period_ns']:>8.3f} {r['fmax_mhz']:>9.0f}" if r.get("fmax_mhz") else \
+                f"{'-':>8} {'-':>9}"
+            print(f"{u:<16} {r['format']:>6} {r['area_um2']:>10.0f} {r['nand2_eq']:>9.0f} "
+                  f"{r['logic_nand2']:>8.0f} {r['flip_flops']:>6} {r['storage_bits']:>8} "
+                  f"{r['storage_sram_um2']:>9.0f} {path}", flush=True)
     out = Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    rep = {"cell_library": str(LIB.relative_to(ROOT)), "ff_nand2": FF_NAND2, "flatten": a.flatten,
+    rep = {"lib": a.lib, "corner": lib.corner, "liberty": lib.file,
+           "nand2_cell": lib.nand2, "nand2_um2": libs.cell_area(lib_path, lib.nand2),
+           "clock_mhz": a.clock_mhz, "abc_script": ABC_SCRIPT, "flatten": a.flatten,
+           "sram_model": {"bitcell_um2": lib.bitcell_um2, "overhead": lib.sram_overhead,
+                          "source": lib.bitcell_source},
+           "sta_assumptions": sta.__doc__.split("What every figure assumes")[1].split("Paths are")[0]
+           .strip(" :\n"),
            "yosys": subprocess.run([yosys_bin(), "-V"], capture_output=True, text=True).stdout.strip(),
            "rows": rows}
     out.write_text(json.dumps(rep, indent=2) + "\n")
@@ -209,4 +293,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    libs.run(main)

@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: MIT
-"""The yosys flow of synth/synth.py on a whole unit: register arrays counted as
-storage bits (exactly what the RTL declares), the rest mapped as logic."""
+"""The flow of synth/synth.py and synth/sta.py: a whole unit's register arrays
+counted as storage bits (exactly what the RTL declares), the rest mapped onto
+the real library; one small unit timed with OpenSTA; the FO4 measurement; the
+one-line error without ../shared/liberty."""
 from __future__ import annotations
 
 import shutil
@@ -11,7 +13,13 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "synth"))
+import libs  # noqa: E402
+import sta  # noqa: E402
 import synth  # noqa: E402
+
+needs_lib = pytest.mark.skipif(not libs.available(), reason="../shared/liberty not available")
+needs_sta = pytest.mark.skipif(not shutil.which("sta") or not shutil.which("yosys"),
+                               reason="yosys or OpenSTA not available")
 
 DUMP = r"""module \top
   cell \mid \a
@@ -53,8 +61,45 @@ def trv1_storage_bits(exp_w: int, man_w: int, slots: int, depth: int) -> int:
     return slots * slot + slots * (tok + res + job) + 4 * hit
 
 
+@needs_lib
 @pytest.mark.skipif(not shutil.which("yosys"), reason="yosys not available")
 def test_whole_trv_storage_and_logic():
-    r = synth.synth_one("tni_trv_single", (5, 10), 1, False)
+    r = synth.synth_one("tni_trv_single", (5, 10), None, False, run_sta=False)
     assert r["storage_bits"] == trv1_storage_bits(5, 10, 128, 8)
     assert r["logic_nand2"] > 10000 and r["flip_flops"] > 0
+    # flip-flops are the library's: at least one DFF_X1 each, and inside the area
+    assert r["ff_um2"] >= r["flip_flops"] * 4.522 - 0.1 and r["logic_um2"] > 0
+    assert abs(r["area_um2"] - r["logic_um2"] - r["ff_um2"]) < 0.5
+    assert r["storage_sram_um2"] == pytest.approx(r["storage_bits"] * 0.346 * 1.5, rel=1e-6)
+
+
+def test_missing_library_is_one_line(monkeypatch, tmp_path):
+    monkeypatch.setattr(libs, "LIBERTY_DIR", tmp_path / "none")
+    with pytest.raises(libs.LibraryMissing) as e:
+        libs.liberty("nangate45")
+    assert "\n" not in str(e.value) and "nangate45_typ.lib.gz" in str(e.value)
+    with pytest.raises(SystemExit, match="LIB='tsmc28'"):
+        libs.get("tsmc28")
+
+
+@needs_lib
+@needs_sta
+def test_fo4_is_an_inverter_delay(tmp_path):
+    # textbook FO4 in 45 nm is some 15-30 ps; the 130 nm library is several times slower
+    f45, f130 = sta.fo4_ns("nangate45", tmp_path), sta.fo4_ns("sky130hd", tmp_path)
+    assert 0.010 < f45 < 0.040 and 2.0 < f130 / f45 < 8.0
+
+
+@needs_lib
+@needs_sta
+def test_one_unit_timed():
+    """tni_fp_minmax with one stage: every group has a path, the worst slack is
+    the clock period less the critical path, and a slower clock only adds slack."""
+    fast = synth.synth_one("tni_fp_minmax", (5, 10), 1, True, "nangate45", 500.0)
+    t = fast["timing"]
+    assert {g for g in sta.GROUPS if t[g]} >= {"reg_to_reg", "in_to_reg", "reg_to_out"}
+    assert t["in_to_reg"]["start"].startswith("s_") and t["reg_to_out"]["end"].startswith(("m_", "s_"))
+    assert t["worst_slack_ns"] == pytest.approx(2.0 - t["min_period_ns"], abs=1e-3)
+    assert 0.2 < t["min_period_ns"] < 5.0 and fast["flip_flops"] > 0
+    slow = synth.synth_one("tni_fp_minmax", (5, 10), 1, True, "nangate45", 100.0)
+    assert slow["timing"]["worst_slack_ns"] > t["worst_slack_ns"] + 5.0

@@ -13,6 +13,8 @@ command -v make >/dev/null 2>&1 || missing+=(make)
 command -v perl >/dev/null 2>&1 || missing+=(perl)
 # Debian's yosys (0.23) for `make synth`: starts fast, no large first-call download
 command -v yosys >/dev/null 2>&1 || missing+=(yosys)
+# Debian's OpenSTA for `make timing` (static timing on the mapped netlists)
+command -v sta >/dev/null 2>&1 || missing+=(opensta)
 if [ ${#missing[@]} -gt 0 ]; then
   echo "setup: installing with apt-get: ${missing[*]}"
   SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO=sudo

@@ -3,52 +3,58 @@
 `timescale 1ns / 1ps
 `default_nettype none
 
-// STAGES register stages behind a combinational datapath, valid/ready on both
-// sides, a skid buffer at the output so that s_ready is registered.  The stages
-// advance together unless the skid buffer refuses; a bubble is filled while the
-// pipeline is stalled only by the skid buffer.
+// The valid/ready control of a pipelined datapath, a skid buffer at the output
+// so that s_ready is registered.  LAT registers sit inside the datapath itself
+// (tni_preg, clocked by `en`): this module carries their valid bits, so s_data
+// is the datapath's output LAT cycles after its inputs were taken.  STAGES more
+// register stages follow here.  Every register advances together unless the
+// skid buffer refuses; a bubble is filled while the pipeline is stalled only by
+// the skid buffer.
 module tni_pipe #(
     parameter WIDTH  = 32,  // payload bits
-    parameter STAGES = 1    // register stages before the skid buffer (>= 0)
+    parameter STAGES = 1,   // register stages before the skid buffer (>= 0)
+    parameter LAT    = 0    // registers inside the datapath, ahead of s_data (>= 0)
 ) (
     input  wire             clk,
     input  wire             rst,
     input  wire [WIDTH-1:0] s_data,
     input  wire             s_valid,
     output wire             s_ready,
+    output wire             en,       // the datapath's registers advance
     output wire [WIDTH-1:0] m_data,
     output wire             m_valid,
     input  wire             m_ready
 );
+
+localparam NV = LAT + STAGES;   // valid bits
 
 wire [WIDTH-1:0] last_data;
 wire             last_valid;
 wire             skid_ready;
 
 generate
-if (STAGES == 0) begin : g_comb
+if (NV == 0) begin : g_comb
     assign last_data  = s_data;
     assign last_valid = s_valid;
     assign s_ready    = skid_ready;
+    assign en         = skid_ready;
 end else begin : g_regs
-    reg [WIDTH-1:0] data_q [0:STAGES-1];
-    reg [STAGES-1:0] valid_q;
-    wire advance = skid_ready || !valid_q[STAGES-1];
+    reg [NV-1:0] valid_q;
+    wire advance = skid_ready || !valid_q[NV-1];
     integer i;
     always @(posedge clk) begin
         if (advance) begin
-            data_q[0]  <= s_data;
             valid_q[0] <= s_valid;
-            for (i = 1; i < STAGES; i = i + 1) begin
-                data_q[i]  <= data_q[i-1];
+            for (i = 1; i < NV; i = i + 1)
                 valid_q[i] <= valid_q[i-1];
-            end
         end
-        if (rst) valid_q <= {STAGES{1'b0}};
+        if (rst) valid_q <= {NV{1'b0}};
     end
-    assign last_data  = data_q[STAGES-1];
-    assign last_valid = valid_q[STAGES-1];
+    tni_preg #(.WIDTH(WIDTH), .ON(STAGES != 0), .N(STAGES)) u_data (.clk(clk), .en(advance),
+        .d(s_data), .q(last_data));
+    assign last_valid = valid_q[NV-1];
     assign s_ready    = advance;
+    assign en         = advance;
 end
 endgenerate
 

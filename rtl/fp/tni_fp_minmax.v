@@ -30,8 +30,11 @@ wire [W-1:0] mn, mx;
 wire         lt, le;
 tni_fpc_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_core (.a(s_a), .b(s_b), .lt(lt), .le(le), .min_ab(mn), .max_ab(mx));
 
+/* verilator lint_off UNUSEDSIGNAL */
+wire unused_en;   // the core has no registers of its own
+/* verilator lint_on UNUSEDSIGNAL */
 tni_pipe #(.WIDTH(2*W+2), .STAGES(STAGES)) u_pipe (
-    .clk(clk), .rst(rst),
+    .clk(clk), .rst(rst), .en(unused_en),
     .s_data({mn, mx, lt, le}), .s_valid(s_valid), .s_ready(s_ready),
     .m_data({m_min, m_max, m_lt, m_le}), .m_valid(m_valid), .m_ready(m_ready)
 );

@@ -3,8 +3,9 @@
 `timescale 1ns / 1ps
 `default_nettype none
 
-// Floating-point multiply (tni_fpc_mul) as a valid/ready stream unit: the combinational core, then STAGES register
-// stages and a skid buffer (tni_pipe).  Accepts one operation per cycle.
+// Floating-point multiply (tni_fpc_mul) as a valid/ready stream unit: the core, STAGES
+// register stages (the first inside the core when STAGES >= 2, tni_fpc_*'s CUT) and
+// a skid buffer (tni_pipe).  Accepts one operation per cycle.
 module tni_fp_mul #(
     parameter EXP_W  = 8,   // exponent bits
     parameter MAN_W  = 23,  // fraction bits
@@ -24,12 +25,16 @@ module tni_fp_mul #(
 
 localparam W = EXP_W + MAN_W + 1;
 
-wire [W-1:0] y;
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_core (.a(s_a), .b(s_b), .rm(s_rm), .y(y));
+// STAGES >= 2 puts the first register inside the core, between its halves
+localparam CUT = STAGES >= 2 ? 1 : 0;
 
-tni_pipe #(.WIDTH(W), .STAGES(STAGES)) u_pipe (
+wire [W-1:0] y;
+wire         en;
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUT)) u_core (.clk(clk), .en(en), .a(s_a), .b(s_b), .rm(s_rm), .y(y));
+
+tni_pipe #(.WIDTH(W), .STAGES(STAGES - CUT), .LAT(CUT)) u_pipe (
     .clk(clk), .rst(rst),
-    .s_data(y), .s_valid(s_valid), .s_ready(s_ready),
+    .s_data(y), .s_valid(s_valid), .s_ready(s_ready), .en(en),
     .m_data(m_y), .m_valid(m_valid), .m_ready(m_ready)
 );
 

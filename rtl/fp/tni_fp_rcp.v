@@ -25,8 +25,11 @@ localparam W = EXP_W + MAN_W + 1;
 wire [W-1:0] y;
 tni_fpc_rcp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_core (.x(s_x), .y(y));
 
+/* verilator lint_off UNUSEDSIGNAL */
+wire unused_en;   // the core has no registers of its own
+/* verilator lint_on UNUSEDSIGNAL */
 tni_pipe #(.WIDTH(W), .STAGES(STAGES)) u_pipe (
-    .clk(clk), .rst(rst),
+    .clk(clk), .rst(rst), .en(unused_en),
     .s_data(y), .s_valid(s_valid), .s_ready(s_ready),
     .m_data(m_y), .m_valid(m_valid), .m_ready(m_ready)
 );

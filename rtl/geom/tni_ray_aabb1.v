@@ -2,6 +2,7 @@
 `resetall
 `timescale 1ns / 1ps
 `default_nettype none
+`include "tni_defaults.vh"
 
 // Single ray-AABB unit of the single-pipeline baseline: the same slab datapath
 // as tni_ray_aabb2, one box per cycle, fully pipelined.
@@ -10,7 +11,7 @@ module tni_ray_aabb1 #(
     parameter MAN_W    = 23,  // fraction bits
     parameter DIRECTED = 1,   // box rounding: 1 directed (conservative), 0 RNE
     parameter BOX_ULPS = 2,   // interval widening in ulps
-    parameter STAGES   = 2,   // pipeline register stages
+    parameter STAGES   = `TNI_BOX_STAGES,   // pipeline register stages
     parameter USER_W   = 1    // sideband bits carried alongside, in order
 ) (
     input  wire                         clk,
@@ -32,17 +33,25 @@ module tni_ray_aabb1 #(
 );
 
 localparam W = EXP_W + MAN_W + 1;
+`include "tni_stages.vh"
+// STAGES - 1 registers inside the box test(s), the last one at the output
+localparam [4:0]   CUTS = tni_box_cuts(STAGES);
+localparam integer LAT  = tni_ncuts({27'd0, CUTS});
+wire en;
+// the sideband waits for the box test
+wire [USER_W-1:0] user_d;
+tni_preg #(.WIDTH(USER_W), .ON(LAT != 0), .N(LAT)) u_duser (.clk(clk), .en(en), .d(s_user), .q(user_d));
 
 wire         h;
 wire [W-1:0] e;
 
-tni_ray_box_c #(.EXP_W(EXP_W), .MAN_W(MAN_W), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS)) u_box (
-    .org(s_org), .inv(s_inv), .tmin(s_tmin), .tmax(s_tmax), .bmin(s_bmin), .bmax(s_bmax),
+tni_ray_box_c #(.EXP_W(EXP_W), .MAN_W(MAN_W), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS), .CUTS(CUTS)) u_box (
+    .clk(clk), .en(en), .org(s_org), .inv(s_inv), .tmin(s_tmin), .tmax(s_tmax), .bmin(s_bmin), .bmax(s_bmax),
     .hit(h), .entry(e));
 
-tni_pipe #(.WIDTH(USER_W + W + 1), .STAGES(STAGES)) u_pipe (
-    .clk(clk), .rst(rst),
-    .s_data({s_user, h, e}), .s_valid(s_valid), .s_ready(s_ready),
+tni_pipe #(.WIDTH(USER_W + W + 1), .STAGES(STAGES - LAT), .LAT(LAT)) u_pipe (
+    .clk(clk), .rst(rst), .en(en),
+    .s_data({user_d, h, e}), .s_valid(s_valid), .s_ready(s_ready),
     .m_data({m_user, m_hit, m_entry}), .m_valid(m_valid), .m_ready(m_ready)
 );
 

@@ -3,18 +3,23 @@
 `timescale 1ns / 1ps
 `default_nettype none
 
-// Ray-box slab test, combinational (docs/numerics.md "Ray-box").  Near and far
+// Ray-box slab test (docs/numerics.md "Ray-box").  Near and far
 // planes come from the sign bit of inv; t = (s*b - s*o) * |inv| with s = -1 for a
 // negative inv, so the near datapath rounds down and the far one up (DIRECTED)
 // whatever the direction.  A NaN plane (0 * inf) does not constrain (minNum/
 // maxNum).  The interval then widens by BOX_ULPS ulps at each end.
-// Vectors are packed x | y << W | z << 2W.
+// Vectors are packed x | y << W | z << 2W.  CUTS (tni_stages.vh) places pipeline
+// registers, advanced by en, at up to five cut points; hit and entry follow the
+// inputs by tni_ncuts(CUTS) cycles (0: combinational, clk and en unused).
 module tni_ray_box_c #(
     parameter EXP_W    = 8,   // exponent bits
     parameter MAN_W    = 23,  // fraction bits
     parameter DIRECTED = 1,   // 1: entry rounds down, exit up; 0: both RNE
-    parameter BOX_ULPS = 2    // widening of [entry, exit], ulps at each end
+    parameter BOX_ULPS = 2,   // widening of [entry, exit], ulps at each end
+    parameter [4:0] CUTS = 5'b00000   // pipeline registers at the cut points (tni_stages.vh)
 ) (
+    input  wire                         clk,
+    input  wire                         en,       // the pipeline advances
     input  wire [3*(EXP_W+MAN_W+1)-1:0] org,
     input  wire [3*(EXP_W+MAN_W+1)-1:0] inv,
     input  wire [EXP_W+MAN_W:0]         tmin,
@@ -30,6 +35,15 @@ localparam W = EXP_W + MAN_W + 1;
 `include "tni_bus.vh"   // RM_* rounding modes
 localparam [1:0] RM_NEAR = DIRECTED ? RM_RDN : RM_RNE;
 localparam [1:0] RM_FAR  = DIRECTED ? RM_RUP : RM_RNE;
+`include "tni_stages.vh"
+// cycles from the inputs to the multiplies and to the min/max tree
+localparam integer L_MUL = tni_ncuts({30'd0, CUTS[1:0]});
+localparam integer L_SEL = tni_ncuts({28'd0, CUTS[3:0]});
+
+// tmin and tmax meet the planes at the min/max tree
+wire [W-1:0] tmin_s, tmax_s;
+tni_preg #(.WIDTH(2 * W), .ON(L_SEL != 0), .N(L_SEL)) u_dt (.clk(clk), .en(en),
+    .d({tmin, tmax}), .q({tmin_s, tmax_s}));
 
 wire [W-1:0] t_near [0:2];
 wire [W-1:0] t_far  [0:2];
@@ -49,30 +63,37 @@ for (i = 0; i < 3; i = i + 1) begin : g_axis
     wire [W-1:0] fb_s = {fb[W-1] ^ neg, fb[W-2:0]};
     wire [W-1:0] o_s  = {o[W-1] ^ neg, o[W-2:0]};
     wire [W-1:0] ainv = {1'b0, iv[W-2:0]};
-    wire [W-1:0] a_near, a_far;
-    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_sub_n (.a(nb_s), .b(o_s), .sub(1'b1), .rm(RM_NEAR), .y(a_near));
-    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_sub_f (.a(fb_s), .b(o_s), .sub(1'b1), .rm(RM_FAR),  .y(a_far));
-    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_mul_n (.a(a_near), .b(ainv), .rm(RM_NEAR), .y(t_near[i]));
-    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_mul_f (.a(a_far),  .b(ainv), .rm(RM_FAR),  .y(t_far[i]));
+    wire [W-1:0] a_near, a_far, a_near_c, a_far_c, ainv_m, p_near, p_far;
+    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[0])) u_sub_n (.clk(clk), .en(en), .a(nb_s), .b(o_s), .sub(1'b1), .rm(RM_NEAR), .y(a_near));
+    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[0])) u_sub_f (.clk(clk), .en(en), .a(fb_s), .b(o_s), .sub(1'b1), .rm(RM_FAR),  .y(a_far));
+    tni_preg #(.WIDTH(2 * W), .ON(CUTS[1])) u_c1 (.clk(clk), .en(en), .d({a_near, a_far}), .q({a_near_c, a_far_c}));
+    tni_preg #(.WIDTH(W), .ON(L_MUL != 0), .N(L_MUL)) u_dinv (.clk(clk), .en(en), .d(ainv), .q(ainv_m));
+    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[2])) u_mul_n (.clk(clk), .en(en), .a(a_near_c), .b(ainv_m), .rm(RM_NEAR), .y(p_near));
+    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[2])) u_mul_f (.clk(clk), .en(en), .a(a_far_c),  .b(ainv_m), .rm(RM_FAR),  .y(p_far));
+    tni_preg #(.WIDTH(2 * W), .ON(CUTS[3])) u_c3 (.clk(clk), .en(en), .d({p_near, p_far}), .q({t_near[i], t_far[i]}));
 end
 endgenerate
 
 // entry = max(max(nx, ny), max(nz, tmin)); exit = min(min(fx, fy), min(fz, tmax))
 wire [W-1:0] n01, n2m, f01, f2m, entry_raw, exit_raw, entry_w, exit_w;
 tni_fpc_sel #(.EXP_W(EXP_W), .MAN_W(MAN_W), .IS_MAX(1)) u_n01 (.a(t_near[0]), .b(t_near[1]), .y(n01));
-tni_fpc_sel #(.EXP_W(EXP_W), .MAN_W(MAN_W), .IS_MAX(1)) u_n2m (.a(t_near[2]), .b(tmin), .y(n2m));
+tni_fpc_sel #(.EXP_W(EXP_W), .MAN_W(MAN_W), .IS_MAX(1)) u_n2m (.a(t_near[2]), .b(tmin_s), .y(n2m));
 tni_fpc_sel #(.EXP_W(EXP_W), .MAN_W(MAN_W), .IS_MAX(1)) u_nen (.a(n01), .b(n2m), .y(entry_raw));
 tni_fpc_sel #(.EXP_W(EXP_W), .MAN_W(MAN_W), .IS_MAX(0)) u_f01 (.a(t_far[0]), .b(t_far[1]), .y(f01));
-tni_fpc_sel #(.EXP_W(EXP_W), .MAN_W(MAN_W), .IS_MAX(0)) u_f2m (.a(t_far[2]), .b(tmax), .y(f2m));
+tni_fpc_sel #(.EXP_W(EXP_W), .MAN_W(MAN_W), .IS_MAX(0)) u_f2m (.a(t_far[2]), .b(tmax_s), .y(f2m));
 tni_fpc_sel #(.EXP_W(EXP_W), .MAN_W(MAN_W), .IS_MAX(0)) u_fex (.a(f01), .b(f2m), .y(exit_raw));
+
+wire [W-1:0] entry_c, exit_c;
+tni_preg #(.WIDTH(2 * W), .ON(CUTS[4])) u_c4 (.clk(clk), .en(en), .d({entry_raw, exit_raw}),
+    .q({entry_c, exit_c}));
 
 generate
 if (BOX_ULPS != 0) begin : g_widen
-    tni_fpc_step #(.EXP_W(EXP_W), .MAN_W(MAN_W), .K(-BOX_ULPS)) u_down (.x(entry_raw), .y(entry_w));
-    tni_fpc_step #(.EXP_W(EXP_W), .MAN_W(MAN_W), .K(BOX_ULPS))  u_up   (.x(exit_raw),  .y(exit_w));
+    tni_fpc_step #(.EXP_W(EXP_W), .MAN_W(MAN_W), .K(-BOX_ULPS)) u_down (.x(entry_c), .y(entry_w));
+    tni_fpc_step #(.EXP_W(EXP_W), .MAN_W(MAN_W), .K(BOX_ULPS))  u_up   (.x(exit_c),  .y(exit_w));
 end else begin : g_exact
-    assign entry_w = entry_raw;
-    assign exit_w  = exit_raw;
+    assign entry_w = entry_c;
+    assign exit_w  = exit_c;
 end
 endgenerate
 

@@ -30,8 +30,11 @@ wire ok;
 tni_ray_valid_c #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_core (
     .org(s_org), .dir(s_dir), .tmin(s_tmin), .tmax(s_tmax), .ok(ok));
 
+/* verilator lint_off UNUSEDSIGNAL */
+wire unused_en;   // the core has no registers of its own
+/* verilator lint_on UNUSEDSIGNAL */
 tni_pipe #(.WIDTH(1), .STAGES(STAGES)) u_pipe (
-    .clk(clk), .rst(rst),
+    .clk(clk), .rst(rst), .en(unused_en),
     .s_data(ok), .s_valid(s_valid), .s_ready(s_ready),
     .m_data(m_ray_ok), .m_valid(m_valid), .m_ready(m_ready)
 );

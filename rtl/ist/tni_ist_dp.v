@@ -2,6 +2,7 @@
 `resetall
 `timescale 1ns / 1ps
 `default_nettype none
+`include "tni_defaults.vh"
 
 // IST datapath: one ray-triangle test per cycle, fully pipelined, with the
 // closest-hit / any-hit acceptance against the ray's current state:
@@ -11,7 +12,7 @@ module tni_ist_dp #(
     parameter EXP_W    = 8,   // exponent bits
     parameter MAN_W    = 23,  // fraction bits
     parameter TRI_TEST = 0,   // 0 Moller-Trumbore, 1 watertight
-    parameter STAGES   = 3,   // pipeline register stages
+    parameter STAGES   = `TNI_IST_STAGES,   // pipeline register stages
     parameter USER_W   = 1    // sideband bits carried alongside, in order
 ) (
     input  wire                         clk,
@@ -44,6 +45,7 @@ localparam W = EXP_W + MAN_W + 1;
 
 wire         ok;
 wire [W-1:0] t, u, v;
+wire         en;    // the pipeline advances
 
 generate
 if (TRI_TEST == 0) begin : g_mt
@@ -52,13 +54,13 @@ if (TRI_TEST == 0) begin : g_mt
     wire [3*W+5:0] unused_wt = {s_k, s_shear};
     /* verilator lint_on UNUSEDSIGNAL */
     tni_tri_mt_c #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_tri (
-        .org(s_org), .dir(s_dir), .v0(s_v0), .v1(s_v1), .v2(s_v2), .ok(ok), .t(t), .u(u), .v(v));
+        .clk(clk), .en(en), .org(s_org), .dir(s_dir), .v0(s_v0), .v1(s_v1), .v2(s_v2), .ok(ok), .t(t), .u(u), .v(v));
 end else begin : g_wt
     /* verilator lint_off UNUSEDSIGNAL */
     wire [3*W-1:0] unused_dir = s_dir;
     /* verilator lint_on UNUSEDSIGNAL */
     tni_tri_wt_c #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_tri (
-        .org(s_org), .k(s_k), .shear(s_shear), .v0(s_v0), .v1(s_v1), .v2(s_v2),
+        .clk(clk), .en(en), .org(s_org), .k(s_k), .shear(s_shear), .v0(s_v0), .v1(s_v1), .v2(s_v2),
         .ok(ok), .t(t), .u(u), .v(v));
 end
 endgenerate
@@ -72,7 +74,7 @@ tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmax (.a(t), .b(s_tmax), .le(le_max
 wire accept = ok && ge_min && ((s_has_hit && !s_any_hit) ? lt_max : le_max);
 
 tni_pipe #(.WIDTH(USER_W + 3 * W + 2), .STAGES(STAGES)) u_pipe (
-    .clk(clk), .rst(rst),
+    .clk(clk), .rst(rst), .en(en),
     .s_data({s_user, ok, accept, t, u, v}), .s_valid(s_valid), .s_ready(s_ready),
     .m_data({m_user, m_ok, m_accept, m_t, m_u, m_v}), .m_valid(m_valid), .m_ready(m_ready)
 );

@@ -9,6 +9,8 @@ module tni_tri_mt_c #(
     parameter EXP_W = 8,   // exponent bits
     parameter MAN_W = 23   // fraction bits
 ) (
+    input  wire                         clk,
+    input  wire                         en,       // the pipeline advances
     input  wire [3*(EXP_W+MAN_W+1)-1:0] org,
     input  wire [3*(EXP_W+MAN_W+1)-1:0] dir,
     input  wire [3*(EXP_W+MAN_W+1)-1:0] v0,
@@ -30,23 +32,23 @@ wire [3*W-1:0] e1, e2, pv, tv, qv;
 /* verilator lint_off UNUSEDSIGNAL */
 wire [3*W-1:0] det3, un3, vn3, tn3;   // dot products use the x lane only
 /* verilator lint_on UNUSEDSIGNAL */
-tni_fpc_vec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OP(0)) u_e1 (.a(v1), .b(v0), .y(e1));
-tni_fpc_vec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OP(0)) u_e2 (.a(v2), .b(v0), .y(e2));
-tni_fpc_vec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OP(1)) u_pv (.a(dir), .b(e2), .y(pv));
-tni_fpc_vec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OP(2)) u_det (.a(e1), .b(pv), .y(det3));
-tni_fpc_vec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OP(0)) u_tv (.a(org), .b(v0), .y(tv));
-tni_fpc_vec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OP(2)) u_un (.a(tv), .b(pv), .y(un3));
-tni_fpc_vec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OP(1)) u_qv (.a(tv), .b(e1), .y(qv));
-tni_fpc_vec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OP(2)) u_vn (.a(dir), .b(qv), .y(vn3));
-tni_fpc_vec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OP(2)) u_tn (.a(e2), .b(qv), .y(tn3));
+tni_fpc_vec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OP(0)) u_e1 (.clk(clk), .en(en), .a(v1), .b(v0), .y(e1));
+tni_fpc_vec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OP(0)) u_e2 (.clk(clk), .en(en), .a(v2), .b(v0), .y(e2));
+tni_fpc_vec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OP(1)) u_pv (.clk(clk), .en(en), .a(dir), .b(e2), .y(pv));
+tni_fpc_vec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OP(2)) u_det (.clk(clk), .en(en), .a(e1), .b(pv), .y(det3));
+tni_fpc_vec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OP(0)) u_tv (.clk(clk), .en(en), .a(org), .b(v0), .y(tv));
+tni_fpc_vec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OP(2)) u_un (.clk(clk), .en(en), .a(tv), .b(pv), .y(un3));
+tni_fpc_vec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OP(1)) u_qv (.clk(clk), .en(en), .a(tv), .b(e1), .y(qv));
+tni_fpc_vec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OP(2)) u_vn (.clk(clk), .en(en), .a(dir), .b(qv), .y(vn3));
+tni_fpc_vec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OP(2)) u_tn (.clk(clk), .en(en), .a(e2), .b(qv), .y(tn3));
 
 wire [W-1:0] det = det3[W-1:0];
 wire [W-1:0] r, uv;
 tni_fpc_rcp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_rcp (.x(det), .y(r));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_t (.a(tn3[W-1:0]), .b(r), .rm(RM_RNE), .y(t));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_u (.a(un3[W-1:0]), .b(r), .rm(RM_RNE), .y(u));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_v (.a(vn3[W-1:0]), .b(r), .rm(RM_RNE), .y(v));
-tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_uv (.a(u), .b(v), .sub(1'b0), .rm(RM_RNE), .y(uv));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_t (.clk(clk), .en(en), .a(tn3[W-1:0]), .b(r), .rm(RM_RNE), .y(t));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_u (.clk(clk), .en(en), .a(un3[W-1:0]), .b(r), .rm(RM_RNE), .y(u));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_v (.clk(clk), .en(en), .a(vn3[W-1:0]), .b(r), .rm(RM_RNE), .y(v));
+tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_uv (.clk(clk), .en(en), .a(u), .b(v), .sub(1'b0), .rm(RM_RNE), .y(uv));
 
 wire u_ge0, v_ge0, uv_le1;
 /* verilator lint_off UNUSEDSIGNAL */

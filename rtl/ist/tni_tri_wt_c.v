@@ -11,6 +11,8 @@ module tni_tri_wt_c #(
     parameter EXP_W = 8,   // exponent bits
     parameter MAN_W = 23   // fraction bits
 ) (
+    input  wire                         clk,
+    input  wire                         en,       // the pipeline advances
     input  wire [3*(EXP_W+MAN_W+1)-1:0] org,
     input  wire [5:0]                   k,
     input  wire [3*(EXP_W+MAN_W+1)-1:0] shear,
@@ -29,9 +31,9 @@ localparam W = EXP_W + MAN_W + 1;
 localparam [W-1:0] ZERO = {W{1'b0}};
 
 wire [3*W-1:0] A, B, C;
-tni_fpc_vec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OP(0)) u_a (.a(v0), .b(org), .y(A));
-tni_fpc_vec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OP(0)) u_b (.a(v1), .b(org), .y(B));
-tni_fpc_vec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OP(0)) u_c (.a(v2), .b(org), .y(C));
+tni_fpc_vec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OP(0)) u_a (.clk(clk), .en(en), .a(v0), .b(org), .y(A));
+tni_fpc_vec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OP(0)) u_b (.clk(clk), .en(en), .a(v1), .b(org), .y(B));
+tni_fpc_vec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OP(0)) u_c (.clk(clk), .en(en), .a(v2), .b(org), .y(C));
 
 function [EXP_W+MAN_W:0] lane;
     input [3*(EXP_W+MAN_W+1)-1:0] vec;
@@ -52,30 +54,30 @@ wire [W-1:0] c0 = lane(C, k[1:0]), c1 = lane(C, k[3:2]), c2 = lane(C, k[5:4]);
 
 // sheared 2D coordinates: x = p[kx] - sx * p[kz], y = p[ky] - sy * p[kz]
 wire [W-1:0] sxa, sya, sxb, syb, sxc, syc, ax, ay, bx, by, cx, cy;
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_m0 (.a(sx), .b(a2), .rm(RM_RNE), .y(sxa));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_m1 (.a(sy), .b(a2), .rm(RM_RNE), .y(sya));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_m2 (.a(sx), .b(b2), .rm(RM_RNE), .y(sxb));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_m3 (.a(sy), .b(b2), .rm(RM_RNE), .y(syb));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_m4 (.a(sx), .b(c2), .rm(RM_RNE), .y(sxc));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_m5 (.a(sy), .b(c2), .rm(RM_RNE), .y(syc));
-tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_s0 (.a(a0), .b(sxa), .sub(1'b1), .rm(RM_RNE), .y(ax));
-tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_s1 (.a(a1), .b(sya), .sub(1'b1), .rm(RM_RNE), .y(ay));
-tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_s2 (.a(b0), .b(sxb), .sub(1'b1), .rm(RM_RNE), .y(bx));
-tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_s3 (.a(b1), .b(syb), .sub(1'b1), .rm(RM_RNE), .y(by));
-tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_s4 (.a(c0), .b(sxc), .sub(1'b1), .rm(RM_RNE), .y(cx));
-tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_s5 (.a(c1), .b(syc), .sub(1'b1), .rm(RM_RNE), .y(cy));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_m0 (.clk(clk), .en(en), .a(sx), .b(a2), .rm(RM_RNE), .y(sxa));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_m1 (.clk(clk), .en(en), .a(sy), .b(a2), .rm(RM_RNE), .y(sya));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_m2 (.clk(clk), .en(en), .a(sx), .b(b2), .rm(RM_RNE), .y(sxb));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_m3 (.clk(clk), .en(en), .a(sy), .b(b2), .rm(RM_RNE), .y(syb));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_m4 (.clk(clk), .en(en), .a(sx), .b(c2), .rm(RM_RNE), .y(sxc));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_m5 (.clk(clk), .en(en), .a(sy), .b(c2), .rm(RM_RNE), .y(syc));
+tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_s0 (.clk(clk), .en(en), .a(a0), .b(sxa), .sub(1'b1), .rm(RM_RNE), .y(ax));
+tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_s1 (.clk(clk), .en(en), .a(a1), .b(sya), .sub(1'b1), .rm(RM_RNE), .y(ay));
+tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_s2 (.clk(clk), .en(en), .a(b0), .b(sxb), .sub(1'b1), .rm(RM_RNE), .y(bx));
+tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_s3 (.clk(clk), .en(en), .a(b1), .b(syb), .sub(1'b1), .rm(RM_RNE), .y(by));
+tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_s4 (.clk(clk), .en(en), .a(c0), .b(sxc), .sub(1'b1), .rm(RM_RNE), .y(cx));
+tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_s5 (.clk(clk), .en(en), .a(c1), .b(syc), .sub(1'b1), .rm(RM_RNE), .y(cy));
 
 // edge functions U = cx*by - cy*bx, V = ax*cy - ay*cx, W = bx*ay - by*ax
 wire [W-1:0] p0, p1, p2, p3, p4, p5, eu, ev, ew;
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_e0 (.a(cx), .b(by), .rm(RM_RNE), .y(p0));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_e1 (.a(cy), .b(bx), .rm(RM_RNE), .y(p1));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_e2 (.a(ax), .b(cy), .rm(RM_RNE), .y(p2));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_e3 (.a(ay), .b(cx), .rm(RM_RNE), .y(p3));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_e4 (.a(bx), .b(ay), .rm(RM_RNE), .y(p4));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_e5 (.a(by), .b(ax), .rm(RM_RNE), .y(p5));
-tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_eu (.a(p0), .b(p1), .sub(1'b1), .rm(RM_RNE), .y(eu));
-tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_ev (.a(p2), .b(p3), .sub(1'b1), .rm(RM_RNE), .y(ev));
-tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_ew (.a(p4), .b(p5), .sub(1'b1), .rm(RM_RNE), .y(ew));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_e0 (.clk(clk), .en(en), .a(cx), .b(by), .rm(RM_RNE), .y(p0));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_e1 (.clk(clk), .en(en), .a(cy), .b(bx), .rm(RM_RNE), .y(p1));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_e2 (.clk(clk), .en(en), .a(ax), .b(cy), .rm(RM_RNE), .y(p2));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_e3 (.clk(clk), .en(en), .a(ay), .b(cx), .rm(RM_RNE), .y(p3));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_e4 (.clk(clk), .en(en), .a(bx), .b(ay), .rm(RM_RNE), .y(p4));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_e5 (.clk(clk), .en(en), .a(by), .b(ax), .rm(RM_RNE), .y(p5));
+tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_eu (.clk(clk), .en(en), .a(p0), .b(p1), .sub(1'b1), .rm(RM_RNE), .y(eu));
+tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_ev (.clk(clk), .en(en), .a(p2), .b(p3), .sub(1'b1), .rm(RM_RNE), .y(ev));
+tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_ew (.clk(clk), .en(en), .a(p4), .b(p5), .sub(1'b1), .rm(RM_RNE), .y(ew));
 
 wire u_neg, v_neg, w_neg, u_pos, v_pos, w_pos;
 /* verilator lint_off UNUSEDSIGNAL */
@@ -91,20 +93,20 @@ wire in_tri = !((u_neg || v_neg || w_neg) && (u_pos || v_pos || w_pos));
 
 // det = (U + V) + W; T = (U*az + V*bz) + W*cz with az = sz * a[kz] etc.
 wire [W-1:0] suv, det, az, bz, cz, q0, q1, q2, q01, tt, r;
-tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_d0 (.a(eu), .b(ev), .sub(1'b0), .rm(RM_RNE), .y(suv));
-tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_d1 (.a(suv), .b(ew), .sub(1'b0), .rm(RM_RNE), .y(det));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_z0 (.a(sz), .b(a2), .rm(RM_RNE), .y(az));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_z1 (.a(sz), .b(b2), .rm(RM_RNE), .y(bz));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_z2 (.a(sz), .b(c2), .rm(RM_RNE), .y(cz));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_q0 (.a(eu), .b(az), .rm(RM_RNE), .y(q0));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_q1 (.a(ev), .b(bz), .rm(RM_RNE), .y(q1));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_q2 (.a(ew), .b(cz), .rm(RM_RNE), .y(q2));
-tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_t0 (.a(q0), .b(q1), .sub(1'b0), .rm(RM_RNE), .y(q01));
-tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_t1 (.a(q01), .b(q2), .sub(1'b0), .rm(RM_RNE), .y(tt));
+tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_d0 (.clk(clk), .en(en), .a(eu), .b(ev), .sub(1'b0), .rm(RM_RNE), .y(suv));
+tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_d1 (.clk(clk), .en(en), .a(suv), .b(ew), .sub(1'b0), .rm(RM_RNE), .y(det));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_z0 (.clk(clk), .en(en), .a(sz), .b(a2), .rm(RM_RNE), .y(az));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_z1 (.clk(clk), .en(en), .a(sz), .b(b2), .rm(RM_RNE), .y(bz));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_z2 (.clk(clk), .en(en), .a(sz), .b(c2), .rm(RM_RNE), .y(cz));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_q0 (.clk(clk), .en(en), .a(eu), .b(az), .rm(RM_RNE), .y(q0));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_q1 (.clk(clk), .en(en), .a(ev), .b(bz), .rm(RM_RNE), .y(q1));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_q2 (.clk(clk), .en(en), .a(ew), .b(cz), .rm(RM_RNE), .y(q2));
+tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_t0 (.clk(clk), .en(en), .a(q0), .b(q1), .sub(1'b0), .rm(RM_RNE), .y(q01));
+tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_t1 (.clk(clk), .en(en), .a(q01), .b(q2), .sub(1'b0), .rm(RM_RNE), .y(tt));
 tni_fpc_rcp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_rcp (.x(det), .y(r));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_t (.a(tt), .b(r), .rm(RM_RNE), .y(t));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_u (.a(ev), .b(r), .rm(RM_RNE), .y(u));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_v (.a(ew), .b(r), .rm(RM_RNE), .y(v));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_t (.clk(clk), .en(en), .a(tt), .b(r), .rm(RM_RNE), .y(t));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_u (.clk(clk), .en(en), .a(ev), .b(r), .rm(RM_RNE), .y(u));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_v (.clk(clk), .en(en), .a(ew), .b(r), .rm(RM_RNE), .y(v));
 
 wire t_nan = (&t[W-2:MAN_W]) && (t[MAN_W-1:0] != 0);
 assign ok = in_tri && (det[W-2:MAN_W] != 0) && !t_nan;

@@ -2,6 +2,7 @@
 `resetall
 `timescale 1ns / 1ps
 `default_nettype none
+`include "tni_defaults.vh"
 
 // T&I unit: N_TRV traversal units and N_IST intersection units, an L1 per unit,
 // one memory port (DESIGN sections 1 and 6).  ARCH picks the traversal unit:
@@ -26,8 +27,8 @@ module tni_top #(
     parameter TRI_TEST    = 0,    // 0 Moller-Trumbore, 1 watertight
     parameter DIRECTED    = 1,    // box rounding: 1 directed, 0 RNE
     parameter BOX_ULPS    = 2,
-    parameter BOX_STAGES  = 2,
-    parameter IST_STAGES  = 3,
+    parameter BOX_STAGES  = `TNI_BOX_STAGES,
+    parameter IST_STAGES  = `TNI_IST_STAGES,
     parameter L1T_SETS    = 64,   // node L1 per TRV: sets x ways x line
     parameter L1T_WAYS    = 4,
     parameter L1I_SETS    = 128,  // triangle L1 per IST

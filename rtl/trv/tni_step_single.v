@@ -2,6 +2,7 @@
 `resetall
 `timescale 1ns / 1ps
 `default_nettype none
+`include "tni_defaults.vh"
 
 // Step module of the single-pipeline TRV (the paper's baseline, DESIGN section
 // 5), inside tni_trv: one ray-AABB unit over 32-byte classic nodes, so a ray

@@ -2,6 +2,7 @@
 `resetall
 `timescale 1ns / 1ps
 `default_nettype none
+`include "tni_defaults.vh"
 
 // Step module of the two-AABB TRV (the paper's proposal), inside tni_trv: one
 // pass per node visit.  C fetches a 64-byte two-BVH node, tests the ray against

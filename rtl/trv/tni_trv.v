@@ -2,6 +2,7 @@
 `resetall
 `timescale 1ns / 1ps
 `default_nettype none
+`include "tni_defaults.vh"
 
 // Traversal unit (TRV): the machine every architecture shares, around the step
 // module of one architecture (ARCH: tni_step_two, the paper's two-AABB TRV, or
@@ -39,7 +40,7 @@ module tni_trv #(
     parameter SLOTS       = 32,   // rays in flight (power of two)
     parameter DIRECTED    = 1,    // box rounding: 1 directed, 0 RNE
     parameter BOX_ULPS    = 2,    // box interval widening in ulps
-    parameter BOX_STAGES  = 2,    // ray-AABB pipeline stages
+    parameter BOX_STAGES  = `TNI_BOX_STAGES,    // ray-AABB pipeline stages
     parameter STALL_SEED  = 0     // verification: random stalls on FIFO#0/#1 (0 = off)
 ) (
     input  wire                        clk,

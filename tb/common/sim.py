@@ -10,6 +10,7 @@ from __future__ import annotations
 import fcntl
 import hashlib
 import os
+import re
 import shutil
 import sys
 from pathlib import Path
@@ -30,6 +31,43 @@ def rtl_sources(*names: str) -> list[Path]:
         if len(hits) != 1:
             raise FileNotFoundError(f"rtl module {n}: found {len(hits)} files")
         out.append(hits[0])
+    return out
+
+
+def rtl_default(name: str) -> int:
+    """A default of rtl/include/tni_defaults.vh (`define TNI_<name>), the one
+    definition of the pipeline depths."""
+    text = (RTL / "include" / "tni_defaults.vh").read_text()
+    m = re.search(rf"`define\s+TNI_{name}\s+(\d+)", text)
+    if not m:
+        raise KeyError(f"tni_defaults.vh has no TNI_{name}")
+    return int(m.group(1))
+
+
+_INSTANCE = re.compile(r"^\s*(tni_\w+)\s*(?:#\s*\(|\w+\s*\()", re.M)
+
+
+def rtl_closure(*tops: str) -> list[str]:
+    """The modules ``tops`` instantiate, transitively, tops first: read from the
+    sources, so a list of a unit's files is never kept by hand.  A name with no
+    file is left out: the parameter checks instantiate such modules on purpose,
+    in branches that elaborate only for a bad parameter (and the elaborator
+    reports any other)."""
+    out: list[str] = []
+    todo = list(tops)
+    while todo:
+        n = todo.pop(0)
+        if n in out:
+            continue
+        try:
+            src = rtl_sources(n)[0]
+        except FileNotFoundError:
+            if n in tops:
+                raise
+            continue
+        out.append(n)
+        text = re.sub(r"//[^\n]*|/\*.*?\*/", "", src.read_text(), flags=re.S)
+        todo += [m for m in _INSTANCE.findall(text) if m not in out]
     return out
 
 

@@ -138,10 +138,7 @@ def _run(simulator, unit, exp_w, man_w, n, stages=2, **env):
     params = {"EXP_W": exp_w, "MAN_W": man_w, "STAGES": stages}
     if unit == "tni_fp_step":
         params["K"] = STEP_K
-    core = {"tni_fp_add": "tni_fpc_add", "tni_fp_mul": "tni_fpc_mul", "tni_fp_rcp": "tni_fpc_rcp",
-            "tni_fp_minmax": "tni_fpc_cmp", "tni_fp_step": "tni_fpc_step"}[unit]
-    mods = [unit, core, "tni_fpc_round", "tni_fpc_key", "tni_pipe", "tni_skid"]
-    sim.run(sim=simulator, toplevel=unit, modules=list(dict.fromkeys(mods)),
+    sim.run(sim=simulator, toplevel=unit, modules=sim.rtl_closure(unit),
             test_module="tb.fp.test_fp_units", parameters=params,
             build_id=f"{unit}-{exp_w}-{man_w}-s{stages}",
             extra_env={"UNIT": unit, "EXP_W": exp_w, "MAN_W": man_w, "N": n, "SEED": SEED, **env})
@@ -160,9 +157,15 @@ def test_fp_unit_full_throughput(unit, simulator):
     _run(simulator, unit, 8, 23, 2000, stages=3, IDLE=0, STALL=0)
 
 
-@pytest.mark.parametrize("fmt", [(4, 3), (5, 2)], ids=lambda f: f"{f[0]}-{f[1]}")
-@pytest.mark.parametrize("unit", ["tni_fp_add", "tni_fp_mul"])
+# one 8-bit format per unit in make test, both in make test-long (TNI_ALL_FORMATS=1)
+EXHAUSTIVE = [("tni_fp_add", (5, 2)), ("tni_fp_mul", (4, 3))]
+if os.environ.get("TNI_ALL_FORMATS") == "1":
+    EXHAUSTIVE += [("tni_fp_add", (4, 3)), ("tni_fp_mul", (5, 2))]
+
+
+@pytest.mark.parametrize("unit, fmt", EXHAUSTIVE, ids=lambda v: v if isinstance(v, str) else f"{v[0]}-{v[1]}")
 def test_fp_exhaustive_small_format(unit, fmt):
-    """Every operand pair of an 8-bit format, every rounding mode (Verilator)."""
+    """Every operand pair of an 8-bit format, every rounding mode (Verilator), with
+    the register inside the core (STAGES 2): every field crosses it."""
     simulator = "verilator" if "verilator" in SIMS else SIMS[0]
-    _run(simulator, unit, *fmt, 0, stages=1, EXHAUSTIVE=1, IDLE=0.05, STALL=0.05)
+    _run(simulator, unit, *fmt, 0, stages=2, EXHAUSTIVE=1, IDLE=0.05, STALL=0.05)

@@ -208,12 +208,10 @@ async def ist_vectors(dut):
 
 SIMS = [s for s in ("icarus", "verilator") if sim.have(s)]
 N_BY_SIM = VECTORS
-FP_CORES = ["tni_fpc_add", "tni_fpc_mul", "tni_fpc_round", "tni_fpc_rcp", "tni_fpc_sel", "tni_fpc_le",
-            "tni_fpc_key", "tni_fpc_step", "tni_fpc_vec", "tni_pipe", "tni_skid"]
 
 
 def _run_box(simulator, unit, fmt, n, directed=1, box_ulps=2, stages=2, **env):
-    sim.run(sim=simulator, toplevel=unit, modules=[unit, "tni_ray_box_c", *FP_CORES],
+    sim.run(sim=simulator, toplevel=unit, modules=sim.rtl_closure(unit),
             test_module="tb.geom.test_geom_units", testcase="box_vectors",
             parameters={"EXP_W": fmt[0], "MAN_W": fmt[1], "DIRECTED": directed,
                         "BOX_ULPS": box_ulps, "STAGES": stages},
@@ -224,7 +222,7 @@ def _run_box(simulator, unit, fmt, n, directed=1, box_ulps=2, stages=2, **env):
 
 def _run_ist(simulator, fmt, n, tri_test=0, stages=3, **env):
     sim.run(sim=simulator, toplevel="tni_ist_dp",
-            modules=["tni_ist_dp", "tni_tri_mt_c", "tni_tri_wt_c", *FP_CORES],
+            modules=sim.rtl_closure("tni_ist_dp"),
             test_module="tb.geom.test_geom_units", testcase="ist_vectors",
             parameters={"EXP_W": fmt[0], "MAN_W": fmt[1], "TRI_TEST": tri_test, "STAGES": stages},
             build_id=f"tni_ist_dp-{fmt[0]}-{fmt[1]}-t{tri_test}-s{stages}",
@@ -239,6 +237,15 @@ def test_ray_aabb(unit, fmt, simulator):
     _run_box(simulator, unit, fmt, N_BY_SIM[simulator])
 
 
+@pytest.mark.parametrize("unit", ["tni_ray_aabb2", "tni_ray_aabb1"])
+def test_ray_aabb_every_cut(unit):
+    """Registers at every cut point of the box test (tni_stages.vh) and one at the
+    output, under random idle and stall cycles: operands that wait for their use
+    (tmin, tmax, 1/d, the sideband) stay with their ray."""
+    simulator = "verilator" if "verilator" in SIMS else SIMS[0]
+    _run_box(simulator, unit, (8, 23), N_BY_SIM[simulator] // 4, stages=6)
+
+
 @pytest.mark.parametrize("simulator", SIMS)
 def test_ray_aabb_rne_no_margin(simulator):
     _run_box(simulator, "tni_ray_aabb2", (8, 23), N_BY_SIM[simulator] // 10, directed=0, box_ulps=0)
@@ -248,12 +255,15 @@ def test_ray_aabb_rne_no_margin(simulator):
 @pytest.mark.parametrize("fmt", FORMATS, ids=lambda f: f"{f[0]}-{f[1]}")
 @pytest.mark.parametrize("tri_test", [0, 1], ids=["mt", "wt"])
 def test_ist(tri_test, fmt, simulator):
-    _run_ist(simulator, fmt, N_BY_SIM[simulator], tri_test)
+    # Icarus runs the whole IST datapath slowly: a quarter of its vectors show it
+    # agrees (Verilator runs them all)
+    n = N_BY_SIM[simulator] // (4 if simulator == "icarus" else 1)
+    _run_ist(simulator, fmt, n, tri_test)
 
 
 @pytest.mark.parametrize("simulator", SIMS)
 def test_geom_full_throughput(simulator):
-    _run_box(simulator, "tni_ray_aabb2", (8, 23), 1000, stages=3, IDLE=0, STALL=0)
+    _run_box(simulator, "tni_ray_aabb2", (8, 23), 1000, stages=6, IDLE=0, STALL=0)
     _run_box(simulator, "tni_ray_aabb1", (8, 23), 1000, stages=3, IDLE=0, STALL=0)
     _run_ist(simulator, (8, 23), 1000, 1, stages=4, IDLE=0, STALL=0)
 
@@ -298,7 +308,7 @@ async def ray_valid_vectors(dut):
 @pytest.mark.parametrize("simulator", SIMS)
 @pytest.mark.parametrize("fmt", FORMATS, ids=lambda f: f"{f[0]}-{f[1]}")
 def test_ray_valid(fmt, simulator):
-    sim.run(sim=simulator, toplevel="tni_ray_valid", modules=["tni_ray_valid", "tni_ray_valid_c", *FP_CORES],
+    sim.run(sim=simulator, toplevel="tni_ray_valid", modules=sim.rtl_closure("tni_ray_valid"),
             test_module="tb.geom.test_geom_units", testcase="ray_valid_vectors",
             parameters={"EXP_W": fmt[0], "MAN_W": fmt[1]},
             build_id=f"tni_ray_valid-{fmt[0]}-{fmt[1]}",
@@ -342,13 +352,13 @@ def test_t10_box_conservative_for_triangle_rtl(tri_test, simulator):
     out.mkdir(parents=True, exist_ok=True)
     fb, fi = out / f"box-{simulator}.npy", out / f"ist{tri_test}-{simulator}.npy"
     env = {"EXP_W": 8, "MAN_W": 23, "SEED": SEED, "T10_N": T10_N}
-    sim.run(sim=simulator, toplevel="tni_ray_aabb1", modules=["tni_ray_aabb1", "tni_ray_box_c", *FP_CORES],
+    sim.run(sim=simulator, toplevel="tni_ray_aabb1", modules=sim.rtl_closure("tni_ray_aabb1"),
             test_module="tb.geom.test_geom_units", testcase="t10_vectors",
             parameters={"EXP_W": 8, "MAN_W": 23, "DIRECTED": 1, "BOX_ULPS": 2, "STAGES": 2},
             build_id="t10-tni_ray_aabb1",
             extra_env={**env, "UNIT": "tni_ray_aabb1", "T10_OUT": fb})
     sim.run(sim=simulator, toplevel="tni_ist_dp",
-            modules=["tni_ist_dp", "tni_tri_mt_c", "tni_tri_wt_c", *FP_CORES],
+            modules=sim.rtl_closure("tni_ist_dp"),
             test_module="tb.geom.test_geom_units", testcase="t10_vectors",
             parameters={"EXP_W": 8, "MAN_W": 23, "TRI_TEST": tri_test, "STAGES": 3},
             build_id=f"t10-tni_ist_dp-t{tri_test}",

@@ -2,6 +2,7 @@
 `resetall
 `timescale 1ns / 1ps
 `default_nettype none
+`include "tni_defaults.vh"
 
 // Behavioural bench around tni_top (not synthesised): DRAM timing model, ray
 // source and hit sink, and the step-trace writer.  Python (cocotb) only sets
@@ -31,6 +32,8 @@ module tb_tni #(
     parameter TRI_TEST    = 0,
     parameter DIRECTED    = 1,
     parameter BOX_ULPS    = 2,
+    parameter BOX_STAGES  = `TNI_BOX_STAGES,
+    parameter IST_STAGES  = `TNI_IST_STAGES,
     parameter L1T_SETS    = 64,
     parameter L1T_WAYS    = 4,
     parameter L1I_SETS    = 128,
@@ -145,7 +148,7 @@ wire [2*N_TRV-1:0]   tr_valid;
 
 tni_top #(.ARCH(ARCH), .EXP_W(EXP_W), .MAN_W(MAN_W), .N_TRV(N_TRV), .N_IST(N_IST), .STACK_DEPTH(STACK_DEPTH),
           .SLOTS(SLOTS), .TRI_TEST(TRI_TEST), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS),
-          .L1T_SETS(L1T_SETS), .L1T_WAYS(L1T_WAYS), .L1I_SETS(L1I_SETS), .L1I_WAYS(L1I_WAYS),
+          .BOX_STAGES(BOX_STAGES), .IST_STAGES(IST_STAGES), .L1T_SETS(L1T_SETS), .L1T_WAYS(L1T_WAYS), .L1I_SETS(L1I_SETS), .L1I_WAYS(L1I_WAYS),
           .LINE_RECS(LINE_RECS), .L1_PEND(L1_PEND), .L1_MSHR(L1_MSHR), .STALL_SEED(STALL_SEED)) dut (
     .clk(clk), .rst(rst), .cfg_two_base(cfg_two_base), .cfg_classic_base(cfg_classic_base),
     .cfg_tri_base(cfg_tri_base),

@@ -15,6 +15,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 import sys
 import threading
 import time
@@ -51,6 +52,8 @@ class RtlConfig:
     tri_test: str = MT
     box_rounding: str = BOX_DIRECTED
     box_ulps: int = 2
+    box_stages: int = field(default_factory=lambda: sim.rtl_default("BOX_STAGES"))   # ray-AABB pipeline
+    ist_stages: int = field(default_factory=lambda: sim.rtl_default("IST_STAGES"))   # ray-triangle pipeline
     l1t_sets: int = 64
     l1t_ways: int = 4
     l1i_sets: int = 128
@@ -80,6 +83,7 @@ class RtlConfig:
                 "N_IST": self.n_ist, "STACK_DEPTH": self.stack_depth, "SLOTS": self.slots,
                 "TRI_TEST": int(self.tri_test == WATERTIGHT),
                 "DIRECTED": int(self.box_rounding == BOX_DIRECTED), "BOX_ULPS": self.box_ulps,
+                "BOX_STAGES": self.box_stages, "IST_STAGES": self.ist_stages,
                 "L1T_SETS": self.l1t_sets, "L1T_WAYS": self.l1t_ways, "L1I_SETS": self.l1i_sets,
                 "L1I_WAYS": self.l1i_ways, "LINE_RECS": self.line_recs,
                 "L1_PEND": self.l1_pend, "L1_MSHR": self.l1_mshr,
@@ -110,6 +114,9 @@ class RtlConfig:
             raise ValueError(f"STACK_DEPTH={self.stack_depth}: must be 1..64")
         for n in ("slots", "l1t_sets", "l1i_sets", "line_recs", "l1_pend", "l1_mshr"):
             pow2(n.upper(), getattr(self, n))
+        for n in ("box_stages", "ist_stages"):
+            if not 1 <= getattr(self, n) <= 32:
+                raise ValueError(f"{n.upper()}={getattr(self, n)}: must be 1..32")
         if self.slots < 2:
             raise ValueError(f"SLOTS={self.slots}: must be >= 2")
         if self.sim not in ("verilator", "icarus"):

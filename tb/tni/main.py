@@ -27,6 +27,7 @@ from model.fp import Format
 from model.geometry import BOX_DIRECTED, BOX_RNE, MT
 from model.layout import TRIANGLE
 from model.scene import SceneError, load_scene
+from tb.common import sim
 from tb.tni import policy
 from tb.tni.host import MEM_WORDS_LOG2_MAX, BenchLimitError, RtlConfig
 
@@ -162,6 +163,10 @@ def main(argv=None) -> int:
     ap.add_argument("--n-trv", type=int, default=4)
     ap.add_argument("--n-ist", type=int, default=1)
     ap.add_argument("--slots", type=int, default=128, help="rays in flight per TRV")
+    ap.add_argument("--box-stages", type=int, default=None,
+                    help=f"ray-AABB pipeline stages (default {sim.rtl_default('BOX_STAGES')})")
+    ap.add_argument("--ist-stages", type=int, default=None,
+                    help=f"ray-triangle pipeline stages (default {sim.rtl_default('IST_STAGES')})")
     ap.add_argument("--box-rounding", default=BOX_DIRECTED, choices=[BOX_DIRECTED, BOX_RNE])
     ap.add_argument("--tri-test", default=MT, type=tri_test, metavar="{mt,wt,watertight}",
                     help="triangle test: Moller-Trumbore (mt) or watertight (wt)")
@@ -196,7 +201,9 @@ def run(args) -> int:
         fmt = Format.parse(args.format)
         cfg = RtlConfig(arch=args.arch, fmt=fmt, n_trv=args.n_trv, n_ist=args.n_ist,
                         stack_depth=args.stack_depth, slots=args.slots, tri_test=args.tri_test,
-                        box_rounding=args.box_rounding, sim=args.sim, dram_lat=args.dram_latency,
+                        box_rounding=args.box_rounding, sim=args.sim,
+                        box_stages=args.box_stages or sim.rtl_default("BOX_STAGES"),
+                        ist_stages=args.ist_stages or sim.rtl_default("IST_STAGES"), dram_lat=args.dram_latency,
                         dram_jit=args.dram_jitter, src_stall_pct=args.stall,
                         sink_stall_pct=args.stall)
         cfg.check()
@@ -236,6 +243,7 @@ def run(args) -> int:
         scene=spec.name, arch=args.arch, resolution=f"{spec.width}x{spec.height}", frame=frame,
         cfg=ucfg, backend=f"rtl-{cfg.sim}",
         params={"format": fmt.name, "stack_depth": cfg.stack_depth, "slots": cfg.slots,
+                "box_stages": cfg.box_stages, "ist_stages": cfg.ist_stages,
                 "box_rounding": cfg.box_rounding, "tri_test": cfg.tri_test,
                 "l1_node": f"{cfg.l1t_sets}x{cfg.l1t_ways}x64B", "l1_tri": f"{cfg.l1i_sets}x{cfg.l1i_ways}x64B",
                 "dram_latency": cfg.dram_lat, "dram_bytes_per_cycle": cfg.dram_bytes_per_cycle,

@@ -1,0 +1,11 @@
+// SPDX-License-Identifier: MIT
+// Default pipeline depths, the one definition: every module whose parameters
+// default to them (tni_top, tni_trv and its step modules, tni_ist, the box and
+// triangle units, the T&I bench) includes this file ahead of its header, and
+// tb/tni/host.py reads the numbers from here.  Chosen so that each unit meets
+// 500 MHz on Nangate45 typical (make timing; README "Timing").
+`ifndef TNI_DEFAULTS_VH
+`define TNI_DEFAULTS_VH
+`define TNI_BOX_STAGES 2
+`define TNI_IST_STAGES 3
+`endif

@@ -1,0 +1,168 @@
+# SPDX-License-Identifier: MIT
+"""Static timing with OpenSTA (Debian `opensta`, binary `sta`) on a mapped netlist.
+
+What every figure assumes (the same for every unit and library):
+  * one ideal clock on the port `clk` (no skew, no uncertainty), or a virtual
+    clock for a purely combinational netlist;
+  * inputs arrive 0 ns after the edge, driven by the library's BUF X1; outputs
+    are due at the next edge (0 ns output delay) into a load of 4 INV X1 inputs:
+    a unit's neighbour registers its side with no logic of its own;
+  * the library's own default wire-load model, set explicitly (Nangate45
+    5K_hvratio_1_1, SKY130 HD Small); no placement, no parasitics.
+
+Paths are reported in four groups -- register to register, input to register,
+register to output, input to output -- each with its start and end points, and
+the minimum period of the netlist is the worst over all groups (arrival plus
+the capturing flip-flop's setup).
+"""
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import libs
+
+GROUPS = {
+    "reg_to_reg": ("[all_registers -clock_pins]", "[all_registers -data_pins]"),
+    "in_to_reg": ("$ins", "[all_registers -data_pins]"),
+    "reg_to_out": ("[all_registers -clock_pins]", "[all_outputs]"),
+    "in_to_out": ("$ins", "[all_outputs]"),
+}
+
+
+def sta_bin() -> str:
+    s = shutil.which("sta")
+    if not s:
+        raise SystemExit("timing: OpenSTA (`sta`) not found (make setup installs Debian's opensta)")
+    return s
+
+
+def _script(lib: libs.Lib, lib_path: Path, netlist: Path, top: str, period_ns: float,
+            clocked: bool) -> str:
+    load = 4 * libs.pin_capacitance(lib_path, lib.inv, "A")
+    clock = (f"create_clock -name clk -period {period_ns} [get_ports clk]\n"
+             "set ins [delete_from_list [all_inputs] [get_ports clk]]" if clocked else
+             f"create_clock -name clk -period {period_ns}\nset ins [all_inputs]")
+    groups = "\n".join(
+        f'puts "@@ {g}"\nreport_checks -path_delay max -from {a} -to {b} -digits 4 '
+        f'-fields {{input_pins}} -format full'
+        for g, (a, b) in GROUPS.items() if clocked or g == "in_to_out")
+    return f"""read_liberty {lib_path}
+read_verilog {netlist}
+link_design {top}
+set_wire_load_model -name {lib.wire_load}
+{clock}
+set_input_delay 0 -clock clk $ins
+set_output_delay 0 -clock clk [all_outputs]
+set_driving_cell -lib_cell {lib.buf} $ins
+set_load {load:.6f} [all_outputs]
+{groups}
+exit
+"""
+
+
+def _parse_group(text: str) -> dict | None:
+    if "No paths found" in text or "Startpoint" not in text:
+        return None
+    start = re.search(r"Startpoint:\s*(\S+)", text).group(1)
+    end = re.search(r"Endpoint:\s*(\S+)", text).group(1)
+    arrival = float(re.search(r"([-\d.]+)\s+data arrival time", text).group(1))
+    required = float(re.search(r"([-\d.]+)\s+data required time", text).group(1))
+    slack = float(re.search(r"([-\d.]+)\s+slack", text).group(1))
+    # cells on the path: instance (cell) lines of the full report
+    cells = re.findall(r"^\s*[-\d.]+\s+[-\d.]+\s+[\^v]\s+\S+/\S+\s+\((\S+)\)", text, re.M)
+    return {"start": start, "end": end, "arrival_ns": arrival, "required_ns": required,
+            "slack_ns": slack, "cells_on_path": len(cells) // 2 if cells else None}
+
+
+def paths(lib_name: str, netlist: Path, top: str, period_ns: float, clocked: bool,
+          log: Path | None = None) -> dict:
+    """The worst path of each group at the clock ``period_ns`` (ns)."""
+    lib = libs.get(lib_name)
+    script = _script(lib, libs.liberty(lib_name), netlist, top, period_ns, clocked)
+    tcl = netlist.with_suffix(f".sta.tcl")
+    tcl.write_text(script)
+    r = subprocess.run([sta_bin(), "-no_splash", "-exit", str(tcl)], capture_output=True,
+                       text=True, timeout=3600)
+    out = r.stdout + r.stderr
+    if log is not None:
+        log.write_text(out)
+    if r.returncode != 0 or "Error" in out:
+        err = next((ln for ln in out.splitlines() if "Error" in ln), out[-300:])
+        raise SystemExit(f"timing: OpenSTA failed on {netlist.name}: {err.strip()}")
+    res = {}
+    for chunk in out.split("@@ ")[1:]:
+        name, _, body = chunk.partition("\n")
+        res[name.strip()] = _parse_group(body)
+    worst = [g for g in res.values() if g]
+    # the period at which the worst path has zero slack
+    res["min_period_ns"] = round(max(period_ns - g["slack_ns"] for g in worst), 4) if worst else 0.0
+    res["fmax_mhz"] = round(1e3 / res["min_period_ns"], 1) if res["min_period_ns"] > 0 else None
+    res["worst_slack_ns"] = round(min(g["slack_ns"] for g in worst), 4) if worst else None
+    res["period_ns"] = period_ns
+    return res
+
+
+def fo4_ns(lib_name: str, work: Path) -> float:
+    """The library's FO4 delay: the delay per stage of a chain of its X1 inverters,
+    each driving four of them, from two chains (8 and 16 stages) so that the
+    chain's ends cancel; rise and fall alternate along the chain.  Pin loads
+    only (no wire load): the textbook FO4, to carry a path to another process."""
+    lib = libs.get(lib_name)
+    lib_path = libs.liberty(lib_name)
+    text = _cell_text_pins(lib_path, lib.inv)
+    a, y = text
+    lines = ["module fo4_chain (input in8, input in16, output out8, output out16);"]
+    for n in (8, 16):
+        lines.append(f"  wire [{n}:0] c{n};")
+        lines.append(f"  assign c{n}[0] = in{n};")
+        for k in range(n):
+            lines.append(f"  {lib.inv} s{n}_{k} (.{a}(c{n}[{k}]), .{y}(c{n}[{k + 1}]));")
+            for j in range(3):      # the other three loads of the stage
+                lines.append(f"  {lib.inv} l{n}_{k}_{j} (.{a}(c{n}[{k + 1}]), .{y}());")
+        lines.append(f"  assign out{n} = c{n}[{n}];")
+    lines.append("endmodule")
+    work.mkdir(parents=True, exist_ok=True)
+    net = work / f"fo4-{lib_name}.v"
+    net.write_text("\n".join(lines) + "\n")
+    tcl = work / f"fo4-{lib_name}.sta.tcl"
+    tcl.write_text(f"""read_liberty {lib_path}
+read_verilog {net}
+link_design fo4_chain
+set_load 0 [get_nets *]
+create_clock -name clk -period 10
+set_input_delay 0 -clock clk [all_inputs]
+set_output_delay 0 -clock clk [all_outputs]
+set_driving_cell -lib_cell {lib.inv} [all_inputs]
+set_load {4 * libs.pin_capacitance(lib_path, lib.inv, a):.6f} [all_outputs]
+puts "@@ 8"
+report_checks -from [get_ports in8] -to [get_ports out8] -digits 5
+puts "@@ 16"
+report_checks -from [get_ports in16] -to [get_ports out16] -digits 5
+exit
+""")
+    r = subprocess.run([sta_bin(), "-no_splash", "-exit", str(tcl)], capture_output=True, text=True,
+                       timeout=600)
+    out = r.stdout + r.stderr
+    arr = {}
+    for chunk in out.split("@@ ")[1:]:
+        name, _, body = chunk.partition("\n")
+        m = re.search(r"([-\d.]+)\s+data arrival time", body)
+        if m:
+            arr[int(name)] = float(m.group(1))
+    if set(arr) != {8, 16}:
+        raise SystemExit(f"timing: the FO4 chain did not time on {lib_name}: {out[-300:]}")
+    return round((arr[16] - arr[8]) / 8, 5)
+
+
+def _cell_text_pins(path: Path, cell: str) -> tuple[str, str]:
+    """(input pin, output pin) of a one-input cell."""
+    body = libs._cell_text(path, cell)
+    pins = re.findall(r'\bpin\s*\(\s*"?(\w+)"?\s*\)\s*\{(.*?)direction\s*:\s*"?(\w+)', body, re.S)
+    ins = [p for p, _, d in pins if d == "input"]
+    outs = [p for p, _, d in pins if d == "output"]
+    if len(ins) != 1 or len(outs) != 1:
+        raise SystemExit(f"liberty: {cell} is not a one-input, one-output cell")
+    return ins[0], outs[0]

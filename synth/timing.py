@@ -1,0 +1,128 @@
+# SPDX-License-Identifier: MIT
+"""Static timing of every pipelined unit and of the cores it is built of.
+
+    python synth/timing.py [--lib nangate45|sky130hd] [--clock-mhz 500,...]
+                           [--formats 8/23] [--units a,b] [--stages-sweep 1,2,3]
+
+For every clock target and unit: map onto the library for that target
+(synth/synth.py) and time the netlist with OpenSTA (synth/sta.py, which states
+the assumptions); report the worst register-to-register, input-to-register,
+register-to-output and input-to-output paths with their start and end points,
+the worst slack and the Fmax.  The combinational cores (adder, multiplier,
+reciprocal, compare, the box and triangle tests) are timed on their own: their
+delay says where a pipeline needs registers.  The library's FO4 inverter delay
+is measured on the same library, and every path is also given in FO4.
+
+Writes sim_build/timing/report.json and report.md and prints a summary.
+The whole T&I unit is not timed yet: its register arrays stay memory cells,
+which OpenSTA cannot read (see README, "What is not done").
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "synth"))
+import libs  # noqa: E402
+import sta  # noqa: E402
+import synth  # noqa: E402
+
+OUT = ROOT / "sim_build" / "timing"
+# the pipelined units at their default stage counts, as tni_top instantiates them
+UNITS = ["tni_fp_add", "tni_fp_mul", "tni_fp_rcp", "tni_fp_minmax", "tni_ray_aabb2", "tni_ray_aabb1",
+         "tni_ist_dp_mt", "tni_ist_dp_wt"]
+CORES = list(synth.CORES)
+
+
+def where(p: dict | None) -> str:
+    return f"{p['start']} -> {p['end']}" if p else "-"
+
+
+def summary_md(rep: dict) -> str:
+    fo4 = rep["fo4_ns"]
+    lines = [f"# Static timing: {rep['lib']} ({rep['corner']})", "",
+             f"FO4 = {fo4 * 1e3:.1f} ps (X1 inverter driving four, pin loads only). "
+             f"{rep['sta_assumptions']}", ""]
+    for mhz in rep["clock_mhz"]:
+        rows = [r for r in rep["rows"] if r["clock_mhz"] == mhz]
+        lines += [f"## {mhz:g} MHz ({1e3 / mhz:.3f} ns, {1e3 / mhz / fo4:.0f} FO4)", "",
+                  "| unit | format | stages | worst slack ns | critical path ns | FO4 | Fmax MHz "
+                  "| meets | worst path (group: start -> end) | FFs | area um2 |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|"]
+        for r in rows:
+            t = r["timing"]
+            groups = [(g, t[g]) for g in sta.GROUPS if t.get(g)]
+            g, worst = min(groups, key=lambda x: x[1]["slack_ns"])
+            lines.append(
+                f"| {r['unit']} | {r['format']} | {r['stages'] if r['stages'] is not None else '-'} | "
+                f"{t['worst_slack_ns']:+.3f} | {t['min_period_ns']:.3f} | "
+                f"{t['min_period_ns'] / fo4:.0f} | {t['fmax_mhz']:.0f} | "
+                f"{'yes' if t['worst_slack_ns'] >= 0 else '**no**'} | {g}: {where(worst)} | "
+                f"{r['flip_flops']} | {r['area_um2']:.0f} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--lib", default=libs.DEFAULT, help=f"one of {', '.join(libs.LIBS)}")
+    ap.add_argument("--clock-mhz", default="500", help="comma list of clock targets")
+    ap.add_argument("--formats", default="8/23")
+    ap.add_argument("--units", default=",".join(UNITS + CORES))
+    ap.add_argument("--stages-sweep", default="",
+                    help="also time the pipelined units at these stage counts (comma list)")
+    ap.add_argument("--out", default=str(OUT))
+    a = ap.parse_args()
+    lib = libs.get(a.lib)
+    libs.liberty(a.lib)
+    sta.sta_bin()
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    fo4 = sta.fo4_ns(a.lib, out)
+    clocks = [float(c) for c in a.clock_mhz.split(",") if c]
+    units = [u for u in a.units.split(",") if u]
+    for u in units:
+        if u not in synth.UNITS or u in synth.WHOLE:
+            raise SystemExit(f"timing: unknown or untimed unit {u!r} "
+                             f"(known: {', '.join(UNITS + CORES)})")
+    sweep = [int(s) for s in a.stages_sweep.split(",") if s]
+    jobs = [(u, f, None) for u in units for f in a.formats.split(",")]
+    jobs += [(u, f, s) for s in sweep for u in units if u not in synth.CORES
+             for f in a.formats.split(",")]
+    print(f"{a.lib}: {lib.corner}; FO4 {fo4 * 1e3:.1f} ps; {len(jobs) * len(clocks)} runs")
+    print(f"{'unit':<15} {'format':>6} {'stages':>6} {'MHz':>5} {'slack ns':>9} {'path ns':>8} "
+          f"{'FO4':>5} {'Fmax':>6}  worst path")
+    rows = []
+    t0 = time.time()
+    for mhz in clocks:
+        for u, fs, st in jobs:
+            fmt = tuple(int(v) for v in fs.split("/"))
+            r = synth.synth_one(u, fmt, st, True, a.lib, mhz, True)
+            rows.append(r)
+            t = r["timing"]
+            g, worst = min(((g, t[g]) for g in sta.GROUPS if t.get(g)),
+                           key=lambda x: x[1]["slack_ns"])
+            print(f"{u:<15} {r['format']:>6} {str(r['stages'] or '-'):>6} {mhz:>5.0f} "
+                  f"{t['worst_slack_ns']:>+9.3f} {t['min_period_ns']:>8.3f} "
+                  f"{t['min_period_ns'] / fo4:>5.0f} {t['fmax_mhz']:>6.0f}  {g}: {where(worst)}",
+                  flush=True)
+    rep = {"lib": a.lib, "corner": lib.corner, "fo4_ns": fo4, "clock_mhz": clocks,
+           "abc_script": synth.ABC_SCRIPT,
+           "sta_assumptions": " ".join(sta.__doc__.split("What every figure assumes")[1]
+                                       .split("Paths are")[0].strip(" :\n").split()),
+           "not_timed": {u: "register arrays stay memory cells (no netlist OpenSTA reads)"
+                         for u in sorted(synth.WHOLE)},
+           "seconds": round(time.time() - t0, 1), "rows": rows}
+    (out / "report.json").write_text(json.dumps(rep, indent=2) + "\n")
+    (out / "report.md").write_text(summary_md(rep) + "\n")
+    failing = [r for r in rows if r["timing"]["worst_slack_ns"] < 0 and r["unit"] not in synth.CORES]
+    print(f"wrote {out / 'report.json'}, {out / 'report.md'}; "
+          f"{len(failing)} of {sum(r['unit'] not in synth.CORES for r in rows)} unit runs miss their clock")
+
+
+if __name__ == "__main__":
+    libs.run(main)
