@@ -112,27 +112,30 @@ def liberty(name: str) -> Path:
     return out
 
 
-_TEXT: dict = {}
+_CELLS: dict = {}
+
+
+def _cell_index(path: Path) -> dict:
+    """cell name -> its liberty text (header to the next cell's), one pass per file."""
+    idx = _CELLS.get(path)
+    if idx is None:
+        text = path.read_text()
+        heads = list(re.finditer(r'^\s*cell\s*\(\s*"?([^")\s]+)"?\s*\)\s*\{', text, re.M))
+        idx = _CELLS[path] = {
+            m.group(1): text[m.end():heads[i + 1].start() if i + 1 < len(heads) else len(text)]
+            for i, m in enumerate(heads)}
+    return idx
 
 
 def _cell_text(path: Path, cell: str) -> str:
-    """The liberty text from cell ``cell``'s header to the next cell's."""
-    text = _TEXT.get(path)
-    if text is None:
-        text = _TEXT[path] = path.read_text()
-    m = re.search(r'\bcell\s*\(\s*"?' + re.escape(cell) + r'"?\s*\)\s*\{', text)
-    if not m:
+    body = _cell_index(path).get(cell)
+    if body is None:
         raise SystemExit(f"liberty: no cell {cell} in {path}")
-    nxt = re.compile(r"\bcell\s*\(").search(text, m.end())
-    return text[m.end():nxt.start() if nxt else len(text)]
+    return body
 
 
 def has_cell(path: Path, cell: str) -> bool:
-    try:
-        _cell_text(path, cell)
-        return True
-    except SystemExit:
-        return False
+    return cell in _cell_index(path)
 
 
 def is_sequential(path: Path, cell: str) -> bool:

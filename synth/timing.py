@@ -2,7 +2,7 @@
 """Static timing of every pipelined unit and of the cores it is built of.
 
     python synth/timing.py [--lib nangate45|sky130hd] [--clock-mhz 500,...]
-                           [--formats 8/23] [--units a,b] [--stages-sweep 1,2,3]
+                           [--formats 8/23] [--units a,b] [--stages 1,2,3]
 
 For every clock target and unit: map onto the library for that target
 (synth/synth.py) and time the netlist with OpenSTA (synth/sta.py, which states
@@ -73,8 +73,9 @@ def main():
     ap.add_argument("--clock-mhz", default="500", help="comma list of clock targets")
     ap.add_argument("--formats", default="8/23")
     ap.add_argument("--units", default=",".join(UNITS + CORES))
-    ap.add_argument("--stages-sweep", default="",
-                    help="also time the pipelined units at these stage counts (comma list)")
+    ap.add_argument("--stages", default="",
+                    help="time the pipelined units at these stage counts (comma list) "
+                         "instead of their defaults")
     ap.add_argument("--out", default=str(OUT))
     a = ap.parse_args()
     lib = libs.get(a.lib)
@@ -89,10 +90,9 @@ def main():
         if u not in synth.UNITS or u in synth.WHOLE:
             raise SystemExit(f"timing: unknown or untimed unit {u!r} "
                              f"(known: {', '.join(UNITS + CORES)})")
-    sweep = [int(s) for s in a.stages_sweep.split(",") if s]
-    jobs = [(u, f, None) for u in units for f in a.formats.split(",")]
-    jobs += [(u, f, s) for s in sweep for u in units if u not in synth.CORES
-             for f in a.formats.split(",")]
+    stages = [int(s) for s in a.stages.split(",") if s] or [None]
+    jobs = [(u, f, st) for st in stages for u in units for f in a.formats.split(",")
+            if st is None or u not in synth.CORES]
     print(f"{a.lib}: {lib.corner}; FO4 {fo4 * 1e3:.1f} ps; {len(jobs) * len(clocks)} runs")
     print(f"{'unit':<15} {'format':>6} {'stages':>6} {'MHz':>5} {'slack ns':>9} {'path ns':>8} "
           f"{'FO4':>5} {'Fmax':>6}  worst path")

@@ -40,8 +40,8 @@ module tni_ray_aabb2 #(
 localparam W = EXP_W + MAN_W + 1;
 `include "tni_stages.vh"
 // STAGES - 1 registers inside the box test(s), the last one at the output
-localparam [4:0]   CUTS = tni_box_cuts(STAGES);
-localparam integer LAT  = tni_ncuts({27'd0, CUTS});
+localparam [5:0]   CUTS = tni_box_cuts(STAGES);
+localparam integer LAT  = tni_ncuts({26'd0, CUTS});
 wire en;
 // the sideband waits for the box test
 wire [USER_W-1:0] user_d;

@@ -9,14 +9,14 @@
 // whatever the direction.  A NaN plane (0 * inf) does not constrain (minNum/
 // maxNum).  The interval then widens by BOX_ULPS ulps at each end.
 // Vectors are packed x | y << W | z << 2W.  CUTS (tni_stages.vh) places pipeline
-// registers, advanced by en, at up to five cut points; hit and entry follow the
+// registers, advanced by en, at up to six cut points; hit and entry follow the
 // inputs by tni_ncuts(CUTS) cycles (0: combinational, clk and en unused).
 module tni_ray_box_c #(
     parameter EXP_W    = 8,   // exponent bits
     parameter MAN_W    = 23,  // fraction bits
     parameter DIRECTED = 1,   // 1: entry rounds down, exit up; 0: both RNE
     parameter BOX_ULPS = 2,   // widening of [entry, exit], ulps at each end
-    parameter [4:0] CUTS = 5'b00000   // pipeline registers at the cut points (tni_stages.vh)
+    parameter [5:0] CUTS = 6'b000000  // pipeline registers at the cut points (tni_stages.vh)
 ) (
     input  wire                         clk,
     input  wire                         en,       // the pipeline advances
@@ -97,11 +97,15 @@ end else begin : g_exact
 end
 endgenerate
 
+wire [W-1:0] entry_f, exit_f;
+tni_preg #(.WIDTH(2 * W), .ON(CUTS[5])) u_c5 (.clk(clk), .en(en), .d({entry_w, exit_w}),
+    .q({entry_f, exit_f}));
+
 /* verilator lint_off UNUSEDSIGNAL */
 wire unused_lt;
 /* verilator lint_on UNUSEDSIGNAL */
-tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_hit (.a(entry_w), .b(exit_w), .le(hit), .lt(unused_lt));
-assign entry = entry_w;
+tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_hit (.a(entry_f), .b(exit_f), .le(hit), .lt(unused_lt));
+assign entry = entry_f;
 
 endmodule
 

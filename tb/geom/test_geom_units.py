@@ -243,7 +243,7 @@ def test_ray_aabb_every_cut(unit):
     output, under random idle and stall cycles: operands that wait for their use
     (tmin, tmax, 1/d, the sideband) stay with their ray."""
     simulator = "verilator" if "verilator" in SIMS else SIMS[0]
-    _run_box(simulator, unit, (8, 23), N_BY_SIM[simulator] // 4, stages=6)
+    _run_box(simulator, unit, (8, 23), N_BY_SIM[simulator] // 4, stages=7)
 
 
 @pytest.mark.parametrize("simulator", SIMS)
@@ -263,7 +263,7 @@ def test_ist(tri_test, fmt, simulator):
 
 @pytest.mark.parametrize("simulator", SIMS)
 def test_geom_full_throughput(simulator):
-    _run_box(simulator, "tni_ray_aabb2", (8, 23), 1000, stages=6, IDLE=0, STALL=0)
+    _run_box(simulator, "tni_ray_aabb2", (8, 23), 1000, stages=7, IDLE=0, STALL=0)
     _run_box(simulator, "tni_ray_aabb1", (8, 23), 1000, stages=3, IDLE=0, STALL=0)
     _run_ist(simulator, (8, 23), 1000, 1, stages=4, IDLE=0, STALL=0)
 
