@@ -103,8 +103,7 @@ def synth_rows(skip: bool) -> dict | None:
     """Gate counts of the whole units, reused while the RTL and synth script are
     unchanged (the report records a hash of them)."""
     h = hashlib.sha1()
-    for p in sorted((ROOT / "rtl").rglob("*.v*")) + [ROOT / "synth" / "synth.py",
-                                                    ROOT / "synth" / "cells.lib"]:
+    for p in sorted((ROOT / "rtl").rglob("*.v*")) + sorted((ROOT / "synth").glob("*.py")):
         h.update(p.read_bytes())
     digest = h.hexdigest()[:16]
     if SYNTH_JSON.exists():
@@ -116,7 +115,7 @@ def synth_rows(skip: bool) -> dict | None:
     print(f"synthesising {', '.join(SYNTH_UNITS)} with yosys (sim_build/synth/whole.json)",
           flush=True)
     subprocess.run([sys.executable, str(ROOT / "synth" / "synth.py"), "--units", ",".join(SYNTH_UNITS),
-                    "--formats", "8/23", "--out", str(SYNTH_JSON)], check=True)
+                    "--formats", "8/23", "--no-sta", "--out", str(SYNTH_JSON)], check=True)
     rep = json.loads(SYNTH_JSON.read_text())
     rep["rtl_hash"] = digest
     SYNTH_JSON.write_text(json.dumps(rep, indent=2) + "\n")
@@ -132,12 +131,14 @@ def gates_table(rep: dict | None) -> dict | None:
         trv = by[f"tni_trv_{arch}"]
         top = by[f"tni_top_{arch}"]
         out[arch] = {k: {"logic_nand2": r["logic_nand2"], "flip_flops": r["flip_flops"],
-                         "logic_ff_nand2": r["total_nand2"], "storage_bits": r["storage_bits"]}
+                         "logic_ff_nand2": r["nand2_eq"], "area_um2": r["area_um2"],
+                         "storage_bits": r["storage_bits"], "storage_sram_um2": r["storage_sram_um2"]}
                      for k, r in (("trv", trv), ("tni", top))}
     out["ratio_two_over_single"] = {
         k: {m: out["two"][k][m] / out["single"][k][m] for m in ("logic_ff_nand2", "storage_bits")}
         for k in ("trv", "tni")}
-    out["ff_nand2"] = rep.get("ff_nand2")
+    out["lib"] = rep.get("lib")
+    out["nand2_um2"] = rep.get("nand2_um2")
     out["yosys"] = rep.get("yosys")
     return out
 
@@ -163,7 +164,7 @@ def markdown(rows: list, gates: dict | None) -> str:
     if gates:
         g = gates
         lines.append("")
-        lines.append("| NAND2-eq (logic + FFs) | single | two-AABB | two/single | paper single | "
+        lines.append(f"| NAND2-eq (logic + FFs, {g.get('lib')}) | single | two-AABB | two/single | paper single | "
                      "paper two-AABB | paper ratio |")
         lines.append("|---|---|---|---|---|---|---|")
         for k, name in (("trv", "one TRV"), ("tni", "whole T&I (4 TRV, 1 IST, L1s)")):

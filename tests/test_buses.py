@@ -72,9 +72,10 @@ def test_a_width_may_only_use_its_headers_symbols():
         B.field_layout(B.Bus("X", "X", (B.BusField("a", "W - 1"),), ""), W=32)
 
 
-# signals sliced with numbers that are not buses: LFSR taps, pipeline and lane
-# arrays, generate-block indices, narrowing of counters and queue pointers
-NOT_BUSES = {"lfsr", "STALL_SEED", "data_q", "valid_q", "t_near", "t_far", "k", "g_trv", "g_ist",
+# signals sliced with numbers that are not buses: LFSR taps, pipeline registers
+# (tni_preg's r) and lane arrays, generate-block indices, narrowing of counters and
+# queue pointers
+NOT_BUSES = {"lfsr", "STALL_SEED", "r", "valid_q", "t_near", "t_far", "k", "g_trv", "g_ist",
              "cycle", "q_rd", "q_wr", "a1_cnt"}
 LITERAL_SLICE = re.compile(r"\b(\w+)\[(\d+)(\s*(:|\+:|-:)\s*\d+)?\]")
 
