@@ -343,32 +343,35 @@ async def t10_vectors(dut):
 
 
 @pytest.mark.parametrize("simulator", SIMS[-1:])
-@pytest.mark.parametrize("tri_test", [1, 0], ids=["wt", "mt"])
-def test_t10_box_conservative_for_triangle_rtl(tri_test, simulator):
+def test_t10_box_conservative_for_triangle_rtl(simulator):
     """ROBUSTNESS T10/B6 through the RTL: a triangle the IST accepts is never culled
     by the single ray-AABB unit testing its bounds (watertight IST); for
-    Moller-Trumbore the count is measured and bounded as in the model test."""
+    Moller-Trumbore the count is measured and bounded as in the model test.  The
+    box unit runs the vectors once for both triangle tests."""
     out = sim.BUILD / "t10"
     out.mkdir(parents=True, exist_ok=True)
-    fb, fi = out / f"box-{simulator}.npy", out / f"ist{tri_test}-{simulator}.npy"
+    fb = out / f"box-{simulator}.npy"
     env = {"EXP_W": 8, "MAN_W": 23, "SEED": SEED, "T10_N": T10_N}
     sim.run(sim=simulator, toplevel="tni_ray_aabb1", modules=sim.rtl_closure("tni_ray_aabb1"),
             test_module="tb.geom.test_geom_units", testcase="t10_vectors",
             parameters={"EXP_W": 8, "MAN_W": 23, "DIRECTED": 1, "BOX_ULPS": 2, "STAGES": 2},
             build_id="t10-tni_ray_aabb1",
             extra_env={**env, "UNIT": "tni_ray_aabb1", "T10_OUT": fb})
-    sim.run(sim=simulator, toplevel="tni_ist_dp",
-            modules=sim.rtl_closure("tni_ist_dp"),
-            test_module="tb.geom.test_geom_units", testcase="t10_vectors",
-            parameters={"EXP_W": 8, "MAN_W": 23, "TRI_TEST": tri_test, "STAGES": 3},
-            build_id=f"t10-tni_ist_dp-t{tri_test}",
-            extra_env={**env, "UNIT": "tni_ist_dp", "T10_OUT": fi})
-    box, ist = np.load(fb), np.load(fi)
-    culled = int(np.sum((ist == 1) & (box == 0)))
-    print(f"\nRTL T10 ({'watertight' if tri_test else 'Moller-Trumbore'}): {int(ist.sum())} "
-          f"triangle hits of {len(ist)} edge/vertex-aimed rays, {culled} culled by the box unit")
-    assert ist.sum() > 0.3 * len(ist)
-    if tri_test == 1:
-        assert culled == 0
-    else:
-        assert culled <= 0.005 * ist.sum()
+    box = np.load(fb)
+    for tri_test in (1, 0):
+        fi = out / f"ist{tri_test}-{simulator}.npy"
+        sim.run(sim=simulator, toplevel="tni_ist_dp",
+                modules=sim.rtl_closure("tni_ist_dp"),
+                test_module="tb.geom.test_geom_units", testcase="t10_vectors",
+                parameters={"EXP_W": 8, "MAN_W": 23, "TRI_TEST": tri_test, "STAGES": 3},
+                build_id=f"t10-tni_ist_dp-t{tri_test}",
+                extra_env={**env, "UNIT": "tni_ist_dp", "T10_OUT": fi})
+        ist = np.load(fi)
+        culled = int(np.sum((ist == 1) & (box == 0)))
+        print(f"\nRTL T10 ({'watertight' if tri_test else 'Moller-Trumbore'}): {int(ist.sum())} "
+              f"triangle hits of {len(ist)} edge/vertex-aimed rays, {culled} culled by the box unit")
+        assert ist.sum() > 0.3 * len(ist)
+        if tri_test == 1:
+            assert culled == 0
+        else:
+            assert culled <= 0.005 * ist.sum()
