@@ -82,7 +82,7 @@ def paths(lib_name: str, netlist: Path, top: str, period_ns: float, clocked: boo
     """The worst path of each group at the clock ``period_ns`` (ns)."""
     lib = libs.get(lib_name)
     script = _script(lib, libs.liberty(lib_name), netlist, top, period_ns, clocked)
-    tcl = netlist.with_suffix(f".sta.tcl")
+    tcl = netlist.with_suffix(".sta.tcl")
     tcl.write_text(script)
     r = subprocess.run([sta_bin(), "-no_splash", "-exit", str(tcl)], capture_output=True,
                        text=True, timeout=3600)
