@@ -159,3 +159,14 @@ def pin_capacitance(path: Path, cell: str, pin: str) -> float:
     if not m:
         raise SystemExit(f"liberty: no capacitance for {cell}/{pin} in {path}")
     return float(m.group(1))
+
+
+def one_in_one_out(path: Path, cell: str) -> tuple[str, str]:
+    """(input pin, output pin) of a one-input cell (an inverter, a buffer)."""
+    pins = re.findall(r'\bpin\s*\(\s*"?(\w+)"?\s*\)\s*\{(.*?)direction\s*:\s*"?(\w+)',
+                      _cell_text(path, cell), re.S)
+    ins = [p for p, _, d in pins if d == "input"]
+    outs = [p for p, _, d in pins if d == "output"]
+    if len(ins) != 1 or len(outs) != 1:
+        raise SystemExit(f"liberty: {cell} is not a one-input, one-output cell")
+    return ins[0], outs[0]

@@ -32,6 +32,16 @@ GROUPS = {
 }
 
 
+# the assumptions of the docstring above, as one line for the reports
+ASSUMPTIONS = " ".join(__doc__.split("library):")[1].split("Paths are")[0]
+                       .strip(" :\n").split())
+
+
+def worst_group(t: dict) -> tuple[str, dict]:
+    """(group, path) of the least slack in a paths() result."""
+    return min(((g, t[g]) for g in GROUPS if t.get(g)), key=lambda x: x[1]["slack_ns"])
+
+
 def sta_bin() -> str:
     s = shutil.which("sta")
     if not s:
@@ -112,8 +122,7 @@ def fo4_ns(lib_name: str, work: Path) -> float:
     only (no wire load): the textbook FO4, to carry a path to another process."""
     lib = libs.get(lib_name)
     lib_path = libs.liberty(lib_name)
-    text = _cell_text_pins(lib_path, lib.inv)
-    a, y = text
+    a, y = libs.one_in_one_out(lib_path, lib.inv)
     lines = ["module fo4_chain (input in8, input in16, output out8, output out16);"]
     for n in (8, 16):
         lines.append(f"  wire [{n}:0] c{n};")
@@ -156,13 +165,3 @@ exit
         raise SystemExit(f"timing: the FO4 chain did not time on {lib_name}: {out[-300:]}")
     return round((arr[16] - arr[8]) / 8, 5)
 
-
-def _cell_text_pins(path: Path, cell: str) -> tuple[str, str]:
-    """(input pin, output pin) of a one-input cell."""
-    body = libs._cell_text(path, cell)
-    pins = re.findall(r'\bpin\s*\(\s*"?(\w+)"?\s*\)\s*\{(.*?)direction\s*:\s*"?(\w+)', body, re.S)
-    ins = [p for p, _, d in pins if d == "input"]
-    outs = [p for p, _, d in pins if d == "output"]
-    if len(ins) != 1 or len(outs) != 1:
-        raise SystemExit(f"liberty: {cell} is not a one-input, one-output cell")
-    return ins[0], outs[0]

@@ -284,8 +284,7 @@ def main():
            "clock_mhz": a.clock_mhz, "abc_script": ABC_SCRIPT, "flatten": a.flatten,
            "sram_model": {"bitcell_um2": lib.bitcell_um2, "overhead": lib.sram_overhead,
                           "source": lib.bitcell_source},
-           "sta_assumptions": sta.__doc__.split("What every figure assumes")[1].split("Paths are")[0]
-           .strip(" :\n"),
+           "sta_assumptions": sta.ASSUMPTIONS,
            "yosys": subprocess.run([yosys_bin(), "-V"], capture_output=True, text=True).stdout.strip(),
            "rows": rows}
     out.write_text(json.dumps(rep, indent=2) + "\n")

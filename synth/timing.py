@@ -55,8 +55,7 @@ def summary_md(rep: dict) -> str:
                   "|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in rows:
             t = r["timing"]
-            groups = [(g, t[g]) for g in sta.GROUPS if t.get(g)]
-            g, worst = min(groups, key=lambda x: x[1]["slack_ns"])
+            g, worst = sta.worst_group(t)
             lines.append(
                 f"| {r['unit']} | {r['format']} | {r['stages'] if r['stages'] is not None else '-'} | "
                 f"{t['worst_slack_ns']:+.3f} | {t['min_period_ns']:.3f} | "
@@ -104,16 +103,14 @@ def main():
             r = synth.synth_one(u, fmt, st, True, a.lib, mhz, True)
             rows.append(r)
             t = r["timing"]
-            g, worst = min(((g, t[g]) for g in sta.GROUPS if t.get(g)),
-                           key=lambda x: x[1]["slack_ns"])
+            g, worst = sta.worst_group(t)
             print(f"{u:<15} {r['format']:>6} {str(r['stages'] or '-'):>6} {mhz:>5.0f} "
                   f"{t['worst_slack_ns']:>+9.3f} {t['min_period_ns']:>8.3f} "
                   f"{t['min_period_ns'] / fo4:>5.0f} {t['fmax_mhz']:>6.0f}  {g}: {where(worst)}",
                   flush=True)
     rep = {"lib": a.lib, "corner": lib.corner, "fo4_ns": fo4, "clock_mhz": clocks,
            "abc_script": synth.ABC_SCRIPT,
-           "sta_assumptions": " ".join(sta.__doc__.split("What every figure assumes")[1]
-                                       .split("Paths are")[0].strip(" :\n").split()),
+           "sta_assumptions": sta.ASSUMPTIONS,
            "not_timed": {u: "register arrays stay memory cells (no netlist OpenSTA reads)"
                          for u in sorted(synth.WHOLE)},
            "seconds": round(time.time() - t0, 1), "rows": rows}
