@@ -210,9 +210,13 @@ SIMS = [s for s in ("icarus", "verilator") if sim.have(s)]
 N_BY_SIM = VECTORS
 
 
-def _run_box(simulator, unit, fmt, n, directed=1, box_ulps=2, stages=2, **env):
+# One build per parameter set, shared by every test that runs it (the test's own
+# test_dir keeps its logs apart).
+
+def _run_box(simulator, unit, fmt, n, directed=1, box_ulps=2, stages=2,
+             testcase="box_vectors", test_dir=None, **env):
     sim.run(sim=simulator, toplevel=unit, modules=sim.rtl_closure(unit),
-            test_module="tb.geom.test_geom_units", testcase="box_vectors",
+            test_module="tb.geom.test_geom_units", testcase=testcase, test_dir=test_dir,
             parameters={"EXP_W": fmt[0], "MAN_W": fmt[1], "DIRECTED": directed,
                         "BOX_ULPS": box_ulps, "STAGES": stages},
             build_id=f"{unit}-{fmt[0]}-{fmt[1]}-d{directed}-u{box_ulps}-s{stages}",
@@ -220,14 +224,15 @@ def _run_box(simulator, unit, fmt, n, directed=1, box_ulps=2, stages=2, **env):
                        "DIRECTED": directed, "BOX_ULPS": box_ulps, **env})
 
 
-def _run_ist(simulator, fmt, n, tri_test=0, stages=3, **env):
+def _run_ist(simulator, fmt, n, tri_test=0, stages=3, testcase="ist_vectors", test_dir=None,
+             **env):
     sim.run(sim=simulator, toplevel="tni_ist_dp",
             modules=sim.rtl_closure("tni_ist_dp"),
-            test_module="tb.geom.test_geom_units", testcase="ist_vectors",
+            test_module="tb.geom.test_geom_units", testcase=testcase, test_dir=test_dir,
             parameters={"EXP_W": fmt[0], "MAN_W": fmt[1], "TRI_TEST": tri_test, "STAGES": stages},
             build_id=f"tni_ist_dp-{fmt[0]}-{fmt[1]}-t{tri_test}-s{stages}",
-            extra_env={"EXP_W": fmt[0], "MAN_W": fmt[1], "N": n, "SEED": SEED,
-                       "TRI_TEST": tri_test, **env})
+            extra_env={"UNIT": "tni_ist_dp", "EXP_W": fmt[0], "MAN_W": fmt[1], "N": n,
+                       "SEED": SEED, "TRI_TEST": tri_test, **env})
 
 
 @pytest.mark.parametrize("simulator", SIMS)
@@ -351,21 +356,13 @@ def test_t10_box_conservative_for_triangle_rtl(simulator):
     out = sim.BUILD / "t10"
     out.mkdir(parents=True, exist_ok=True)
     fb = out / f"box-{simulator}.npy"
-    env = {"EXP_W": 8, "MAN_W": 23, "SEED": SEED, "T10_N": T10_N}
-    sim.run(sim=simulator, toplevel="tni_ray_aabb1", modules=sim.rtl_closure("tni_ray_aabb1"),
-            test_module="tb.geom.test_geom_units", testcase="t10_vectors",
-            parameters={"EXP_W": 8, "MAN_W": 23, "DIRECTED": 1, "BOX_ULPS": 2, "STAGES": 2},
-            build_id="t10-tni_ray_aabb1",
-            extra_env={**env, "UNIT": "tni_ray_aabb1", "T10_OUT": fb})
+    _run_box(simulator, "tni_ray_aabb1", (8, 23), 0, testcase="t10_vectors",
+             test_dir=out / "box", T10_N=T10_N, T10_OUT=fb)
     box = np.load(fb)
     for tri_test in (1, 0):
         fi = out / f"ist{tri_test}-{simulator}.npy"
-        sim.run(sim=simulator, toplevel="tni_ist_dp",
-                modules=sim.rtl_closure("tni_ist_dp"),
-                test_module="tb.geom.test_geom_units", testcase="t10_vectors",
-                parameters={"EXP_W": 8, "MAN_W": 23, "TRI_TEST": tri_test, "STAGES": 3},
-                build_id=f"t10-tni_ist_dp-t{tri_test}",
-                extra_env={**env, "UNIT": "tni_ist_dp", "T10_OUT": fi})
+        _run_ist(simulator, (8, 23), 0, tri_test, testcase="t10_vectors",
+                 test_dir=out / f"ist{tri_test}", T10_N=T10_N, T10_OUT=fi)
         ist = np.load(fi)
         culled = int(np.sum((ist == 1) & (box == 0)))
         print(f"\nRTL T10 ({'watertight' if tri_test else 'Moller-Trumbore'}): {int(ist.sum())} "
