@@ -65,10 +65,12 @@ wire             swap = {eb, fb} > {ea, fa};
 wire             sl   = swap ? sb : sa;
 wire             ss   = swap ? sa : sb;
 wire [EXP_W-1:0] el   = swap ? eb : ea;
-wire [EXP_W-1:0] es   = swap ? ea : eb;
 wire [P-1:0]     ml   = {1'b1, swap ? fb : fa};
 wire [P-1:0]     ms   = {1'b1, swap ? fa : fb};
-wire [EXP_W-1:0] d    = el - es;
+// the exponent difference both ways, beside the compare rather than after it
+wire [EXP_W-1:0] d_ab = ea - eb;
+wire [EXP_W-1:0] d_ba = eb - ea;
+wire [EXP_W-1:0] d    = swap ? d_ba : d_ab;
 
 reg [SX-2:0]    big, small_full, small_sh, shmask;
 reg             sticky, eff_sub;
