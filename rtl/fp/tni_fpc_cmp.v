@@ -24,16 +24,14 @@ module tni_fpc_cmp #(
 localparam W = EXP_W + MAN_W + 1;
 
 wire [W-1:0] ca, cb;
-wire         a_nan, b_nan;
-wire signed [W:0] ka, kb;
+wire         a_nan, b_nan, o_lt, o_eq;
+tni_fpc_order #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_ord (.a(a), .b(b), .lt(o_lt), .eq(o_eq),
+    .a_nan(a_nan), .b_nan(b_nan), .ca(ca), .cb(cb));
 
-tni_fpc_key #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_ka (.x(a), .canon(ca), .nan(a_nan), .key(ka));
-tni_fpc_key #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_kb (.x(b), .canon(cb), .nan(b_nan), .key(kb));
-
-assign lt = !a_nan && !b_nan && (ka < kb);
-assign le = !a_nan && !b_nan && (ka <= kb);
-assign min_ab = (a_nan || (!b_nan && kb < ka)) ? cb : ca;
-assign max_ab = (a_nan || (!b_nan && kb > ka)) ? cb : ca;
+assign lt = !a_nan && !b_nan && o_lt;
+assign le = !a_nan && !b_nan && (o_lt || o_eq);
+assign min_ab = (a_nan || (!b_nan && !o_lt && !o_eq)) ? cb : ca;
+assign max_ab = (a_nan || (!b_nan && o_lt)) ? cb : ca;
 
 endmodule
 

@@ -3,17 +3,18 @@
 `timescale 1ns / 1ps
 `default_nettype none
 
-// Canonical form and order key of a float: key = +magnitude for sign 0 and
-// -magnitude for sign 1 (zeros and flushed subnormals are 0), so that signed
-// integer order is float order for non-NaN values.
+// Canonical form and order of a float: mag is the magnitude with zeros and
+// flushed subnormals as 0, neg says the value is below zero (a negative zero is
+// not), so that (neg, mag) orders non-NaN values as floats (tni_fpc_order).
 module tni_fpc_key #(
     parameter EXP_W = 8,   // exponent bits
     parameter MAN_W = 23   // fraction bits
 ) (
-    input  wire [EXP_W+MAN_W:0] x,
-    output wire [EXP_W+MAN_W:0] canon,
-    output wire                 nan,
-    output wire signed [EXP_W+MAN_W+1:0] key
+    input  wire [EXP_W+MAN_W:0]   x,
+    output wire [EXP_W+MAN_W:0]   canon,
+    output wire                   nan,
+    output wire                   neg,
+    output wire [EXP_W+MAN_W-1:0] mag
 );
 
 localparam W = EXP_W + MAN_W + 1;
@@ -24,8 +25,8 @@ wire             zero = e == 0;
 assign nan   = (&e) && f != 0;
 assign canon = nan  ? {1'b0, {EXP_W{1'b1}}, 1'b1, {(MAN_W-1){1'b0}}} :
                zero ? {x[W-1], {(W-1){1'b0}}} : x;
-wire [W:0] mag = {2'b00, zero ? {(W-1){1'b0}} : x[W-2:0]};
-assign key = x[W-1] ? -$signed(mag) : $signed(mag);
+assign mag = zero ? {(W-1){1'b0}} : x[W-2:0];
+assign neg = x[W-1] && !zero;
 
 endmodule
 

@@ -19,13 +19,11 @@ module tni_fpc_sel #(
 localparam W = EXP_W + MAN_W + 1;
 
 wire [W-1:0] ca, cb;
-wire         a_nan, b_nan;
-wire signed [W:0] ka, kb;
+wire         a_nan, b_nan, lt, eq;
+tni_fpc_order #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_ord (.a(a), .b(b), .lt(lt), .eq(eq),
+    .a_nan(a_nan), .b_nan(b_nan), .ca(ca), .cb(cb));
 
-tni_fpc_key #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_ka (.x(a), .canon(ca), .nan(a_nan), .key(ka));
-tni_fpc_key #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_kb (.x(b), .canon(cb), .nan(b_nan), .key(kb));
-
-wire b_wins = IS_MAX ? (kb > ka) : (kb < ka);
+wire b_wins = IS_MAX ? lt : !lt && !eq;
 assign y = (a_nan || (!b_nan && b_wins)) ? cb : ca;
 
 endmodule

@@ -38,16 +38,16 @@ end
 wire [EXP_W-1:0] e = x[M-1:MAN_W];
 wire             special = &e;                    // inf or NaN
 wire [W-1:0]     canon;
+wire [M-1:0]     mag_k;     // magnitude, subnormals as zero
+wire             neg_k;
 /* verilator lint_off UNUSEDSIGNAL */
 wire             unused_nan;
-wire signed [W:0] unused_key;
 /* verilator lint_on UNUSEDSIGNAL */
 tni_fpc_key #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_key (.x(x), .canon(canon), .nan(unused_nan),
-    .key(unused_key));
+    .neg(neg_k), .mag(mag_k));
 
-// magnitude with subnormals as zero; "up" side: the key is >= 0
-wire [M:0] mag  = {1'b0, e == 0 ? {M{1'b0}} : x[M-1:0]};
-wire       pos  = !x[W-1] || e == 0;
+wire [M:0] mag  = {1'b0, mag_k};
+wire       pos  = !neg_k;   // at or above zero
 wire       away = pos == (K > 0);                 // the move grows the magnitude
 
 wire [M:0] m_up   = mag + KAM;                    // away from zero
