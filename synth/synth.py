@@ -38,7 +38,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
-from tb.common.sim import rtl_closure, rtl_default, rtl_sources  # noqa: E402
+from tb.common.sim import ist_stages_default, rtl_closure, rtl_default, rtl_sources  # noqa: E402
 
 sys.path.insert(0, str(ROOT / "synth"))
 import libs  # noqa: E402
@@ -84,7 +84,11 @@ def default_stages(unit: str) -> int | None:
     m = re.search(r"\bparameter\s+STAGES\s*=\s*(?:(\d+)|`TNI_(\w+))", src.read_text())
     if not m:
         return None
-    return int(m.group(1)) if m.group(1) else rtl_default(m.group(2))
+    if m.group(1):
+        return int(m.group(1))
+    if m.group(2) == "IST_STAGES":   # `TNI_IST_STAGES(TRI_TEST)
+        return ist_stages_default(UNITS[unit][1].get("TRI_TEST", 0) == 1)
+    return rtl_default(m.group(2))
 
 
 def yosys_bin():

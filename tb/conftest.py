@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: MIT
-"""Bench-wide pytest hooks: with WAVES=1, list every waveform written at the end."""
+"""Bench-wide pytest hooks: the longest benches start first; with WAVES=1, list
+every waveform written at the end."""
 from __future__ import annotations
 
 import os
@@ -20,3 +21,16 @@ def pytest_terminal_summary(terminalreporter):
             terminalreporter.section("waveforms (open with gtkwave)")
             for ln in lines:
                 terminalreporter.write_line(ln)
+
+
+# Whole-unit benches take minutes, unit benches tens of seconds, the model tests
+# seconds: start the long ones first, so that make test's two workers do not end
+# on one long bench while the other sits idle.
+_FIRST = ["tb/tni/", "tb/test_synth.py", "tb/geom/", "tb/fp/", "tb/blocks/"]
+
+
+def pytest_collection_modifyitems(session, config, items):
+    def rank(item):
+        path = item.nodeid.split("::")[0]
+        return next((i for i, p in enumerate(_FIRST) if path.startswith(p)), len(_FIRST))
+    items.sort(key=rank)

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # Creates or reuses the project's virtual environment and installs what is missing.
-# System tools (Icarus Verilog, g++, make, perl) come from apt-get, only when absent.
+# System tools (Icarus Verilog, g++, make, perl, yosys, OpenSTA, ccache) come from
+# apt-get, only when absent.
 set -euo pipefail
 VENV=${VENV:-.venv}
 PYTHON=${PYTHON:-python3}
@@ -15,6 +16,8 @@ command -v perl >/dev/null 2>&1 || missing+=(perl)
 command -v yosys >/dev/null 2>&1 || missing+=(yosys)
 # Debian's OpenSTA for `make timing` (static timing on the mapped netlists)
 command -v sta >/dev/null 2>&1 || missing+=(opensta)
+# ccache: every Verilator model compiles the same runtime; ccache compiles it once
+command -v ccache >/dev/null 2>&1 || missing+=(ccache)
 if [ ${#missing[@]} -gt 0 ]; then
   echo "setup: installing with apt-get: ${missing[*]}"
   SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO=sudo

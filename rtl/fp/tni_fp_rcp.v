@@ -3,7 +3,7 @@
 `timescale 1ns / 1ps
 `default_nettype none
 
-// Floating-point reciprocal, RNE (tni_fpc_rcp) as a valid/ready stream unit: the combinational core, then STAGES register
+// Floating-point reciprocal, RNE (tni_fpc_rcp) as a valid/ready stream unit: STAGES register
 // stages and a skid buffer (tni_pipe).  Accepts one operation per cycle.
 module tni_fp_rcp #(
     parameter EXP_W  = 8,   // exponent bits
@@ -21,15 +21,17 @@ module tni_fp_rcp #(
 );
 
 localparam W = EXP_W + MAN_W + 1;
+`include "tni_stages.vh"
+// STAGES - 1 registers spread over the quotient bits (tni_rcp_cuts), the last at the output
+localparam [31:0]  CUTS = tni_rcp_cuts(MAN_W, STAGES);
+localparam integer LAT  = tni_ncuts(CUTS);
 
 wire [W-1:0] y;
-tni_fpc_rcp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_core (.x(s_x), .y(y));
+wire         en;
+tni_fpc_rcp #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUTS(CUTS)) u_core (.clk(clk), .en(en), .x(s_x), .y(y));
 
-/* verilator lint_off UNUSEDSIGNAL */
-wire unused_en;   // the core has no registers of its own
-/* verilator lint_on UNUSEDSIGNAL */
-tni_pipe #(.WIDTH(W), .STAGES(STAGES)) u_pipe (
-    .clk(clk), .rst(rst), .en(unused_en),
+tni_pipe #(.WIDTH(W), .STAGES(STAGES - LAT), .LAT(LAT)) u_pipe (
+    .clk(clk), .rst(rst), .en(en),
     .s_data(y), .s_valid(s_valid), .s_ready(s_ready),
     .m_data(m_y), .m_valid(m_valid), .m_ready(m_ready)
 );

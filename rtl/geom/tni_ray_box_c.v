@@ -48,28 +48,32 @@ tni_preg #(.WIDTH(2 * W), .ON(L_SEL != 0), .N(L_SEL)) u_dt (.clk(clk), .en(en),
 wire [W-1:0] t_near [0:2];
 wire [W-1:0] t_far  [0:2];
 
+// The planes' subtracts do not wait for the plane choice: with s = -1 for a
+// negative inv, RDN(s*b - s*o) = s*RUP(b - o) (and RNE is symmetric), so
+// lo - o rounds as the near plane does for s = +1 and hi - o as the far one, and
+// the choice and the sign flip follow the subtracts:
+//   near = neg ? -(hi - o) : (lo - o),  far = neg ? -(lo - o) : (hi - o).
+// (A NaN difference may come out with its sign set; the multiply returns the
+// canonical NaN for it either way.)
 genvar i;
 generate
 for (i = 0; i < 3; i = i + 1) begin : g_axis
     wire [W-1:0] o  = org[i*W +: W];
     wire [W-1:0] iv = inv[i*W +: W];
-    wire         neg = iv[W-1];
     wire [W-1:0] lo = bmin[i*W +: W];
     wire [W-1:0] hi = bmax[i*W +: W];
-    wire [W-1:0] nb = neg ? hi : lo;
-    wire [W-1:0] fb = neg ? lo : hi;
-    // sign flips are exact: s*b, s*o
-    wire [W-1:0] nb_s = {nb[W-1] ^ neg, nb[W-2:0]};
-    wire [W-1:0] fb_s = {fb[W-1] ^ neg, fb[W-2:0]};
-    wire [W-1:0] o_s  = {o[W-1] ^ neg, o[W-2:0]};
     wire [W-1:0] ainv = {1'b0, iv[W-2:0]};
-    wire [W-1:0] a_near, a_far, a_near_c, a_far_c, ainv_m, p_near, p_far;
-    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[0])) u_sub_n (.clk(clk), .en(en), .a(nb_s), .b(o_s), .sub(1'b1), .rm(RM_NEAR), .y(a_near));
-    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[0])) u_sub_f (.clk(clk), .en(en), .a(fb_s), .b(o_s), .sub(1'b1), .rm(RM_FAR),  .y(a_far));
-    tni_preg #(.WIDTH(2 * W), .ON(CUTS[1])) u_c1 (.clk(clk), .en(en), .d({a_near, a_far}), .q({a_near_c, a_far_c}));
-    tni_preg #(.WIDTH(W), .ON(L_MUL != 0), .N(L_MUL)) u_dinv (.clk(clk), .en(en), .d(ainv), .q(ainv_m));
-    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[2])) u_mul_n (.clk(clk), .en(en), .a(a_near_c), .b(ainv_m), .rm(RM_NEAR), .y(p_near));
-    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[2])) u_mul_f (.clk(clk), .en(en), .a(a_far_c),  .b(ainv_m), .rm(RM_FAR),  .y(p_far));
+    wire [W-1:0] d_lo, d_hi, d_lo_c, d_hi_c, ainv_m, p_near, p_far;
+    wire         neg_m;
+    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[0])) u_sub_lo (.clk(clk), .en(en), .a(lo), .b(o), .sub(1'b1), .rm(RM_NEAR), .y(d_lo));
+    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[0])) u_sub_hi (.clk(clk), .en(en), .a(hi), .b(o), .sub(1'b1), .rm(RM_FAR),  .y(d_hi));
+    tni_preg #(.WIDTH(2 * W), .ON(CUTS[1])) u_c1 (.clk(clk), .en(en), .d({d_lo, d_hi}), .q({d_lo_c, d_hi_c}));
+    tni_preg #(.WIDTH(W + 1), .ON(L_MUL != 0), .N(L_MUL)) u_dinv (.clk(clk), .en(en),
+        .d({iv[W-1], ainv}), .q({neg_m, ainv_m}));
+    wire [W-1:0] a_near = neg_m ? {!d_hi_c[W-1], d_hi_c[W-2:0]} : d_lo_c;
+    wire [W-1:0] a_far  = neg_m ? {!d_lo_c[W-1], d_lo_c[W-2:0]} : d_hi_c;
+    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[2])) u_mul_n (.clk(clk), .en(en), .a(a_near), .b(ainv_m), .rm(RM_NEAR), .y(p_near));
+    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[2])) u_mul_f (.clk(clk), .en(en), .a(a_far),  .b(ainv_m), .rm(RM_FAR),  .y(p_far));
     tni_preg #(.WIDTH(2 * W), .ON(CUTS[3])) u_c3 (.clk(clk), .en(en), .d({p_near, p_far}), .q({t_near[i], t_far[i]}));
 end
 endgenerate

@@ -6,6 +6,9 @@
 // 500 MHz on Nangate45 typical (make timing; README "Timing").
 `ifndef TNI_DEFAULTS_VH
 `define TNI_DEFAULTS_VH
-`define TNI_BOX_STAGES 2
-`define TNI_IST_STAGES 3
+`define TNI_BOX_STAGES 6
+`define TNI_IST_STAGES_MT 30
+`define TNI_IST_STAGES_WT 33
+// the IST depth of a triangle test (TRI_TEST 0 Moller-Trumbore, 1 watertight)
+`define TNI_IST_STAGES(tri) ((tri) != 0 ? `TNI_IST_STAGES_WT : `TNI_IST_STAGES_MT)
 `endif

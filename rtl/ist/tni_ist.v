@@ -20,7 +20,7 @@ module tni_ist #(
     parameter EXP_W      = 8,    // exponent bits
     parameter MAN_W      = 23,   // fraction bits
     parameter TRI_TEST   = 0,    // 0 Moller-Trumbore, 1 watertight
-    parameter IST_STAGES = `TNI_IST_STAGES,    // ray-triangle pipeline stages
+    parameter IST_STAGES = `TNI_IST_STAGES(TRI_TEST),    // ray-triangle pipeline stages
     parameter TAG_W      = 8,    // job tag bits ({TRV, slot}), returned with the result
     parameter JOBQ       = 32    // jobs queued and in flight in the unit (power of two)
 ) (

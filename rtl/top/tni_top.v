@@ -28,7 +28,7 @@ module tni_top #(
     parameter DIRECTED    = 1,    // box rounding: 1 directed, 0 RNE
     parameter BOX_ULPS    = 2,
     parameter BOX_STAGES  = `TNI_BOX_STAGES,
-    parameter IST_STAGES  = `TNI_IST_STAGES,
+    parameter IST_STAGES  = `TNI_IST_STAGES(TRI_TEST),
     parameter L1T_SETS    = 64,   // node L1 per TRV: sets x ways x line
     parameter L1T_WAYS    = 4,
     parameter L1I_SETS    = 128,  // triangle L1 per IST

@@ -45,6 +45,11 @@ def rtl_default(name: str) -> int:
     return int(m.group(1))
 
 
+def ist_stages_default(watertight: bool) -> int:
+    """The IST depth the RTL defaults to for a triangle test (`TNI_IST_STAGES(TRI_TEST)`)."""
+    return rtl_default("IST_STAGES_WT" if watertight else "IST_STAGES_MT")
+
+
 _INSTANCE = re.compile(r"^\s*(tni_\w+)\s*(?:#\s*\(|\w+\s*\()", re.M)
 
 

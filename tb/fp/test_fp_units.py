@@ -157,6 +157,12 @@ def test_fp_unit_full_throughput(unit, simulator):
     _run(simulator, unit, 8, 23, 2000, stages=3, IDLE=0, STALL=0)
 
 
+def test_fp_rcp_every_cut():
+    """A register after every quotient bit of the reciprocal (tni_fpc_rcp CUTS)."""
+    simulator = "verilator" if "verilator" in SIMS else SIMS[0]
+    _run(simulator, "tni_fp_rcp", 8, 23, N_BY_SIM[simulator] // 4, stages=26)
+
+
 # one 8-bit format per unit in make test, both in make test-long (TNI_ALL_FORMATS=1)
 EXHAUSTIVE = [("tni_fp_add", (5, 2)), ("tni_fp_mul", (4, 3))]
 if os.environ.get("TNI_ALL_FORMATS") == "1":

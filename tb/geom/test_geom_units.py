@@ -224,8 +224,9 @@ def _run_box(simulator, unit, fmt, n, directed=1, box_ulps=2, stages=2,
                        "DIRECTED": directed, "BOX_ULPS": box_ulps, **env})
 
 
-def _run_ist(simulator, fmt, n, tri_test=0, stages=3, testcase="ist_vectors", test_dir=None,
-             **env):
+def _run_ist(simulator, fmt, n, tri_test=0, stages=None, testcase="ist_vectors",
+             test_dir=None, **env):
+    stages = stages or sim.ist_stages_default(tri_test == 1)   # the RTL's default
     sim.run(sim=simulator, toplevel="tni_ist_dp",
             modules=sim.rtl_closure("tni_ist_dp"),
             test_module="tb.geom.test_geom_units", testcase=testcase, test_dir=test_dir,
@@ -264,6 +265,15 @@ def test_ist(tri_test, fmt, simulator):
     # agrees (Verilator runs them all)
     n = N_BY_SIM[simulator] // (4 if simulator == "icarus" else 1)
     _run_ist(simulator, fmt, n, tri_test)
+
+
+@pytest.mark.parametrize("stages", [1, 9])
+@pytest.mark.parametrize("tri_test", [0, 1], ids=["mt", "wt"])
+def test_ist_stage_counts(tri_test, stages):
+    """The IST datapath combinational (its one register at the output) and with a
+    few registers placed by tni_ist_cuts, so that operands wait for their use."""
+    simulator = "verilator" if "verilator" in SIMS else SIMS[0]
+    _run_ist(simulator, (8, 23), N_BY_SIM[simulator] // 4, tri_test, stages=stages)
 
 
 @pytest.mark.parametrize("simulator", SIMS)

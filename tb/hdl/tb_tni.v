@@ -33,7 +33,7 @@ module tb_tni #(
     parameter DIRECTED    = 1,
     parameter BOX_ULPS    = 2,
     parameter BOX_STAGES  = `TNI_BOX_STAGES,
-    parameter IST_STAGES  = `TNI_IST_STAGES,
+    parameter IST_STAGES  = `TNI_IST_STAGES(TRI_TEST),
     parameter L1T_SETS    = 64,
     parameter L1T_WAYS    = 4,
     parameter L1I_SETS    = 128,

@@ -52,7 +52,7 @@ class RtlConfig:
     box_rounding: str = BOX_DIRECTED
     box_ulps: int = 2
     box_stages: int = field(default_factory=lambda: sim.rtl_default("BOX_STAGES"))   # ray-AABB pipeline
-    ist_stages: int = field(default_factory=lambda: sim.rtl_default("IST_STAGES"))   # ray-triangle pipeline
+    ist_stages: int | None = None   # ray-triangle pipeline; None: the RTL's default for tri_test
     l1t_sets: int = 64
     l1t_ways: int = 4
     l1i_sets: int = 128
@@ -74,6 +74,10 @@ class RtlConfig:
     src_stall_pct: int = 0
     sink_stall_pct: int = 0
     seed: int = 1
+
+    def __post_init__(self):
+        if self.ist_stages is None:
+            self.ist_stages = sim.ist_stages_default(self.tri_test == WATERTIGHT)
 
     def parameters(self) -> dict:
         if self.mem_words_log2 is None or self.max_rays_log2 is None:
@@ -114,8 +118,8 @@ class RtlConfig:
         for n in ("slots", "l1t_sets", "l1i_sets", "line_recs", "l1_pend", "l1_mshr"):
             pow2(n.upper(), getattr(self, n))
         for n in ("box_stages", "ist_stages"):
-            if not 1 <= getattr(self, n) <= 32:
-                raise ValueError(f"{n.upper()}={getattr(self, n)}: must be 1..32")
+            if not 1 <= getattr(self, n) <= 64:
+                raise ValueError(f"{n.upper()}={getattr(self, n)}: must be 1..64")
         if self.slots < 2:
             raise ValueError(f"SLOTS={self.slots}: must be >= 2")
         if self.sim not in ("verilator", "icarus"):

@@ -166,7 +166,8 @@ def main(argv=None) -> int:
     ap.add_argument("--box-stages", type=int, default=None,
                     help=f"ray-AABB pipeline stages (default {sim.rtl_default('BOX_STAGES')})")
     ap.add_argument("--ist-stages", type=int, default=None,
-                    help=f"ray-triangle pipeline stages (default {sim.rtl_default('IST_STAGES')})")
+                    help=f"ray-triangle pipeline stages (default {sim.ist_stages_default(False)} "
+                         f"Moller-Trumbore, {sim.ist_stages_default(True)} watertight)")
     ap.add_argument("--box-rounding", default=BOX_DIRECTED, choices=[BOX_DIRECTED, BOX_RNE])
     ap.add_argument("--tri-test", default=MT, type=tri_test, metavar="{mt,wt,watertight}",
                     help="triangle test: Moller-Trumbore (mt) or watertight (wt)")
@@ -203,7 +204,7 @@ def run(args) -> int:
                         stack_depth=args.stack_depth, slots=args.slots, tri_test=args.tri_test,
                         box_rounding=args.box_rounding, sim=args.sim,
                         box_stages=args.box_stages or sim.rtl_default("BOX_STAGES"),
-                        ist_stages=args.ist_stages or sim.rtl_default("IST_STAGES"), dram_lat=args.dram_latency,
+                        ist_stages=args.ist_stages or None, dram_lat=args.dram_latency,
                         dram_jit=args.dram_jitter, src_stall_pct=args.stall,
                         sink_stall_pct=args.stall)
         cfg.check()

@@ -58,13 +58,13 @@ def check(r, what=""):
 
 # (n_trv, stack_depth, slots, stall_seed, pipeline depths): the default build, a
 # 1-deep stack on one TRV with a tiny ray buffer, random stalls inside with a
-# 2-deep stack, and deep pipelines (a register at every cut of the box test, a
-# 5-stage IST) behind a 16-ray buffer
+# 2-deep stack, and other pipeline depths (a register at every cut of the box
+# test, the short 3-stage IST of the first versions) behind a 16-ray buffer
 BUILDS = {
     "default": dict(),
     "t1-d1-s4": dict(n_trv=1, stack_depth=1, slots=4),
     "t2-d2-s8-stall": dict(n_trv=2, stack_depth=2, slots=8, stall_seed=7),
-    "t4-d4-s16-deep": dict(n_trv=4, stack_depth=4, slots=16, box_stages=7, ist_stages=5),
+    "t4-d4-s16-deep": dict(n_trv=4, stack_depth=4, slots=16, box_stages=8, ist_stages=3),
 }
 
 
