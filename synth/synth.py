@@ -49,6 +49,11 @@ CLOCK_MHZ = 500.0
 # ABC ({D} is yosys's "-D period"): after the delay-driven mapping: buffer high fan-out nets and size the gates
 # for the target (without it, X1 cells drive 64-bit selects and paths double)
 ABC_SCRIPT = "+strash;&get,-n;&dch,-f;&nf,{D};&put;cleanup;buffer,-p;upsize,{D};dnsize,{D};stime,-p"
+# ABC maps for this fraction of the clock period; OpenSTA times the netlist at the
+# period itself.  ABC's delay model has no wires: its own estimate came out 11%
+# below OpenSTA's on the 2-stage FP add (1.64 against 1.84 ns), and in the large
+# flat IST a stage it mapped to 2.0 ns timed at 2.05.
+ABC_MARGIN = 0.88
 
 # unit -> (top module, extra parameters); the files are the modules the top
 # instantiates (tb.common.sim.rtl_closure)
@@ -173,7 +178,7 @@ abc -fast
 opt -fast"""
     else:
         core = f"synth {'-flatten' if flatten else ''} -top {top}"
-    period_ps = int(round(1e6 / clock_mhz))
+    period_ps = int(round(1e6 / clock_mhz * ABC_MARGIN))   # ABC's target (above)
     load = 4 * libs.pin_capacitance(lib_path, lib.inv, "A")
     (OUT / f"{tag}.constr").write_text(f"set_driving_cell {lib.buf}\nset_load {load:.6f}\n")
     netlist = OUT / f"{tag}.netlist.v"
@@ -285,7 +290,8 @@ def main():
     out.parent.mkdir(parents=True, exist_ok=True)
     rep = {"lib": a.lib, "corner": lib.corner, "liberty": lib.file,
            "nand2_cell": lib.nand2, "nand2_um2": libs.cell_area(lib_path, lib.nand2),
-           "clock_mhz": a.clock_mhz, "abc_script": ABC_SCRIPT, "flatten": a.flatten,
+           "clock_mhz": a.clock_mhz, "abc_script": ABC_SCRIPT, "abc_margin": ABC_MARGIN,
+           "flatten": a.flatten,
            "sram_model": {"bitcell_um2": lib.bitcell_um2, "overhead": lib.sram_overhead,
                           "source": lib.bitcell_source},
            "sta_assumptions": sta.ASSUMPTIONS,

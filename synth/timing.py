@@ -109,7 +109,7 @@ def main():
                   f"{t['min_period_ns'] / fo4:>5.0f} {t['fmax_mhz']:>6.0f}  {g}: {where(worst)}",
                   flush=True)
     rep = {"lib": a.lib, "corner": lib.corner, "fo4_ns": fo4, "clock_mhz": clocks,
-           "abc_script": synth.ABC_SCRIPT,
+           "abc_script": synth.ABC_SCRIPT, "abc_margin": synth.ABC_MARGIN,
            "sta_assumptions": sta.ASSUMPTIONS,
            "not_timed": {u: "register arrays stay memory cells (no netlist OpenSTA reads)"
                          for u in sorted(synth.WHOLE)},

@@ -48,13 +48,14 @@ tni_preg #(.WIDTH(2 * W), .ON(L_SEL != 0), .N(L_SEL)) u_dt (.clk(clk), .en(en),
 wire [W-1:0] t_near [0:2];
 wire [W-1:0] t_far  [0:2];
 
-// The planes' subtracts do not wait for the plane choice: with s = -1 for a
-// negative inv, RDN(s*b - s*o) = s*RUP(b - o) (and RNE is symmetric), so
-// lo - o rounds as the near plane does for s = +1 and hi - o as the far one, and
-// the choice and the sign flip follow the subtracts:
-//   near = neg ? -(hi - o) : (lo - o),  far = neg ? -(lo - o) : (hi - o).
-// (A NaN difference may come out with its sign set; the multiply returns the
-// canonical NaN for it either way.)
+// Neither the subtracts nor the multiplies wait for the plane choice: with s = -1
+// for a negative inv, RDN(s*x) = s*RUP(x) (and RNE is symmetric), so
+//   near = RDN(RDN(s*nb - s*o) * |inv|) = s * RUP(RUP(hi - o) * |inv|) for s = -1,
+// and both planes' products are always P_lo = RDN(RDN(lo - o) * |inv|) and
+// P_hi = RUP(RUP(hi - o) * |inv|); the choice and the sign flip come after them:
+//   t_near = neg ? -P_hi : P_lo,  t_far = neg ? -P_lo : P_hi.
+// (A NaN product may come out with its sign set; the min/max tree ignores NaN
+// operands either way.)
 genvar i;
 generate
 for (i = 0; i < 3; i = i + 1) begin : g_axis
@@ -63,18 +64,18 @@ for (i = 0; i < 3; i = i + 1) begin : g_axis
     wire [W-1:0] lo = bmin[i*W +: W];
     wire [W-1:0] hi = bmax[i*W +: W];
     wire [W-1:0] ainv = {1'b0, iv[W-2:0]};
-    wire [W-1:0] d_lo, d_hi, d_lo_c, d_hi_c, ainv_m, p_near, p_far;
-    wire         neg_m;
+    wire [W-1:0] d_lo, d_hi, d_lo_c, d_hi_c, ainv_m, p_lo, p_hi, p_lo_c, p_hi_c;
+    wire         neg_s;
     tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[0])) u_sub_lo (.clk(clk), .en(en), .a(lo), .b(o), .sub(1'b1), .rm(RM_NEAR), .y(d_lo));
     tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[0])) u_sub_hi (.clk(clk), .en(en), .a(hi), .b(o), .sub(1'b1), .rm(RM_FAR),  .y(d_hi));
     tni_preg #(.WIDTH(2 * W), .ON(CUTS[1])) u_c1 (.clk(clk), .en(en), .d({d_lo, d_hi}), .q({d_lo_c, d_hi_c}));
-    tni_preg #(.WIDTH(W + 1), .ON(L_MUL != 0), .N(L_MUL)) u_dinv (.clk(clk), .en(en),
-        .d({iv[W-1], ainv}), .q({neg_m, ainv_m}));
-    wire [W-1:0] a_near = neg_m ? {!d_hi_c[W-1], d_hi_c[W-2:0]} : d_lo_c;
-    wire [W-1:0] a_far  = neg_m ? {!d_lo_c[W-1], d_lo_c[W-2:0]} : d_hi_c;
-    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[2])) u_mul_n (.clk(clk), .en(en), .a(a_near), .b(ainv_m), .rm(RM_NEAR), .y(p_near));
-    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[2])) u_mul_f (.clk(clk), .en(en), .a(a_far),  .b(ainv_m), .rm(RM_FAR),  .y(p_far));
-    tni_preg #(.WIDTH(2 * W), .ON(CUTS[3])) u_c3 (.clk(clk), .en(en), .d({p_near, p_far}), .q({t_near[i], t_far[i]}));
+    tni_preg #(.WIDTH(W), .ON(L_MUL != 0), .N(L_MUL)) u_dinv (.clk(clk), .en(en), .d(ainv), .q(ainv_m));
+    tni_preg #(.WIDTH(1), .ON(L_SEL != 0), .N(L_SEL)) u_dneg (.clk(clk), .en(en), .d(iv[W-1]), .q(neg_s));
+    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[2])) u_mul_lo (.clk(clk), .en(en), .a(d_lo_c), .b(ainv_m), .rm(RM_NEAR), .y(p_lo));
+    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[2])) u_mul_hi (.clk(clk), .en(en), .a(d_hi_c), .b(ainv_m), .rm(RM_FAR),  .y(p_hi));
+    tni_preg #(.WIDTH(2 * W), .ON(CUTS[3])) u_c3 (.clk(clk), .en(en), .d({p_lo, p_hi}), .q({p_lo_c, p_hi_c}));
+    assign t_near[i] = neg_s ? {!p_hi_c[W-1], p_hi_c[W-2:0]} : p_lo_c;
+    assign t_far[i]  = neg_s ? {!p_lo_c[W-1], p_lo_c[W-2:0]} : p_hi_c;
 end
 endgenerate
 
