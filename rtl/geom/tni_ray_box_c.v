@@ -79,18 +79,17 @@ for (i = 0; i < 3; i = i + 1) begin : g_axis
 end
 endgenerate
 
-// entry = max(max(nx, ny), max(nz, tmin)); exit = min(min(fx, fy), min(fz, tmax))
-wire [W-1:0] n01, n2m, f01, f2m, entry_raw, exit_raw, entry_w, exit_w;
+// entry = max(max(nx, ny), max(nz, tmin)); exit = min(min(fx, fy), min(fz, tmax));
+// cut 4 sits between the tree's two levels
+wire [W-1:0] n01, n2m, f01, f2m, n01_c, n2m_c, f01_c, f2m_c, entry_c, exit_c, entry_w, exit_w;
 tni_fpc_sel #(.EXP_W(EXP_W), .MAN_W(MAN_W), .IS_MAX(1)) u_n01 (.a(t_near[0]), .b(t_near[1]), .y(n01));
 tni_fpc_sel #(.EXP_W(EXP_W), .MAN_W(MAN_W), .IS_MAX(1)) u_n2m (.a(t_near[2]), .b(tmin_s), .y(n2m));
-tni_fpc_sel #(.EXP_W(EXP_W), .MAN_W(MAN_W), .IS_MAX(1)) u_nen (.a(n01), .b(n2m), .y(entry_raw));
 tni_fpc_sel #(.EXP_W(EXP_W), .MAN_W(MAN_W), .IS_MAX(0)) u_f01 (.a(t_far[0]), .b(t_far[1]), .y(f01));
 tni_fpc_sel #(.EXP_W(EXP_W), .MAN_W(MAN_W), .IS_MAX(0)) u_f2m (.a(t_far[2]), .b(tmax_s), .y(f2m));
-tni_fpc_sel #(.EXP_W(EXP_W), .MAN_W(MAN_W), .IS_MAX(0)) u_fex (.a(f01), .b(f2m), .y(exit_raw));
-
-wire [W-1:0] entry_c, exit_c;
-tni_preg #(.WIDTH(2 * W), .ON(CUTS[4])) u_c4 (.clk(clk), .en(en), .d({entry_raw, exit_raw}),
-    .q({entry_c, exit_c}));
+tni_preg #(.WIDTH(4 * W), .ON(CUTS[4])) u_c4 (.clk(clk), .en(en), .d({n01, n2m, f01, f2m}),
+    .q({n01_c, n2m_c, f01_c, f2m_c}));
+tni_fpc_sel #(.EXP_W(EXP_W), .MAN_W(MAN_W), .IS_MAX(1)) u_nen (.a(n01_c), .b(n2m_c), .y(entry_c));
+tni_fpc_sel #(.EXP_W(EXP_W), .MAN_W(MAN_W), .IS_MAX(0)) u_fex (.a(f01_c), .b(f2m_c), .y(exit_c));
 
 generate
 if (BOX_ULPS != 0) begin : g_widen

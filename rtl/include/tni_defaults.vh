@@ -6,7 +6,7 @@
 // 500 MHz on Nangate45 typical (make timing; README "Timing").
 `ifndef TNI_DEFAULTS_VH
 `define TNI_DEFAULTS_VH
-`define TNI_BOX_STAGES 6
+`define TNI_BOX_STAGES 7
 `define TNI_IST_STAGES_MT 30
 `define TNI_IST_STAGES_WT 33
 // the IST depth of a triangle test (TRI_TEST 0 Moller-Trumbore, 1 watertight)

@@ -7,7 +7,7 @@
 // tni_ray_box_c, cut points in dataflow order:
 //   0 inside the subtracts (tni_fpc_add CUT)   1 between the subtracts and the multiplies
 //   2 inside the multiplies (tni_fpc_mul CUT)  3 between the multiplies and the min/max tree
-//   4 between the min/max tree and the widening
+//   4 between the min/max tree's two levels
 //   5 between the widening and the compare
 // taken in the order 3, 1, 4, 2, 0, 5 (each next one splits the longest stage
 // left, as make timing measured them on Nangate45)

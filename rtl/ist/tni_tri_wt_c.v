@@ -47,7 +47,7 @@ localparam integer L_Q2    = tni_span(CUTS, 13, 14);   // W * cz waits for the f
 localparam integer L_DET   = tni_span(CUTS, 15, 16);   // det waits for T
 localparam integer L_T     = tni_span(CUTS, 17, R);    // T waits for 1/det
 localparam integer L_UVW   = tni_span(CUTS, 11, R);    // V, W wait for 1/det
-localparam integer L_VERD  = tni_span(CUTS, 11, R + 2);   // U, V, W's signs wait for t
+localparam integer L_VERD  = tni_span(CUTS, 13, R + 2);   // U, V, W's signs wait for t
 localparam integer L_DETOK = tni_span(CUTS, 17, R + 2);   // det != 0 waits for t
 
 wire [3*W-1:0] A, B, C, shear_d;
@@ -131,22 +131,25 @@ wire u_neg, v_neg, w_neg, u_pos, v_pos, w_pos;
 /* verilator lint_off UNUSEDSIGNAL */
 wire le0, le1, le2, le3, le4, le5;
 /* verilator lint_on UNUSEDSIGNAL */
-tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c0 (.a(eu), .b(ZERO), .lt(u_neg), .le(le0));
-tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c1 (.a(ev), .b(ZERO), .lt(v_neg), .le(le1));
-tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c2 (.a(ew), .b(ZERO), .lt(w_neg), .le(le2));
-tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cc3 (.a(ZERO), .b(eu), .lt(u_pos), .le(le3));
-tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cc4 (.a(ZERO), .b(ev), .lt(v_pos), .le(le4));
-tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cc5 (.a(ZERO), .b(ew), .lt(w_pos), .le(le5));
+// the signs of U, V, W a stage later, off the loaded outputs of cut 10
+wire [W-1:0] eu_w, ev_w, ew_w;
+tni_preg #(.WIDTH(3 * W), .ON(L_W != 0), .N(L_W)) u_dw (.clk(clk), .en(en), .d({eu, ev, ew}),
+    .q({eu_w, ev_w, ew_w}));
+tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c0 (.a(eu_w), .b(ZERO), .lt(u_neg), .le(le0));
+tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c1 (.a(ev_w), .b(ZERO), .lt(v_neg), .le(le1));
+tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c2 (.a(ew_w), .b(ZERO), .lt(w_neg), .le(le2));
+tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cc3 (.a(ZERO), .b(eu_w), .lt(u_pos), .le(le3));
+tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cc4 (.a(ZERO), .b(ev_w), .lt(v_pos), .le(le4));
+tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cc5 (.a(ZERO), .b(ew_w), .lt(w_pos), .le(le5));
 wire in_tri = !((u_neg || v_neg || w_neg) && (u_pos || v_pos || w_pos));
 
 // det = (U + V) + W; T = (U*az + V*bz) + W*cz
-wire [W-1:0] suv, suv_c, ew_w, det_s, det, det_d, q0, q1, q2, q0_c, q1_c, q2_c, q2_d, q01, q01_c, tt_s, tt, tt_d;
+wire [W-1:0] suv, suv_c, det_s, det, det_d, q0, q1, q2, q0_c, q1_c, q2_c, q2_d, q01, q01_c, tt_s, tt, tt_d;
 tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[11])) u_d0 (.clk(clk), .en(en), .a(eu), .b(ev), .sub(1'b0), .rm(RM_RNE), .y(suv));
 tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[11])) u_q0 (.clk(clk), .en(en), .a(eu), .b(az_d), .rm(RM_RNE), .y(q0));
 tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[11])) u_q1 (.clk(clk), .en(en), .a(ev), .b(bz_d), .rm(RM_RNE), .y(q1));
 tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[11])) u_q2 (.clk(clk), .en(en), .a(ew), .b(cz_d), .rm(RM_RNE), .y(q2));
 tni_preg #(.WIDTH(4 * W), .ON(CUTS[12])) u_c11 (.clk(clk), .en(en), .d({suv, q0, q1, q2}), .q({suv_c, q0_c, q1_c, q2_c}));
-tni_preg #(.WIDTH(W), .ON(L_W != 0), .N(L_W)) u_dw (.clk(clk), .en(en), .d(ew), .q(ew_w));
 tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[13])) u_d1 (.clk(clk), .en(en), .a(suv_c), .b(ew_w), .sub(1'b0), .rm(RM_RNE), .y(det_s));
 tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[13])) u_t0 (.clk(clk), .en(en), .a(q0_c), .b(q1_c), .sub(1'b0), .rm(RM_RNE), .y(q01));
 tni_preg #(.WIDTH(2 * W), .ON(CUTS[14])) u_c13 (.clk(clk), .en(en), .d({det_s, q01}), .q({det, q01_c}));
