@@ -2,8 +2,9 @@
 // Default pipeline depths, the one definition: every module whose parameters
 // default to them (tni_top, tni_trv and its step modules, tni_ist, the box and
 // triangle units, the T&I bench) includes this file ahead of its header, and
-// tb/tni/host.py reads the numbers from here.  Chosen so that each unit meets
-// 500 MHz on Nangate45 typical (make timing; README "Timing").
+// tb/tni/host.py reads the numbers from here.  Chosen with make timing for 500 MHz
+// on Nangate45 typical; measured, the box units reach 488-496 MHz and the IST
+// datapaths 488 MHz at these depths (README "Area and timing on a real library").
 `ifndef TNI_DEFAULTS_VH
 `define TNI_DEFAULTS_VH
 `define TNI_BOX_STAGES 7
