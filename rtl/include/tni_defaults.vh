@@ -4,7 +4,7 @@
 // triangle units, the T&I bench) includes this file ahead of its header, and
 // tb/tni/host.py reads the numbers from here.  Chosen with make timing for 500 MHz
 // on Nangate45 typical; measured, the box units reach 488-496 MHz and the IST
-// datapaths 488 MHz at these depths (README "Area and timing on a real library").
+// datapaths 485-488 MHz at these depths (README "Area and timing on a real library").
 `ifndef TNI_DEFAULTS_VH
 `define TNI_DEFAULTS_VH
 `define TNI_BOX_STAGES 7
