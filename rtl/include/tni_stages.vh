@@ -147,19 +147,19 @@ endfunction
 function automatic [64*12-1:0] tni_ist_weights;
     input integer tri_test;
     input integer man_w;
-    integer i, r;
+    integer i, j, r;
     reg [64*12-1:0] w;
     begin
         w = {(64*12){1'b0}};
         r = tri_test != 0 ? 17 : 12;   // the reciprocal's first segment
-        for (i = 0; i < r; i = i + 1)
-            w[i*12 +: 12] = (i == 2 || i == 6) ? TNI_T_MUL_A : (i == 3 || i == 7) ? TNI_T_MUL_B :
-                            (i % 2 == 0) ? TNI_T_ADD_A : TNI_T_ADD_B;
-        if (tri_test != 0)   // the lane select, then the chain above one later
-            for (i = 2; i < r; i = i + 1)
-                w[i*12 +: 12] = i == 2 ? TNI_T_LANE : (i == 3 || i == 7) ? TNI_T_MUL_A :
-                                (i == 4 || i == 8) ? TNI_T_MUL_B :
-                                (i % 2 == 1) ? TNI_T_ADD_A : TNI_T_ADD_B;
+        // the FP levels ahead of the reciprocal, as the table above lists them;
+        // watertight has the lane select at 2 and everything after it one later
+        for (i = 0; i < r; i = i + 1) begin
+            j = (tri_test != 0 && i >= 2) ? i - 1 : i;   // the Moller-Trumbore position
+            w[i*12 +: 12] = (tri_test != 0 && i == 2) ? TNI_T_LANE :
+                            (j == 2 || j == 6) ? TNI_T_MUL_A : (j == 3 || j == 7) ? TNI_T_MUL_B :
+                            (j % 2 == 0) ? TNI_T_ADD_A : TNI_T_ADD_B;
+        end
         w[r*12 +: 12] = TNI_T_RCP_FIRST;
         for (i = r + 1; i <= r + man_w + 1; i = i + 1)
             w[i*12 +: 12] = TNI_T_RCP_BIT;

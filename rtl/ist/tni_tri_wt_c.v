@@ -94,7 +94,7 @@ tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[3])) u_z1 (.clk(clk), .en(
 tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[3])) u_z2 (.clk(clk), .en(en), .a(sz), .b(c2), .rm(RM_RNE), .y(cz));
 wire [W-1:0] sxa_c, sya_c, sxb_c, syb_c, sxc_c, syc_c, az_c, bz_c, cz_c, az_d, bz_d, cz_d;
 wire [W-1:0] a0_d, a1_d, b0_d, b1_d, c0_d, c1_d;
-tni_preg #(.WIDTH(9 * W), .ON(CUTS[4])) u_c3 (.clk(clk), .en(en),
+tni_preg #(.WIDTH(9 * W), .ON(CUTS[4])) u_c4 (.clk(clk), .en(en),
     .d({sxa, sya, sxb, syb, sxc, syc, az, bz, cz}),
     .q({sxa_c, sya_c, sxb_c, syb_c, sxc_c, syc_c, az_c, bz_c, cz_c}));
 tni_preg #(.WIDTH(6 * W), .ON(L_LANE != 0), .N(L_LANE)) u_dlane (.clk(clk), .en(en),
@@ -109,7 +109,7 @@ tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[5])) u_s2 (.clk(clk), .en(
 tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[5])) u_s3 (.clk(clk), .en(en), .a(b1_d), .b(syb_c), .sub(1'b1), .rm(RM_RNE), .y(by));
 tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[5])) u_s4 (.clk(clk), .en(en), .a(c0_d), .b(sxc_c), .sub(1'b1), .rm(RM_RNE), .y(cx));
 tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[5])) u_s5 (.clk(clk), .en(en), .a(c1_d), .b(syc_c), .sub(1'b1), .rm(RM_RNE), .y(cy));
-tni_preg #(.WIDTH(6 * W), .ON(CUTS[6])) u_c5 (.clk(clk), .en(en),
+tni_preg #(.WIDTH(6 * W), .ON(CUTS[6])) u_c6 (.clk(clk), .en(en),
     .d({ax, ay, bx, by, cx, cy}), .q({ax_c, ay_c, bx_c, by_c, cx_c, cy_c}));
 
 // edge functions U = cx*by - cy*bx, V = ax*cy - ay*cx, W = bx*ay - by*ax
@@ -120,12 +120,12 @@ tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[7])) u_e2 (.clk(clk), .en(
 tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[7])) u_e3 (.clk(clk), .en(en), .a(ay_c), .b(cx_c), .rm(RM_RNE), .y(p3));
 tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[7])) u_e4 (.clk(clk), .en(en), .a(bx_c), .b(ay_c), .rm(RM_RNE), .y(p4));
 tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[7])) u_e5 (.clk(clk), .en(en), .a(by_c), .b(ax_c), .rm(RM_RNE), .y(p5));
-tni_preg #(.WIDTH(6 * W), .ON(CUTS[8])) u_c7 (.clk(clk), .en(en),
+tni_preg #(.WIDTH(6 * W), .ON(CUTS[8])) u_c8 (.clk(clk), .en(en),
     .d({p0, p1, p2, p3, p4, p5}), .q({p0_c, p1_c, p2_c, p3_c, p4_c, p5_c}));
 tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[9])) u_eu (.clk(clk), .en(en), .a(p0_c), .b(p1_c), .sub(1'b1), .rm(RM_RNE), .y(eu_s));
 tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[9])) u_ev (.clk(clk), .en(en), .a(p2_c), .b(p3_c), .sub(1'b1), .rm(RM_RNE), .y(ev_s));
 tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[9])) u_ew (.clk(clk), .en(en), .a(p4_c), .b(p5_c), .sub(1'b1), .rm(RM_RNE), .y(ew_s));
-tni_preg #(.WIDTH(3 * W), .ON(CUTS[10])) u_c9 (.clk(clk), .en(en), .d({eu_s, ev_s, ew_s}), .q({eu, ev, ew}));
+tni_preg #(.WIDTH(3 * W), .ON(CUTS[10])) u_c10 (.clk(clk), .en(en), .d({eu_s, ev_s, ew_s}), .q({eu, ev, ew}));
 
 wire u_neg, v_neg, w_neg, u_pos, v_pos, w_pos;
 /* verilator lint_off UNUSEDSIGNAL */
@@ -135,12 +135,12 @@ wire le0, le1, le2, le3, le4, le5;
 wire [W-1:0] eu_w, ev_w, ew_w;
 tni_preg #(.WIDTH(3 * W), .ON(L_W != 0), .N(L_W)) u_dw (.clk(clk), .en(en), .d({eu, ev, ew}),
     .q({eu_w, ev_w, ew_w}));
-tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c0 (.a(eu_w), .b(ZERO), .lt(u_neg), .le(le0));
-tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c1 (.a(ev_w), .b(ZERO), .lt(v_neg), .le(le1));
-tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c2 (.a(ew_w), .b(ZERO), .lt(w_neg), .le(le2));
-tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cc3 (.a(ZERO), .b(eu_w), .lt(u_pos), .le(le3));
-tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cc4 (.a(ZERO), .b(ev_w), .lt(v_pos), .le(le4));
-tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cc5 (.a(ZERO), .b(ew_w), .lt(w_pos), .le(le5));
+tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_sg0 (.a(eu_w), .b(ZERO), .lt(u_neg), .le(le0));
+tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_sg1 (.a(ev_w), .b(ZERO), .lt(v_neg), .le(le1));
+tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_sg2 (.a(ew_w), .b(ZERO), .lt(w_neg), .le(le2));
+tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_sg3 (.a(ZERO), .b(eu_w), .lt(u_pos), .le(le3));
+tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_sg4 (.a(ZERO), .b(ev_w), .lt(v_pos), .le(le4));
+tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_sg5 (.a(ZERO), .b(ew_w), .lt(w_pos), .le(le5));
 wire in_tri = !((u_neg || v_neg || w_neg) && (u_pos || v_pos || w_pos));
 
 // det = (U + V) + W; T = (U*az + V*bz) + W*cz
@@ -149,13 +149,13 @@ tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[11])) u_d0 (.clk(clk), .en
 tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[11])) u_q0 (.clk(clk), .en(en), .a(eu), .b(az_d), .rm(RM_RNE), .y(q0));
 tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[11])) u_q1 (.clk(clk), .en(en), .a(ev), .b(bz_d), .rm(RM_RNE), .y(q1));
 tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[11])) u_q2 (.clk(clk), .en(en), .a(ew), .b(cz_d), .rm(RM_RNE), .y(q2));
-tni_preg #(.WIDTH(4 * W), .ON(CUTS[12])) u_c11 (.clk(clk), .en(en), .d({suv, q0, q1, q2}), .q({suv_c, q0_c, q1_c, q2_c}));
+tni_preg #(.WIDTH(4 * W), .ON(CUTS[12])) u_c12 (.clk(clk), .en(en), .d({suv, q0, q1, q2}), .q({suv_c, q0_c, q1_c, q2_c}));
 tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[13])) u_d1 (.clk(clk), .en(en), .a(suv_c), .b(ew_w), .sub(1'b0), .rm(RM_RNE), .y(det_s));
 tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[13])) u_t0 (.clk(clk), .en(en), .a(q0_c), .b(q1_c), .sub(1'b0), .rm(RM_RNE), .y(q01));
-tni_preg #(.WIDTH(2 * W), .ON(CUTS[14])) u_c13 (.clk(clk), .en(en), .d({det_s, q01}), .q({det, q01_c}));
+tni_preg #(.WIDTH(2 * W), .ON(CUTS[14])) u_c14 (.clk(clk), .en(en), .d({det_s, q01}), .q({det, q01_c}));
 tni_preg #(.WIDTH(W), .ON(L_Q2 != 0), .N(L_Q2)) u_dq2 (.clk(clk), .en(en), .d(q2_c), .q(q2_d));
 tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[15])) u_t1 (.clk(clk), .en(en), .a(q01_c), .b(q2_d), .sub(1'b0), .rm(RM_RNE), .y(tt_s));
-tni_preg #(.WIDTH(W), .ON(CUTS[16])) u_c15 (.clk(clk), .en(en), .d(tt_s), .q(tt));
+tni_preg #(.WIDTH(W), .ON(CUTS[16])) u_c16 (.clk(clk), .en(en), .d(tt_s), .q(tt));
 tni_preg #(.WIDTH(W), .ON(L_DET != 0), .N(L_DET)) u_ddet (.clk(clk), .en(en), .d(det), .q(det_d));
 
 // 1/det, then t, u, v
