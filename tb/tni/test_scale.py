@@ -40,7 +40,10 @@ def test_memory_beyond_32_mib(tmp_path):
     scene = bvh.build_scene(tris)
     img = bvh.memory_image(scene)
     assert len(img.words) > 1 << 23
-    cfg = bench_sizes(RtlConfig(), len(img.words), 400)
+    # a small unit (one TRV, shallow pipelines): what is tested is the memory, and
+    # this build is its own (the DRAM model's size is a build parameter)
+    small = RtlConfig(n_trv=1, slots=16, box_stages=2, ist_stages=3)
+    cfg = bench_sizes(small, len(img.words), 400)
     assert cfg.mem_words_log2 == 24
     rng = np.random.default_rng([SEED, 21])
     # rays from above into the tree crowns, and across the clearing
