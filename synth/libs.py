@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import gzip
 import hashlib
+import os
 import re
 import sys
 from dataclasses import dataclass
@@ -104,7 +105,7 @@ def liberty(name: str) -> Path:
         if lib.file in want and want[lib.file] != _sha256(src):
             raise LibraryMissing(f"liberty: {src} does not match {sums}")
     UNPACKED.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_suffix(".tmp")
+    tmp = out.with_suffix(f".{os.getpid()}.tmp")     # two flows may unpack it at once
     with gzip.open(src, "rb") as fi, open(tmp, "wb") as fo:
         while block := fi.read(1 << 20):
             fo.write(block)

@@ -8,6 +8,9 @@ For every unit and format: read the RTL, set parameters, `synth`, check there
 are no latches, count flip-flops, map them onto the library's flip-flops
 (`dfflibmap`), map the logic with ABC for the clock target (delay-driven mapping,
 then ABC's buffering and gate sizing), and read the area with `stat -liberty`.
+Registers the RTL marks tni_keep (tni_preg KEEP: copies of one register, one
+per multiplier it feeds) get yosys's keep, so opt_merge does not fold the copies
+back into one high-fan-out register.
 The netlist is written for OpenSTA (synth/sta.py), which gives the critical
 paths (--no-sta skips it).  Libraries: synth/libs.py (read from ../shared/liberty).
 
@@ -192,6 +195,8 @@ write_verilog -noattr -noexpr -nohex -nodec {netlist}"""
 read_verilog -I{ROOT / 'rtl' / 'include'} {files}
 {chparam}
 hierarchy -check -top {top}
+proc
+setattr -set keep 1 a:tni_keep %ci1 t:$dff t:$dffe %u %i
 {core}
 select -assert-none t:$dlatch t:$_DLATCH_*
 tee -o {OUT / (tag + '.ff.txt')} stat -top {top}

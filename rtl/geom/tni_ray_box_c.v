@@ -63,16 +63,20 @@ for (i = 0; i < 3; i = i + 1) begin : g_axis
     wire [W-1:0] iv = inv[i*W +: W];
     wire [W-1:0] lo = bmin[i*W +: W];
     wire [W-1:0] hi = bmax[i*W +: W];
-    wire [W-1:0] ainv = {1'b0, iv[W-2:0]};
-    wire [W-1:0] d_lo, d_hi, d_lo_c, d_hi_c, ainv_m, p_lo, p_hi, p_lo_c, p_hi_c;
+    wire [W-2:0] ainv_w, ainv_lo, ainv_hi;   // |inv|, its sign bit 0
+    wire [W-1:0] d_lo, d_hi, d_lo_c, d_hi_c, p_lo, p_hi, p_lo_c, p_hi_c;
     wire         neg_s;
     tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[0])) u_sub_lo (.clk(clk), .en(en), .a(lo), .b(o), .sub(1'b1), .rm(RM_NEAR), .y(d_lo));
     tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[0])) u_sub_hi (.clk(clk), .en(en), .a(hi), .b(o), .sub(1'b1), .rm(RM_FAR),  .y(d_hi));
     tni_preg #(.WIDTH(2 * W), .ON(CUTS[1])) u_c1 (.clk(clk), .en(en), .d({d_lo, d_hi}), .q({d_lo_c, d_hi_c}));
-    tni_preg #(.WIDTH(W), .ON(L_MUL != 0), .N(L_MUL)) u_dinv (.clk(clk), .en(en), .d(ainv), .q(ainv_m));
+    // |inv| waits L_MUL stages; its last register is one per multiplier (KEEP):
+    // one copy would drive the partial products of both (of four in a dual unit)
+    tni_preg #(.WIDTH(W - 1), .ON(L_MUL > 1), .N(L_MUL - 1)) u_dinv (.clk(clk), .en(en), .d(iv[W-2:0]), .q(ainv_w));
+    tni_preg #(.WIDTH(2 * W - 2), .ON(L_MUL != 0), .KEEP(1)) u_dinv_m (.clk(clk), .en(en),
+        .d({ainv_w, ainv_w}), .q({ainv_lo, ainv_hi}));
     tni_preg #(.WIDTH(1), .ON(L_SEL != 0), .N(L_SEL)) u_dneg (.clk(clk), .en(en), .d(iv[W-1]), .q(neg_s));
-    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[2])) u_mul_lo (.clk(clk), .en(en), .a(d_lo_c), .b(ainv_m), .rm(RM_NEAR), .y(p_lo));
-    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[2])) u_mul_hi (.clk(clk), .en(en), .a(d_hi_c), .b(ainv_m), .rm(RM_FAR),  .y(p_hi));
+    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[2])) u_mul_lo (.clk(clk), .en(en), .a(d_lo_c), .b({1'b0, ainv_lo}), .rm(RM_NEAR), .y(p_lo));
+    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[2])) u_mul_hi (.clk(clk), .en(en), .a(d_hi_c), .b({1'b0, ainv_hi}), .rm(RM_FAR),  .y(p_hi));
     tni_preg #(.WIDTH(2 * W), .ON(CUTS[3])) u_c3 (.clk(clk), .en(en), .d({p_lo, p_hi}), .q({p_lo_c, p_hi_c}));
     assign t_near[i] = neg_s ? {!p_hi_c[W-1], p_hi_c[W-2:0]} : p_lo_c;
     assign t_far[i]  = neg_s ? {!p_lo_c[W-1], p_lo_c[W-2:0]} : p_hi_c;

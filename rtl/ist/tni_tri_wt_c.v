@@ -39,7 +39,7 @@ localparam integer R = 18 + P;   // the cut point after the reciprocal
 localparam [5:0]  C_SUB = {4'd0, CUTS[1:0]};
 localparam [31:0] C_RCP = {{(31-P){1'b0}}, CUTS[17+P:17]};
 localparam integer L_K     = tni_span(CUTS, 0, 1);     // k waits for A, B, C
-localparam integer L_SHEAR = tni_span(CUTS, 0, 2);     // the shear waits for the lanes
+localparam integer L_SHEAR = tni_span(CUTS, 0, 1);     // the shear waits for the lanes
 localparam integer L_LANE  = tni_span(CUTS, 3, 4);     // p[kx], p[ky] wait for the shear products
 localparam integer L_Z     = tni_span(CUTS, 5, 10);     // sz * p[kz] waits for U, V, W
 localparam integer L_W     = tni_span(CUTS, 11, 12);   // W waits for U + V
@@ -71,27 +71,34 @@ function [EXP_W+MAN_W:0] lane;
     end
 endfunction
 
-wire [W-1:0] sx = shear_d[0 +: W], sy = shear_d[W +: W], sz = shear_d[2*W +: W];
-// the lanes in k's order: a select of nine words on k, a stage of its own (cut 2)
-wire [W-1:0] a0, a1, a2, b0, b1, b2, c0, c1, c2;
-tni_preg #(.WIDTH(9 * W), .ON(CUTS[2])) u_clane (.clk(clk), .en(en),
-    .d({lane(A, k_d[1:0]), lane(A, k_d[3:2]), lane(A, k_d[5:4]),
-        lane(B, k_d[1:0]), lane(B, k_d[3:2]), lane(B, k_d[5:4]),
-        lane(C, k_d[1:0]), lane(C, k_d[3:2]), lane(C, k_d[5:4])}),
-    .q({a0, a1, a2, b0, b1, b2, c0, c1, c2}));
+// the lanes in k's order: a select of nine words on k, a stage of its own
+// (cut 2).  p[kz] of A, B, C and the shear each feed three multiplies: their
+// cut 2 registers are a copy per multiply (tni_preg KEEP), in g_sh
+wire [W-1:0] a0, a1, b0, b1, c0, c1;
+wire [3*W-1:0] p_kz = {lane(C, k_d[5:4]), lane(B, k_d[5:4]), lane(A, k_d[5:4])};
+tni_preg #(.WIDTH(6 * W), .ON(CUTS[2])) u_clane (.clk(clk), .en(en),
+    .d({lane(A, k_d[1:0]), lane(A, k_d[3:2]), lane(B, k_d[1:0]), lane(B, k_d[3:2]),
+        lane(C, k_d[1:0]), lane(C, k_d[3:2])}),
+    .q({a0, a1, b0, b1, c0, c1}));
 
 // sheared 2D coordinates: x = p[kx] - sx * p[kz], y = p[ky] - sy * p[kz];
-// and the z scale sz * p[kz] that T needs later
-wire [W-1:0] sxa, sya, sxb, syb, sxc, syc, az, bz, cz;
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[3])) u_m0 (.clk(clk), .en(en), .a(sx), .b(a2), .rm(RM_RNE), .y(sxa));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[3])) u_m1 (.clk(clk), .en(en), .a(sy), .b(a2), .rm(RM_RNE), .y(sya));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[3])) u_m2 (.clk(clk), .en(en), .a(sx), .b(b2), .rm(RM_RNE), .y(sxb));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[3])) u_m3 (.clk(clk), .en(en), .a(sy), .b(b2), .rm(RM_RNE), .y(syb));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[3])) u_m4 (.clk(clk), .en(en), .a(sx), .b(c2), .rm(RM_RNE), .y(sxc));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[3])) u_m5 (.clk(clk), .en(en), .a(sy), .b(c2), .rm(RM_RNE), .y(syc));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[3])) u_z0 (.clk(clk), .en(en), .a(sz), .b(a2), .rm(RM_RNE), .y(az));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[3])) u_z1 (.clk(clk), .en(en), .a(sz), .b(b2), .rm(RM_RNE), .y(bz));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[3])) u_z2 (.clk(clk), .en(en), .a(sz), .b(c2), .rm(RM_RNE), .y(cz));
+// and the z scale sz * p[kz] that T needs later.  Product 3j + i is
+// shear[i] * p[kz] of vertex j.
+wire [9*W-1:0] sp;
+genvar j, i;
+generate
+for (j = 0; j < 3; j = j + 1) begin : g_sv
+    for (i = 0; i < 3; i = i + 1) begin : g_sh
+        wire [W-1:0] s_m, p_m;
+        tni_preg #(.WIDTH(2 * W), .ON(CUTS[2]), .KEEP(1)) u_in (.clk(clk), .en(en),
+            .d({shear_d[i*W +: W], p_kz[j*W +: W]}), .q({s_m, p_m}));
+        tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[3])) u_m (.clk(clk), .en(en), .a(s_m), .b(p_m), .rm(RM_RNE), .y(sp[(3*j+i)*W +: W]));
+    end
+end
+endgenerate
+wire [W-1:0] sxa = sp[0 +: W],   sya = sp[W +: W],   az = sp[2*W +: W];
+wire [W-1:0] sxb = sp[3*W +: W], syb = sp[4*W +: W], bz = sp[5*W +: W];
+wire [W-1:0] sxc = sp[6*W +: W], syc = sp[7*W +: W], cz = sp[8*W +: W];
 wire [W-1:0] sxa_c, sya_c, sxb_c, syb_c, sxc_c, syc_c, az_c, bz_c, cz_c, az_d, bz_d, cz_d;
 wire [W-1:0] a0_d, a1_d, b0_d, b1_d, c0_d, c1_d;
 tni_preg #(.WIDTH(9 * W), .ON(CUTS[4])) u_c4 (.clk(clk), .en(en),
@@ -102,24 +109,30 @@ tni_preg #(.WIDTH(6 * W), .ON(L_LANE != 0), .N(L_LANE)) u_dlane (.clk(clk), .en(
 tni_preg #(.WIDTH(3 * W), .ON(L_Z != 0), .N(L_Z)) u_dz (.clk(clk), .en(en),
     .d({az_c, bz_c, cz_c}), .q({az_d, bz_d, cz_d}));
 
-wire [W-1:0] ax, ay, bx, by, cx, cy, ax_c, ay_c, bx_c, by_c, cx_c, cy_c;
+wire [W-1:0] ax, ay, bx, by, cx, cy;
 tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[5])) u_s0 (.clk(clk), .en(en), .a(a0_d), .b(sxa_c), .sub(1'b1), .rm(RM_RNE), .y(ax));
 tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[5])) u_s1 (.clk(clk), .en(en), .a(a1_d), .b(sya_c), .sub(1'b1), .rm(RM_RNE), .y(ay));
 tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[5])) u_s2 (.clk(clk), .en(en), .a(b0_d), .b(sxb_c), .sub(1'b1), .rm(RM_RNE), .y(bx));
 tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[5])) u_s3 (.clk(clk), .en(en), .a(b1_d), .b(syb_c), .sub(1'b1), .rm(RM_RNE), .y(by));
 tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[5])) u_s4 (.clk(clk), .en(en), .a(c0_d), .b(sxc_c), .sub(1'b1), .rm(RM_RNE), .y(cx));
 tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[5])) u_s5 (.clk(clk), .en(en), .a(c1_d), .b(syc_c), .sub(1'b1), .rm(RM_RNE), .y(cy));
-tni_preg #(.WIDTH(6 * W), .ON(CUTS[6])) u_c6 (.clk(clk), .en(en),
-    .d({ax, ay, bx, by, cx, cy}), .q({ax_c, ay_c, bx_c, by_c, cx_c, cy_c}));
 
 // edge functions U = cx*by - cy*bx, V = ax*cy - ay*cx, W = bx*ay - by*ax
-wire [W-1:0] p0, p1, p2, p3, p4, p5, p0_c, p1_c, p2_c, p3_c, p4_c, p5_c, eu_s, ev_s, ew_s, eu, ev, ew;
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[7])) u_e0 (.clk(clk), .en(en), .a(cx_c), .b(by_c), .rm(RM_RNE), .y(p0));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[7])) u_e1 (.clk(clk), .en(en), .a(cy_c), .b(bx_c), .rm(RM_RNE), .y(p1));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[7])) u_e2 (.clk(clk), .en(en), .a(ax_c), .b(cy_c), .rm(RM_RNE), .y(p2));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[7])) u_e3 (.clk(clk), .en(en), .a(ay_c), .b(cx_c), .rm(RM_RNE), .y(p3));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[7])) u_e4 (.clk(clk), .en(en), .a(bx_c), .b(ay_c), .rm(RM_RNE), .y(p4));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[7])) u_e5 (.clk(clk), .en(en), .a(by_c), .b(ax_c), .rm(RM_RNE), .y(p5));
+// each of ax .. cy feeds two multiplies: their cut 6 registers are a copy per
+// multiply (tni_preg KEEP)
+wire [6*W-1:0] e_a = {by, bx, ay, ax, cy, cx}, e_b = {ax, ay, cx, cy, bx, by};
+wire [6*W-1:0] pe;
+generate
+for (i = 0; i < 6; i = i + 1) begin : g_e
+    wire [W-1:0] ea, eb;
+    tni_preg #(.WIDTH(2 * W), .ON(CUTS[6]), .KEEP(1)) u_in (.clk(clk), .en(en),
+        .d({e_a[i*W +: W], e_b[i*W +: W]}), .q({ea, eb}));
+    tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[7])) u_e (.clk(clk), .en(en), .a(ea), .b(eb), .rm(RM_RNE), .y(pe[i*W +: W]));
+end
+endgenerate
+wire [W-1:0] p0 = pe[0 +: W], p1 = pe[W +: W], p2 = pe[2*W +: W],
+             p3 = pe[3*W +: W], p4 = pe[4*W +: W], p5 = pe[5*W +: W];
+wire [W-1:0] p0_c, p1_c, p2_c, p3_c, p4_c, p5_c, eu_s, ev_s, ew_s, eu, ev, ew;
 tni_preg #(.WIDTH(6 * W), .ON(CUTS[8])) u_c8 (.clk(clk), .en(en),
     .d({p0, p1, p2, p3, p4, p5}), .q({p0_c, p1_c, p2_c, p3_c, p4_c, p5_c}));
 tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[9])) u_eu (.clk(clk), .en(en), .a(p0_c), .b(p1_c), .sub(1'b1), .rm(RM_RNE), .y(eu_s));
@@ -146,9 +159,13 @@ wire in_tri = !((u_neg || v_neg || w_neg) && (u_pos || v_pos || w_pos));
 // det = (U + V) + W; T = (U*az + V*bz) + W*cz
 wire [W-1:0] suv, suv_c, det_s, det, det_d, q0, q1, q2, q0_c, q1_c, q2_c, q2_d, q01, q01_c, tt_s, tt, tt_d;
 tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[11])) u_d0 (.clk(clk), .en(en), .a(eu), .b(ev), .sub(1'b0), .rm(RM_RNE), .y(suv));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[11])) u_q0 (.clk(clk), .en(en), .a(eu), .b(az_d), .rm(RM_RNE), .y(q0));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[11])) u_q1 (.clk(clk), .en(en), .a(ev), .b(bz_d), .rm(RM_RNE), .y(q1));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[11])) u_q2 (.clk(clk), .en(en), .a(ew), .b(cz_d), .rm(RM_RNE), .y(q2));
+// U, V, W's multiplies have cut 10 registers of their own (KEEP): those of
+// u_c10 also feed the adds and the delays
+wire [W-1:0] eu_q, ev_q, ew_q;
+tni_preg #(.WIDTH(3 * W), .ON(CUTS[10]), .KEEP(1)) u_c10q (.clk(clk), .en(en), .d({eu_s, ev_s, ew_s}), .q({eu_q, ev_q, ew_q}));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[11])) u_q0 (.clk(clk), .en(en), .a(eu_q), .b(az_d), .rm(RM_RNE), .y(q0));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[11])) u_q1 (.clk(clk), .en(en), .a(ev_q), .b(bz_d), .rm(RM_RNE), .y(q1));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[11])) u_q2 (.clk(clk), .en(en), .a(ew_q), .b(cz_d), .rm(RM_RNE), .y(q2));
 tni_preg #(.WIDTH(4 * W), .ON(CUTS[12])) u_c12 (.clk(clk), .en(en), .d({suv, q0, q1, q2}), .q({suv_c, q0_c, q1_c, q2_c}));
 tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[13])) u_d1 (.clk(clk), .en(en), .a(suv_c), .b(ew_w), .sub(1'b0), .rm(RM_RNE), .y(det_s));
 tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[13])) u_t0 (.clk(clk), .en(en), .a(q0_c), .b(q1_c), .sub(1'b0), .rm(RM_RNE), .y(q01));
@@ -159,14 +176,15 @@ tni_preg #(.WIDTH(W), .ON(CUTS[16])) u_c16 (.clk(clk), .en(en), .d(tt_s), .q(tt)
 tni_preg #(.WIDTH(W), .ON(L_DET != 0), .N(L_DET)) u_ddet (.clk(clk), .en(en), .d(det), .q(det_d));
 
 // 1/det, then t, u, v
-wire [W-1:0] r, r_c, ev_d, ew_d, t_p, u_p, v_p;
+wire [W-1:0] r, r_t, r_u, r_v, ev_d, ew_d, t_p, u_p, v_p;
 tni_fpc_rcp #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUTS(C_RCP)) u_rcp (.clk(clk), .en(en), .x(det_d), .y(r));
-tni_preg #(.WIDTH(W), .ON(CUTS[R])) u_cr (.clk(clk), .en(en), .d(r), .q(r_c));
+// 1/det's register: a copy for each of t, u and v (KEEP)
+tni_preg #(.WIDTH(3 * W), .ON(CUTS[R]), .KEEP(1)) u_cr (.clk(clk), .en(en), .d({r, r, r}), .q({r_t, r_u, r_v}));
 tni_preg #(.WIDTH(W), .ON(L_T != 0), .N(L_T)) u_dt (.clk(clk), .en(en), .d(tt), .q(tt_d));
 tni_preg #(.WIDTH(2 * W), .ON(L_UVW != 0), .N(L_UVW)) u_duvw (.clk(clk), .en(en), .d({ev, ew}), .q({ev_d, ew_d}));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[R+1])) u_t (.clk(clk), .en(en), .a(tt_d), .b(r_c), .rm(RM_RNE), .y(t_p));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[R+1])) u_u (.clk(clk), .en(en), .a(ev_d), .b(r_c), .rm(RM_RNE), .y(u_p));
-tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[R+1])) u_v (.clk(clk), .en(en), .a(ew_d), .b(r_c), .rm(RM_RNE), .y(v_p));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[R+1])) u_t (.clk(clk), .en(en), .a(tt_d), .b(r_t), .rm(RM_RNE), .y(t_p));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[R+1])) u_u (.clk(clk), .en(en), .a(ev_d), .b(r_u), .rm(RM_RNE), .y(u_p));
+tni_fpc_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[R+1])) u_v (.clk(clk), .en(en), .a(ew_d), .b(r_v), .rm(RM_RNE), .y(v_p));
 tni_preg #(.WIDTH(3 * W), .ON(CUTS[R+2])) u_cm (.clk(clk), .en(en), .d({t_p, u_p, v_p}), .q({t, u, v}));
 
 // the verdict: inside, det != 0, t not NaN
