@@ -57,6 +57,15 @@ ABC_SCRIPT = "+strash;&get,-n;&dch,-f;&nf,{D};&put;cleanup;buffer,-p;upsize,{D};
 # below OpenSTA's on the 2-stage FP add (1.64 against 1.84 ns), and in the large
 # flat IST a stage it mapped to 2.0 ns timed at 2.05.
 ABC_MARGIN = 0.88
+# the carry chains of adders and compares ($lcu): ks maps them onto a Kogge-Stone
+# tree (synth/lcu_ks.v), bk keeps yosys's own Brent-Kung map (about twice the depth;
+# the flow's figures before 2026-12-16 evening)
+ADDER_MAPS = {"ks": ROOT / "synth" / "lcu_ks.v", "bk": None}
+ADDERS = "ks"
+# after hierarchy: registers the RTL marks tni_keep (tni_preg KEEP) get yosys's
+# keep, so that opt_merge leaves the copies apart
+FLOW_PREAMBLE = """proc
+setattr -set keep 1 a:tni_keep %ci1 t:$dff t:$dffe %u %i"""
 
 # unit -> (top module, extra parameters); the files are the modules the top
 # instantiates (tb.common.sim.rtl_closure)
@@ -167,7 +176,10 @@ def synth_one(unit: str, fmt: tuple[int, int], stages: int | None, flatten: bool
         files = " ".join(str(copy if p.stem == top else p) for p in rtl_sources(*mods))
         chparam = ""        # the copy has them
     st_tag = "" if whole or unit in CORES or stages is None else f"-s{stages}"
-    tag = f"{unit}-{fmt[0]}-{fmt[1]}{st_tag}{'-flat' if flatten else ''}-{lib_name}-{clock_mhz:g}"
+    add_tag = "" if ADDERS == "ks" else f"-{ADDERS}"
+    tag = f"{unit}-{fmt[0]}-{fmt[1]}{st_tag}{'-flat' if flatten else ''}{add_tag}-{lib_name}-{clock_mhz:g}"
+    adder_map = ADDER_MAPS[ADDERS]
+    techmap = f"techmap -map {adder_map} -map +/techmap.v" if adder_map else "techmap"
     OUT.mkdir(parents=True, exist_ok=True)
     if whole:
         # synth up to its `fine` step (memory -nomap included), then map without
@@ -175,12 +187,18 @@ def synth_one(unit: str, fmt: tuple[int, int], stages: int | None, flatten: bool
         core = f"""synth {'-flatten' if flatten else ''} -top {top} -run begin:fine
 tee -q -o {OUT / (tag + '.mem.txt')} dump t:$mem_v2 t:$paramod* t:tni_*
 opt -fast -full
-techmap
+{techmap}
 opt -fast
 abc -fast
 opt -fast"""
     else:
-        core = f"synth {'-flatten' if flatten else ''} -top {top}"
+        # synth's own steps, its generic techmap given the adder map first
+        core = f"""synth {'-flatten' if flatten else ''} -top {top} -run begin:fine
+opt -fast -full
+memory_map
+opt -full
+{techmap}
+synth -top {top} -run fine:"""
     period_ps = int(round(1e6 / clock_mhz * ABC_MARGIN))   # ABC's target (above)
     load = 4 * libs.pin_capacitance(lib_path, lib.inv, "A")
     (OUT / f"{tag}.constr").write_text(f"set_driving_cell {lib.buf}\nset_load {load:.6f}\n")
@@ -195,8 +213,7 @@ write_verilog -noattr -noexpr -nohex -nodec {netlist}"""
 read_verilog -I{ROOT / 'rtl' / 'include'} {files}
 {chparam}
 hierarchy -check -top {top}
-proc
-setattr -set keep 1 a:tni_keep %ci1 t:$dff t:$dffe %u %i
+{FLOW_PREAMBLE}
 {core}
 select -assert-none t:$dlatch t:$_DLATCH_*
 tee -o {OUT / (tag + '.ff.txt')} stat -top {top}
@@ -236,7 +253,7 @@ tee -o {OUT / (tag + '.stat.txt')} stat -liberty {lib_path} -top {top}
     abc_delay = re.findall(r"Delay =\s+([\d.]+) ps", (OUT / f"{tag}.log").read_text())
     row = {"unit": unit, "format": f"{fmt[0]}/{fmt[1]}",
            "stages": None if whole or unit in CORES else stages,
-           "flatten": flatten, "lib": lib_name, "clock_mhz": clock_mhz,
+           "flatten": flatten, "adders": ADDERS, "lib": lib_name, "clock_mhz": clock_mhz,
            "area_um2": round(area, 1), "logic_um2": round(area - ff_area, 1),
            "ff_um2": round(ff_area, 1),
            "nand2_eq": round(area / nand2, 1), "logic_nand2": round((area - ff_area) / nand2, 1),
@@ -255,6 +272,16 @@ tee -o {OUT / (tag + '.stat.txt')} stat -liberty {lib_path} -top {top}
     return row
 
 
+def add_adders_arg(ap: argparse.ArgumentParser) -> None:
+    ap.add_argument("--adders", default=ADDERS, choices=sorted(ADDER_MAPS),
+                    help="carry chains: ks Kogge-Stone (synth/lcu_ks.v), bk yosys's Brent-Kung")
+
+
+def set_adders(name: str) -> None:
+    global ADDERS
+    ADDERS = name
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--lib", default=libs.DEFAULT, help=f"one of {', '.join(libs.LIBS)}")
@@ -268,7 +295,9 @@ def main():
     ap.add_argument("--out", default=str(OUT / "report.json"), help="report file")
     ap.add_argument("--flatten", action="store_true",
                     help="flatten the whole units too (the datapath units always are)")
+    add_adders_arg(ap)
     a = ap.parse_args()
+    set_adders(a.adders)
     lib = libs.get(a.lib)
     lib_path = libs.liberty(a.lib)
     rows = []
@@ -296,6 +325,7 @@ def main():
     rep = {"lib": a.lib, "corner": lib.corner, "liberty": lib.file,
            "nand2_cell": lib.nand2, "nand2_um2": libs.cell_area(lib_path, lib.nand2),
            "clock_mhz": a.clock_mhz, "abc_script": ABC_SCRIPT, "abc_margin": ABC_MARGIN,
+           "adders": ADDERS,
            "flatten": a.flatten,
            "sram_model": {"bitcell_um2": lib.bitcell_um2, "overhead": lib.sram_overhead,
                           "source": lib.bitcell_source},

@@ -76,7 +76,9 @@ def main():
                     help="time the pipelined units at these stage counts (comma list) "
                          "instead of their defaults")
     ap.add_argument("--out", default=str(OUT))
+    synth.add_adders_arg(ap)
     a = ap.parse_args()
+    synth.set_adders(a.adders)
     lib = libs.get(a.lib)
     libs.liberty(a.lib)
     sta.sta_bin()
@@ -110,6 +112,7 @@ def main():
                   flush=True)
     rep = {"lib": a.lib, "corner": lib.corner, "fo4_ns": fo4, "clock_mhz": clocks,
            "abc_script": synth.ABC_SCRIPT, "abc_margin": synth.ABC_MARGIN,
+           "adders": synth.ADDERS,
            "sta_assumptions": sta.ASSUMPTIONS,
            "not_timed": {u: "register arrays stay memory cells (no netlist OpenSTA reads)"
                          for u in sorted(synth.WHOLE)},

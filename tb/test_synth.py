@@ -103,3 +103,48 @@ def test_one_unit_timed():
     assert 0.2 < t["min_period_ns"] < 5.0 and fast["flip_flops"] > 0
     slow = synth.synth_one("tni_fp_minmax", (5, 10), 1, True, "nangate45", 100.0)
     assert slow["timing"]["worst_slack_ns"] > t["worst_slack_ns"] + 5.0
+
+
+def _yosys(script: str, tmp_path: Path) -> str:
+    import subprocess
+    p = subprocess.run([synth.yosys_bin(), "-p", script], capture_output=True, text=True,
+                       cwd=tmp_path, timeout=300)
+    assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:]
+    return p.stdout
+
+
+@pytest.mark.skipif(not shutil.which("yosys"), reason="yosys not available")
+@pytest.mark.parametrize("width", [1, 5, 28, 49])
+def test_kogge_stone_map_is_an_adder(width, tmp_path):
+    """synth/lcu_ks.v, the flow's carry chains: proved by SAT equal to yosys's own
+    map on an add with carry-in, a subtract and both compares; and it is the map used."""
+    (tmp_path / "t.v").write_text(f"""module t(input [{width-1}:0] a, b, input c,
+        output [{width}:0] y, output [{width-1}:0] d, output lt, ge);
+      assign y = a + b + c; assign d = a - b; assign lt = a < b; assign ge = $signed(a) >= $signed(b);
+    endmodule
+    """)
+    out = _yosys(f"""read_verilog t.v; synth -flatten -top t; rename t gold; design -stash g
+        read_verilog t.v; synth -flatten -top t -run begin:fine
+        techmap -map {synth.ADDER_MAPS['ks']} -map +/techmap.v; opt -fast; abc; rename t ks
+        design -copy-from g -as gold gold
+        miter -equiv -flatten -make_outputs gold ks m; sat -verify -prove trigger 0 m""", tmp_path)
+    assert "SUCCESS!" in out
+    assert "Using template $paramod\\_80_lcu_ks" in out    # ... and the ks side used the map
+
+
+@pytest.mark.skipif(not shutil.which("yosys"), reason="yosys not available")
+@pytest.mark.parametrize("keep", [0, 1])
+def test_keep_copies_survive_the_flow(keep, tmp_path):
+    """Two tni_preg KEEP copies of one register stay two through synth/synth.py's
+    steps; without KEEP yosys merges them into one."""
+    (tmp_path / "t.v").write_text(f"""module t(input clk, en, input [7:0] a, output [7:0] y0, y1);
+      wire [15:0] q;
+      tni_preg #(.WIDTH(16), .KEEP({keep})) u (.clk(clk), .en(en), .d({{a, a}}), .q(q));
+      assign y0 = q[7:0] + 8'd3; assign y1 = q[15:8] ^ 8'h5a;
+    endmodule
+    """)
+    keep_cmd = next(ln for ln in synth.FLOW_PREAMBLE.splitlines() if ln.startswith("setattr"))
+    out = _yosys(f"""read_verilog t.v {ROOT / 'rtl' / 'common' / 'tni_preg.v'}; hierarchy -top t
+        proc; {keep_cmd}; synth -flatten -top t; stat""", tmp_path)
+    ffs = sum(int(n) for n in __import__("re").findall(r"\$_DFFE?_\w+\s+(\d+)", out.split("Printing statistics")[-1]))
+    assert ffs == (16 if keep else 8)
