@@ -65,7 +65,7 @@ ADDERS = "ks"
 # after hierarchy: registers the RTL marks tni_keep (tni_preg KEEP) get yosys's
 # keep, so that opt_merge leaves the copies apart
 FLOW_PREAMBLE = """proc
-setattr -set keep 1 a:tni_keep %ci1 t:$dff t:$dffe %u %i"""
+setattr -set keep 1 a:tni_keep=1 %ci1 t:$dff t:$dffe %u %i"""
 
 # unit -> (top module, extra parameters); the files are the modules the top
 # instantiates (tb.common.sim.rtl_closure)

@@ -7,14 +7,16 @@
 // (the stream's advance, tni_pipe) is high; with ON = 0 it is a wire.  Datapath
 // registers have no reset: the valid bits beside them (tni_pipe) do.  N > 1
 // chains N of them (an operand that waits N stages for its use).  KEEP = 1
-// marks the registers tni_keep: the synthesis flow (synth/synth.py) keeps them
+// marks the registers tni_keep = 1: the synthesis flow (synth/synth.py) keeps them
 // apart from identical ones, so that a copy per load can cut a high fan-out
 // (one register driving several multipliers' partial products).
 module tni_preg #(
     parameter WIDTH = 1,
     parameter ON    = 1,    // 0: no register, q = d
     parameter N     = 1,    // registers in series when ON
-    parameter KEEP  = 0     // 1: synthesis does not merge these with identical registers
+    /* verilator lint_off UNUSEDPARAM */
+    parameter KEEP  = 0     // 1: synthesis does not merge these with identical registers (an attribute yosys reads)
+    /* verilator lint_on UNUSEDPARAM */
 ) (
     input  wire             clk,
     input  wire             en,
@@ -28,18 +30,8 @@ if (ON == 0 || N == 0) begin : g_wire
     /* verilator lint_off UNUSEDSIGNAL */
     wire unused = clk ^ en;
     /* verilator lint_on UNUSEDSIGNAL */
-end else if (KEEP != 0) begin : g_keep
-    (* tni_keep *) reg [WIDTH-1:0] r [0:N-1];
-    integer i;
-    always @(posedge clk)
-        if (en) begin
-            r[0] <= d;
-            for (i = 1; i < N; i = i + 1)
-                r[i] <= r[i-1];
-        end
-    assign q = r[N-1];
 end else begin : g_regs
-    reg [WIDTH-1:0] r [0:N-1];
+    (* tni_keep = KEEP *) reg [WIDTH-1:0] r [0:N-1];
     integer i;
     always @(posedge clk)
         if (en) begin
