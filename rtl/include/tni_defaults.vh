@@ -3,8 +3,9 @@
 // default to them (tni_top, tni_trv and its step modules, tni_ist, the box and
 // triangle units, the T&I bench) includes this file ahead of its header, and
 // tb/tni/host.py reads the numbers from here.  Chosen with make timing for 500 MHz
-// on Nangate45 typical; measured, the box units reach 488-496 MHz and the IST
-// datapaths 485-488 MHz at these depths (README "Area and timing on a real library").
+// on Nangate45 typical; measured, the box units reach 522-531 MHz and the IST
+// datapaths 499 (MT) and 494 MHz (WT) at these depths; MT at 31 and 32 stages was
+// no faster (README "Area and timing on a real library").
 `ifndef TNI_DEFAULTS_VH
 `define TNI_DEFAULTS_VH
 `define TNI_BOX_STAGES 7
