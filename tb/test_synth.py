@@ -5,7 +5,9 @@ the real library; one small unit timed with OpenSTA; the FO4 measurement; the
 one-line error without ../shared/liberty."""
 from __future__ import annotations
 
+import re
 import shutil
+import subprocess
 import sys
 from pathlib import Path
 
@@ -106,7 +108,6 @@ def test_one_unit_timed():
 
 
 def _yosys(script: str, tmp_path: Path) -> str:
-    import subprocess
     p = subprocess.run([synth.yosys_bin(), "-p", script], capture_output=True, text=True,
                        cwd=tmp_path, timeout=300)
     assert p.returncode == 0, p.stdout[-2000:] + p.stderr[-2000:]
@@ -146,5 +147,5 @@ def test_keep_copies_survive_the_flow(keep, tmp_path):
     keep_cmd = next(ln for ln in synth.FLOW_PREAMBLE.splitlines() if ln.startswith("setattr"))
     out = _yosys(f"""read_verilog t.v {ROOT / 'rtl' / 'common' / 'tni_preg.v'}; hierarchy -top t
         proc; {keep_cmd}; synth -flatten -top t; stat""", tmp_path)
-    ffs = sum(int(n) for n in __import__("re").findall(r"\$_DFFE?_\w+\s+(\d+)", out.split("Printing statistics")[-1]))
+    ffs = sum(int(n) for n in re.findall(r"\$_DFFE?_\w+\s+(\d+)", out.split("Printing statistics")[-1]))
     assert ffs == (16 if keep else 8)
