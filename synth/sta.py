@@ -50,17 +50,18 @@ def sta_bin() -> str:
 
 
 def _script(lib: libs.Lib, lib_path: Path, netlist: Path, top: str, period_ns: float,
-            clocked: bool) -> str:
+            clocked: bool, groups: dict, extra_libs: tuple) -> str:
     load = 4 * libs.pin_capacitance(lib_path, lib.inv, "A")
     clock = (f"create_clock -name clk -period {period_ns} [get_ports clk]\n"
              "set ins [delete_from_list [all_inputs] [get_ports clk]]" if clocked else
              f"create_clock -name clk -period {period_ns}\nset ins [all_inputs]")
-    groups = "\n".join(
+    checks = "\n".join(
         f'puts "@@ {g}"\nreport_checks -path_delay max -from {a} -to {b} -digits 4 '
         f'-fields {{input_pins}} -format full'
-        for g, (a, b) in GROUPS.items() if clocked or g == "in_to_out")
+        for g, (a, b) in groups.items() if clocked or g == "in_to_out")
+    extra = "".join(f"read_liberty {p}\n" for p in extra_libs)
     return f"""read_liberty {lib_path}
-read_verilog {netlist}
+{extra}read_verilog {netlist}
 link_design {top}
 set_wire_load_model -name {lib.wire_load}
 {clock}
@@ -68,7 +69,7 @@ set_input_delay 0 -clock clk $ins
 set_output_delay 0 -clock clk [all_outputs]
 set_driving_cell -lib_cell {lib.buf} $ins
 set_load {load:.6f} [all_outputs]
-{groups}
+{checks}
 exit
 """
 
@@ -88,10 +89,13 @@ def _parse_group(text: str) -> dict | None:
 
 
 def paths(lib_name: str, netlist: Path, top: str, period_ns: float, clocked: bool,
-          log: Path | None = None) -> dict:
-    """The worst path of each group at the clock ``period_ns`` (ns)."""
+          log: Path | None = None, groups: dict | None = None, extra_libs: tuple = ()) -> dict:
+    """The worst path of each group (default GROUPS: name -> (from, to) in OpenSTA's
+    terms) at the clock ``period_ns`` (ns); ``extra_libs`` are liberty files read
+    beside the library's (the register-array macros of synth/rfmodel.py)."""
     lib = libs.get(lib_name)
-    script = _script(lib, libs.liberty(lib_name), netlist, top, period_ns, clocked)
+    script = _script(lib, libs.liberty(lib_name), netlist, top, period_ns, clocked,
+                     groups or GROUPS, tuple(extra_libs))
     tcl = netlist.with_suffix(".sta.tcl")
     tcl.write_text(script)
     r = subprocess.run([sta_bin(), "-no_splash", "-exit", str(tcl)], capture_output=True,

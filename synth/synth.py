@@ -45,6 +45,7 @@ from tb.common.sim import ist_stages_default, rtl_closure, rtl_default, rtl_sour
 
 sys.path.insert(0, str(ROOT / "synth"))
 import libs  # noqa: E402
+import rfmodel  # noqa: E402
 import sta  # noqa: E402
 
 OUT = ROOT / "sim_build" / "synth"
@@ -55,8 +56,10 @@ ABC_SCRIPT = "+strash;&get,-n;&dch,-f;&nf,{D};&put;cleanup;buffer,-p;upsize,{D};
 # ABC maps for this fraction of the clock period; OpenSTA times the netlist at the
 # period itself.  ABC's delay model has no wires: its own estimate came out 11%
 # below OpenSTA's on the 2-stage FP add (1.64 against 1.84 ns), and in the large
-# flat IST a stage it mapped to 2.0 ns timed at 2.05.
-ABC_MARGIN = 0.88
+# flat IST a stage it mapped to 2.0 ns timed at 2.05.  0.88 until 2026-12-16
+# night; at 0.82 the IST datapaths close 500 MHz (watertight 2.022 -> 1.935 ns,
+# Moller-Trumbore 2.005 -> see README) for 0.2% more area.
+ABC_MARGIN = ABC_MARGIN_DEFAULT = 0.82
 # the carry chains of adders and compares ($lcu): ks maps them onto a Kogge-Stone
 # tree (synth/lcu_ks.v), bk keeps yosys's own Brent-Kung map (about twice the depth;
 # the flow's figures before 2026-12-16 evening)
@@ -85,7 +88,21 @@ UNITS = {
     "tni_top_two": ("tni_top", {"ARCH": 0}),
     "tni_top_single": ("tni_top", {"ARCH": 1}),
 }
-WHOLE = {"tni_trv_two", "tni_trv_single", "tni_top_two", "tni_top_single"}
+# the T&I unit's other blocks as tni_top instantiates them by default (the
+# node L1's user bits are the two-AABB token, tni_bus_tok.vh: 64 + S2_BITS + 7)
+UNITS.update({
+    "tni_l1_node": ("tni_l1", {"REC_BITS": 512, "LINE_RECS": 1, "SETS": 64, "WAYS": 4, "PEND": 128,
+                               "MSHR": 32, "USER_W": 72}),
+    "tni_l1_tri": ("tni_l1", {"REC_BITS": 512, "LINE_RECS": 1, "SETS": 128, "WAYS": 4, "PEND": 128,
+                              "MSHR": 32, "USER_W": 1}),
+    "tni_ist_mt": ("tni_ist", {"TRI_TEST": 0, "TAG_W": 9}),
+    "tni_ist_wt": ("tni_ist", {"TRI_TEST": 1, "TAG_W": 9}),
+})
+WHOLE = {"tni_trv_two", "tni_trv_single", "tni_top_two", "tni_top_single", "tni_l1_node", "tni_l1_tri",
+         "tni_ist_mt", "tni_ist_wt"}
+# in whole units, these modules keep their hierarchy (each distinct one mapped
+# once); everything inside them, datapaths included, is flattened into them
+KEEP_HIERARCHY = ("tni_trv", "tni_ist", "tni_l1")
 # the combinational cores the pipelined units are built of: their delays say
 # where a pipeline needs its registers
 CORES = ["tni_fpc_add", "tni_fpc_mul", "tni_fpc_rcp", "tni_fpc_sel", "tni_fpc_le", "tni_fpc_step",
@@ -118,8 +135,8 @@ def yosys_bin():
 def memory_bits(dump: str, top: str) -> int:
     """Storage bits of a hierarchy from `dump` of its $mem_v2 and instance cells:
     WIDTH x SIZE of every memory, times the instances of the module holding it."""
-    mods: dict[str, dict] = {}
-    cur = cell = None
+    mods: dict[str, dict] = {top: {"mems": [], "inst": []}}
+    cur, cell = mods[top], None     # a dump of one module has no module line
     for line in dump.splitlines():
         if line.startswith("module "):
             cur = mods.setdefault(line.split(None, 1)[1].lstrip("\\"), {"mems": [], "inst": []})
@@ -144,6 +161,64 @@ def memory_bits(dump: str, top: str) -> int:
     return bits(top)
 
 
+def flow_tag() -> str:
+    """The part of a run's file names the flow's own choices (above) set."""
+    return ("" if ADDERS == "ks" else f"-{ADDERS}") + \
+        ("" if ABC_MARGIN == ABC_MARGIN_DEFAULT else f"-m{ABC_MARGIN:g}")
+
+
+def fine_steps(top: str) -> str:
+    """synth's own steps from `fine` on, its generic techmap given the adder map first."""
+    adder_map = ADDER_MAPS[ADDERS]
+    techmap = f"techmap -map {adder_map} -map +/techmap.v" if adder_map else "techmap"
+    return f"""opt -fast -full
+memory_map
+opt -full
+{techmap}
+synth -top {top} -run fine:"""
+
+
+def run_flow(tag: str, read: str, top: str, core: str, lib_name: str, clock_mhz: float) -> Path:
+    """Run yosys: ``read`` (commands reading the design), the preamble, ``core``
+    (generic synthesis), then the mapping onto the library for ``clock_mhz``.
+    Writes OUT/tag.ff.txt (before mapping), .stat.txt, .log and the netlist,
+    whose path it returns."""
+    lib = libs.get(lib_name)
+    lib_path = libs.liberty(lib_name)
+    period_ps = int(round(1e6 / clock_mhz * ABC_MARGIN))   # ABC's target (above)
+    load = 4 * libs.pin_capacitance(lib_path, lib.inv, "A")
+    (OUT / f"{tag}.constr").write_text(f"set_driving_cell {lib.buf}\nset_load {load:.6f}\n")
+    netlist = OUT / f"{tag}.netlist.v"
+    lo, lo_pin, hi, hi_pin = lib.tie
+    # a netlist OpenSTA reads: no undriven bits, constants from tie cells, and
+    # no assignments between nets (insbuf), written after the area is read
+    script = f"""
+{read}
+hierarchy -check -top {top}
+{FLOW_PREAMBLE}
+{core}
+select -assert-none t:$dlatch t:$_DLATCH_*
+tee -o {OUT / (tag + '.ff.txt')} stat -top {top}
+rename -wire -suffix _reg t:$_*DFF*
+dfflibmap -liberty {lib_path}
+abc -liberty {lib_path} -constr {OUT / (tag + '.constr')} -D {period_ps} -script {ABC_SCRIPT}
+setundef -zero
+opt_clean -purge
+hilomap -locell {lo} {lo_pin} -hicell {hi} {hi_pin}
+tee -o {OUT / (tag + '.stat.txt')} stat -liberty {lib_path} -top {top}
+insbuf -buf {lib.buf} {lib.buf_pins[0]} {lib.buf_pins[1]}
+opt_clean -purge
+write_verilog -noattr -noexpr -nohex -nodec {netlist}
+"""
+    (OUT / f"{tag}.ys").write_text(script)
+    r = subprocess.run([yosys_bin(), "-q", "-l", str(OUT / f"{tag}.log"), "-s", str(OUT / f"{tag}.ys")],
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        raise SystemExit(f"synth: yosys failed on {tag} (log: {OUT / (tag + '.log')}):\n"
+                         f"{r.stderr[-2000:]}{r.stdout[-2000:]}")
+    return netlist
+
+
 def synth_one(unit: str, fmt: tuple[int, int], stages: int | None, flatten: bool,
               lib_name: str = libs.DEFAULT, clock_mhz: float = CLOCK_MHZ,
               run_sta: bool = True) -> dict:
@@ -154,7 +229,9 @@ def synth_one(unit: str, fmt: tuple[int, int], stages: int | None, flatten: bool
     mods = rtl_closure(top)
     files = " ".join(str(p) for p in rtl_sources(*mods))
     whole = unit in WHOLE
-    params = {"EXP_W": fmt[0], "MAN_W": fmt[1], **extra}
+    # the format, where the top has one (an L1 has none)
+    has_fmt = re.search(r"\bparameter\s+EXP_W\b", rtl_sources(top)[0].read_text())
+    params = {**({"EXP_W": fmt[0], "MAN_W": fmt[1]} if has_fmt else {}), **extra}
     if not whole and unit not in CORES:     # whole units are synthesised as simulated
         if stages is None:
             stages = default_stages(unit)
@@ -175,64 +252,25 @@ def synth_one(unit: str, fmt: tuple[int, int], stages: int | None, flatten: bool
         copy.write_text(text)
         files = " ".join(str(copy if p.stem == top else p) for p in rtl_sources(*mods))
         chparam = ""        # the copy has them
+    read = f"read_verilog -I{ROOT / 'rtl' / 'include'} {files}\n{chparam}"
     st_tag = "" if whole or unit in CORES or stages is None else f"-s{stages}"
-    add_tag = "" if ADDERS == "ks" else f"-{ADDERS}"
-    tag = f"{unit}-{fmt[0]}-{fmt[1]}{st_tag}{'-flat' if flatten else ''}{add_tag}-{lib_name}-{clock_mhz:g}"
-    adder_map = ADDER_MAPS[ADDERS]
-    techmap = f"techmap -map {adder_map} -map +/techmap.v" if adder_map else "techmap"
+    tag = f"{unit}-{fmt[0]}-{fmt[1]}{st_tag}{'-flat' if flatten else ''}{flow_tag()}-{lib_name}-{clock_mhz:g}"
     OUT.mkdir(parents=True, exist_ok=True)
     if whole:
-        # synth up to its `fine` step (memory -nomap included), then map without
-        # memory_map: memories stay $mem cells and count as storage bits
-        core = f"""synth {'-flatten' if flatten else ''} -top {top} -run begin:fine
+        # synth up to its `fine` step (memory -nomap included); every memory
+        # becomes the bit macros of its timing view (synth/rfmodel.py) and counts
+        # as storage bits; the big modules keep their hierarchy (KEEP_HIERARCHY)
+        keep = "" if flatten else f"setattr -mod -set keep_hierarchy 1 {' '.join(KEEP_HIERARCHY)}\n"
+        read = f"{read}\n{keep}read_verilog -lib {rfmodel.cells_verilog(OUT)}"
+        core = f"""synth -flatten -top {top} -run begin:fine
 tee -q -o {OUT / (tag + '.mem.txt')} dump t:$mem_v2 t:$paramod* t:tni_*
-opt -fast -full
-{techmap}
-opt -fast
-abc -fast
-opt -fast"""
+techmap -map {rfmodel.map_verilog(OUT)} t:$mem_v2
+{fine_steps(top)}"""
     else:
-        # synth's own steps, its generic techmap given the adder map first
         core = f"""synth {'-flatten' if flatten else ''} -top {top} -run begin:fine
-opt -fast -full
-memory_map
-opt -full
-{techmap}
-synth -top {top} -run fine:"""
-    period_ps = int(round(1e6 / clock_mhz * ABC_MARGIN))   # ABC's target (above)
-    load = 4 * libs.pin_capacitance(lib_path, lib.inv, "A")
-    (OUT / f"{tag}.constr").write_text(f"set_driving_cell {lib.buf}\nset_load {load:.6f}\n")
-    netlist = OUT / f"{tag}.netlist.v"
-    lo, lo_pin, hi, hi_pin = lib.tie
-    # a netlist OpenSTA reads: no undriven bits, constants from tie cells, and
-    # no assignments between nets (insbuf), written after the area is read
-    write = "" if whole else f"""insbuf -buf {lib.buf} {lib.buf_pins[0]} {lib.buf_pins[1]}
-opt_clean -purge
-write_verilog -noattr -noexpr -nohex -nodec {netlist}"""
-    script = f"""
-read_verilog -I{ROOT / 'rtl' / 'include'} {files}
-{chparam}
-hierarchy -check -top {top}
-{FLOW_PREAMBLE}
-{core}
-select -assert-none t:$dlatch t:$_DLATCH_*
-tee -o {OUT / (tag + '.ff.txt')} stat -top {top}
-rename -wire -suffix _reg t:$_*DFF*
-dfflibmap -liberty {lib_path}
-abc -liberty {lib_path} -constr {OUT / (tag + '.constr')} -D {period_ps} -script {ABC_SCRIPT}
-setundef -zero
-opt_clean -purge
-hilomap -locell {lo} {lo_pin} -hicell {hi} {hi_pin}
-tee -o {OUT / (tag + '.stat.txt')} stat -liberty {lib_path} -top {top}
-{write}
-"""
-    (OUT / f"{tag}.ys").write_text(script)
+{fine_steps(top)}"""
     t0 = time.time()
-    r = subprocess.run([yosys_bin(), "-q", "-l", str(OUT / f"{tag}.log"), "-s", str(OUT / f"{tag}.ys")],
-                       capture_output=True, text=True)
-    if r.returncode != 0:
-        raise SystemExit(f"synth: yosys failed on {tag} (log: {OUT / (tag + '.log')}):\n"
-                         f"{r.stderr[-2000:]}{r.stdout[-2000:]}")
+    netlist = run_flow(tag, read, top, core, lib_name, clock_mhz)
     ff_txt = (OUT / f"{tag}.ff.txt").read_text()
     st = (OUT / f"{tag}.stat.txt").read_text()
     # with hierarchy, the totals follow "design hierarchy"; flat designs have one section
@@ -262,9 +300,17 @@ tee -o {OUT / (tag + '.stat.txt')} stat -liberty {lib_path} -top {top}
            "storage_as_ff_um2": round(mem * libs.cell_area(lib_path, lib.dff), 1),
            "abc_delay_ns": round(float(abc_delay[-1]) / 1e3, 3) if abc_delay else None,
            "seconds": None}
-    if run_sta and not whole:
+    extra_libs = ()
+    if whole:
+        rfmodel.check_shapes((OUT / f"{tag}.mem.txt").read_text())
+        shapes = rfmodel.rename_cells(netlist)
+        if run_sta:
+            rf_lib, rf_rows = rfmodel.liberty(lib_name, clock_mhz, shapes, OUT)
+            extra_libs = (rf_lib,)
+            row["register_files"] = rf_rows
+    if run_sta:
         t = sta.paths(lib_name, netlist, top, 1e3 / clock_mhz, clocked=ffs > 0,
-                      log=OUT / f"{tag}.sta.log")
+                      log=OUT / f"{tag}.sta.log", extra_libs=extra_libs)
         row["timing"] = t
         row["min_period_ns"] = t["min_period_ns"]
         row["fmax_mhz"] = t["fmax_mhz"]
@@ -272,14 +318,20 @@ tee -o {OUT / (tag + '.stat.txt')} stat -liberty {lib_path} -top {top}
     return row
 
 
-def add_adders_arg(ap: argparse.ArgumentParser) -> None:
+def add_flow_args(ap: argparse.ArgumentParser) -> None:
+    """The flow's own choices, shared by synth.py and timing.py."""
     ap.add_argument("--adders", default=ADDERS, choices=sorted(ADDER_MAPS),
                     help="carry chains: ks Kogge-Stone (synth/lcu_ks.v), bk yosys's Brent-Kung")
+    ap.add_argument("--abc-margin", type=float, default=ABC_MARGIN,
+                    help=f"ABC maps for this fraction of the clock period (default {ABC_MARGIN})")
 
 
-def set_adders(name: str) -> None:
-    global ADDERS
-    ADDERS = name
+def set_flow(a: argparse.Namespace) -> None:
+    global ADDERS, ABC_MARGIN
+    if not 0.5 <= a.abc_margin <= 1.0:
+        raise SystemExit(f"synth: --abc-margin {a.abc_margin:g} is outside 0.5..1.0")
+    ADDERS = a.adders
+    ABC_MARGIN = a.abc_margin
 
 
 def main():
@@ -294,10 +346,11 @@ def main():
     ap.add_argument("--no-sta", action="store_true", help="area only, no OpenSTA run")
     ap.add_argument("--out", default=str(OUT / "report.json"), help="report file")
     ap.add_argument("--flatten", action="store_true",
-                    help="flatten the whole units too (the datapath units always are)")
-    add_adders_arg(ap)
+                    help="flatten the whole units entirely (default: everything but "
+                         f"{', '.join(KEEP_HIERARCHY)}; the datapath units always are)")
+    add_flow_args(ap)
     a = ap.parse_args()
-    set_adders(a.adders)
+    set_flow(a)
     lib = libs.get(a.lib)
     lib_path = libs.liberty(a.lib)
     rows = []

@@ -13,9 +13,11 @@ reciprocal, compare, the box and triangle tests) are timed on their own: their
 delay says where a pipeline needs registers.  The library's FO4 inverter delay
 is measured on the same library, and every path is also given in FO4.
 
+The whole units (the TRVs and the T&I unit of both architectures) are timed
+with their register arrays as macros whose delays the flow measures on the
+same library (synth/rfmodel.py).
+
 Writes sim_build/timing/report.json and report.md and prints a summary.
-The whole T&I unit is not timed yet: its register arrays stay memory cells,
-which OpenSTA cannot read (see README, "What is not done").
 """
 from __future__ import annotations
 
@@ -28,6 +30,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "synth"))
 import libs  # noqa: E402
+import rfmodel  # noqa: E402
 import sta  # noqa: E402
 import synth  # noqa: E402
 
@@ -35,6 +38,8 @@ OUT = ROOT / "sim_build" / "timing"
 # the pipelined units at their default stage counts, as tni_top instantiates them
 UNITS = ["tni_fp_add", "tni_fp_mul", "tni_fp_rcp", "tni_fp_minmax", "tni_ray_aabb2", "tni_ray_aabb1",
          "tni_ist_dp_mt", "tni_ist_dp_wt"]
+WHOLE = ["tni_l1_node", "tni_l1_tri", "tni_ist_mt", "tni_ist_wt", "tni_trv_two", "tni_trv_single",
+         "tni_top_two", "tni_top_single"]
 CORES = list(synth.CORES)
 
 
@@ -71,14 +76,14 @@ def main():
     ap.add_argument("--lib", default=libs.DEFAULT, help=f"one of {', '.join(libs.LIBS)}")
     ap.add_argument("--clock-mhz", default="500", help="comma list of clock targets")
     ap.add_argument("--formats", default="8/23")
-    ap.add_argument("--units", default=",".join(UNITS + CORES))
+    ap.add_argument("--units", default=",".join(UNITS + CORES + WHOLE))
     ap.add_argument("--stages", default="",
                     help="time the pipelined units at these stage counts (comma list) "
                          "instead of their defaults")
     ap.add_argument("--out", default=str(OUT))
-    synth.add_adders_arg(ap)
+    synth.add_flow_args(ap)
     a = ap.parse_args()
-    synth.set_adders(a.adders)
+    synth.set_flow(a)
     lib = libs.get(a.lib)
     libs.liberty(a.lib)
     sta.sta_bin()
@@ -88,12 +93,11 @@ def main():
     clocks = [float(c) for c in a.clock_mhz.split(",") if c]
     units = [u for u in a.units.split(",") if u]
     for u in units:
-        if u not in synth.UNITS or u in synth.WHOLE:
-            raise SystemExit(f"timing: unknown or untimed unit {u!r} "
-                             f"(known: {', '.join(UNITS + CORES)})")
+        if u not in synth.UNITS:
+            raise SystemExit(f"timing: unknown unit {u!r} (known: {', '.join(UNITS + CORES + WHOLE)})")
     stages = [int(s) for s in a.stages.split(",") if s] or [None]
     jobs = [(u, f, st) for st in stages for u in units for f in a.formats.split(",")
-            if st is None or u not in synth.CORES]
+            if st is None or (u not in synth.CORES and u not in synth.WHOLE)]
     print(f"{a.lib}: {lib.corner}; FO4 {fo4 * 1e3:.1f} ps; {len(jobs) * len(clocks)} runs")
     print(f"{'unit':<15} {'format':>6} {'stages':>6} {'MHz':>5} {'slack ns':>9} {'path ns':>8} "
           f"{'FO4':>5} {'Fmax':>6}  worst path")
@@ -102,7 +106,7 @@ def main():
     for mhz in clocks:
         for u, fs, st in jobs:
             fmt = tuple(int(v) for v in fs.split("/"))
-            r = synth.synth_one(u, fmt, st, True, a.lib, mhz, True)
+            r = synth.synth_one(u, fmt, st, u not in synth.WHOLE, a.lib, mhz, True)
             rows.append(r)
             t = r["timing"]
             g, worst = sta.worst_group(t)
@@ -114,8 +118,7 @@ def main():
            "abc_script": synth.ABC_SCRIPT, "abc_margin": synth.ABC_MARGIN,
            "adders": synth.ADDERS,
            "sta_assumptions": sta.ASSUMPTIONS,
-           "not_timed": {u: "register arrays stay memory cells (no netlist OpenSTA reads)"
-                         for u in sorted(synth.WHOLE)},
+           "register_files": rfmodel.__doc__.split("\n\n")[-1].strip(),
            "seconds": round(time.time() - t0, 1), "rows": rows}
     (out / "report.json").write_text(json.dumps(rep, indent=2) + "\n")
     (out / "report.md").write_text(summary_md(rep) + "\n")

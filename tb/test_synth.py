@@ -1,8 +1,9 @@
 # SPDX-License-Identifier: MIT
 """The flow of synth/synth.py and synth/sta.py: a whole unit's register arrays
 counted as storage bits (exactly what the RTL declares), the rest mapped onto
-the real library; one small unit timed with OpenSTA; the FO4 measurement; the
-one-line error without ../shared/liberty."""
+the real library; one small unit timed with OpenSTA; the register arrays'
+timing view (synth/rfmodel.py) against the same array in flip-flops; the FO4
+measurement; the one-line error without ../shared/liberty."""
 from __future__ import annotations
 
 import re
@@ -60,14 +61,18 @@ def trv1_storage_bits(exp_w: int, man_w: int, slots: int, depth: int) -> int:
     res = 33 + 3 * w + sw
     job = 11 * w + 57 + sw
     hit = 65 + 3 * w
-    return slots * slot + slots * (tok + res + job) + 4 * hit
+    return slots * slot + slots * (tok + res + job) + 2 * 4 * hit      # two hit queues
 
 
 @needs_lib
 @pytest.mark.skipif(not shutil.which("yosys"), reason="yosys not available")
-def test_whole_trv_storage_and_logic():
-    r = synth.synth_one("tni_trv_single", (5, 10), None, False, run_sta=False)
-    assert r["storage_bits"] == trv1_storage_bits(5, 10, 128, 8)
+def test_whole_trv_storage_and_logic(monkeypatch, tmp_path):
+    # a 4-slot build (the default's 128 slots take a quarter of an hour to map)
+    monkeypatch.setattr(synth, "OUT", tmp_path)
+    monkeypatch.setitem(synth.UNITS, "trv_single_s4", ("tni_trv", {"ARCH": 1, "SLOTS": 4}))
+    monkeypatch.setattr(synth, "WHOLE", synth.WHOLE | {"trv_single_s4"})
+    r = synth.synth_one("trv_single_s4", (5, 10), None, False, run_sta=False)
+    assert r["storage_bits"] == trv1_storage_bits(5, 10, 4, 8)
     assert r["logic_nand2"] > 10000 and r["flip_flops"] > 0
     # flip-flops are the library's: at least one DFF_X1 each, and inside the area
     assert r["ff_um2"] >= r["flip_flops"] * 4.522 - 0.1 and r["logic_um2"] > 0
@@ -149,3 +154,49 @@ def test_keep_copies_survive_the_flow(keep, tmp_path):
         proc; {keep_cmd}; synth -flatten -top t; stat""", tmp_path)
     ffs = sum(int(n) for n in re.findall(r"\$_DFFE?_\w+\s+(\d+)", out.split("Printing statistics")[-1]))
     assert ffs == (16 if keep else 8)
+
+
+RF_USER = """module rf_user (input wire clk, input wire we, input wire [4:0] wa, input wire [4:0] off,
+                input wire [15:0] wd, input wire [4:0] ra, input wire [15:0] cmp,
+                output reg hit, output reg [15:0] sum);
+reg [15:0] m [0:31];
+reg [4:0] wa_q, ra_q;
+reg we_q;
+reg [15:0] wd_q;
+always @(posedge clk) begin
+    wa_q <= wa; ra_q <= ra; we_q <= we; wd_q <= wd;
+    if (we_q) m[wa_q + off] <= wd_q ^ cmp;
+    sum <= m[ra_q + off] + cmp;
+    hit <= m[ra_q ^ off] == cmp;
+end
+endmodule
+"""
+
+
+@needs_lib
+@needs_sta
+def test_register_file_view_times_like_flip_flops(tmp_path, monkeypatch):
+    """synth/rfmodel.py: a register array with logic on both sides of it, timed
+    through its macro view, is within 10% of the same array built of the
+    library's flip-flops and muxes (and not faster by more than 2%); the view has
+    a read port and a write port, and the worst path starts at a register."""
+    import rfmodel
+    monkeypatch.setattr(synth, "OUT", tmp_path)
+    v = tmp_path / "rf_user.v"
+    v.write_text(RF_USER)
+    flops = synth.run_flow("flops", f"read_verilog {v}", "rf_user",
+                           f"synth -flatten -top rf_user -run begin:fine\n{synth.fine_steps('rf_user')}",
+                           "nangate45", 500.0)
+    t_ff = sta.paths("nangate45", flops, "rf_user", 2.0, True)
+    macro = synth.run_flow("macro", f"read_verilog {v}\nread_verilog -lib {rfmodel.cells_verilog(tmp_path)}",
+                           "rf_user", f"""synth -flatten -top rf_user -run begin:fine
+techmap -map {rfmodel.map_verilog(tmp_path)} t:$mem_v2
+{synth.fine_steps('rf_user')}""", "nangate45", 500.0)
+    shapes = rfmodel.rename_cells(macro)
+    assert {k for k, _, _ in shapes} == {"R", "W"} and {(a, w) for _, a, w in shapes} == {(5, 16)}
+    lib, rows = rfmodel.liberty("nangate45", 500.0, shapes, tmp_path, progress=lambda s: None)
+    t_rf = sta.paths("nangate45", macro, "rf_user", 2.0, True, extra_libs=(lib,))
+    assert 0.98 < t_rf["min_period_ns"] / t_ff["min_period_ns"] < 1.10
+    # the worst path reads the array: from the address register, as in flip-flops
+    assert t_rf["reg_to_reg"]["start"].startswith("ra_q") and t_ff["reg_to_reg"]["start"].startswith("ra_q")
+    assert all(r["slice"]["wsetup"] > 0.1 and r["slice"]["read"] > 0.1 for r in rows)

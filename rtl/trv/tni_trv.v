@@ -13,6 +13,10 @@
 //   FIFO#0 ──────────┘   (ray buffer)               │ D: next-state decision      │       ├─► job FIFO ─► m_job (IST)
 //                                                   └─────────────────────────────┘       └─► hit queue ─► m_hit
 //
+// Register slices (tni_skid) sit between A and the node L1 and between the L1
+// and C, so that neither the L1's lookup nor C's ray-buffer read shares a cycle
+// with the logic before it.
+//
 // The core holds what does not depend on the architecture: the ray buffer (one
 // slot per ray in flight: the ray, its hit record, short stack, continuation
 // after an IST job), slot allocation, FIFO#0 and FIFO#1 and the arbiter over
@@ -184,19 +188,24 @@ reg [31:0]     rb_jfirst[0:SLOTS-1];
 reg [16:0]     rb_jcount[0:SLOTS-1];
 reg [SLOTS-1:0] busy;
 
-// lowest free slot
+// the next new ray's slot, a register: the lowest free slot, chosen a cycle
+// ahead from registers alone (the busy bits with and without this cycle's
+// allocation), so that the 128-way search does not follow A's decision.  A
+// slot given back becomes a candidate a cycle later.
 reg [SW-1:0] free_slot;
 reg          have_free;
-integer      fs;
-always @* begin
-    free_slot = {SW{1'b0}};
-    have_free = 1'b0;
-    for (fs = SLOTS - 1; fs >= 0; fs = fs - 1)
-        if (!busy[fs]) begin
-            free_slot = fs[SW-1:0];
-            have_free = 1'b1;
-        end
-end
+function [SW:0] lowest_free;      // {found, slot}
+    input [SLOTS-1:0] b;
+    integer i;
+    begin
+        lowest_free = {(SW + 1){1'b0}};
+        for (i = SLOTS - 1; i >= 0; i = i - 1)
+            if (!b[i]) lowest_free = {1'b1, i[SW-1:0]};
+    end
+endfunction
+wire [SLOTS-1:0] taken   = {{(SLOTS - 1){1'b0}}, have_free} << free_slot;
+wire [SW:0]      next_f0 = lowest_free(busy);
+wire [SW:0]      next_f1 = lowest_free(busy | taken);
 
 wire new_ok;
 tni_ray_valid_c #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_valid (
@@ -229,10 +238,9 @@ wire [W-1:0]  a1_u     = f1_out[XB_U +: XB_U_BITS];
 wire [W-1:0]  a1_v     = f1_out[XB_V +: XB_V_BITS];
 wire          a1_shd   = (a1_found && rb_any[a1_slot]) || rb_cshd[a1_slot];
 
-wire hit_q_ready;
-wire d_hit_req;                         // D sends a finished ray this cycle
+wire hit_qa_ready;                      // A's finished rays (shadow rays done at the IST)
 wire a1_wants_pipe = f1_valid && !a1_shd;
-wire a1_shd_go     = f1_valid && a1_shd && !d_hit_req && hit_q_ready;
+wire a1_shd_go     = f1_valid && a1_shd && hit_qa_ready;
 // A new ray goes before FIFO#0 while a slot is free: the buffer then stays full
 // and the rays in flight hide the memory and IST latency.  FIFO#0 is never
 // starved for long: every new ray takes a slot.
@@ -240,16 +248,25 @@ wire sel_r1  = a1_wants_pipe;
 wire sel_new = !sel_r1 && s_ray_valid && have_free;
 wire sel_r0  = !sel_r1 && !sel_new && f0_valid;
 
-assign s_ray_ready    = !a1_wants_pipe && have_free && node_req_ready;
-assign node_req_valid = sel_r1 || sel_r0 || sel_new;
-assign f1_pop         = (sel_r1 && node_req_ready) || a1_shd_go;
-assign f0_pop         = sel_r0 && node_req_ready;
-wire   new_fire       = sel_new && node_req_ready;
+// the node request leaves through a register slice (u_areq): the L1's lookup
+// starts from registers, and A sees a registered ready
+wire   a_ready;
+wire   a_valid        = sel_r1 || sel_r0 || sel_new;
+assign s_ray_ready    = !a1_wants_pipe && have_free && a_ready;
+assign f1_pop         = (sel_r1 && a_ready) || a1_shd_go;
+assign f0_pop         = sel_r0 && a_ready;
+wire   new_fire       = sel_new && a_ready;
 
 wire [TOK_BITS-1:0] tok_r1  = tok(a1_slot, rb_cnode[a1_slot], rb_cst[a1_slot], rb_ccur[a1_slot]);
 wire [TOK_BITS-1:0] tok_new = tok(free_slot, 32'd0, {ST_W{1'b0}}, TNI_NULL);
 wire [TOK_BITS-1:0] tok_a   = sel_r1 ? tok_r1 : sel_r0 ? f0_out : tok_new;
-assign node_req_user = tok_a;
+wire [31:0]         a_addr;
+wire                a_bypass;
+tni_skid #(.WIDTH(32 + 1 + TOK_BITS)) u_areq (
+    .clk(clk), .rst(rst),
+    .s_data({a_addr, a_bypass, tok_a}), .s_valid(a_valid), .s_ready(a_ready),
+    .m_data({node_req_addr, node_req_bypass, node_req_user}), .m_valid(node_req_valid),
+    .m_ready(node_req_ready));
 
 // IST step trace; r_bt: the step says whether the continuation is a backtrack pass
 wire        r_bt;
@@ -262,7 +279,24 @@ assign tr_ist = tr_rec(rb_id[a1_slot], K_IST, rb_jfirst[a1_slot],
                        a1_shd ? TNI_NULL : rb_cnode[a1_slot], 8'd0);
 
 // ------------------------------------------------ stages C and D: the step
-wire [SW-1:0] c_slot = node_rsp_user[TK_SLOT +: TK_SLOT_BITS];
+// the node and the ray's box-test fields enter C through a register slice
+// (u_cin): the ray buffer's read and the L1's data have a cycle of their own.
+// The slot's fields cannot change while its token waits there (only the
+// token's holder writes them).
+localparam C_BITS = NODE_BITS + TOK_BITS + 2 * 3 * W + 2 * W;
+wire [SW-1:0]        r_slot = node_rsp_user[TK_SLOT +: TK_SLOT_BITS];
+wire [NODE_BITS-1:0] c_data;
+wire [TOK_BITS-1:0]  c_tok;
+wire [3*W-1:0]       c_org, c_inv;
+wire [W-1:0]         c_tmin, c_tmax;
+wire                 c_valid, c_ready;
+tni_skid #(.WIDTH(C_BITS)) u_cin (
+    .clk(clk), .rst(rst),
+    .s_data({node_rsp_data, node_rsp_user, rb_org[r_slot], rb_inv[r_slot], rb_tmin[r_slot],
+             rb_tmax[r_slot]}),
+    .s_valid(node_rsp_valid), .s_ready(node_rsp_ready),
+    .m_data({c_data, c_tok, c_org, c_inv, c_tmin, c_tmax}), .m_valid(c_valid),
+    .m_ready(c_ready));
 
 /* verilator lint_off UNUSEDSIGNAL */   // D reads the token's slot and node
 wire [TOK_BITS-1:0] d_tok;
@@ -288,11 +322,10 @@ wire          d_fire = d_valid && d_ready;
 `define TNI_STEP_PARAMS .EXP_W(EXP_W), .MAN_W(MAN_W), .SLOTS(SLOTS), .DIRECTED(DIRECTED), \
                         .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES)
 `define TNI_STEP_PORTS .clk(clk), .rst(rst), .cfg_node_base(cfg_node_base), \
-    .a_tok(tok_a), .a_addr(node_req_addr), .a_bypass(node_req_bypass), \
+    .a_tok(tok_a), .a_addr(a_addr), .a_bypass(a_bypass), \
     .new_fire(new_fire), .new_slot(free_slot), \
-    .c_data(node_rsp_data), .c_tok(node_rsp_user), .c_valid(node_rsp_valid), \
-    .c_ready(node_rsp_ready), .c_org(rb_org[c_slot]), .c_inv(rb_inv[c_slot]), \
-    .c_tmin(rb_tmin[c_slot]), .c_tmax(rb_tmax[c_slot]), \
+    .c_data(c_data), .c_tok(c_tok), .c_valid(c_valid), .c_ready(c_ready), \
+    .c_org(c_org), .c_inv(c_inv), .c_tmin(c_tmin), .c_tmax(c_tmax), \
     .d_tok(d_tok), .d_valid(d_valid), .d_ready(d_ready), .d_ok(rb_ok[d_slot]), \
     .d_pop_bt(pop_bt), .d_node_n(s_node), .d_state_n(s_state), .d_cur_n(s_cur), \
     .d_ist(s_ist), .d_jfirst(s_jfirst), .d_jcount(s_jcount), .d_shd(s_shd), .d_act(s_act), \
@@ -368,8 +401,8 @@ always @* begin
 end
 
 wire d_to_hit = shd && !s_ist;
-assign d_hit_req  = d_valid && d_to_hit;
-assign d_ready    = s_ist ? job_q_ready : d_to_hit ? hit_q_ready : f0_ready;
+wire hit_qd_ready;
+assign d_ready    = s_ist ? job_q_ready : d_to_hit ? hit_qd_ready : f0_ready;
 
 assign f0_in       = tok(d_slot, n_node, n_state, n_cur);
 assign f0_in_valid = d_valid && !s_ist && !d_to_hit;
@@ -408,14 +441,24 @@ wire [HIT_BITS-1:0] hit_d = hit_rec(rb_id[d_slot], rb_hit[d_slot], rb_prim[d_slo
 wire [HIT_BITS-1:0] hit_a = a1_found ? hit_rec(rb_id[a1_slot], 1'b1, a1_prim, a1_t, a1_u, a1_v)
                                      : hit_rec(rb_id[a1_slot], rb_hit[a1_slot], rb_prim[a1_slot],
                                                rb_t[a1_slot], rb_u[a1_slot], rb_v[a1_slot]);
+// D's and A's finished rays each have a queue, merged at the output: neither
+// stage waits for the other's decision
 /* verilator lint_off UNUSEDSIGNAL */
-wire [2:0] hit_q_count;
+wire [2:0] hit_qd_count, hit_qa_count;
+wire       hit_idx;
 /* verilator lint_on UNUSEDSIGNAL */
-tni_fifo #(.WIDTH(HIT_BITS), .DEPTH(4)) u_hitq (
-    .clk(clk), .rst(rst),
-    .s_data(d_hit_req ? hit_d : hit_a), .s_valid((d_hit_req && d_fire) || a1_shd_go),
-    .s_ready(hit_q_ready),
-    .m_data(m_hit), .m_valid(m_hit_valid), .m_ready(m_hit_ready), .count(hit_q_count));
+wire [HIT_BITS-1:0] hq_d, hq_a;
+wire                hq_d_valid, hq_a_valid, hq_d_ready, hq_a_ready;
+tni_fifo #(.WIDTH(HIT_BITS), .DEPTH(4)) u_hitq_d (
+    .clk(clk), .rst(rst), .s_data(hit_d), .s_valid(d_fire && d_to_hit), .s_ready(hit_qd_ready),
+    .m_data(hq_d), .m_valid(hq_d_valid), .m_ready(hq_d_ready), .count(hit_qd_count));
+tni_fifo #(.WIDTH(HIT_BITS), .DEPTH(4)) u_hitq_a (
+    .clk(clk), .rst(rst), .s_data(hit_a), .s_valid(a1_shd_go), .s_ready(hit_qa_ready),
+    .m_data(hq_a), .m_valid(hq_a_valid), .m_ready(hq_a_ready), .count(hit_qa_count));
+tni_arb #(.N(2), .WIDTH(HIT_BITS)) u_hit_arb (
+    .clk(clk), .rst(rst), .s_data({hq_a, hq_d}), .s_valid({hq_a_valid, hq_d_valid}),
+    .s_ready({hq_a_ready, hq_d_ready}), .m_data(m_hit), .m_index(hit_idx),
+    .m_valid(m_hit_valid), .m_ready(m_hit_ready));
 
 // ------------------------------------------------------------ state update
 wire d_free = d_fire && d_to_hit;
@@ -469,8 +512,12 @@ always @(posedge clk) begin
     if (new_fire) busy[free_slot] <= 1'b1;
     if (d_free)   busy[d_slot]    <= 1'b0;
     if (a_free)   busy[a1_slot]   <= 1'b0;
-    if (rst)
-        busy <= {SLOTS{1'b0}};
+    {have_free, free_slot} <= new_fire ? next_f1 : next_f0;
+    if (rst) begin
+        busy      <= {SLOTS{1'b0}};
+        have_free <= 1'b1;
+        free_slot <= {SW{1'b0}};
+    end
 end
 
 // ------------------------------------------------------------ counters
@@ -494,9 +541,13 @@ for (ci = 0; ci < N_CNT; ci = ci + 1) begin : g_cnt
                        : ci == CT_RAYS_OVERFLOWED ? {1'b0, d_free && n_ovf}
                                                     + {1'b0, a_free && rb_ovf[a1_slot]}
                        : {1'b0, d_fire && inc_d[ci]};
-        reg [31:0] c;
+        // the event comes late in the cycle: select among sums made from c alone
+        reg  [31:0] c;
+        wire [31:0] c1 = c + 32'd1;
+        wire [31:0] c2 = c + 32'd2;
         always @(posedge clk) begin
-            c <= c + {30'd0, add};
+            if (add[1])      c <= c2;
+            else if (add[0]) c <= c1;
             if (rst) c <= 32'd0;
         end
         assign counters[ci*32 +: 32] = c;
