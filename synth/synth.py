@@ -18,15 +18,16 @@ Reported per unit: cell area in um2 and in NAND2 equivalents (area / the
 library's NAND2 X1 area), split into logic and flip-flops; the flip-flop count;
 storage bits; the critical path and the Fmax at which it has zero slack.
 
-Whole units (tni_trv_two, tni_trv_single, tni_top_two, tni_top_single) keep their
-register arrays -- ray buffer, FIFOs, cache tags and data -- as memories: they
-would be register files or SRAM macros, so they are reported as storage bits with
-an SRAM area estimate (the library's stated bit cell plus periphery overhead) and
-the area the same bits would take as the library's flip-flops, never mixed into
-the logic area.  Their read and write ports are not in the logic count, and they
-are not timed here (a netlist with memory cells is not one OpenSTA can read).
-These units are mapped with their hierarchy (each distinct module once, counted
-per instance).  Writes sim_build/synth/report.json (--out) and prints a table.
+Whole units (WHOLE: the TRVs, the L1s, the IST with its sequencer, the T&I unit)
+keep their register arrays -- ray buffer, FIFOs, cache tags and data -- as
+memories: they would be register files or SRAM macros, so they are reported as
+storage bits with an SRAM area estimate (the library's stated bit cell plus
+periphery overhead) and the area the same bits would take as the library's
+flip-flops, never mixed into the logic area.  Their read and write ports are not
+in the logic count; for timing each port is a macro whose delays synth/rfmodel.py
+measures on the library.  These units are flattened below KEEP_HIERARCHY (each
+distinct module of it mapped once, counted per instance).  Writes
+sim_build/synth/report.json (--out) and prints a table.
 """
 from __future__ import annotations
 
