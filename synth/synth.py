@@ -25,9 +25,11 @@ storage bits with an SRAM area estimate (the library's stated bit cell plus
 periphery overhead) and the area the same bits would take as the library's
 flip-flops, never mixed into the logic area.  Their read and write ports are not
 in the logic count; for timing each port is a macro whose delays synth/rfmodel.py
-measures on the library.  These units are flattened below KEEP_HIERARCHY (each
-distinct module of it mapped once, counted per instance).  Writes
-sim_build/synth/report.json (--out) and prints a table.
+measures on the library.  Timed, these units are flattened below KEEP_HIERARCHY
+(each distinct module of it mapped once, counted per instance) and mapped with
+synth's full steps; area only (--no-sta), they keep their whole hierarchy and are
+mapped the quick way, in minutes.  Writes sim_build/synth/report.json (--out)
+and prints a table.
 """
 from __future__ import annotations
 
@@ -59,7 +61,7 @@ ABC_SCRIPT = "+strash;&get,-n;&dch,-f;&nf,{D};&put;cleanup;buffer,-p;upsize,{D};
 # below OpenSTA's on the 2-stage FP add (1.64 against 1.84 ns), and in the large
 # flat IST a stage it mapped to 2.0 ns timed at 2.05.  0.88 until 2026-12-16
 # night; at 0.82 the IST datapaths close 500 MHz (watertight 2.022 -> 1.935 ns,
-# Moller-Trumbore 2.005 -> see README) for 0.2% more area.
+# Moller-Trumbore 2.005 -> 1.952) for 0.2% more area.
 ABC_MARGIN = ABC_MARGIN_DEFAULT = 0.82
 # the carry chains of adders and compares ($lcu): ks maps them onto a Kogge-Stone
 # tree (synth/lcu_ks.v), bk keeps yosys's own Brent-Kung map (about twice the depth;
@@ -168,14 +170,18 @@ def flow_tag() -> str:
         ("" if ABC_MARGIN == ABC_MARGIN_DEFAULT else f"-m{ABC_MARGIN:g}")
 
 
-def fine_steps(top: str) -> str:
-    """synth's own steps from `fine` on, its generic techmap given the adder map first."""
+def techmap_step() -> str:
+    """yosys's generic techmap, given the adder map (ADDERS) first."""
     adder_map = ADDER_MAPS[ADDERS]
-    techmap = f"techmap -map {adder_map} -map +/techmap.v" if adder_map else "techmap"
+    return f"techmap -map {adder_map} -map +/techmap.v" if adder_map else "techmap"
+
+
+def fine_steps(top: str) -> str:
+    """synth's own steps from `fine` on, with techmap_step()."""
     return f"""opt -fast -full
 memory_map
 opt -full
-{techmap}
+{techmap_step()}
 synth -top {top} -run fine:"""
 
 
@@ -258,15 +264,21 @@ def synth_one(unit: str, fmt: tuple[int, int], stages: int | None, flatten: bool
     tag = f"{unit}-{fmt[0]}-{fmt[1]}{st_tag}{'-flat' if flatten else ''}{flow_tag()}-{lib_name}-{clock_mhz:g}"
     OUT.mkdir(parents=True, exist_ok=True)
     if whole:
-        # synth up to its `fine` step (memory -nomap included); every memory
-        # becomes the bit macros of its timing view (synth/rfmodel.py) and counts
-        # as storage bits; the big modules keep their hierarchy (KEEP_HIERARCHY)
+        # synth up to its `fine` step (memory -nomap included), the big modules
+        # keeping their hierarchy (KEEP_HIERARCHY); every memory port becomes a
+        # macro of its timing view (synth/rfmodel.py) and counts as storage bits.
+        # An area-only run (no STA) keeps the whole hierarchy and maps the logic
+        # the quick way (yosys's fast ABC, then the library mapping), as every
+        # gate count of whole units before 2026-12-16 night: minutes, where the
+        # full steps had not finished the T&I unit after 45 minutes
         keep = "" if flatten else f"setattr -mod -set keep_hierarchy 1 {' '.join(KEEP_HIERARCHY)}\n"
         read = f"{read}\n{keep}read_verilog -lib {rfmodel.cells_verilog(OUT)}"
-        core = f"""synth -flatten -top {top} -run begin:fine
+        tag += "" if run_sta else "-area"
+        quick = f"opt -fast -full\n{techmap_step()}\nopt -fast\nabc -fast\nopt -fast"
+        core = f"""synth {'-flatten' if run_sta or flatten else ''} -top {top} -run begin:fine
 tee -q -o {OUT / (tag + '.mem.txt')} dump t:$mem_v2 t:$paramod* t:tni_*
 techmap -map {rfmodel.map_verilog(OUT)} t:$mem_v2
-{fine_steps(top)}"""
+{fine_steps(top) if run_sta else quick}"""
     else:
         core = f"""synth {'-flatten' if flatten else ''} -top {top} -run begin:fine
 {fine_steps(top)}"""
@@ -347,8 +359,9 @@ def main():
     ap.add_argument("--no-sta", action="store_true", help="area only, no OpenSTA run")
     ap.add_argument("--out", default=str(OUT / "report.json"), help="report file")
     ap.add_argument("--flatten", action="store_true",
-                    help="flatten the whole units entirely (default: everything but "
-                         f"{', '.join(KEEP_HIERARCHY)}; the datapath units always are)")
+                    help="flatten the whole units entirely (default: timed, everything but "
+                         f"{', '.join(KEEP_HIERARCHY)}; area only, nothing; the datapath "
+                         "units always are)")
     add_flow_args(ap)
     a = ap.parse_args()
     set_flow(a)

@@ -77,7 +77,7 @@ def test_whole_trv_storage_and_logic(monkeypatch, tmp_path):
     # flip-flops are the library's: at least one DFF_X1 each, and inside the area
     assert r["ff_um2"] >= r["flip_flops"] * 4.522 - 0.1 and r["logic_um2"] > 0
     assert abs(r["area_um2"] - r["logic_um2"] - r["ff_um2"]) < 0.5
-    assert r["storage_sram_um2"] == pytest.approx(r["storage_bits"] * 0.346 * 1.5, rel=1e-6)
+    assert r["storage_sram_um2"] == pytest.approx(r["storage_bits"] * 0.346 * 1.5, abs=0.06)   # rounded to 0.1
 
 
 def test_missing_library_is_one_line(monkeypatch, tmp_path):

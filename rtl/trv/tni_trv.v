@@ -11,7 +11,7 @@
 //   FIFO#2 (s_ray) ──┐                              ┌──────── step module ────────┐
 //   FIFO#1 (s_res) ──┼─► A: arbiter ─► node L1 ─►   │ C: node decode, ray-AABB(s) │ ─► D ─┬─► FIFO#0
 //   FIFO#0 ──────────┘   (ray buffer)               │ D: next-state decision      │       ├─► job FIFO ─► m_job (IST)
-//                                                   └─────────────────────────────┘       └─► hit queue ─► m_hit
+//                                                   └─────────────────────────────┘       └─► hit queues ─► m_hit
 //
 // Register slices (tni_skid) sit between A and the node L1 and between the L1
 // and C, so that neither the L1's lookup nor C's ray-buffer read shares a cycle
@@ -546,8 +546,8 @@ for (ci = 0; ci < N_CNT; ci = ci + 1) begin : g_cnt
         wire [31:0] c1 = c + 32'd1;
         wire [31:0] c2 = c + 32'd2;
         always @(posedge clk) begin
-            if (add[1])      c <= c2;
-            else if (add[0]) c <= c1;
+            if (add == 2'd2)      c <= c2;
+            else if (add == 2'd1) c <= c1;
             if (rst) c <= 32'd0;
         end
         assign counters[ci*32 +: 32] = c;
