@@ -26,7 +26,6 @@
     output wire                  d_valid,
     input  wire                  d_ready,
     input  wire                  d_ok,            // the ray is valid (ROBUSTNESS B9)
-    input  wire                  d_pop_bt,        // the core: this pass's pop climbs
     output wire [31:0]           d_node_n,        // next token (when no pop)
     output wire [ST_W-1:0]       d_state_n,
     output wire [31:0]           d_cur_n,

@@ -241,8 +241,11 @@ always @(posedge clk) begin
             rb_hr[slot] <= h;
             rb_tr[slot] <= e;
         end
-        if (set_child || d_pop_bt)
-            rb_child[slot] <= d_pop_bt ? sibling : set_child_v;
+        // a pop sets the left sibling whatever the core's pop finds: a climb to
+        // the parent needs it, and a found entry or a finished ray starts over
+        // with a TRV pass, which sets rb_child before anything reads it
+        if (set_child || x_pop)
+            rb_child[slot] <= x_pop ? sibling : set_child_v;
     end
 end
 

@@ -34,7 +34,7 @@ localparam U_W = TOK_BITS + M2_BITS;   // what rides through the ray-AABB pipeli
 
 // no per-slot state here (new rays, climbing pops), the fetch needs the token's node only
 /* verilator lint_off UNUSEDSIGNAL */
-wire unused_in = &{1'b0, new_fire, new_slot, d_pop_bt, a_tok};
+wire unused_in = &{1'b0, new_fire, new_slot, a_tok};
 /* verilator lint_on UNUSEDSIGNAL */
 
 function [ST_W-1:0] state;

@@ -8,34 +8,36 @@
 // module of one architecture (ARCH: tni_step_two, the paper's two-AABB TRV, or
 // tni_step_single, its single-pipeline baseline).  docs/rtl.md draws the split.
 //
-//   FIFO#2 (s_ray) ──┐                              ┌──────── step module ────────┐
-//   FIFO#1 (s_res) ──┼─► A: arbiter ─► node L1 ─►   │ C: node decode, ray-AABB(s) │ ─► D ─┬─► FIFO#0
-//   FIFO#0 ──────────┘   (ray buffer)               │ D: next-state decision      │       ├─► job FIFO ─► m_job (IST)
-//                                                   └─────────────────────────────┘       └─► hit queues ─► m_hit
+//   FIFO#2 (s_ray) ────────┐                              ┌──────── step module ────────┐
+//   FIFO#1 (s_res) ─► r1 ──┼─► A: arbiter ─► node L1 ─►   │ C: node decode, ray-AABB(s) │ ─► D ─► E ─┬─► FIFO#0 ─► r0
+//   r0 ────────────────────┘   (ray buffer)               │ D: next-state decision      │            ├─► job FIFO ─► m_job (IST)
+//                                                         └─────────────────────────────┘            └─► hit queues ─► m_hit
 //
 // Register slices (tni_skid) sit between A and the node L1 and between the L1
 // and C, so that neither the L1's lookup nor C's ray-buffer read shares a cycle
-// with the logic before it.
+// with the logic before it.  Register stages (tni_stage) hold FIFO#0's and
+// FIFO#1's heads (r0, r1), so that A decides from registers, and D's decision
+// with what a pop would find for E, which completes the pass.
 //
 // The core holds what does not depend on the architecture: the ray buffer (one
 // slot per ray in flight: the ray, its hit record, short stack, continuation
 // after an IST job), slot allocation, FIFO#0 and FIFO#1 and the arbiter over
-// them (stage A), the short stack's next state and pops (tni_stack_next), the
-// job FIFO and the hit queue, the update from IST results, counters and the
-// step trace.  The step module decodes the node record, tests the boxes and
-// decides the ray's next state at stage D; the core turns its decision into a
-// token for FIFO#0, a job or a finished ray.
+// them (stage A), the short stack's pop (tni_stack_pop, at D) and next state
+// (tni_stack_next, at E), the job FIFO and the hit queues, the update from IST
+// results, counters and the step trace.  The step module decodes the node
+// record, tests the boxes and decides the ray's next state at stage D; the core
+// turns its decision into a token for FIFO#0, a job or a finished ray at E.
 //
 // Every ray in flight owns one slot and exactly one token (tni_bus_tok.vh) that
-// circulates: A, the node L1, the step pipeline, D, and FIFO#0, or the IST and
-// FIFO#1.  FIFO#0 and FIFO#1 hold SLOTS tokens each, so D and the IST can always
-// hand on a token and the loop cannot deadlock.
+// circulates: A, the node L1, the step pipeline, D, E, and FIFO#0, or the IST
+// and FIFO#1.  FIFO#0 and FIFO#1 hold SLOTS tokens each, so E and the IST can
+// always hand on a token and the loop cannot deadlock.
 //
 // A: in priority order a result back from the IST (update tmax and the hit,
 //    then continue or finish), a new ray into a free slot, a token from FIFO#0.
-// D: the step's decision; a pop (skipping entries beyond tmax) in the same pass
-//    takes the top entry, climbs to the parent when the stack overflowed
-//    before, or finishes the ray.
+// D: the step's decision, and what a pop (skipping entries beyond tmax) would
+//    find; E applies them: a pop takes the top entry, climbs to the parent when
+//    the stack overflowed before, or finishes the ray.
 module tni_trv #(
     parameter ARCH        = 0,    // ARCH_TWO (0) or ARCH_SINGLE (1), tni_bus.vh
     parameter EXP_W       = 8,    // exponent bits
@@ -213,10 +215,14 @@ tni_ray_valid_c #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_valid (
     .tmin(s_ray[RB_TMIN +: RB_TMIN_BITS]), .tmax(s_ray[RB_TMAX +: RB_TMAX_BITS]), .ok(new_ok));
 
 // ------------------------------------------------------- FIFO#0 and FIFO#1
-wire [TOK_BITS-1:0] f0_in, f0_out;
-wire             f0_in_valid, f0_ready, f0_valid, f0_pop;
-wire [RES_BITS+SW-1:0] f1_out;
-wire             f1_valid, f1_pop;
+// Each FIFO's head waits in a register stage (u_r0, u_r1), so that A decides
+// from registers.  u_r1 also takes what A reads of the result's ray: the slot's
+// continuation, hit record and flags cannot change while its token is in
+// FIFO#1 or u_r1 (only the token's holder writes them).
+wire [TOK_BITS-1:0] f0_in, f0_out, r0_tok;
+wire             f0_in_valid, f0_ready, f0_valid, f0_pop, r0_valid, r0_pop;
+wire [RES_BITS+SW-1:0] f1_out, r1_res;
+wire             f1_valid, f1_pop, r1_valid, r1_pop;
 /* verilator lint_off UNUSEDSIGNAL */
 wire [SW:0]      f0_count, f1_count;
 /* verilator lint_on UNUSEDSIGNAL */
@@ -224,42 +230,63 @@ wire [SW:0]      f0_count, f1_count;
 tni_fifo #(.WIDTH(TOK_BITS), .DEPTH(SLOTS < 2 ? 2 : SLOTS), .STALL_SEED(STALL_SEED)) u_fifo0 (
     .clk(clk), .rst(rst), .s_data(f0_in), .s_valid(f0_in_valid), .s_ready(f0_ready),
     .m_data(f0_out), .m_valid(f0_valid), .m_ready(f0_pop), .count(f0_count));
+tni_stage #(.WIDTH(TOK_BITS)) u_r0 (
+    .clk(clk), .rst(rst), .s_data(f0_out), .s_valid(f0_valid), .s_ready(f0_pop),
+    .m_data(r0_tok), .m_valid(r0_valid), .m_ready(r0_pop));
 tni_fifo #(.WIDTH(RES_BITS + SW), .DEPTH(SLOTS < 2 ? 2 : SLOTS),
            .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 1)) u_fifo1 (
     .clk(clk), .rst(rst), .s_data(s_res), .s_valid(s_res_valid), .s_ready(s_res_ready),
     .m_data(f1_out), .m_valid(f1_valid), .m_ready(f1_pop), .count(f1_count));
 
+localparam R1_BITS = RES_BITS + SW + 4 + 5 * 32 + ST_W + 17 + 3 * W;
+wire [SW-1:0]   f1_slot = f1_out[RES_BITS +: SW];
+wire            a1_any, a1_cshd, a1_ovf, a1_had;
+wire [31:0]     a1_id, a1_cnode, a1_ccur, a1_jfirst, a1_prim0;
+wire [ST_W-1:0] a1_cst;
+wire [16:0]     a1_cnt;
+wire [W-1:0]    a1_t0, a1_u0, a1_v0;
+tni_stage #(.WIDTH(R1_BITS)) u_r1 (
+    .clk(clk), .rst(rst),
+    .s_data({f1_out, rb_any[f1_slot], rb_cshd[f1_slot], rb_ovf[f1_slot], rb_id[f1_slot],
+             rb_cnode[f1_slot], rb_ccur[f1_slot], rb_jfirst[f1_slot], rb_cst[f1_slot],
+             rb_jcount[f1_slot], rb_hit[f1_slot], rb_prim[f1_slot], rb_t[f1_slot],
+             rb_u[f1_slot], rb_v[f1_slot]}),
+    .s_valid(f1_valid), .s_ready(f1_pop),
+    .m_data({r1_res, a1_any, a1_cshd, a1_ovf, a1_id, a1_cnode, a1_ccur, a1_jfirst, a1_cst,
+             a1_cnt, a1_had, a1_prim0, a1_t0, a1_u0, a1_v0}),
+    .m_valid(r1_valid), .m_ready(r1_pop));
+
 // ---------------------------------------------------------------- stage A
-wire [SW-1:0] a1_slot  = f1_out[RES_BITS +: SW];
-wire          a1_found = f1_out[XB_FOUND];
-wire [31:0]   a1_prim  = f1_out[XB_PRIM +: XB_PRIM_BITS];
-wire [W-1:0]  a1_t     = f1_out[XB_T +: XB_T_BITS];
-wire [W-1:0]  a1_u     = f1_out[XB_U +: XB_U_BITS];
-wire [W-1:0]  a1_v     = f1_out[XB_V +: XB_V_BITS];
-wire          a1_shd   = (a1_found && rb_any[a1_slot]) || rb_cshd[a1_slot];
+wire [SW-1:0] a1_slot  = r1_res[RES_BITS +: SW];
+wire          a1_found = r1_res[XB_FOUND];
+wire [31:0]   a1_prim  = r1_res[XB_PRIM +: XB_PRIM_BITS];
+wire [W-1:0]  a1_t     = r1_res[XB_T +: XB_T_BITS];
+wire [W-1:0]  a1_u     = r1_res[XB_U +: XB_U_BITS];
+wire [W-1:0]  a1_v     = r1_res[XB_V +: XB_V_BITS];
+wire          a1_shd   = (a1_found && a1_any) || a1_cshd;
 
 wire hit_qa_ready;                      // A's finished rays (shadow rays done at the IST)
-wire a1_wants_pipe = f1_valid && !a1_shd;
-wire a1_shd_go     = f1_valid && a1_shd && hit_qa_ready;
+wire a1_wants_pipe = r1_valid && !a1_shd;
+wire a1_shd_go     = r1_valid && a1_shd && hit_qa_ready;
 // A new ray goes before FIFO#0 while a slot is free: the buffer then stays full
 // and the rays in flight hide the memory and IST latency.  FIFO#0 is never
 // starved for long: every new ray takes a slot.
 wire sel_r1  = a1_wants_pipe;
 wire sel_new = !sel_r1 && s_ray_valid && have_free;
-wire sel_r0  = !sel_r1 && !sel_new && f0_valid;
+wire sel_r0  = !sel_r1 && !sel_new && r0_valid;
 
 // the node request leaves through a register slice (u_areq): the L1's lookup
 // starts from registers, and A sees a registered ready
 wire   a_ready;
 wire   a_valid        = sel_r1 || sel_r0 || sel_new;
 assign s_ray_ready    = !a1_wants_pipe && have_free && a_ready;
-assign f1_pop         = (sel_r1 && a_ready) || a1_shd_go;
-assign f0_pop         = sel_r0 && a_ready;
+assign r1_pop         = (sel_r1 && a_ready) || a1_shd_go;
+assign r0_pop         = sel_r0 && a_ready;
 wire   new_fire       = sel_new && a_ready;
 
-wire [TOK_BITS-1:0] tok_r1  = tok(a1_slot, rb_cnode[a1_slot], rb_cst[a1_slot], rb_ccur[a1_slot]);
+wire [TOK_BITS-1:0] tok_r1  = tok(a1_slot, a1_cnode, a1_cst, a1_ccur);
 wire [TOK_BITS-1:0] tok_new = tok(free_slot, 32'd0, {ST_W{1'b0}}, TNI_NULL);
-wire [TOK_BITS-1:0] tok_a   = sel_r1 ? tok_r1 : sel_r0 ? f0_out : tok_new;
+wire [TOK_BITS-1:0] tok_a   = sel_r1 ? tok_r1 : sel_r0 ? r0_tok : tok_new;
 wire [31:0]         a_addr;
 wire                a_bypass;
 tni_skid #(.WIDTH(32 + 1 + TOK_BITS)) u_areq (
@@ -270,13 +297,11 @@ tni_skid #(.WIDTH(32 + 1 + TOK_BITS)) u_areq (
 
 // IST step trace; r_bt: the step says whether the continuation is a backtrack pass
 wire        r_bt;
-wire [16:0] a1_cnt = rb_jcount[a1_slot];
 wire [7:0]  a1_act = (a1_shd ? A_SHD : 8'd0) | (a1_found ? A_HIT : 8'd0)
                    | ((r_bt && !a1_shd) ? A_BT : 8'd0);
-assign tr_ist_valid = f1_pop;
-assign tr_ist = tr_rec(rb_id[a1_slot], K_IST, rb_jfirst[a1_slot],
-                       (a1_cnt > 17'd127) ? 8'd127 : a1_cnt[7:0], a1_act,
-                       a1_shd ? TNI_NULL : rb_cnode[a1_slot], 8'd0);
+assign tr_ist_valid = r1_pop;
+assign tr_ist = tr_rec(a1_id, K_IST, a1_jfirst, (a1_cnt > 17'd127) ? 8'd127 : a1_cnt[7:0],
+                       a1_act, a1_shd ? TNI_NULL : a1_cnode, 8'd0);
 
 // ------------------------------------------------ stages C and D: the step
 // the node and the ray's box-test fields enter C through a register slice
@@ -298,9 +323,7 @@ tni_skid #(.WIDTH(C_BITS)) u_cin (
     .m_data({c_data, c_tok, c_org, c_inv, c_tmin, c_tmax}), .m_valid(c_valid),
     .m_ready(c_ready));
 
-/* verilator lint_off UNUSEDSIGNAL */   // D reads the token's slot and node
 wire [TOK_BITS-1:0] d_tok;
-/* verilator lint_on UNUSEDSIGNAL */
 wire                d_valid, d_ready;
 wire [31:0]         s_node, s_cur, s_jfirst, s_push_node, s_pop_par, s_next;
 wire [ST_W-1:0]     s_state, s_bt_state;
@@ -310,13 +333,8 @@ wire [W-1:0]        s_push_entry;
 wire [7:0]          s_act, s_hits;
 wire [2:0]          s_kind;
 wire [N_CNT-1:0]    s_cnt;
-reg                 pop_bt;
 
 wire [SW-1:0] d_slot = d_tok[TK_SLOT +: TK_SLOT_BITS];
-wire [31:0]   d_node = d_tok[TK_NODE +: TK_NODE_BITS];
-wire [W-1:0]  d_tmax = rb_tmax[d_slot];
-wire          d_ovf  = rb_ovf[d_slot];
-wire          d_fire = d_valid && d_ready;
 
 // every step module has the ports of tni_step_ports.vh
 `define TNI_STEP_PARAMS .EXP_W(EXP_W), .MAN_W(MAN_W), .SLOTS(SLOTS), .DIRECTED(DIRECTED), \
@@ -327,12 +345,12 @@ wire          d_fire = d_valid && d_ready;
     .c_data(c_data), .c_tok(c_tok), .c_valid(c_valid), .c_ready(c_ready), \
     .c_org(c_org), .c_inv(c_inv), .c_tmin(c_tmin), .c_tmax(c_tmax), \
     .d_tok(d_tok), .d_valid(d_valid), .d_ready(d_ready), .d_ok(rb_ok[d_slot]), \
-    .d_pop_bt(pop_bt), .d_node_n(s_node), .d_state_n(s_state), .d_cur_n(s_cur), \
+    .d_node_n(s_node), .d_state_n(s_state), .d_cur_n(s_cur), \
     .d_ist(s_ist), .d_jfirst(s_jfirst), .d_jcount(s_jcount), .d_shd(s_shd), .d_act(s_act), \
     .d_push(s_push), .d_push_node(s_push_node), .d_push_entry(s_push_entry), \
     .d_pop(s_pop), .d_pop_par(s_pop_par), .d_bt_state(s_bt_state), \
     .d_kind(s_kind), .d_hits(s_hits), .d_next(s_next), .d_cnt(s_cnt), \
-    .r_state(rb_cst[a1_slot]), .r_bt(r_bt)
+    .r_state(a1_cst), .r_bt(r_bt)
 generate
 if (ARCH == ARCH_SINGLE) begin : g_step
     tni_step_single #(`TNI_STEP_PARAMS) u_step (`TNI_STEP_PORTS);
@@ -343,19 +361,58 @@ endgenerate
 `undef TNI_STEP_PARAMS
 `undef TNI_STEP_PORTS
 
-// ------------------------------------------------ stage D: the short stack
-wire            st_found, st_full;
-wire [31:0]     st_node;
-wire [7:0]      st_npop;
+// ------------------------------------------------ stage D: what a pop finds
+// A pop's search reads the ray's stack alone, not the pass's decision: it runs
+// at D beside the step, and both wait in a register stage (u_e) for E, which
+// applies them.  The slot's stack, tmax and flags cannot change between D and
+// E (only this token's E writes them).
+wire            d_found, d_full;
+wire [31:0]     d_fnode;
+wire [7:0]      d_npop;
+wire [PW-1:0]   d_psp;
+tni_stack_pop #(.EXP_W(EXP_W), .MAN_W(MAN_W), .DEPTH(D)) u_pop (
+    .sn(rb_sn[d_slot]), .se(rb_se[d_slot]), .sp(rb_sp[d_slot]), .tmax(rb_tmax[d_slot]),
+    .found(d_found), .node(d_fnode), .pop_sp(d_psp), .npop(d_npop), .full(d_full));
+
+localparam E_BITS = TOK_BITS + 7 * 32 + 2 * ST_W + 17 + 7 + W + 3 * 8 + 3 + N_CNT + 2 * PW;
+/* verilator lint_off UNUSEDSIGNAL */   // E reads the token's slot and node
+wire [TOK_BITS-1:0] e_tok;
+/* verilator lint_on UNUSEDSIGNAL */
+wire [31:0]         e_node_s, e_cur_s, e_jfirst, e_push_node, e_pop_par, e_next_s, e_fnode;
+wire [ST_W-1:0]     e_state_s, e_bt_state;
+wire [16:0]         e_jcount;
+wire                e_ist, e_shd_s, e_push, e_pop, e_found, e_full, e_ovf;
+wire [W-1:0]        e_push_entry;
+wire [7:0]          e_act_s, e_hits, e_npop;
+wire [2:0]          e_kind;
+wire [N_CNT-1:0]    e_cnt;
+wire [PW-1:0]       e_sp, e_psp;
+wire                e_valid, e_ready;
+tni_stage #(.WIDTH(E_BITS)) u_e (
+    .clk(clk), .rst(rst),
+    .s_data({d_tok, s_node, s_cur, s_jfirst, s_push_node, s_pop_par, s_next, d_fnode,
+             s_state, s_bt_state, s_jcount, s_ist, s_shd, s_push, s_pop, d_found, d_full,
+             rb_ovf[d_slot], s_push_entry, s_act, s_hits, d_npop, s_kind, s_cnt,
+             rb_sp[d_slot], d_psp}),
+    .s_valid(d_valid), .s_ready(d_ready),
+    .m_data({e_tok, e_node_s, e_cur_s, e_jfirst, e_push_node, e_pop_par, e_next_s, e_fnode,
+             e_state_s, e_bt_state, e_jcount, e_ist, e_shd_s, e_push, e_pop, e_found, e_full,
+             e_ovf, e_push_entry, e_act_s, e_hits, e_npop, e_kind, e_cnt, e_sp, e_psp}),
+    .m_valid(e_valid), .m_ready(e_ready));
+
+// ------------------------------------------------ stage E: the pass completed
+wire [SW-1:0] e_slot = e_tok[TK_SLOT +: TK_SLOT_BITS];
+wire [31:0]   e_node = e_tok[TK_NODE +: TK_NODE_BITS];
+wire          e_fire = e_valid && e_ready;
+
 wire [32*D-1:0] n_sn;
 wire [W*D-1:0]  n_se;
 wire [PW-1:0]   n_sp;
 wire            n_ovf;
 tni_stack_next #(.EXP_W(EXP_W), .MAN_W(MAN_W), .DEPTH(D)) u_stack (
-    .sn(rb_sn[d_slot]), .se(rb_se[d_slot]), .sp(rb_sp[d_slot]), .ovf(d_ovf), .tmax(d_tmax),
-    .push(s_push), .push_node(s_push_node), .push_entry(s_push_entry), .pop(s_pop),
-    .found(st_found), .node(st_node), .npop(st_npop), .full(st_full),
-    .n_sn(n_sn), .n_se(n_se), .n_sp(n_sp), .n_ovf(n_ovf));
+    .sn(rb_sn[e_slot]), .se(rb_se[e_slot]), .sp(e_sp), .ovf(e_ovf),
+    .push(e_push), .push_node(e_push_node), .push_entry(e_push_entry), .full(e_full),
+    .pop(e_pop), .pop_sp(e_psp), .n_sn(n_sn), .n_se(n_se), .n_sp(n_sp), .n_ovf(n_ovf));
 
 // the step's decision, completed by its pop:
 //   entry found         visit it (state 0: a first visit)
@@ -366,82 +423,79 @@ reg [ST_W-1:0] n_state;
 reg            shd;
 reg [7:0]      act, npop;
 always @* begin
-    n_node  = s_node;
-    n_state = s_state;
-    n_cur   = s_cur;
-    n_next  = s_next;
-    shd     = s_shd;
-    act     = s_act;
+    n_node  = e_node_s;
+    n_state = e_state_s;
+    n_cur   = e_cur_s;
+    n_next  = e_next_s;
+    shd     = e_shd_s;
+    act     = e_act_s;
     npop    = 8'd0;
-    pop_bt  = 1'b0;
-    if (s_push)
-        act = act | A_PUSH | (st_full ? A_DROP : 8'd0);
-    if (s_pop) begin
+    if (e_push)
+        act = act | A_PUSH | (e_full ? A_DROP : 8'd0);
+    if (e_pop) begin
         act  = act | A_POP;
-        npop = st_npop;
-        if (st_found) begin
-            n_node  = st_node;
+        npop = e_npop;
+        if (e_found) begin
+            n_node  = e_fnode;
             n_state = {ST_W{1'b0}};
             n_cur   = TNI_NULL;
-            n_next  = st_node;
-        end else if (d_ovf && s_pop_par != TNI_NULL) begin
-            n_node  = s_pop_par;
-            n_state = s_bt_state;
-            n_cur   = d_node;
-            n_next  = s_pop_par;
+            n_next  = e_fnode;
+        end else if (e_ovf && e_pop_par != TNI_NULL) begin
+            n_node  = e_pop_par;
+            n_state = e_bt_state;
+            n_cur   = e_node;
+            n_next  = e_pop_par;
             act     = act | A_BT;
-            pop_bt  = 1'b1;
         end else begin
             shd    = 1'b1;
             act    = act | A_SHD;
             n_next = TNI_NULL;
         end
     end
-    if (s_ist) act = act | A_IST;
+    if (e_ist) act = act | A_IST;
 end
 
-wire d_to_hit = shd && !s_ist;
+wire e_to_hit = shd && !e_ist;
 wire hit_qd_ready;
-assign d_ready    = s_ist ? job_q_ready : d_to_hit ? hit_qd_ready : f0_ready;
+assign e_ready    = e_ist ? job_q_ready : e_to_hit ? hit_qd_ready : f0_ready;
 
-assign f0_in       = tok(d_slot, n_node, n_state, n_cur);
-assign f0_in_valid = d_valid && !s_ist && !d_to_hit;
+assign f0_in       = tok(e_slot, n_node, n_state, n_cur);
+assign f0_in_valid = e_valid && !e_ist && !e_to_hit;
 
-assign tr_pass_valid = d_fire;
-assign tr_pass = tr_rec(rb_id[d_slot], s_kind, d_node, s_hits, act, n_next, npop);
+assign tr_pass_valid = e_fire;
+assign tr_pass = tr_rec(rb_id[e_slot], e_kind, e_node, e_hits, act, n_next, npop);
 
-// jobs wait in a FIFO of SLOTS entries: D never stalls on a busy IST, so rays
+// jobs wait in a FIFO of SLOTS entries: E never stalls on a busy IST, so rays
 // that do not need it keep traversing
-reg [JOB_BITS-1:0] job_d;
+reg [JOB_BITS-1:0] job_e;
 always @* begin
-    job_d = {JOB_BITS{1'b0}};
-    job_d[JB_RAY + JR_ORG +: JR_ORG_BITS]     = rb_org[d_slot];
-    job_d[JB_RAY + JR_DIR +: JR_DIR_BITS]     = rb_dir[d_slot];
-    job_d[JB_RAY + JR_K +: JR_K_BITS]         = rb_k[d_slot];
-    job_d[JB_RAY + JR_SHEAR +: JR_SHEAR_BITS] = rb_shear[d_slot];
-    job_d[JB_RAY + JR_TMIN +: JR_TMIN_BITS]   = rb_tmin[d_slot];
-    job_d[JB_RAY + JR_TMAX +: JR_TMAX_BITS]   = d_tmax;
-    job_d[JB_RAY + JR_HAS +: JR_HAS_BITS]     = rb_hit[d_slot];
-    job_d[JB_RAY + JR_ANY +: JR_ANY_BITS]     = rb_any[d_slot];
-    job_d[JB_LIST + JL_FIRST +: JL_FIRST_BITS] = s_jfirst;
-    job_d[JB_LIST + JL_COUNT +: JL_COUNT_BITS] = s_jcount;
+    job_e = {JOB_BITS{1'b0}};
+    job_e[JB_RAY + JR_ORG +: JR_ORG_BITS]     = rb_org[e_slot];
+    job_e[JB_RAY + JR_DIR +: JR_DIR_BITS]     = rb_dir[e_slot];
+    job_e[JB_RAY + JR_K +: JR_K_BITS]         = rb_k[e_slot];
+    job_e[JB_RAY + JR_SHEAR +: JR_SHEAR_BITS] = rb_shear[e_slot];
+    job_e[JB_RAY + JR_TMIN +: JR_TMIN_BITS]   = rb_tmin[e_slot];
+    job_e[JB_RAY + JR_TMAX +: JR_TMAX_BITS]   = rb_tmax[e_slot];
+    job_e[JB_RAY + JR_HAS +: JR_HAS_BITS]     = rb_hit[e_slot];
+    job_e[JB_RAY + JR_ANY +: JR_ANY_BITS]     = rb_any[e_slot];
+    job_e[JB_LIST + JL_FIRST +: JL_FIRST_BITS] = e_jfirst;
+    job_e[JB_LIST + JL_COUNT +: JL_COUNT_BITS] = e_jcount;
 end
 wire job_q_ready;
 /* verilator lint_off UNUSEDSIGNAL */
 wire [SW:0] job_q_count;
 /* verilator lint_on UNUSEDSIGNAL */
 tni_fifo #(.WIDTH(JOB_BITS + SW), .DEPTH(SLOTS < 2 ? 2 : SLOTS)) u_jobq (
-    .clk(clk), .rst(rst), .s_data({d_slot, job_d}), .s_valid(d_valid && s_ist),
+    .clk(clk), .rst(rst), .s_data({e_slot, job_e}), .s_valid(e_valid && e_ist),
     .s_ready(job_q_ready),
     .m_data(m_job), .m_valid(m_job_valid), .m_ready(m_job_ready), .count(job_q_count));
 
 // ------------------------------------------------------------ hit output
-wire [HIT_BITS-1:0] hit_d = hit_rec(rb_id[d_slot], rb_hit[d_slot], rb_prim[d_slot],
-                                    rb_t[d_slot], rb_u[d_slot], rb_v[d_slot]);
-wire [HIT_BITS-1:0] hit_a = a1_found ? hit_rec(rb_id[a1_slot], 1'b1, a1_prim, a1_t, a1_u, a1_v)
-                                     : hit_rec(rb_id[a1_slot], rb_hit[a1_slot], rb_prim[a1_slot],
-                                               rb_t[a1_slot], rb_u[a1_slot], rb_v[a1_slot]);
-// D's and A's finished rays each have a queue, merged at the output: neither
+wire [HIT_BITS-1:0] hit_e = hit_rec(rb_id[e_slot], rb_hit[e_slot], rb_prim[e_slot],
+                                    rb_t[e_slot], rb_u[e_slot], rb_v[e_slot]);
+wire [HIT_BITS-1:0] hit_a = a1_found ? hit_rec(a1_id, 1'b1, a1_prim, a1_t, a1_u, a1_v)
+                                     : hit_rec(a1_id, a1_had, a1_prim0, a1_t0, a1_u0, a1_v0);
+// E's and A's finished rays each have a queue, merged at the output: neither
 // stage waits for the other's decision
 /* verilator lint_off UNUSEDSIGNAL */
 wire [2:0] hit_qd_count, hit_qa_count;
@@ -450,7 +504,7 @@ wire       hit_idx;
 wire [HIT_BITS-1:0] hq_d, hq_a;
 wire                hq_d_valid, hq_a_valid, hq_d_ready, hq_a_ready;
 tni_fifo #(.WIDTH(HIT_BITS), .DEPTH(4)) u_hitq_d (
-    .clk(clk), .rst(rst), .s_data(hit_d), .s_valid(d_fire && d_to_hit), .s_ready(hit_qd_ready),
+    .clk(clk), .rst(rst), .s_data(hit_e), .s_valid(e_valid && e_to_hit), .s_ready(hit_qd_ready),
     .m_data(hq_d), .m_valid(hq_d_valid), .m_ready(hq_d_ready), .count(hit_qd_count));
 tni_fifo #(.WIDTH(HIT_BITS), .DEPTH(4)) u_hitq_a (
     .clk(clk), .rst(rst), .s_data(hit_a), .s_valid(a1_shd_go), .s_ready(hit_qa_ready),
@@ -461,7 +515,7 @@ tni_arb #(.N(2), .WIDTH(HIT_BITS)) u_hit_arb (
     .m_valid(m_hit_valid), .m_ready(m_hit_ready));
 
 // ------------------------------------------------------------ state update
-wire d_free = d_fire && d_to_hit;
+wire e_free = e_fire && e_to_hit;
 wire a_free = a1_shd_go;
 
 always @(posedge clk) begin
@@ -485,32 +539,32 @@ always @(posedge clk) begin
         rb_ovf[free_slot]   <= 1'b0;
     end
     // a result back from the IST
-    if (f1_pop && a1_found) begin
+    if (r1_pop && a1_found) begin
         rb_hit[a1_slot]  <= 1'b1;
         rb_prim[a1_slot] <= a1_prim;
         rb_t[a1_slot]    <= a1_t;
         rb_u[a1_slot]    <= a1_u;
         rb_v[a1_slot]    <= a1_v;
-        if (!rb_any[a1_slot])
+        if (!a1_any)
             rb_tmax[a1_slot] <= a1_t;
     end
-    if (d_fire) begin
-        rb_sn[d_slot]  <= n_sn;
-        rb_se[d_slot]  <= n_se;
-        rb_sp[d_slot]  <= n_sp;
-        rb_ovf[d_slot] <= n_ovf;
-        if (s_ist) begin
-            rb_cnode[d_slot]  <= n_node;
-            rb_cst[d_slot]    <= n_state;
-            rb_ccur[d_slot]   <= n_cur;
-            rb_cshd[d_slot]   <= shd;
-            rb_jfirst[d_slot] <= s_jfirst;
-            rb_jcount[d_slot] <= s_jcount;
+    if (e_fire) begin
+        rb_sn[e_slot]  <= n_sn;
+        rb_se[e_slot]  <= n_se;
+        rb_sp[e_slot]  <= n_sp;
+        rb_ovf[e_slot] <= n_ovf;
+        if (e_ist) begin
+            rb_cnode[e_slot]  <= n_node;
+            rb_cst[e_slot]    <= n_state;
+            rb_ccur[e_slot]   <= n_cur;
+            rb_cshd[e_slot]   <= shd;
+            rb_jfirst[e_slot] <= e_jfirst;
+            rb_jcount[e_slot] <= e_jcount;
         end
     end
     // slots: taken by a new ray, given back when a ray leaves
     if (new_fire) busy[free_slot] <= 1'b1;
-    if (d_free)   busy[d_slot]    <= 1'b0;
+    if (e_free)   busy[e_slot]    <= 1'b0;
     if (a_free)   busy[a1_slot]   <= 1'b0;
     {have_free, free_slot} <= new_fire ? next_f1 : next_f0;
     if (rst) begin
@@ -521,26 +575,26 @@ always @(posedge clk) begin
 end
 
 // ------------------------------------------------------------ counters
-// per pass: the step's own (s_cnt) and the stack's and jobs'; per ray leaving
+// per pass: the step's own (e_cnt) and the stack's and jobs'; per ray leaving
 /* verilator lint_off UNUSEDSIGNAL */   // only the KEEP entries count
-reg [N_CNT-1:0] inc_d;
+reg [N_CNT-1:0] inc_e;
 /* verilator lint_on UNUSEDSIGNAL */
 always @* begin
-    inc_d = s_cnt;
-    inc_d[CT_PUSHES]      = s_push;
-    inc_d[CT_POPS]        = s_pop && st_found;
-    inc_d[CT_STACK_DROPS] = s_push && st_full;
-    inc_d[CT_IST_JOBS]    = s_ist;
+    inc_e = e_cnt;
+    inc_e[CT_PUSHES]      = e_push;
+    inc_e[CT_POPS]        = e_pop && e_found;
+    inc_e[CT_STACK_DROPS] = e_push && e_full;
+    inc_e[CT_IST_JOBS]    = e_ist;
 end
 localparam [N_CNT-1:0] KEEP = arch_counters(ARCH);
 genvar ci;
 generate
 for (ci = 0; ci < N_CNT; ci = ci + 1) begin : g_cnt
     if (KEEP[ci]) begin : g_keep
-        wire [1:0] add = ci == CT_RAYS_DONE ? {1'b0, d_free} + {1'b0, a_free}
-                       : ci == CT_RAYS_OVERFLOWED ? {1'b0, d_free && n_ovf}
-                                                    + {1'b0, a_free && rb_ovf[a1_slot]}
-                       : {1'b0, d_fire && inc_d[ci]};
+        wire [1:0] add = ci == CT_RAYS_DONE ? {1'b0, e_free} + {1'b0, a_free}
+                       : ci == CT_RAYS_OVERFLOWED ? {1'b0, e_free && n_ovf}
+                                                    + {1'b0, a_free && a1_ovf}
+                       : {1'b0, e_fire && inc_e[ci]};
         // the event comes late in the cycle: select among sums made from c alone
         reg  [31:0] c;
         wire [31:0] c1 = c + 32'd1;
