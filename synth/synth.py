@@ -105,7 +105,11 @@ WHOLE = {"tni_trv_two", "tni_trv_single", "tni_top_two", "tni_top_single", "tni_
          "tni_ist_mt", "tni_ist_wt"}
 # in whole units, these modules keep their hierarchy (each distinct one mapped
 # once); everything inside them, datapaths included, is flattened into them
-KEEP_HIERARCHY = ("tni_trv", "tni_ist", "tni_l1")
+# the datapaths too: each is mapped as a module of its own, as its datapath unit
+# is, so that ABC's delay-driven mapping sees it alone rather than inside a
+# TRV's control logic (flattened into the TRV, the box test's first stage came
+# out at 2.148 ns; the box unit mapped alone meets 2 ns)
+KEEP_HIERARCHY = ("tni_trv", "tni_ist", "tni_l1", "tni_ray_aabb2", "tni_ray_aabb1", "tni_ist_dp")
 # the combinational cores the pipelined units are built of: their delays say
 # where a pipeline needs its registers
 CORES = ["tni_fpc_add", "tni_fpc_mul", "tni_fpc_rcp", "tni_fpc_sel", "tni_fpc_le", "tni_fpc_step",

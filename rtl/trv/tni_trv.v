@@ -196,13 +196,18 @@ reg [SLOTS-1:0] busy;
 // slot given back becomes a candidate a cycle later.
 reg [SW-1:0] free_slot;
 reg          have_free;
+// In logarithmic depth: the lowest 0 of b one-hot (~b & (b + 1), the adder's
+// carry chain), encoded by an OR per slot bit (a priority chain over 128 slots
+// was 64 gates deep).
 function [SW:0] lowest_free;      // {found, slot}
     input [SLOTS-1:0] b;
+    reg   [SLOTS-1:0] first;
     integer i;
     begin
-        lowest_free = {(SW + 1){1'b0}};
-        for (i = SLOTS - 1; i >= 0; i = i - 1)
-            if (!b[i]) lowest_free = {1'b1, i[SW-1:0]};
+        first = ~b & (b + {{(SLOTS - 1){1'b0}}, 1'b1});
+        lowest_free = {~&b, {SW{1'b0}}};
+        for (i = 0; i < SLOTS; i = i + 1)
+            lowest_free[SW-1:0] = lowest_free[SW-1:0] | ({SW{first[i]}} & i[SW-1:0]);
     end
 endfunction
 wire [SLOTS-1:0] taken   = {{(SLOTS - 1){1'b0}}, have_free} << free_slot;
