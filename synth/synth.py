@@ -189,6 +189,15 @@ opt -full
 synth -top {top} -run fine:"""
 
 
+def keep_hierarchy_cmd(mods) -> str:
+    """The yosys command that keeps ``mods`` as modules of their own, to run
+    after `hierarchy`: a module derived for its parameters ($paramod$<hash>\\m
+    or $paramod\\m\\P=...) does not inherit an attribute set on the module it
+    is derived from."""
+    return "setattr -mod -set keep_hierarchy 1 " + " ".join(
+        f"{m} $paramod*\\{m} $paramod\\{m}\\*" for m in mods)
+
+
 def run_flow(tag: str, read: str, top: str, core: str, lib_name: str, clock_mhz: float) -> Path:
     """Run yosys: ``read`` (commands reading the design), the preamble, ``core``
     (generic synthesis), then the mapping onto the library for ``clock_mhz``.
@@ -275,11 +284,11 @@ def synth_one(unit: str, fmt: tuple[int, int], stages: int | None, flatten: bool
         # the quick way (yosys's fast ABC, then the library mapping), as every
         # gate count of whole units before 2026-12-16 night: minutes, where the
         # full steps had not finished the T&I unit after 45 minutes
-        keep = "" if flatten else f"setattr -mod -set keep_hierarchy 1 {' '.join(KEEP_HIERARCHY)}\n"
-        read = f"{read}\n{keep}read_verilog -lib {rfmodel.cells_verilog(OUT)}"
+        keep = "" if flatten else keep_hierarchy_cmd(KEEP_HIERARCHY) + "\n"
+        read = f"{read}\nread_verilog -lib {rfmodel.cells_verilog(OUT)}"
         tag += "" if run_sta else "-area"
         quick = f"opt -fast -full\n{techmap_step()}\nopt -fast\nabc -fast\nopt -fast"
-        core = f"""synth {'-flatten' if run_sta or flatten else ''} -top {top} -run begin:fine
+        core = f"""{keep}synth {'-flatten' if run_sta or flatten else ''} -top {top} -run begin:fine
 tee -q -o {OUT / (tag + '.mem.txt')} dump t:$mem_v2 t:$paramod* t:tni_*
 techmap -map {rfmodel.map_verilog(OUT)} t:$mem_v2
 {fine_steps(top) if run_sta else quick}"""

@@ -64,6 +64,32 @@ def trv1_storage_bits(exp_w: int, man_w: int, slots: int, depth: int) -> int:
     return slots * slot + slots * (tok + res + job) + 2 * 4 * hit      # two hit queues
 
 
+@pytest.mark.skipif(not shutil.which("yosys"), reason="yosys not available")
+def test_kept_modules_stay_after_flattening(tmp_path):
+    """keep_hierarchy_cmd reaches the modules hierarchy derives for their
+    parameters (both of yosys's names for them) and the plain ones; flatten then
+    leaves exactly those as cells of their own."""
+    (tmp_path / "t.v").write_text(
+        "module kept #(parameter W = 4, parameter V = 1) (input [W-1:0] a, output [W-1:0] y);\n"
+        "  assign y = a + V;\nendmodule\n"
+        "module kept2 #(parameter W = 4) (input [W-1:0] a, output [W-1:0] y);\n"
+        "  assign y = ~a;\nendmodule\n"
+        "module kept3 (input [7:0] a, output [7:0] y);\n  assign y = a ^ 8'h5a;\nendmodule\n"
+        "module gone (input [7:0] a, output [7:0] y);\n  assign y = a - 8'd1;\nendmodule\n"
+        "module top (input [7:0] a, output [7:0] y, z, w, v);\n"
+        "  kept #(.W(8), .V(3)) u1 (.a(a), .y(y));\n  kept2 #(.W(8)) u2 (.a(a), .y(z));\n"
+        "  kept3 u3 (.a(a), .y(w));\n  gone u4 (.a(a), .y(v));\nendmodule\n")
+    script = (f"read_verilog {tmp_path / 't.v'}\nhierarchy -top top\n"
+              f"{synth.keep_hierarchy_cmd(['kept', 'kept2', 'kept3'])}\n"
+              f"flatten\nopt_clean\ntee -o {tmp_path / 'ls.txt'} ls\n")
+    (tmp_path / "t.ys").write_text(script)
+    subprocess.run([synth.yosys_bin(), "-q", "-s", str(tmp_path / "t.ys")], check=True,
+                   capture_output=True)
+    mods = (tmp_path / "ls.txt").read_text()
+    assert re.search(r"\$paramod\$\w+\\kept\b", mods)      # the hashed name
+    assert "$paramod\\kept2\\W=" in mods and "kept3" in mods and "gone" not in mods
+
+
 @needs_lib
 @pytest.mark.skipif(not shutil.which("yosys"), reason="yosys not available")
 def test_whole_trv_storage_and_logic(monkeypatch, tmp_path):
