@@ -118,8 +118,14 @@ META_TWO = Bus("M2", "M2", (
     F("rnum", "16"), F("lnum", "16"), F("par", "32"), F("rch", "32"), F("lch", "32")),
     "two-BVH node fields that ride with a token through the dual ray-AABB pipeline")
 
-META_SINGLE = Bus("M1", "M1", (F("par", "32"), F("count", "8"), F("child", "32")),
-                  "classic node fields that ride with a token through the ray-AABB pipeline")
+META_SINGLE = Bus("M1", "M1", (
+    F("par", "32"), F("count", "8"), F("child", "32"),
+    F("lc", "32", "the slot's left child (rb_child), read at C"),
+    F("nearl", "1", "the slot's LCHD entry <= its RCHD entry, compared at C"),
+    F("hl", "1", "the slot's LCHD hit"), F("hr", "1", "the slot's RCHD hit"),
+    F("first", "1", "the slot's next TRV pass is its first")),
+    "classic node fields that ride with a token through the ray-AABB pipeline, and the "
+    "slot's own state read at C (only this token's stage D changes it)")
 
 BUSES = (RAY, HIT, TRACE, JRAY, JLIST, JOB, RES, IST_USER, TOKEN, STATE_TWO, STATE_SINGLE,
          META_TWO, META_SINGLE)

@@ -116,14 +116,24 @@ localparam integer M2_RCH_BITS = 32;
 localparam integer M2_LCH = 96;
 localparam integer M2_LCH_BITS = 32;
 localparam integer M2_BITS = 128;
-// classic node fields that ride with a token through the ray-AABB pipeline
+// classic node fields that ride with a token through the ray-AABB pipeline, and the slot's own state read at C (only this token's stage D changes it)
 localparam integer M1_PAR = 0;
 localparam integer M1_PAR_BITS = 32;
 localparam integer M1_COUNT = 32;
 localparam integer M1_COUNT_BITS = 8;
 localparam integer M1_CHILD = 40;
 localparam integer M1_CHILD_BITS = 32;
-localparam integer M1_BITS = 72;
+localparam integer M1_LC = 72;  // the slot's left child (rb_child), read at C
+localparam integer M1_LC_BITS = 32;
+localparam integer M1_NEARL = 104;  // the slot's LCHD entry <= its RCHD entry, compared at C
+localparam integer M1_NEARL_BITS = 1;
+localparam integer M1_HL = 105;  // the slot's LCHD hit
+localparam integer M1_HL_BITS = 1;
+localparam integer M1_HR = 106;  // the slot's RCHD hit
+localparam integer M1_HR_BITS = 1;
+localparam integer M1_FIRST = 107;  // the slot's next TRV pass is its first
+localparam integer M1_FIRST_BITS = 1;
+localparam integer M1_BITS = 108;
 // architectures (tni_top ARCH) and single-pipeline pass states (S1 st)
 localparam integer ARCH_TWO = 0;
 localparam integer ARCH_SINGLE = 1;

@@ -6,7 +6,7 @@
     input  wire                  clk,
     input  wire                  rst,
     input  wire [31:0]           cfg_node_base,   // byte address of the architecture's BVH
-    // stage A: the token sent to the node L1 this cycle -> the fetch
+    // stage A: the token A chose, a cycle later (the core's a0) -> the fetch
     input  wire [TOK_BITS-1:0]   a_tok,
     output wire [31:0]           a_addr,
     output wire                  a_bypass,        // the L1 passes it on without a lookup

@@ -85,6 +85,15 @@ wire [3*W-1:0] c_bmax = {cn_f(c_data, TNI_CLASSIC_NODE_BOX_MAX_Z_W),
                          cn_f(c_data, TNI_CLASSIC_NODE_BOX_MAX_Y_W),
                          cn_f(c_data, TNI_CLASSIC_NODE_BOX_MAX_X_W)};
 wire [23:0] c_par24 = c_data[32 * TNI_CLASSIC_NODE_PARENT_W + TNI_CLASSIC_NODE_PARENT_LSB +: TNI_CLASSIC_NODE_PARENT_BITS];
+// the slot's own state is read here and rides with the token to D: D's
+// decision then starts from registers (only this token's D changes it)
+wire [SW-1:0] c_slot = c_tok[TK_SLOT +: TK_SLOT_BITS];
+wire c_near_l;
+/* verilator lint_off UNUSEDSIGNAL */
+wire unused_lt;
+/* verilator lint_on UNUSEDSIGNAL */
+tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_order (
+    .a(rb_tl[c_slot]), .b(rb_tr[c_slot]), .le(c_near_l), .lt(unused_lt));
 reg [U_W-1:0] c_user;
 always @* begin
     c_user = {U_W{1'b0}};
@@ -92,6 +101,11 @@ always @* begin
     c_user[M1_CHILD +: M1_CHILD_BITS] = c_data[32 * TNI_CLASSIC_NODE_CHILD_W +: 32];
     c_user[M1_COUNT +: M1_COUNT_BITS] = c_data[32 * TNI_CLASSIC_NODE_COUNT_W + TNI_CLASSIC_NODE_COUNT_LSB +: TNI_CLASSIC_NODE_COUNT_BITS];
     c_user[M1_PAR +: M1_PAR_BITS]     = &c_par24 ? TNI_NULL : {8'd0, c_par24};
+    c_user[M1_LC +: M1_LC_BITS]       = rb_child[c_slot];
+    c_user[M1_NEARL]                  = c_near_l;
+    c_user[M1_HL]                     = rb_hl[c_slot];
+    c_user[M1_HR]                     = rb_hr[c_slot];
+    c_user[M1_FIRST]                  = rb_first[c_slot];
 end
 
 wire           h_raw;
@@ -116,18 +130,14 @@ wire [7:0]    count = d_user[M1_COUNT +: M1_COUNT_BITS];
 wire [31:0]   par   = d_user[M1_PAR +: M1_PAR_BITS];
 // a POST pass's box result is not looked at (in a bypass it is undefined)
 wire          h     = h_raw && d_ok && st != ST1_POST;
-// POST: the node's children and the LCHD / RCHD results
-wire [31:0]   p_lc  = rb_child[slot];
+// POST: the node's children and the LCHD / RCHD results, read at C
+wire [31:0]   p_lc  = d_user[M1_LC +: M1_LC_BITS];
 wire [31:0]   p_rc  = p_lc + 32'd1;
-wire          p_hl  = rb_hl[slot];
-wire          p_hr  = rb_hr[slot];
+wire          p_hl  = d_user[M1_HL];
+wire          p_hr  = d_user[M1_HR];
+wire          near_l = d_user[M1_NEARL];
+wire          first  = d_user[M1_FIRST];
 
-wire near_l;
-/* verilator lint_off UNUSEDSIGNAL */
-wire unused_lt;
-/* verilator lint_on UNUSEDSIGNAL */
-tni_fpc_le #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_order (
-    .a(rb_tl[slot]), .b(rb_tr[slot]), .le(near_l), .lt(unused_lt));
 wire [31:0] near = near_l ? p_lc : p_rc;
 wire [31:0] far  = near_l ? p_rc : p_lc;
 // a climb to the parent is a backtrack pass there; its left child is our left sibling
@@ -173,9 +183,9 @@ always @* begin
     x_cnt[CT_BT_PASSES]   = st == ST1_POST && bt;
     case (st)
     ST1_TRV: begin
-        if (rb_first[slot])
+        if (first)
             x_hits = {7'd0, h};
-        if (rb_first[slot] && !h) begin              // the root's box is missed
+        if (first && !h) begin              // the root's box is missed
             x_shd = 1'b1;
             x_act = A_SHD;
         end else if (count != 8'd0) begin            // a leaf: IST job, then pop

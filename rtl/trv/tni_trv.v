@@ -9,15 +9,16 @@
 // tni_step_single, its single-pipeline baseline).  docs/rtl.md draws the split.
 //
 //   FIFO#2 (s_ray) ────────┐                              ┌──────── step module ────────┐
-//   FIFO#1 (s_res) ─► r1 ──┼─► A: arbiter ─► node L1 ─►   │ C: node decode, ray-AABB(s) │ ─► D ─► E ─┬─► FIFO#0 ─► r0
+//   FIFO#1 (s_res) ─► r1 ──┼─► A: arbiter ─► a0 ─► L1 ─►  │ C: node decode, ray-AABB(s) │ ─► D ─► E ─┬─► FIFO#0 ─► r0
 //   r0 ────────────────────┘   (ray buffer)               │ D: next-state decision      │            ├─► job FIFO ─► m_job (IST)
 //                                                         └─────────────────────────────┘            └─► hit queues ─► m_hit
 //
 // Register slices (tni_skid) sit between A and the node L1 and between the L1
 // and C, so that neither the L1's lookup nor C's ray-buffer read shares a cycle
 // with the logic before it.  Register stages (tni_stage) hold FIFO#0's and
-// FIFO#1's heads (r0, r1), so that A decides from registers, and D's decision
-// with what a pop would find for E, which completes the pass.
+// FIFO#1's heads (r0, r1), so that A decides from registers; A's token (a0), so
+// that the fetch address has a cycle of its own; and D's decision with what a
+// pop would find for E, which completes the pass.
 //
 // The core holds what does not depend on the architecture: the ray buffer (one
 // slot per ray in flight: the ray, its hit record, short stack, continuation
@@ -280,8 +281,10 @@ wire sel_r1  = a1_wants_pipe;
 wire sel_new = !sel_r1 && s_ray_valid && have_free;
 wire sel_r0  = !sel_r1 && !sel_new && r0_valid;
 
+// A's token waits a cycle in a register stage (u_a0) before the step computes
+// its fetch address from it (the single pipeline's reads the slot's child), and
 // the node request leaves through a register slice (u_areq): the L1's lookup
-// starts from registers, and A sees a registered ready
+// starts from registers
 wire   a_ready;
 wire   a_valid        = sel_r1 || sel_r0 || sel_new;
 assign s_ray_ready    = !a1_wants_pipe && have_free && a_ready;
@@ -292,11 +295,16 @@ wire   new_fire       = sel_new && a_ready;
 wire [TOK_BITS-1:0] tok_r1  = tok(a1_slot, a1_cnode, a1_cst, a1_ccur);
 wire [TOK_BITS-1:0] tok_new = tok(free_slot, 32'd0, {ST_W{1'b0}}, TNI_NULL);
 wire [TOK_BITS-1:0] tok_a   = sel_r1 ? tok_r1 : sel_r0 ? r0_tok : tok_new;
+wire [TOK_BITS-1:0] a0_tok;
+wire                a0_valid, a0_ready;
+tni_stage #(.WIDTH(TOK_BITS)) u_a0 (
+    .clk(clk), .rst(rst), .s_data(tok_a), .s_valid(a_valid), .s_ready(a_ready),
+    .m_data(a0_tok), .m_valid(a0_valid), .m_ready(a0_ready));
 wire [31:0]         a_addr;
 wire                a_bypass;
 tni_skid #(.WIDTH(32 + 1 + TOK_BITS)) u_areq (
     .clk(clk), .rst(rst),
-    .s_data({a_addr, a_bypass, tok_a}), .s_valid(a_valid), .s_ready(a_ready),
+    .s_data({a_addr, a_bypass, a0_tok}), .s_valid(a0_valid), .s_ready(a0_ready),
     .m_data({node_req_addr, node_req_bypass, node_req_user}), .m_valid(node_req_valid),
     .m_ready(node_req_ready));
 
@@ -345,7 +353,7 @@ wire [SW-1:0] d_slot = d_tok[TK_SLOT +: TK_SLOT_BITS];
 `define TNI_STEP_PARAMS .EXP_W(EXP_W), .MAN_W(MAN_W), .SLOTS(SLOTS), .DIRECTED(DIRECTED), \
                         .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES)
 `define TNI_STEP_PORTS .clk(clk), .rst(rst), .cfg_node_base(cfg_node_base), \
-    .a_tok(tok_a), .a_addr(a_addr), .a_bypass(a_bypass), \
+    .a_tok(a0_tok), .a_addr(a_addr), .a_bypass(a_bypass), \
     .new_fire(new_fire), .new_slot(free_slot), \
     .c_data(c_data), .c_tok(c_tok), .c_valid(c_valid), .c_ready(c_ready), \
     .c_org(c_org), .c_inv(c_inv), .c_tmin(c_tmin), .c_tmax(c_tmax), \
