@@ -336,7 +336,9 @@ def liberty(lib_name: str, clock_mhz: float, shapes: set, out: Path,
             ([f"D{i}" for i in range(width)] if base == "W" else [])
         pins = [f'pin (CK) {{ direction : input; clock : true; capacitance : {c_inv:.5f}; }}']
         if base != "R":     # a clocked port: a register to OpenSTA
-            pins.insert(0, 'ff (IQ, IQN) { clocked_on : "CK"; next_state : "E"; }')
+            # next_state names an enable pin the cell has (E, or E0 with per-bit enables)
+            en = "E0" if kind == "W_BE" else "E"
+            pins.insert(0, f'ff (IQ, IQN) {{ clocked_on : "CK"; next_state : "{en}"; }}')
         for pin in ins:
             check = "" if setup is None else f"""
       timing () {{ related_pin : "CK"; timing_type : setup_rising;
