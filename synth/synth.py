@@ -283,7 +283,7 @@ def synth_one(unit: str, fmt: tuple[int, int], stages: int | None, flatten: bool
         # An area-only run (no STA) keeps the whole hierarchy and maps the logic
         # the quick way (yosys's fast ABC, then the library mapping), as every
         # gate count of whole units before 2026-12-16 night: minutes, where the
-        # full steps had not finished the T&I unit after 45 minutes
+        # full steps take about 42 minutes for the T&I unit (kept hierarchical)
         keep = "" if flatten else keep_hierarchy_cmd(KEEP_HIERARCHY) + "\n"
         read = f"{read}\nread_verilog -lib {rfmodel.cells_verilog(OUT)}"
         tag += "" if run_sta else "-area"
