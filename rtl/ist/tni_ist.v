@@ -64,10 +64,10 @@ end
 endgenerate
 
 // ------------------------------------------------------------ job queues
-wire        jq_ready, jq_valid, jd_ready, jd_valid;
+wire        jq_ready, jq_valid, jd_ready, jd_valid, jf_valid, jf_ready;
 wire [JLIST_BITS-1:0] jq_out;
 wire [RAYD_W-1:0] jd_in  = {s_job[JOB_BITS +: TAG_W], s_job[JB_RAY +: JB_RAY_BITS]};
-wire [RAYD_W-1:0] jd_out;
+wire [RAYD_W-1:0] jd_out, jf_out;
 wire        seq_last, jq_pop, jd_pop;
 /* verilator lint_off UNUSEDSIGNAL */
 wire [$clog2(JOBQ):0] jq_count;
@@ -83,7 +83,12 @@ tni_fifo #(.WIDTH(JLIST_BITS), .DEPTH(JOBQ)) u_jq (
     .m_data(jq_out), .m_valid(jq_valid), .m_ready(jq_pop), .count(jq_count));
 tni_fifo #(.WIDTH(RAYD_W), .DEPTH(JOBQ)) u_jd (
     .clk(clk), .rst(rst), .s_data(jd_in), .s_valid(job_fire), .s_ready(jd_ready),
-    .m_data(jd_out), .m_valid(jd_valid), .m_ready(jd_pop), .count(jd_count));
+    .m_data(jf_out), .m_valid(jf_valid), .m_ready(jf_ready), .count(jd_count));
+// the ray at the queue's head waits in a register stage, so that the datapath's
+// first stage starts from registers rather than from the queue's read
+tni_stage #(.WIDTH(RAYD_W)) u_jd_head (
+    .clk(clk), .rst(rst), .s_data(jf_out), .s_valid(jf_valid), .s_ready(jf_ready),
+    .m_data(jd_out), .m_valid(jd_valid), .m_ready(jd_pop));
 
 // ------------------------------------------------------------- sequencer
 reg  [16:0] idx;
@@ -91,14 +96,20 @@ wire [31:0] q_first = jq_out[JL_FIRST +: JL_FIRST_BITS];
 wire [16:0] q_count = jq_out[JL_COUNT +: JL_COUNT_BITS];
 wire [31:0] prim    = q_first + {15'd0, idx};
 
-assign seq_last      = idx == q_count - 1'b1;
-assign tri_req_valid = jq_valid;
-assign tri_req_user  = seq_last;
-assign tri_req_addr  = cfg_tri_base + (prim << $clog2(TNI_TRIANGLE_WORDS * 4));
-assign jq_pop        = tri_req_valid && tri_req_ready && seq_last;
+// a triangle's request leaves from a register stage: the L1's lookup then
+// starts from registers, not after the queue's read and two adders
+wire        seq_ready;
+wire        seq_fire = jq_valid && seq_ready;
+assign seq_last = idx == q_count - 1'b1;
+assign jq_pop   = seq_fire && seq_last;
+tni_stage #(.WIDTH(33)) u_req (
+    .clk(clk), .rst(rst),
+    .s_data({seq_last, cfg_tri_base + (prim << $clog2(TNI_TRIANGLE_WORDS * 4))}),
+    .s_valid(jq_valid), .s_ready(seq_ready),
+    .m_data({tri_req_user, tri_req_addr}), .m_valid(tri_req_valid), .m_ready(tri_req_ready));
 
 always @(posedge clk) begin
-    if (tri_req_valid && tri_req_ready)
+    if (seq_fire)
         idx <= seq_last ? 17'd0 : idx + 1'b1;
     if (rst) idx <= 17'd0;
 end

@@ -69,7 +69,6 @@ localparam QB  = LINE_RECS > 1 ? $clog2(LINE_RECS) : 1;
 localparam TW  = ADDR_W - LB - SB;                   // tag bits
 localparam PW  = 1 + (SB > 0 ? SB : 1) + WB + QB + USER_W;   // pending entry
 
-reg [TW-1:0]        tags  [0:(1<<XB)-1];
 reg [(1<<XB)-1:0]   vld;
 reg [WB-1:0]        victim [0:SETS-1];
 reg [LINE_BITS-1:0] data  [0:(1<<XB)-1];
@@ -93,22 +92,37 @@ end else begin : g_norec
 end
 endgenerate
 
-reg          hit;
-reg [WB-1:0] hit_way;
-integer      w;
+// the tags: an array per way, indexed by the set, so that each lookup reads a
+// SETS-deep array (the read is most of the lookup's path).  A miss writes the
+// victim way: its address and the valid bit it sets do not wait for the
+// compare, only its enable does.  A tag sits in at most one valid way of its
+// set (a miss allocates only when no way holds it), so the hit way is the OR
+// of the matching ways' numbers.
+wire [WB-1:0] vict = victim[set];
+wire          fire = s_valid && s_ready;
+wire          alloc;                     // a miss takes the victim way
+wire [WAYS-1:0] way_hit;
+reg  [WB-1:0] hit_way;
+integer       w;
+genvar        gw;
+generate
+for (gw = 0; gw < WAYS; gw = gw + 1) begin : g_way
+    localparam [WB-1:0] WI = gw;
+    reg [TW-1:0] tags [0:SETS-1];
+    assign way_hit[gw] = vld[{set, WI}] && tags[set] == tag;
+    always @(posedge clk)
+        if (alloc && vict == WI) tags[set] <= tag;
+end
+endgenerate
+wire hit = |way_hit;
 always @* begin
-    hit     = 1'b0;
     hit_way = {WB{1'b0}};
     for (w = 0; w < WAYS; w = w + 1)
-        if (vld[{set, w[WB-1:0]}] && tags[{set, w[WB-1:0]}] == tag) begin
-            hit     = 1'b1;
-            hit_way = w[WB-1:0];
-        end
+        if (way_hit[w]) hit_way = hit_way | w[WB-1:0];
 end
 
 wire          pend_ready;
-wire [WB-1:0] way = hit ? hit_way : victim[set];
-wire          fire = s_valid && s_ready;
+wire [WB-1:0] way = hit ? hit_way : vict;
 
 // line requests leave through a small FIFO, so that s_ready depends on state
 // only (the memory arbiter's ready depends on its valids)
@@ -128,17 +142,15 @@ tni_fifo #(.WIDTH(ADDR_W), .DEPTH(4)) u_mreq (
     .s_ready(mq_ready),
     .m_data(mem_req_addr), .m_valid(mem_req_valid), .m_ready(mem_req_ready), .count(mq_count));
 
+assign alloc = fire && !s_bypass && !hit;
 integer k;
 always @(posedge clk) begin
-    if (fire && !s_bypass) begin
-        if (hit) begin
-            cnt_hits <= cnt_hits + 1'b1;
-        end else begin
-            cnt_misses <= cnt_misses + 1'b1;
-            tags[{set, way}] <= tag;
-            vld[{set, way}]  <= 1'b1;
-            victim[set] <= (victim[set] == WAYS[WB-1:0] - 1'b1) ? {WB{1'b0}} : victim[set] + 1'b1;
-        end
+    if (fire && !s_bypass && hit)
+        cnt_hits <= cnt_hits + 1'b1;
+    if (alloc) begin
+        cnt_misses <= cnt_misses + 1'b1;
+        vld[{set, vict}] <= 1'b1;
+        victim[set] <= (vict == WAYS[WB-1:0] - 1'b1) ? {WB{1'b0}} : vict + 1'b1;
     end
     if (rst) begin
         vld        <= {(1<<XB){1'b0}};

@@ -103,6 +103,23 @@ if (L1_PEND < 2 || (L1_PEND & (L1_PEND - 1)) != 0 || L1_MSHR < 1
 end
 endgenerate
 
+// ------------------------------------------------------------------- reset
+// rst is registered once at the unit's edge, in a copy per block (tni_preg KEEP:
+// synthesis keeps the copies apart), so that no net reaches the whole unit and
+// each copy drives one block's own reset tree.  The unit is therefore in reset
+// from the cycle after rst rises to the cycle after it falls; s_ray_ready stays
+// low until then, so that no ray is taken into a block that is being reset.
+localparam NR = 2 * N_TRV + 2 * N_IST + 1;    // the TRVs, their L1s, the ISTs, theirs, the glue
+localparam R_TRV = 0, R_TL1 = N_TRV, R_IST = 2 * N_TRV, R_IL1 = 2 * N_TRV + N_IST, R_GLUE = NR - 1;
+wire [NR-1:0] rst_q;
+genvar g;
+generate
+for (g = 0; g < NR; g = g + 1) begin : g_rst
+    tni_preg #(.WIDTH(1), .KEEP(1)) u_rst (.clk(clk), .en(1'b1), .d(rst), .q(rst_q[g]));
+end
+endgenerate
+wire rst_glue = rst_q[R_GLUE];
+
 // ---------------------------------------------------------- ray distributor
 // a new ray goes to the first TRV that can take it, starting after the last one:
 // the round-robin arbiter over the TRVs' readies picks it
@@ -114,9 +131,9 @@ wire [N_TRV-1:0] unused_rd_ready;
 wire             unused_rd_data;
 /* verilator lint_on UNUSEDSIGNAL */
 tni_arb #(.N(N_TRV), .WIDTH(1), .HOLD(0)) u_ray_dist (
-    .clk(clk), .rst(rst), .s_data({N_TRV{1'b0}}), .s_valid(trv_ray_ready), .s_ready(unused_rd_ready),
+    .clk(clk), .rst(rst_glue), .s_data({N_TRV{1'b0}}), .s_valid(trv_ray_ready), .s_ready(unused_rd_ready),
     .m_data(unused_rd_data), .m_index(rd_pick), .m_valid(rd_found), .m_ready(s_ray_valid));
-assign s_ray_ready = rd_found;
+assign s_ray_ready = rd_found && !rst_glue;
 
 // ------------------------------------------------------------- TRV units
 wire [N_TRV*(JOB_BITS+SW)-1:0] trv_job;
@@ -131,7 +148,6 @@ wire [NP-1:0]                  l1_req_valid, l1_req_ready, l1_rsp_valid, l1_rsp_
 wire [LINE_BITS-1:0]           l1_rsp_data;
 wire [NP*32-1:0]               l1_hits, l1_misses;
 
-genvar g;
 generate
 for (g = 0; g < N_TRV; g = g + 1) begin : g_trv
     wire [31:0]      nreq_addr;
@@ -142,7 +158,7 @@ for (g = 0; g < N_TRV; g = g + 1) begin : g_trv
     tni_trv #(.ARCH(ARCH), .EXP_W(EXP_W), .MAN_W(MAN_W), .STACK_DEPTH(STACK_DEPTH),
               .SLOTS(SLOTS), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES),
               .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * g)) u_trv (
-        .clk(clk), .rst(rst),
+        .clk(clk), .rst(rst_q[R_TRV + g]),
         .cfg_node_base(ARCH == ARCH_SINGLE ? cfg_classic_base : cfg_two_base),
         .s_ray(s_ray), .s_ray_valid(s_ray_valid && rd_found && rd_pick == g),
         .s_ray_ready(trv_ray_ready[g]),
@@ -163,7 +179,7 @@ for (g = 0; g < N_TRV; g = g + 1) begin : g_trv
     tni_l1 #(.REC_BITS(NODE_BITS), .LINE_RECS(LINE_BITS / NODE_BITS), .SETS(L1T_SETS),
              .WAYS(L1T_WAYS), .PEND(L1_PEND), .MSHR(L1_MSHR), .USER_W(TOK_BITS),
              .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * g + 2)) u_l1 (
-        .clk(clk), .rst(rst),
+        .clk(clk), .rst(rst_q[R_TL1 + g]),
         .s_addr(nreq_addr), .s_user(nreq_user), .s_bypass(nreq_bypass), .s_valid(nreq_valid),
         .s_ready(nreq_ready),
         .m_data(nrsp_data), .m_user(nrsp_user), .m_valid(nrsp_valid), .m_ready(nrsp_ready),
@@ -179,7 +195,7 @@ wire [JOB_BITS+SW-1:0] job_d;
 wire [TI-1:0]          job_trv;
 wire                   job_valid, job_ready;
 tni_arb #(.N(N_TRV), .WIDTH(JOB_BITS + SW)) u_job_arb (
-    .clk(clk), .rst(rst), .s_data(trv_job), .s_valid(trv_job_valid), .s_ready(trv_job_ready),
+    .clk(clk), .rst(rst_glue), .s_data(trv_job), .s_valid(trv_job_valid), .s_ready(trv_job_ready),
     .m_data(job_d), .m_index(job_trv), .m_valid(job_valid), .m_ready(job_ready));
 // the job's tag is {TRV, slot}
 wire [JOB_BITS+TAG_W-1:0] job_tagged = {job_trv, job_d};
@@ -213,7 +229,7 @@ for (g = 0; g < N_IST; g = g + 1) begin : g_ist
 
     tni_ist #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TRI_TEST(TRI_TEST), .IST_STAGES(IST_STAGES),
               .TAG_W(TAG_W)) u_ist (
-        .clk(clk), .rst(rst), .cfg_tri_base(cfg_tri_base),
+        .clk(clk), .rst(rst_q[R_IST + g]), .cfg_tri_base(cfg_tri_base),
         .s_job(job_tagged), .s_job_valid(job_valid && ji_found && ji_pick == g),
         .s_job_ready(ist_job_ready[g]),
         .tri_req_addr(treq_addr), .tri_req_user(treq_user), .tri_req_valid(treq_valid),
@@ -227,7 +243,7 @@ for (g = 0; g < N_IST; g = g + 1) begin : g_ist
     tni_l1 #(.REC_BITS(512), .LINE_RECS(LINE_RECS), .SETS(L1I_SETS), .WAYS(L1I_WAYS),
              .PEND(L1_PEND), .MSHR(L1_MSHR), .USER_W(1),
              .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * (N_TRV + g) + 5)) u_l1 (
-        .clk(clk), .rst(rst),
+        .clk(clk), .rst(rst_q[R_IL1 + g]),
         .s_addr(treq_addr), .s_user(treq_user), .s_bypass(1'b0), .s_valid(treq_valid),
         .s_ready(treq_ready),
         .m_data(trsp_data), .m_user(trsp_user), .m_valid(trsp_valid), .m_ready(trsp_ready),
@@ -256,7 +272,7 @@ for (g = 0; g < N_TRV; g = g + 1) begin : g_res
         assign ist_res_ready_to[k*N_TRV + g] = in_r[k];
     end
     tni_arb #(.N(N_IST), .WIDTH(RES_BITS + SW)) u_res_arb (
-        .clk(clk), .rst(rst), .s_data(in_d), .s_valid(in_v), .s_ready(in_r),
+        .clk(clk), .rst(rst_glue), .s_data(in_d), .s_valid(in_v), .s_ready(in_r),
         .m_data(trv_res[g*(RES_BITS+SW) +: RES_BITS+SW]), .m_index(unused_idx),
         .m_valid(trv_res_valid[g]), .m_ready(trv_res_ready[g]));
 end
@@ -267,12 +283,12 @@ endgenerate
 wire [TI-1:0] unused_hit_idx;
 /* verilator lint_on UNUSEDSIGNAL */
 tni_arb #(.N(N_TRV), .WIDTH(HIT_BITS)) u_hit_arb (
-    .clk(clk), .rst(rst), .s_data(trv_hit), .s_valid(trv_hit_valid), .s_ready(trv_hit_ready),
+    .clk(clk), .rst(rst_glue), .s_data(trv_hit), .s_valid(trv_hit_valid), .s_ready(trv_hit_ready),
     .m_data(m_hit), .m_index(unused_hit_idx), .m_valid(m_hit_valid), .m_ready(m_hit_ready));
 
 // -------------------------------------------------------------- memory
 tni_mem_arb #(.N(NP), .ADDR_W(32), .LINE_BITS(LINE_BITS), .OUTST(MEM_OUTST)) u_mem_arb (
-    .clk(clk), .rst(rst),
+    .clk(clk), .rst(rst_glue),
     .s_req_addr(l1_req_addr), .s_req_valid(l1_req_valid), .s_req_ready(l1_req_ready),
     .s_rsp_data(l1_rsp_data), .s_rsp_valid(l1_rsp_valid), .s_rsp_ready(l1_rsp_ready),
     .m_req_addr(mem_req_addr), .m_req_valid(mem_req_valid), .m_req_ready(mem_req_ready),
