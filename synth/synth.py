@@ -239,13 +239,27 @@ write_verilog -noattr -noexpr -nohex -nodec {netlist}
     return netlist
 
 
+def set_defaults(text: str, params: dict, name: str) -> str:
+    """A module's source with the defaults of ``params`` replaced (a number, a
+    name or a macro call such as `TNI_IST_STAGES(TRI_TEST))."""
+    for k, v in params.items():
+        text, n = re.subn(rf"(\bparameter\s+{k}\s*=\s*)(?:`\w+\([^)]*\)|[^,\s)]+)", rf"\g<1>{v}",
+                          text, count=1)
+        if n != 1:
+            raise SystemExit(f"synth: {name} has no parameter {k}")
+    return text
+
+
 def synth_one(unit: str, fmt: tuple[int, int], stages: int | None, flatten: bool,
               lib_name: str = libs.DEFAULT, clock_mhz: float = CLOCK_MHZ,
-              run_sta: bool = True) -> dict:
-    """Map one unit onto ``lib_name`` for ``clock_mhz``; stages None keeps the unit's default."""
+              run_sta: bool = True, params: dict | None = None) -> dict:
+    """Map one unit onto ``lib_name`` for ``clock_mhz``; stages None keeps the unit's
+    default.  ``params``: more parameters of the top (a whole unit's pipeline depths),
+    named in the run's files."""
     lib = libs.get(lib_name)
     lib_path = libs.liberty(lib_name)
     top, extra = UNITS[unit]
+    extra = {**extra, **(params or {})}
     mods = rtl_closure(top)
     files = " ".join(str(p) for p in rtl_sources(*mods))
     whole = unit in WHOLE
@@ -262,18 +276,16 @@ def synth_one(unit: str, fmt: tuple[int, int], stages: int | None, flatten: bool
         # rtlil.cc) when the top of a deep hierarchy is derived with chparam or
         # hierarchy -chparam: give the top its parameters as defaults in a copy
         src = next(p for p in rtl_sources(*mods) if p.stem == top)
-        text = src.read_text()
-        for k, v in params.items():
-            text, n = re.subn(rf"(\bparameter\s+{k}\s*=\s*)[^,\s)]+", rf"\g<1>{v}", text, count=1)
-            if n != 1:
-                raise SystemExit(f"synth: {src.name} has no parameter {k}")
+        text = set_defaults(src.read_text(), params, src.name)
         OUT.mkdir(parents=True, exist_ok=True)
-        copy = OUT / f"{unit}-{fmt[0]}-{fmt[1]}.{top}.v"
+        named = "".join(f"-{k.lower()}{v}" for k, v in (params or {}).items())
+        copy = OUT / f"{unit}-{fmt[0]}-{fmt[1]}{named}.{top}.v"
         copy.write_text(text)
         files = " ".join(str(copy if p.stem == top else p) for p in rtl_sources(*mods))
         chparam = ""        # the copy has them
     read = f"read_verilog -I{ROOT / 'rtl' / 'include'} {files}\n{chparam}"
     st_tag = "" if whole or unit in CORES or stages is None else f"-s{stages}"
+    st_tag += "".join(f"-{k.lower()}{v}" for k, v in (params or {}).items())
     tag = f"{unit}-{fmt[0]}-{fmt[1]}{st_tag}{'-flat' if flatten else ''}{flow_tag()}-{lib_name}-{clock_mhz:g}"
     OUT.mkdir(parents=True, exist_ok=True)
     if whole:
@@ -316,7 +328,7 @@ techmap -map {rfmodel.map_verilog(OUT)} t:$mem_v2
             ff_area += int(n) * libs.cell_area(lib_path, cell)
     abc_delay = re.findall(r"Delay =\s+([\d.]+) ps", (OUT / f"{tag}.log").read_text())
     row = {"unit": unit, "format": f"{fmt[0]}/{fmt[1]}",
-           "stages": None if whole or unit in CORES else stages,
+           "stages": None if whole or unit in CORES else stages, "params": params or {},
            "flatten": flatten, "adders": ADDERS, "lib": lib_name, "clock_mhz": clock_mhz,
            "area_um2": round(area, 1), "logic_um2": round(area - ff_area, 1),
            "ff_um2": round(ff_area, 1),

@@ -226,3 +226,28 @@ techmap -map {rfmodel.map_verilog(tmp_path)} t:$mem_v2
     # the worst path reads the array: from the address register, as in flip-flops
     assert t_rf["reg_to_reg"]["start"].startswith("ra_q") and t_ff["reg_to_reg"]["start"].startswith("ra_q")
     assert all(r["slice"]["wsetup"] > 0.1 and r["slice"]["read"] > 0.1 for r in rows)
+
+
+def test_set_defaults_takes_numbers_and_macro_calls():
+    src = ("module m #(\n    parameter IST_STAGES = `TNI_IST_STAGES(TRI_TEST),\n"
+           "    parameter BOX_STAGES = `TNI_BOX_STAGES,\n    parameter EXP_W = 8\n) ();\nendmodule\n")
+    out = synth.set_defaults(src, {"IST_STAGES": 12, "BOX_STAGES": 5, "EXP_W": 5}, "m.v")
+    assert "parameter IST_STAGES = 12,\n" in out and "parameter BOX_STAGES = 5,\n" in out
+    assert "parameter EXP_W = 5\n" in out
+    with pytest.raises(SystemExit, match="m.v has no parameter SLOTS"):
+        synth.set_defaults(src, {"SLOTS": 4}, "m.v")
+
+
+@pytest.mark.parametrize("least,start", [(1, 3), (7, 7), (3, 7), (9, 7), (20, 30), (29, 30), (31, 30)])
+def test_precision_search_finds_the_least_depth(least, start):
+    import precision
+    calls = []
+
+    def probe(s):
+        calls.append(s)
+        return s >= least
+    best, seen = precision.search(probe, start)
+    assert best == least and len(calls) == len(set(calls)) == len(seen)
+    # the answer is backed by a measured failure one stage shallower (or depth 1)
+    assert seen[best] and (best == 1 or seen[best - 1] is False)
+    assert len(calls) <= 2 + 2 * abs(start - least).bit_length() + 1
