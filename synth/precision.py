@@ -23,9 +23,10 @@ and IST depths found (area only: yosys's quick hierarchical mapping, the gate
 rows' flow; --time-top runs the full, timed flow instead, about 42 minutes per
 format for the 8/23 unit here; --no-top skips it).
 
-Probes are kept in OUT/results.json and reused when the flow, library, clock
-and RTL are unchanged, so an interrupted sweep resumes.  Writes
-OUT/results.json and OUT/table.md (OUT = sim_build/precision).
+Every probe is a run of synth.synth_cached: kept in sim_build/synth/runs and
+reused while the unit's RTL, the flow, the library and the clock are unchanged,
+so an interrupted sweep resumes.  Writes OUT/results.json and OUT/table.md
+(OUT = sim_build/precision).
 """
 from __future__ import annotations
 
@@ -51,7 +52,7 @@ TOP_UNIT = "tni_top_two"      # Moller-Trumbore, as tni_top defaults to
 
 
 def rtl_digest() -> str:
-    """A digest of the RTL: a probe is reused only on the RTL it was measured on."""
+    """A digest of the whole RTL, to name what a report was measured on."""
     h = hashlib.sha256()
     for p in sorted((ROOT / "rtl").rglob("*.v*")):
         h.update(p.relative_to(ROOT).as_posix().encode())
@@ -175,30 +176,21 @@ def main():
         fmts.append((e, m))
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
-    cache_path = out / "results.json"
-    rtl = rtl_digest()
-    key_base = f"{a.lib} {a.clock_mhz:g} {synth.flow_tag() or 'default'} {rtl}"
-    cache = {}
-    if cache_path.exists():
-        cache = json.loads(cache_path.read_text()).get("probes", {})
     fo4 = sta.fo4_ns(a.lib, out)
     t0 = time.time()
 
-    def save(rep=None):
-        body = rep or {}
-        body["probes"] = cache
-        cache_path.write_text(json.dumps(body, indent=2) + "\n")
+    done: dict = {}
 
     def probe(unit, fmt, stages):
-        key = f"{unit} {fmt[0]}/{fmt[1]} {stages} {key_base}"
-        if key not in cache:
+        key = (unit, fmt, stages)
+        if key not in done:
             print(f"  {unit} {fmt[0]}/{fmt[1]} at {stages} stages ... ", end="", flush=True)
-            cache[key] = summary(synth.synth_one(unit, fmt, stages, True, a.lib, a.clock_mhz, True))
-            save()
-            r = cache[key]
-            print(f"{r['min_period_ns']:.3f} ns, slack {r['worst_slack_ns']:+.3f} "
-                  f"({r['seconds']:.0f} s; {time.time() - t0:.0f} s so far)", flush=True)
-        return cache[key]
+            r = synth.synth_cached(unit, fmt, stages, True, a.lib, a.clock_mhz, True)
+            done[key] = summary(r)
+            print(f"{r['min_period_ns']:.3f} ns, slack {r['timing']['worst_slack_ns']:+.3f} "
+                  + ("(kept)" if r["reused"] else f"({r['seconds']:.0f} s; {time.time() - t0:.0f} s so far)"),
+                  flush=True)
+        return done[key]
 
     print(f"{a.lib}: {lib.corner}; {a.clock_mhz:g} MHz; {len(units)} units x {len(fmts)} formats")
     rows = []
@@ -218,25 +210,19 @@ def main():
         for fmt in fmts:
             params = {TOP_PARAM[r["unit"]]: r["best"]["stages"] for r in rows
                       if r["format"] == f"{fmt[0]}/{fmt[1]}" and r["best"] and r["unit"] in TOP_PARAM}
-            key = f"{TOP_UNIT} {fmt[0]}/{fmt[1]} {json.dumps(params, sort_keys=True)} " \
-                  f"{'timed' if a.time_top else 'area'} {key_base}"
-            if key not in cache:
-                print(f"  {TOP_UNIT} {fmt[0]}/{fmt[1]} {params} ...", flush=True)
-                cache[key] = summary(synth.synth_one(TOP_UNIT, fmt, None, False, a.lib, a.clock_mhz,
-                                                     a.time_top, params))
-                save()
-            tops.append(cache[key])
-            t = cache[key]
+            print(f"  {TOP_UNIT} {fmt[0]}/{fmt[1]} {params} ...", flush=True)
+            t = summary(synth.synth_cached(TOP_UNIT, fmt, None, False, a.lib, a.clock_mhz, a.time_top, params))
+            tops.append(t)
             print(f"{TOP_UNIT:<15} {t['format']:<5} {params}: {t['area_um2']:,.0f} um2, "
                   f"{t['flip_flops']:,} FFs" + (f", {t['min_period_ns']:.3f} ns" if t.get("min_period_ns") else ""),
                   flush=True)
     rep = {"lib": a.lib, "corner": lib.corner, "clock_mhz": a.clock_mhz, "fo4_ns": fo4,
-           "abc_margin": synth.ABC_MARGIN, "adders": synth.ADDERS, "rtl": rtl,
+           "abc_margin": synth.ABC_MARGIN, "adders": synth.ADDERS, "rtl": rtl_digest(),
            "sta_assumptions": sta.ASSUMPTIONS, "search": __doc__.split("\n\n")[2].strip(),
            "rows": rows, "top": tops, "top_timed": a.time_top}
-    save(rep)
+    (out / "results.json").write_text(json.dumps(rep, indent=2) + "\n")
     (out / "table.md").write_text(table_md(rep))
-    print(f"wrote {cache_path}, {out / 'table.md'} ({time.time() - t0:.0f} s)")
+    print(f"wrote {out / 'results.json'}, {out / 'table.md'} ({time.time() - t0:.0f} s)")
 
 
 if __name__ == "__main__":

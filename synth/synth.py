@@ -34,6 +34,7 @@ and prints a table.
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import re
 import shutil
@@ -353,6 +354,47 @@ techmap -map {rfmodel.map_verilog(OUT)} t:$mem_v2
         row["min_period_ns"] = t["min_period_ns"]
         row["fmax_mhz"] = t["fmax_mhz"]
     row["seconds"] = round(time.time() - t0, 1)
+    return row
+
+
+# the flow's code a run's result depends on (the reports' scripts are not)
+FLOW_FILES = ("synth.py", "sta.py", "rfmodel.py", "libs.py", "lcu_ks.v")
+
+
+def run_digest(unit: str, fmt: tuple[int, int], stages: int | None, flatten: bool, lib_name: str,
+               clock_mhz: float, run_sta: bool, params: dict | None) -> str:
+    """What a run's result depends on: its arguments, the flow's choices, the RTL
+    the unit reads (its modules and every include), the flow's own code and the
+    library file."""
+    h = hashlib.sha256(json.dumps([unit, fmt, stages, flatten, lib_name, clock_mhz, run_sta,
+                                   params or {}, ABC_SCRIPT, ABC_MARGIN, ADDERS]).encode())
+    files = rtl_sources(*rtl_closure(UNITS[unit][0])) + sorted((ROOT / "rtl" / "include").glob("*.vh")) \
+        + [ROOT / "synth" / f for f in FLOW_FILES]
+    for f in files:
+        h.update(f.name.encode())
+        h.update(f.read_bytes())
+    h.update(libs.get(lib_name).file.encode())
+    return h.hexdigest()[:20]
+
+
+def synth_cached(unit: str, fmt: tuple[int, int], stages: int | None, flatten: bool,
+                 lib_name: str = libs.DEFAULT, clock_mhz: float = CLOCK_MHZ, run_sta: bool = True,
+                 params: dict | None = None, fresh: bool = False) -> dict:
+    """synth_one, or its result kept in OUT/runs from a run with the same inputs
+    (run_digest): a sweep that stops resumes, and `make timing` reuses the runs of
+    `make precision` and of earlier `make timing` calls.  The row says which."""
+    if stages is None and unit not in WHOLE and unit not in CORES:
+        stages = default_stages(unit)      # the same run as asking for the default
+    path = OUT / "runs" / f"{unit}-{run_digest(unit, fmt, stages, flatten, lib_name, clock_mhz, run_sta, params)}.json"
+    if path.exists() and not fresh:
+        row = json.loads(path.read_text())
+        row["reused"] = True
+        return row
+    row = synth_one(unit, fmt, stages, flatten, lib_name, clock_mhz, run_sta, params)
+    row["measured"] = time.strftime("%Y-%m-%d %H:%M")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(row, indent=1) + "\n")
+    row["reused"] = False
     return row
 
 

@@ -17,6 +17,11 @@ The whole units (the TRVs and the T&I unit of both architectures) are timed
 with their register arrays as macros whose delays the flow measures on the
 same library (synth/rfmodel.py).
 
+A run whose inputs (the unit's RTL, the flow, the library, the target) are
+unchanged since it was last made is taken from sim_build/synth/runs
+(synth.synth_cached; --fresh runs everything again), so the report of a long
+sweep can be assembled from runs made one unit at a time.
+
 Writes sim_build/timing/report.json and report.md and prints a summary.
 """
 from __future__ import annotations
@@ -81,6 +86,8 @@ def main():
                     help="time the pipelined units at these stage counts (comma list) "
                          "instead of their defaults")
     ap.add_argument("--out", default=str(OUT))
+    ap.add_argument("--fresh", action="store_true",
+                    help="map and time every unit again, also where a run with the same inputs is kept")
     synth.add_flow_args(ap)
     a = ap.parse_args()
     synth.set_flow(a)
@@ -106,13 +113,14 @@ def main():
     for mhz in clocks:
         for u, fs, st in jobs:
             fmt = tuple(int(v) for v in fs.split("/"))
-            r = synth.synth_one(u, fmt, st, u not in synth.WHOLE, a.lib, mhz, True)
+            r = synth.synth_cached(u, fmt, st, u not in synth.WHOLE, a.lib, mhz, True, fresh=a.fresh)
             rows.append(r)
             t = r["timing"]
             g, worst = sta.worst_group(t)
             print(f"{u:<15} {r['format']:>6} {str(r['stages'] or '-'):>6} {mhz:>5.0f} "
                   f"{t['worst_slack_ns']:>+9.3f} {t['min_period_ns']:>8.3f} "
-                  f"{t['min_period_ns'] / fo4:>5.0f} {t['fmax_mhz']:>6.0f}  {g}: {where(worst)}",
+                  f"{t['min_period_ns'] / fo4:>5.0f} {t['fmax_mhz']:>6.0f}  {g}: {where(worst)}"
+                  + (f" (kept from {r.get('measured', 'an earlier run')})" if r["reused"] else ""),
                   flush=True)
     rep = {"lib": a.lib, "corner": lib.corner, "fo4_ns": fo4, "clock_mhz": clocks,
            "abc_script": synth.ABC_SCRIPT, "abc_margin": synth.ABC_MARGIN,
