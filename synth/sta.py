@@ -12,8 +12,9 @@ What every figure assumes (the same for every unit and library):
 
 Paths are reported in four groups -- register to register, input to register,
 register to output, input to output -- each with its start and end points, and
-the minimum period of the netlist is the worst over all groups (arrival plus
-the capturing flip-flop's setup).
+a fifth, the worst path to any check (a register file's write pins included);
+the minimum period of the netlist is the worst over them (arrival plus the
+capturing cell's setup).
 """
 from __future__ import annotations
 
@@ -29,6 +30,10 @@ GROUPS = {
     "in_to_reg": ("$ins", "[all_registers -data_pins]"),
     "reg_to_out": ("[all_registers -clock_pins]", "[all_outputs]"),
     "in_to_out": ("$ins", "[all_outputs]"),
+    # the worst path to any timing check: also the register-file macros' write
+    # pins (address, data, enable: synth/rfmodel.py), which are not data pins of
+    # registers and so end no path of the groups above
+    "any": (None, None),
 }
 
 
@@ -56,9 +61,9 @@ def _script(lib: libs.Lib, lib_path: Path, netlist: Path, top: str, period_ns: f
              "set ins [delete_from_list [all_inputs] [get_ports clk]]" if clocked else
              f"create_clock -name clk -period {period_ns}\nset ins [all_inputs]")
     checks = "\n".join(
-        f'puts "@@ {g}"\nreport_checks -path_delay max -from {a} -to {b} -digits 4 '
-        f'-fields {{input_pins}} -format full'
-        for g, (a, b) in groups.items() if clocked or g == "in_to_out")
+        f'puts "@@ {g}"\nreport_checks -path_delay max ' + (f'-from {a} -to {b} ' if a else '')
+        + '-digits 4 -fields {input_pins} -format full'
+        for g, (a, b) in groups.items() if clocked or g in ("in_to_out", "any"))
     extra = "".join(f"read_liberty {p}\n" for p in extra_libs)
     return f"""read_liberty {lib_path}
 {extra}read_verilog {netlist}
@@ -117,6 +122,36 @@ def paths(lib_name: str, netlist: Path, top: str, period_ns: float, clocked: boo
     res["worst_slack_ns"] = round(min(g["slack_ns"] for g in worst), 4) if worst else None
     res["period_ns"] = period_ns
     return res
+
+
+def block_slacks(netlist: Path, top_level: int = 1) -> list[dict]:
+    """The worst slack per block of a hierarchical netlist that paths() timed: every
+    endpoint's worst path (OpenSTA's end format, the same constraints, read from
+    the script paths() wrote), grouped by the endpoint's instance path, its first
+    ``top_level`` levels; endpoints of the top's own logic form the group "(top)".
+    Sorted worst first: where a unit inside the whole one misses the clock."""
+    tcl = netlist.with_suffix(".sta.tcl")
+    head = tcl.read_text().split('puts "@@')[0]
+    ends = netlist.with_suffix(".ends.tcl")
+    ends.write_text(head + "report_checks -path_delay max -group_count 1000000 -endpoint_count 1 "
+                    "-format end -digits 4\nexit\n")
+    r = subprocess.run([sta_bin(), "-no_splash", "-exit", str(ends)], capture_output=True, text=True,
+                       timeout=3600)
+    worst: dict[str, dict] = {}
+    for ln in r.stdout.splitlines():
+        m = re.match(r"^(\S+) \(\S+\)\s+[-\d.]+\s+[-\d.]+\s+([-\d.]+)", ln)
+        if not m:
+            continue
+        ep, slack = m.group(1).replace("\\", ""), float(m.group(2))
+        # a pin of a cell is <instance path>/<cell>/<pin>; a cell of the top's own
+        # logic (flattened: dots in its name) or a port has no instance path
+        parts = ep.split("/")
+        blk = "/".join(parts[:-2][:top_level]) if len(parts) > 2 else "(top)"
+        b = worst.setdefault(blk, {"block": blk, "worst_slack_ns": slack, "endpoint": ep, "endpoints": 0})
+        b["endpoints"] += 1
+        if slack < b["worst_slack_ns"]:
+            b["worst_slack_ns"], b["endpoint"] = slack, ep
+    return sorted(worst.values(), key=lambda b: b["worst_slack_ns"])
 
 
 def fo4_ns(lib_name: str, work: Path) -> float:

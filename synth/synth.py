@@ -353,6 +353,9 @@ techmap -map {rfmodel.map_verilog(OUT)} t:$mem_v2
         row["timing"] = t
         row["min_period_ns"] = t["min_period_ns"]
         row["fmax_mhz"] = t["fmax_mhz"]
+        if whole and not flatten:   # the blocks it keeps: where inside it a path misses
+            row["blocks"] = sta.block_slacks(netlist)
+    row["netlist"] = str(netlist.relative_to(ROOT))
     row["seconds"] = round(time.time() - t0, 1)
     return row
 

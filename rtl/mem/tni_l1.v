@@ -5,9 +5,9 @@
 
 // Read-only L1 cache, set associative, in order and non-blocking.
 //
-// A request looks up the tags as it arrives.  A miss allocates its way at once
-// (round-robin victim per set) and sends the line request to memory; a hit
-// just records its way.  Requests then leave in arrival order from a pending
+// A request looks up the tags as it arrives, and the outcome is registered
+// (stage W, a cycle): a miss allocates its way (round-robin victim per set) and
+// sends the line request to memory; a hit just records its way.  Requests then leave in arrival order from a pending
 // queue of PEND entries: a hit reads the data array, a miss waits for its fill,
 // writes it and forwards it.  Since fills are written in queue order, a hit
 // always finds the line that its lookup saw, also when that line's fill was
@@ -92,15 +92,31 @@ end else begin : g_norec
 end
 endgenerate
 
-// the tags: an array per way, indexed by the set, so that each lookup reads a
-// SETS-deep array (the read is most of the lookup's path).  A miss writes the
-// victim way: its address and the valid bit it sets do not wait for the
-// compare, only its enable does.  A tag sits in at most one valid way of its
-// set (a miss allocates only when no way holds it), so the hit way is the OR
-// of the matching ways' numbers.
-wire [WB-1:0] vict = victim[set];
-wire          fire = s_valid && s_ready;
-wire          alloc;                     // a miss takes the victim way
+// The tags: an array per way, indexed by the set, so that each lookup reads a
+// SETS-deep array.  The lookup's outcome (hit or the victim way it allocates)
+// is registered in stage W, and W writes the arrays (tags, valid bits, victim)
+// and the pending and line-request queues: no array write waits for a compare.
+// The lookup right behind a W that allocates in its set sees that allocation
+// forwarded (the new tag in that way, the next victim).  A tag sits in at most
+// one valid way of its set (a miss allocates only when no way holds it), so
+// the hit way is the OR of the matching ways' numbers.
+localparam SBW = SB > 0 ? SB : 1;
+reg               w_valid;
+reg               w_nofetch;   // a hit or a bypass: nothing to fetch
+reg               w_alloc;     // a miss: takes way w_way of set w_set for w_tag
+reg               w_count;     // a hit to count (not a bypass)
+reg [SBW-1:0]     w_set;
+reg [WB-1:0]      w_way;
+reg [QB-1:0]      w_rec;
+reg [USER_W-1:0]  w_user;
+reg [TW-1:0]      w_tag;
+wire              w_ready;
+wire              w_fire = w_valid && w_ready;
+wire              w_write = w_fire && w_alloc;
+
+wire          fw = w_valid && w_alloc && w_set == set;   // W allocates in this set
+wire [WB-1:0] w_next = (w_way == WAYS[WB-1:0] - 1'b1) ? {WB{1'b0}} : w_way + 1'b1;
+wire [WB-1:0] vict = fw ? w_next : victim[set];
 wire [WAYS-1:0] way_hit;
 reg  [WB-1:0] hit_way;
 integer       w;
@@ -109,9 +125,9 @@ generate
 for (gw = 0; gw < WAYS; gw = gw + 1) begin : g_way
     localparam [WB-1:0] WI = gw;
     reg [TW-1:0] tags [0:SETS-1];
-    assign way_hit[gw] = vld[{set, WI}] && tags[set] == tag;
+    assign way_hit[gw] = fw && w_way == WI ? w_tag == tag : vld[{set, WI}] && tags[set] == tag;
     always @(posedge clk)
-        if (alloc && vict == WI) tags[set] <= tag;
+        if (w_write && w_way == WI) tags[w_set] <= w_tag;
 end
 endgenerate
 wire hit = |way_hit;
@@ -121,36 +137,60 @@ always @* begin
         if (way_hit[w]) hit_way = hit_way | w[WB-1:0];
 end
 
-wire          pend_ready;
-wire [WB-1:0] way = hit ? hit_way : vict;
+// s_ready does not look at the address: a requester may then choose what to
+// send from s_ready without a combinational loop through the tag compare
+assign s_ready = !w_valid || w_ready;
 
-// line requests leave through a small FIFO, so that s_ready depends on state
-// only (the memory arbiter's ready depends on its valids)
+always @(posedge clk) begin
+    if (s_ready) begin
+        w_valid <= s_valid;
+        if (s_valid) begin
+            w_nofetch <= hit || s_bypass;
+            w_alloc   <= !hit && !s_bypass;
+            w_count   <= hit && !s_bypass;
+            w_set     <= set;
+            w_way     <= hit ? hit_way : vict;
+            w_rec     <= recsel;
+            w_user    <= s_user;
+            w_tag     <= tag;
+        end
+    end
+    if (rst) w_valid <= 1'b0;
+end
+
+// line requests leave through a small FIFO (the memory arbiter's ready depends
+// on its valids)
+wire pend_ready;
 wire mq_ready;
 /* verilator lint_off UNUSEDSIGNAL */
 wire [2:0] mq_count;
 /* verilator lint_on UNUSEDSIGNAL */
 reg  [$clog2(MSHR):0] misses_out;    // issued and not yet handed out
 wire miss_room = misses_out != MSHR[$clog2(MSHR):0];
-// s_ready does not look at the address (hit): a requester may then choose what
-// to send from s_ready without a combinational loop through the tag compare
-assign s_ready = pend_ready && mq_ready && miss_room;
+assign w_ready = pend_ready && (w_nofetch || (mq_ready && miss_room));
+wire [ADDR_W-LB-1:0] w_line;
+generate
+if (SB > 0) begin : g_line
+    assign w_line = {w_tag, w_set};
+end else begin : g_line1
+    assign w_line = w_tag;
+end
+endgenerate
 tni_fifo #(.WIDTH(ADDR_W), .DEPTH(4)) u_mreq (
     .clk(clk), .rst(rst),
-    .s_data({s_addr[ADDR_W-1:LB], {LB{1'b0}}}),
-    .s_valid(s_valid && !s_bypass && pend_ready && !hit && miss_room),
+    .s_data({w_line, {LB{1'b0}}}),
+    .s_valid(w_valid && w_alloc && pend_ready && miss_room),
     .s_ready(mq_ready),
     .m_data(mem_req_addr), .m_valid(mem_req_valid), .m_ready(mem_req_ready), .count(mq_count));
 
-assign alloc = fire && !s_bypass && !hit;
 integer k;
 always @(posedge clk) begin
-    if (fire && !s_bypass && hit)
+    if (w_fire && w_count)
         cnt_hits <= cnt_hits + 1'b1;
-    if (alloc) begin
+    if (w_write) begin
         cnt_misses <= cnt_misses + 1'b1;
-        vld[{set, vict}] <= 1'b1;
-        victim[set] <= (vict == WAYS[WB-1:0] - 1'b1) ? {WB{1'b0}} : vict + 1'b1;
+        vld[{w_set, w_way}] <= 1'b1;
+        victim[w_set] <= w_next;
     end
     if (rst) begin
         vld        <= {(1<<XB){1'b0}};
@@ -162,7 +202,7 @@ always @(posedge clk) begin
 end
 
 // ---- pending queue, in order ------------------------------------------
-wire [PW-1:0] q_in = {hit || s_bypass, set, way, recsel, s_user};
+wire [PW-1:0] q_in = {w_nofetch, w_set, w_way, w_rec, w_user};
 wire [PW-1:0] q_out;
 wire          q_valid;
 wire          q_ready;
@@ -172,7 +212,7 @@ wire [$clog2(PEND):0] q_count;
 
 tni_fifo #(.WIDTH(PW), .DEPTH(PEND), .STALL_SEED(STALL_SEED)) u_pend (
     .clk(clk), .rst(rst),
-    .s_data(q_in), .s_valid(fire), .s_ready(pend_ready),
+    .s_data(q_in), .s_valid(w_valid && (w_nofetch || (mq_ready && miss_room))), .s_ready(pend_ready),
     .m_data(q_out), .m_valid(q_valid), .m_ready(q_ready), .count(q_count));
 
 wire                         h_hit  = q_out[PW-1];
@@ -202,7 +242,7 @@ assign q_ready = out_valid && out_ready;
 always @(posedge clk) begin
     if (fill_pop)
         data[{h_set, h_way}] <= fill;
-    misses_out <= misses_out + {{$clog2(MSHR){1'b0}}, fire && !hit && !s_bypass}
+    misses_out <= misses_out + {{$clog2(MSHR){1'b0}}, w_write}
                              - {{$clog2(MSHR){1'b0}}, fill_pop};
     if (rst) misses_out <= 0;
 end
