@@ -260,7 +260,8 @@ def synth_one(unit: str, fmt: tuple[int, int], stages: int | None, flatten: bool
     lib = libs.get(lib_name)
     lib_path = libs.liberty(lib_name)
     top, extra = UNITS[unit]
-    extra = {**extra, **(params or {})}
+    more = dict(params or {})
+    extra = {**extra, **more}
     mods = rtl_closure(top)
     files = " ".join(str(p) for p in rtl_sources(*mods))
     whole = unit in WHOLE
@@ -279,14 +280,14 @@ def synth_one(unit: str, fmt: tuple[int, int], stages: int | None, flatten: bool
         src = next(p for p in rtl_sources(*mods) if p.stem == top)
         text = set_defaults(src.read_text(), params, src.name)
         OUT.mkdir(parents=True, exist_ok=True)
-        named = "".join(f"-{k.lower()}{v}" for k, v in (params or {}).items())
+        named = "".join(f"-{k.lower()}{v}" for k, v in more.items())
         copy = OUT / f"{unit}-{fmt[0]}-{fmt[1]}{named}.{top}.v"
         copy.write_text(text)
         files = " ".join(str(copy if p.stem == top else p) for p in rtl_sources(*mods))
         chparam = ""        # the copy has them
     read = f"read_verilog -I{ROOT / 'rtl' / 'include'} {files}\n{chparam}"
     st_tag = "" if whole or unit in CORES or stages is None else f"-s{stages}"
-    st_tag += "".join(f"-{k.lower()}{v}" for k, v in (params or {}).items())
+    st_tag += "".join(f"-{k.lower()}{v}" for k, v in more.items())
     tag = f"{unit}-{fmt[0]}-{fmt[1]}{st_tag}{'-flat' if flatten else ''}{flow_tag()}-{lib_name}-{clock_mhz:g}"
     OUT.mkdir(parents=True, exist_ok=True)
     if whole:
@@ -329,7 +330,7 @@ techmap -map {rfmodel.map_verilog(OUT)} t:$mem_v2
             ff_area += int(n) * libs.cell_area(lib_path, cell)
     abc_delay = re.findall(r"Delay =\s+([\d.]+) ps", (OUT / f"{tag}.log").read_text())
     row = {"unit": unit, "format": f"{fmt[0]}/{fmt[1]}",
-           "stages": None if whole or unit in CORES else stages, "params": params or {},
+           "stages": None if whole or unit in CORES else stages, "params": more,
            "flatten": flatten, "adders": ADDERS, "lib": lib_name, "clock_mhz": clock_mhz,
            "area_um2": round(area, 1), "logic_um2": round(area - ff_area, 1),
            "ff_um2": round(ff_area, 1),
@@ -344,7 +345,7 @@ techmap -map {rfmodel.map_verilog(OUT)} t:$mem_v2
         rfmodel.check_shapes((OUT / f"{tag}.mem.txt").read_text())
         shapes = rfmodel.rename_cells(netlist)
         if run_sta:
-            rf_lib, rf_rows = rfmodel.liberty(lib_name, clock_mhz, shapes, OUT)
+            rf_lib, rf_rows = rfmodel.liberty(lib_name, clock_mhz, shapes, OUT, name=tag)
             extra_libs = (rf_lib,)
             row["register_files"] = rf_rows
     if run_sta:
