@@ -10,20 +10,21 @@ model.  Prints and writes:
   * MRPS at 500 MHz and the two/single ratio;
   * TRV passes per ray by state, triangle tests per ray, L1 hit rates, DRAM bytes
     per ray, simulated cycles per wall second;
-  * NAND2-equivalent gates (yosys) of one TRV and of the whole T&I unit: logic
-    (with flip-flops at 4.5 NAND2 each) and storage bits separately, and the
-    two/single ratio;
+  * NAND2-equivalent gates of one TRV and of the whole T&I unit on Nangate45
+    (cell area / NAND2_X1, flip-flops included), storage bits separately, their
+    Fmax, and the two/single ratio;
   * sim_build/bench/table1.json, table1.md and table1.png (bar chart).
 
     python bench/table1.py [--scenes forest,car] [--kinds primary,shadow]
-                           [--res 1280x720] [--jobs 2] [--no-synth] [--trace]
-                           [--synth-only] [--report-only]
+                           [--res 1280x720] [--jobs 2] [--no-synth] [--quick-gates]
+                           [--trace] [--synth-only] [--report-only]
 
 Simulations run --jobs at a time (one core each); 10 minutes on 2 cores here.
-Gate counts come from synth/synth.py (about 6 minutes the first time; kept in
-sim_build/synth/whole.json and reused while the RTL and the synth script are
-unchanged).  --synth-only runs only those, --report-only rebuilds the outputs
-from the last run.
+Gate counts are those of `make timing`'s runs of the whole units (synth/synth.py
+on Nangate45 at 500 MHz, the timing-closed netlists; kept in sim_build/synth/runs
+while their inputs are unchanged; when missing, about 40 minutes per T&I unit and
+14 per TRV here), or of the area-only quick mapping (--quick-gates, minutes).
+--synth-only runs only those, --report-only rebuilds the outputs from the last run.
 """
 from __future__ import annotations
 
@@ -51,7 +52,6 @@ from tb.tni.host import RtlConfig  # noqa: E402
 from tb.tni.main import rtl_section  # noqa: E402
 
 OUT = ROOT / "sim_build" / "bench"
-SYNTH_JSON = ROOT / "sim_build" / "synth" / "whole.json"
 SYNTH_UNITS = ["tni_trv_two", "tni_trv_single", "tni_top_two", "tni_top_single"]
 ARCHS = ["two", "single"]
 # the paper's Table 1 (HD primary rays, 500 MHz): single pipeline, two-AABB
@@ -99,27 +99,30 @@ def run_job(scene_name: str, kind: str, arch: str, res, trace: bool, workers: in
     return sec
 
 
-def synth_rows(skip: bool) -> dict | None:
-    """Gate counts of the whole units, reused while the RTL and synth script are
-    unchanged (the report records a hash of them)."""
-    h = hashlib.sha1()
-    for p in sorted((ROOT / "rtl").rglob("*.v*")) + sorted((ROOT / "synth").glob("*.py")):
-        h.update(p.read_bytes())
-    digest = h.hexdigest()[:16]
-    if SYNTH_JSON.exists():
-        rep = json.loads(SYNTH_JSON.read_text())
-        if rep.get("rtl_hash") == digest:
-            return rep
-    if skip:
-        return None
-    print(f"synthesising {', '.join(SYNTH_UNITS)} with yosys (sim_build/synth/whole.json)",
-          flush=True)
-    subprocess.run([sys.executable, str(ROOT / "synth" / "synth.py"), "--units", ",".join(SYNTH_UNITS),
-                    "--formats", "8/23", "--no-sta", "--out", str(SYNTH_JSON)], check=True)
-    rep = json.loads(SYNTH_JSON.read_text())
-    rep["rtl_hash"] = digest
-    SYNTH_JSON.write_text(json.dumps(rep, indent=2) + "\n")
-    return rep
+def synth_rows(skip: bool, quick: bool = False) -> dict | None:
+    """Gate counts of the whole units on the default library at the flow's clock:
+    the runs of `make timing` (the timing-closed netlists; synth.synth_cached keeps
+    them while their inputs are unchanged), or with quick the area-only quick
+    mapping.  skip: only runs already kept (None if one is missing)."""
+    sys.path.insert(0, str(ROOT / "synth"))
+    import libs
+    import synth
+    lib = libs.DEFAULT
+    rows = []
+    for u in SYNTH_UNITS:
+        args = (u, (8, 23), None, False, lib, synth.CLOCK_MHZ, not quick, None)
+        if not (synth.OUT / "runs" / f"{u}-{synth.run_digest(*args)}.json").exists():
+            if skip:
+                return None
+            print(f"synthesising {u} on {lib} ({'quick, area only' if quick else 'timed'}; "
+                  f"{'minutes' if quick else 'about 40 minutes for a T&I unit, 14 for a TRV'})",
+                  flush=True)
+        rows.append(synth.synth_cached(*args[:7]))
+    lib_path = libs.liberty(lib)
+    return {"lib": lib, "corner": libs.get(lib).corner, "clock_mhz": synth.CLOCK_MHZ, "timed": not quick,
+            "nand2_um2": libs.cell_area(lib_path, libs.get(lib).nand2),
+            "yosys": subprocess.run([synth.yosys_bin(), "-V"], capture_output=True, text=True).stdout.strip(),
+            "rows": rows}
 
 
 def gates_table(rep: dict | None) -> dict | None:
@@ -132,14 +135,14 @@ def gates_table(rep: dict | None) -> dict | None:
         top = by[f"tni_top_{arch}"]
         out[arch] = {k: {"logic_nand2": r["logic_nand2"], "flip_flops": r["flip_flops"],
                          "logic_ff_nand2": r["nand2_eq"], "area_um2": r["area_um2"],
-                         "storage_bits": r["storage_bits"], "storage_sram_um2": r["storage_sram_um2"]}
+                         "storage_bits": r["storage_bits"], "storage_sram_um2": r["storage_sram_um2"],
+                         "min_period_ns": r.get("min_period_ns"), "fmax_mhz": r.get("fmax_mhz")}
                      for k, r in (("trv", trv), ("tni", top))}
     out["ratio_two_over_single"] = {
         k: {m: out["two"][k][m] / out["single"][k][m] for m in ("logic_ff_nand2", "storage_bits")}
         for k in ("trv", "tni")}
-    out["lib"] = rep.get("lib")
-    out["nand2_um2"] = rep.get("nand2_um2")
-    out["yosys"] = rep.get("yosys")
+    for k in ("lib", "corner", "clock_mhz", "timed", "nand2_um2", "yosys"):
+        out[k] = rep.get(k)
     return out
 
 
@@ -176,6 +179,10 @@ def markdown(rows: list, gates: dict | None) -> str:
             lines.append(f"| {name}: storage bits | {g['single'][k]['storage_bits']:,} | "
                          f"{g['two'][k]['storage_bits']:,} | "
                          f"{g['ratio_two_over_single'][k]['storage_bits']:.2f} | - | - | - |")
+        if g.get("timed"):
+            for k, name in (("trv", "one TRV"), ("tni", "whole T&I")):
+                lines.append(f"| {name}: Fmax MHz (OpenSTA) | {g['single'][k]['fmax_mhz']:.0f} | "
+                             f"{g['two'][k]['fmax_mhz']:.0f} | - | 500 | 500 | - |")
     lines.append("")
     lines.append("| scene | rays | ARCH | passes/ray TRV | LCHD | RCHD | POST | of which backtrack "
                  "| tri tests/ray | node L1 | tri L1 | DRAM B/ray | utilisation | sim cycles/s | "
@@ -240,15 +247,17 @@ def main():
     ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1),
                     help="simulations at a time")
     ap.add_argument("--trace", action="store_true", help="also check every step trace (slow)")
-    ap.add_argument("--no-synth", action="store_true", help="skip the gate counts unless cached")
+    ap.add_argument("--no-synth", action="store_true", help="skip the gate counts unless kept")
+    ap.add_argument("--quick-gates", action="store_true",
+                    help="gate counts from the area-only quick mapping instead of the timed runs")
     ap.add_argument("--synth-only", action="store_true", help="only the gate counts")
     ap.add_argument("--report-only", action="store_true",
                     help="no simulation: rebuild table, chart and json from the last table1.json "
                          "and the cached gate counts")
     a = ap.parse_args()
     if a.synth_only:
-        synth_rows(False)
-        print(f"gate counts in {SYNTH_JSON}")
+        gates = gates_table(synth_rows(False, a.quick_gates))
+        print(json.dumps({k: gates[k] for k in ARCHS}, indent=1))
         return 0
     res = parse_res(a.res)
     for k in a.kinds.split(","):
@@ -289,7 +298,7 @@ def main():
 
 
 def report(rows: list, a, meta: dict, t0: float) -> int:
-    gates = gates_table(synth_rows(a.no_synth or a.report_only))
+    gates = gates_table(synth_rows(a.no_synth or a.report_only, a.quick_gates))
     md = markdown(rows, gates)
     print()
     print(md)
