@@ -33,6 +33,7 @@ import hashlib
 import json
 import os
 import platform
+import re
 import subprocess
 import sys
 import time
@@ -52,7 +53,8 @@ from tb.tni.host import RtlConfig  # noqa: E402
 from tb.tni.main import rtl_section  # noqa: E402
 
 OUT = ROOT / "sim_build" / "bench"
-SYNTH_UNITS = ["tni_trv_two", "tni_trv_single", "tni_top_two", "tni_top_single"]
+# the T&I units; a TRV is read from them (trv_of_top)
+SYNTH_UNITS = ["tni_top_two", "tni_top_single"]
 ARCHS = ["two", "single"]
 # the paper's Table 1 (HD primary rays, 500 MHz): single pipeline, two-AABB
 PAPER = {"forest": {"single": 18.57, "two": 54.41}, "car": {"single": 18.02, "two": 51.83},
@@ -125,14 +127,62 @@ def synth_rows(skip: bool, quick: bool = False) -> dict | None:
             "rows": rows}
 
 
+def trv_of_top(top: dict) -> dict:
+    """One TRV as it sits in a T&I unit's hierarchical netlist: its module and the
+    modules below it (the box test), from the run's stat and memory dump."""
+    sys.path.insert(0, str(ROOT / "synth"))
+    import libs
+    import synth
+    stem = ROOT / top["netlist"].removesuffix(".netlist.v")
+    stat = Path(f"{stem}.stat.txt").read_text()
+    lib_path = libs.liberty(top["lib"])
+    area, ffs, cur = {}, {}, None
+    hier = []
+    in_hier = False
+    for ln in stat.splitlines():
+        m = re.match(r"^=== (.+) ===$", ln)
+        if m:
+            cur = m.group(1).lstrip("\\")
+            in_hier = cur == "design hierarchy"
+            continue
+        if in_hier:
+            m = re.match(r"^(\s+)(\S+)\s+(\d+)$", ln)
+            if m and not m.group(2)[0].isupper():
+                hier.append((len(m.group(1)), m.group(2).lstrip("\\"), int(m.group(3))))
+            continue
+        m = re.match(r"^\s+Chip area for module '\\?(.+)': ([\d.]+)", ln)
+        if m:
+            area[m.group(1)] = float(m.group(2))
+        m = re.match(r"^\s+(\S+)\s+(\d+)$", ln)
+        if m and cur and libs.has_cell(lib_path, m.group(1)) and libs.is_sequential(lib_path, m.group(1)):
+            ffs[cur] = ffs.get(cur, 0) + int(m.group(2))
+    i = next(k for k, (_, n, _) in enumerate(hier) if n.endswith("tni_trv"))
+    depth, name, _ = hier[i]
+    mods = [(name, 1)]
+    for d, n, c in hier[i + 1:]:
+        if d <= depth:
+            break
+        mods.append((n, c))     # the hierarchy lists instances per parent: the TRV's children
+    a = sum(area[n] * c for n, c in mods)
+    nand2 = libs.cell_area(lib_path, libs.get(top["lib"]).nand2)
+    bits = synth.memory_bits(Path(f"{stem}.mem.txt").read_text(), name)
+    lib = libs.get(top["lib"])
+    return {"nand2_eq": round(a / nand2, 1), "area_um2": round(a, 1),
+            "flip_flops": sum(ffs.get(n, 0) * c for n, c in mods),
+            "logic_nand2": None, "storage_bits": bits,
+            "storage_sram_um2": round(bits * lib.bitcell_um2 * (1 + lib.sram_overhead), 1),
+            "min_period_ns": None, "fmax_mhz": None}
+
+
 def gates_table(rep: dict | None) -> dict | None:
     if rep is None:
         return None
     by = {r["unit"]: r for r in rep["rows"]}
     out = {}
     for arch in ARCHS:
-        trv = by[f"tni_trv_{arch}"]
         top = by[f"tni_top_{arch}"]
+        # one TRV: its own run, or as it sits in the T&I unit's netlist
+        trv = by.get(f"tni_trv_{arch}") or trv_of_top(top)
         out[arch] = {k: {"logic_nand2": r["logic_nand2"], "flip_flops": r["flip_flops"],
                          "logic_ff_nand2": r["nand2_eq"], "area_um2": r["area_um2"],
                          "storage_bits": r["storage_bits"], "storage_sram_um2": r["storage_sram_um2"],
@@ -180,9 +230,9 @@ def markdown(rows: list, gates: dict | None) -> str:
                          f"{g['two'][k]['storage_bits']:,} | "
                          f"{g['ratio_two_over_single'][k]['storage_bits']:.2f} | - | - | - |")
         if g.get("timed"):
-            for k, name in (("trv", "one TRV"), ("tni", "whole T&I")):
-                lines.append(f"| {name}: Fmax MHz (OpenSTA) | {g['single'][k]['fmax_mhz']:.0f} | "
-                             f"{g['two'][k]['fmax_mhz']:.0f} | - | 500 | 500 | - |")
+            f = {a: g[a]["tni"]["fmax_mhz"] for a in ARCHS}
+            lines.append(f"| whole T&I: Fmax MHz (OpenSTA, {g.get('lib')}) | {f['single']:.0f} | "
+                         f"{f['two']:.0f} | - | 500 | 500 | - |")
     lines.append("")
     lines.append("| scene | rays | ARCH | passes/ray TRV | LCHD | RCHD | POST | of which backtrack "
                  "| tri tests/ray | node L1 | tri L1 | DRAM B/ray | utilisation | sim cycles/s | "
