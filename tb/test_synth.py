@@ -93,11 +93,13 @@ def test_kept_modules_stay_after_flattening(tmp_path):
 @needs_lib
 @pytest.mark.skipif(not shutil.which("yosys"), reason="yosys not available")
 def test_whole_trv_storage_and_logic(monkeypatch, tmp_path):
-    # a 4-slot build (the default's 128 slots take a quarter of an hour to map)
+    # a 4-slot build with a 2-stage box test (the default's 128 slots take a quarter
+    # of an hour to map; the storage does not depend on the box test's depth)
     monkeypatch.setattr(synth, "OUT", tmp_path)
     monkeypatch.setitem(synth.UNITS, "trv_single_s4", ("tni_trv", {"ARCH": 1, "SLOTS": 4}))
     monkeypatch.setattr(synth, "WHOLE", synth.WHOLE | {"trv_single_s4"})
-    r = synth.synth_one("trv_single_s4", (5, 10), None, False, run_sta=False)
+    r = synth.synth_one("trv_single_s4", (5, 10), None, False, run_sta=False, params={"BOX_STAGES": 2})
+    assert r["params"] == {"BOX_STAGES": 2} and (tmp_path / "trv_single_s4-5-10-box_stages2.tni_trv.v").exists()
     assert r["storage_bits"] == trv1_storage_bits(5, 10, 4, 8)
     assert r["logic_nand2"] > 10000 and r["flip_flops"] > 0
     # flip-flops are the library's: at least one DFF_X1 each, and inside the area
