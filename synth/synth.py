@@ -356,7 +356,7 @@ techmap -map {rfmodel.map_verilog(OUT)} t:$mem_v2
         row["fmax_mhz"] = t["fmax_mhz"]
         if whole and not flatten:   # the blocks it keeps: where inside it a path misses
             row["blocks"] = sta.block_slacks(netlist)
-    row["netlist"] = str(netlist.relative_to(ROOT))
+    row["netlist"] = str(netlist.relative_to(ROOT) if netlist.is_relative_to(ROOT) else netlist)
     row["seconds"] = round(time.time() - t0, 1)
     return row
 
