@@ -7,12 +7,13 @@
 //
 // A request looks up the tags as it arrives, and the outcome is registered
 // (stage W, a cycle): a miss allocates its way (round-robin victim per set) and
-// sends the line request to memory; a hit just records its way.  Requests then leave in arrival order from a pending
-// queue of PEND entries: a hit reads the data array, a miss waits for its fill,
-// writes it and forwards it.  Since fills are written in queue order, a hit
-// always finds the line that its lookup saw, also when that line's fill was
-// still on its way (hit under miss) or when a later miss has reused the way.
-// Misses to a line already allocated are hits, so a line is fetched once.
+// sends the line request to memory; a hit just records its way.  Requests then
+// leave in arrival order from a pending queue of PEND entries: a hit reads the
+// data array, a miss waits for its fill, writes it and forwards it.  Since
+// fills are written in queue order, a hit always finds the line that its lookup
+// saw, also when that line's fill was still on its way (hit under miss) or when
+// a later miss has reused the way.  Misses to a line already allocated are
+// hits, so a line is fetched once.
 //
 // At most MSHR misses are outstanding, and their fills wait in a FIFO of MSHR
 // lines, so the cache always takes a memory response at once: responses on the
