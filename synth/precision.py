@@ -43,6 +43,7 @@ sys.path.insert(0, str(ROOT / "synth"))
 import libs  # noqa: E402
 import sta  # noqa: E402
 import synth  # noqa: E402
+import timing  # noqa: E402
 
 OUT = ROOT / "sim_build" / "precision"
 UNITS = ["tni_ray_aabb2", "tni_ist_dp_mt", "tni_ist_dp_wt"]
@@ -155,12 +156,7 @@ def main():
     ap.add_argument("--no-top", action="store_true", help="skip the T&I unit")
     ap.add_argument("--time-top", action="store_true", help="time the T&I unit (full flow, slow)")
     ap.add_argument("--out", default=str(OUT))
-    synth.add_flow_args(ap)
-    a = ap.parse_args()
-    synth.set_flow(a)
-    lib = libs.get(a.lib)
-    libs.liberty(a.lib)
-    sta.sta_bin()
+    a, lib = timing.parse_timed(ap)
     units = [u for u in a.units.split(",") if u]
     for u in units:
         if u not in synth.UNITS or synth.default_stages(u) is None:

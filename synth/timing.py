@@ -76,6 +76,18 @@ def summary_md(rep: dict) -> str:
     return "\n".join(lines)
 
 
+def parse_timed(ap: argparse.ArgumentParser):
+    """The flow's arguments added to ``ap`` and parsed; the flow set from them, the
+    library and OpenSTA checked: (arguments, the library's Lib)."""
+    synth.add_flow_args(ap)
+    a = ap.parse_args()
+    synth.set_flow(a)
+    lib = libs.get(a.lib)
+    libs.liberty(a.lib)
+    sta.sta_bin()
+    return a, lib
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--lib", default=libs.DEFAULT, help=f"one of {', '.join(libs.LIBS)}")
@@ -88,12 +100,7 @@ def main():
     ap.add_argument("--out", default=str(OUT))
     ap.add_argument("--fresh", action="store_true",
                     help="map and time every unit again, also where a run with the same inputs is kept")
-    synth.add_flow_args(ap)
-    a = ap.parse_args()
-    synth.set_flow(a)
-    lib = libs.get(a.lib)
-    libs.liberty(a.lib)
-    sta.sta_bin()
+    a, lib = parse_timed(ap)
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     fo4 = sta.fo4_ns(a.lib, out)
