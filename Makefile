@@ -34,7 +34,7 @@ help:
 	@echo "make lint  verilator --lint-only -Wall over rtl/"
 	@echo "make synth [LIB=nangate45|sky130hd] [SYNTH_FORMATS=8/23,5/10] [STAGES=n] [CLOCK_MHZ=500]"
 	@echo "           area (um2, NAND2-eq), flip-flops, storage bits and critical paths -> sim_build/synth/report.json"
-	@echo "make timing [LIB=...] [CLOCK_MHZ=500,...]  OpenSTA on every pipelined unit and core -> sim_build/timing/"
+	@echo "make timing [LIB=...] [CLOCK_MHZ=500,...] [JOBS=nproc]  OpenSTA on every pipelined unit and core -> sim_build/timing/"
 	@echo "make precision [LIB=...] [CLOCK_MHZ=500]  per FP format (8/23, 8/15, 5/10): the stages the box unit"
 	@echo "           and the ISTs need for the clock, their area, path and latency, the T&I unit at them -> sim_build/precision/"
 	@echo "make layout  regenerate rtl/include/tni_layout.vh, tni_bus*.vh and docs/layout.md from model/layout.py, model/buses.py"
@@ -78,15 +78,16 @@ SYNTH_FORMATS ?= 8/23,5/10
 STAGES ?=
 LIB ?= nangate45
 CLOCK_MHZ ?= 500
+JOBS ?= $(shell nproc)
 synth: setup
 	$(PY) synth/synth.py --lib $(LIB) --formats $(SYNTH_FORMATS) $(if $(STAGES),--stages $(STAGES)) \
 	  --clock-mhz $(CLOCK_MHZ)
 
 timing: setup
-	$(PY) synth/timing.py --lib $(LIB) --clock-mhz $(CLOCK_MHZ)
+	$(PY) synth/timing.py --lib $(LIB) --clock-mhz $(CLOCK_MHZ) --jobs $(JOBS)
 
 precision: setup
-	$(PY) synth/precision.py --lib $(LIB) --clock-mhz $(CLOCK_MHZ)
+	$(PY) synth/precision.py --lib $(LIB) --clock-mhz $(CLOCK_MHZ) --jobs $(JOBS)
 
 layout: setup
 	$(PY) -m model layout

@@ -27,7 +27,10 @@ Writes sim_build/timing/report.json and report.md and prints a summary.
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
+import functools
 import json
+import multiprocessing
 import sys
 import time
 from pathlib import Path
@@ -77,15 +80,47 @@ def summary_md(rep: dict) -> str:
 
 
 def parse_timed(ap: argparse.ArgumentParser):
-    """The flow's arguments added to ``ap`` and parsed; the flow set from them, the
-    library and OpenSTA checked: (arguments, the library's Lib)."""
+    """The flow's arguments added to ``ap`` (and --jobs) and parsed; the flow set
+    from them, the library and OpenSTA checked: (arguments, the library's Lib)."""
     synth.add_flow_args(ap)
+    ap.add_argument("--jobs", type=int, default=1,
+                    help="runs side by side (each yosys and OpenSTA run uses one core)")
     a = ap.parse_args()
+    if a.jobs < 1:
+        raise SystemExit(f"{ap.prog}: --jobs {a.jobs} is not a positive count")
     synth.set_flow(a)
     lib = libs.get(a.lib)
     libs.liberty(a.lib)
     sta.sta_bin()
     return a, lib
+
+
+def parallel(fn, items: list, jobs: int):
+    """fn(item) for every item, ``jobs`` of them side by side in worker processes
+    (forked: they inherit the flow's settings); yields (index, result) as each
+    finishes.  With one job, in this process, in order."""
+    if jobs == 1:
+        for i, it in enumerate(items):
+            yield i, fn(it)
+        return
+    ctx = multiprocessing.get_context("fork")
+    with concurrent.futures.ProcessPoolExecutor(jobs, mp_context=ctx) as ex:
+        futs = {ex.submit(fn, it): i for i, it in enumerate(items)}
+        for f in concurrent.futures.as_completed(futs):
+            yield futs[f], f.result()
+
+
+# the longest runs first, so that side-by-side jobs end together: the T&I unit,
+# then the other whole units, then the rest (minutes)
+def cost_rank(unit: str) -> int:
+    return 0 if unit.startswith("tni_top") else 1 if unit.startswith("tni_trv") else \
+        2 if unit in synth.WHOLE or unit.startswith("tni_ist") or "_tri_" in unit else 3
+
+
+def timed_run(job, lib_name: str, fresh: bool) -> dict:
+    u, fs, st, mhz = job
+    fmt = tuple(int(v) for v in fs.split("/"))
+    return synth.synth_cached(u, fmt, st, u not in synth.WHOLE, lib_name, mhz, True, fresh=fresh)
 
 
 def main():
@@ -110,25 +145,27 @@ def main():
         if u not in synth.UNITS:
             raise SystemExit(f"timing: unknown unit {u!r} (known: {', '.join(UNITS + CORES + WHOLE)})")
     stages = [int(s) for s in a.stages.split(",") if s] or [None]
-    jobs = [(u, f, st) for st in stages for u in units for f in a.formats.split(",")
+    jobs = [(u, f, st, mhz) for mhz in clocks for st in stages for u in units for f in a.formats.split(",")
             if st is None or (u not in synth.CORES and u not in synth.WHOLE)]
-    print(f"{a.lib}: {lib.corner}; FO4 {fo4 * 1e3:.1f} ps; {len(jobs) * len(clocks)} runs")
-    print(f"{'unit':<15} {'format':>6} {'stages':>6} {'MHz':>5} {'slack ns':>9} {'path ns':>8} "
+    print(f"{a.lib}: {lib.corner}; FO4 {fo4 * 1e3:.1f} ps; {len(jobs)} runs, {a.jobs} side by side")
+    print(f"{'':>7} {'unit':<15} {'format':>6} {'stages':>6} {'MHz':>5} {'slack ns':>9} {'path ns':>8} "
           f"{'FO4':>5} {'Fmax':>6}  worst path")
-    rows = []
+    rows: list = [None] * len(jobs)
     t0 = time.time()
-    for mhz in clocks:
-        for u, fs, st in jobs:
-            fmt = tuple(int(v) for v in fs.split("/"))
-            r = synth.synth_cached(u, fmt, st, u not in synth.WHOLE, a.lib, mhz, True, fresh=a.fresh)
-            rows.append(r)
-            t = r["timing"]
-            g, worst = sta.worst_group(t)
-            print(f"{u:<15} {r['format']:>6} {str(r['stages'] or '-'):>6} {mhz:>5.0f} "
-                  f"{t['worst_slack_ns']:>+9.3f} {t['min_period_ns']:>8.3f} "
-                  f"{t['min_period_ns'] / fo4:>5.0f} {t['fmax_mhz']:>6.0f}  {g}: {where(worst)}"
-                  + (f" (kept from {r.get('measured', 'an earlier run')})" if r["reused"] else ""),
-                  flush=True)
+    order = sorted(range(len(jobs)), key=lambda i: (cost_rank(jobs[i][0]), i))
+    done = 0
+    for k, r in parallel(functools.partial(timed_run, lib_name=a.lib, fresh=a.fresh),
+                         [jobs[i] for i in order], a.jobs):
+        rows[order[k]] = r
+        done += 1
+        t = r["timing"]
+        g, worst = sta.worst_group(t)
+        print(f"{done:>3}/{len(jobs):<3} {r['unit']:<15} {r['format']:>6} {str(r['stages'] or '-'):>6} "
+              f"{r['clock_mhz']:>5.0f} {t['worst_slack_ns']:>+9.3f} {t['min_period_ns']:>8.3f} "
+              f"{t['min_period_ns'] / fo4:>5.0f} {t['fmax_mhz']:>6.0f}  {g}: {where(worst)}"
+              + (f" (kept from {r.get('measured', 'an earlier run')})" if r["reused"]
+                 else f" ({r['seconds']:.0f} s; {time.time() - t0:.0f} s so far)"),
+              flush=True)
     rep = {"lib": a.lib, "corner": lib.corner, "fo4_ns": fo4, "clock_mhz": clocks,
            "abc_script": synth.ABC_SCRIPT, "abc_margin": synth.ABC_MARGIN,
            "adders": synth.ADDERS,

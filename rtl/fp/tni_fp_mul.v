@@ -9,7 +9,7 @@
 module tni_fp_mul #(
     parameter EXP_W  = 8,   // exponent bits
     parameter MAN_W  = 23,  // fraction bits
-    parameter STAGES = 1    // pipeline register stages
+    parameter STAGES = 2    // pipeline register stages (2: 500 MHz on Nangate45, make timing)
 ) (
     input  wire                 clk,
     input  wire                 rst,

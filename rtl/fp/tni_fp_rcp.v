@@ -8,7 +8,7 @@
 module tni_fp_rcp #(
     parameter EXP_W  = 8,   // exponent bits
     parameter MAN_W  = 23,  // fraction bits
-    parameter STAGES = 1    // pipeline register stages
+    parameter STAGES = 9    // pipeline register stages (9: 500 MHz on Nangate45, make timing)
 ) (
     input  wire                 clk,
     input  wire                 rst,
