@@ -31,6 +31,7 @@ so an interrupted sweep resumes.  Writes OUT/results.json and OUT/table.md
 from __future__ import annotations
 
 import argparse
+import functools
 import hashlib
 import json
 import math
@@ -147,6 +148,38 @@ def table_md(rep: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def search_unit(pair, lib_name: str, clock_mhz: float, t0: float) -> dict:
+    """The search of one unit at one format (search()), every probe printed as it
+    ends: the table's row."""
+    unit, fmt = pair
+    done: dict = {}
+
+    def probe(stages):
+        if stages not in done:
+            r = synth.synth_cached(unit, fmt, stages, True, lib_name, clock_mhz, True)
+            done[stages] = summary(r)
+            print(f"  {unit} {fmt[0]}/{fmt[1]} at {stages} stages: {r['min_period_ns']:.3f} ns, "
+                  f"slack {r['timing']['worst_slack_ns']:+.3f} "
+                  + ("(kept)" if r["reused"] else f"({r['seconds']:.0f} s; {time.time() - t0:.0f} s so far)"),
+                  flush=True)
+        return done[stages]
+
+    best, seen = search(lambda s: probe(s)["worst_slack_ns"] >= 0, guess(unit, fmt))
+    b = probe(best) if best else None
+    less = probe(best - 1) if best and (best - 1) in seen else None
+    print(f"{unit:<15} {fmt[0]}/{fmt[1]:<3} " + (
+        f"{best} stages: {b['min_period_ns']:.3f} ns, {b['flip_flops']:,} FFs, "
+        f"{b['area_um2']:,.0f} um2" if b else "does not meet the clock up to the cap"), flush=True)
+    return {"unit": unit, "format": f"{fmt[0]}/{fmt[1]}", "best": b, "one_less": less,
+            "probes": [probe(s) for s in sorted(seen)]}
+
+
+def top_run(job, lib_name: str, clock_mhz: float, timed: bool) -> dict:
+    """The T&I unit at one format and the depths found for it."""
+    fmt, params = job
+    return summary(synth.synth_cached(TOP_UNIT, fmt, None, False, lib_name, clock_mhz, timed, params))
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--lib", default=libs.DEFAULT, help=f"one of {', '.join(libs.LIBS)}")
@@ -175,41 +208,26 @@ def main():
     fo4 = sta.fo4_ns(a.lib, out)
     t0 = time.time()
 
-    done: dict = {}
-
-    def probe(unit, fmt, stages):
-        key = (unit, fmt, stages)
-        if key not in done:
-            print(f"  {unit} {fmt[0]}/{fmt[1]} at {stages} stages ... ", end="", flush=True)
-            r = synth.synth_cached(unit, fmt, stages, True, a.lib, a.clock_mhz, True)
-            done[key] = summary(r)
-            print(f"{r['min_period_ns']:.3f} ns, slack {r['timing']['worst_slack_ns']:+.3f} "
-                  + ("(kept)" if r["reused"] else f"({r['seconds']:.0f} s; {time.time() - t0:.0f} s so far)"),
-                  flush=True)
-        return done[key]
-
-    print(f"{a.lib}: {lib.corner}; {a.clock_mhz:g} MHz; {len(units)} units x {len(fmts)} formats")
-    rows = []
-    for fmt in fmts:
-        for u in units:
-            best, seen = search(lambda s: probe(u, fmt, s)["worst_slack_ns"] >= 0, guess(u, fmt))
-            probes = [probe(u, fmt, s) for s in sorted(seen)]
-            b = probe(u, fmt, best) if best else None
-            less = probe(u, fmt, best - 1) if best and (best - 1) in seen else None
-            rows.append({"unit": u, "format": f"{fmt[0]}/{fmt[1]}", "best": b, "one_less": less,
-                         "probes": probes})
-            print(f"{u:<15} {fmt[0]}/{fmt[1]:<3} " + (
-                f"{best} stages: {b['min_period_ns']:.3f} ns, {b['flip_flops']:,} FFs, "
-                f"{b['area_um2']:,.0f} um2" if b else "does not meet the clock up to the cap"), flush=True)
-    tops = []
+    print(f"{a.lib}: {lib.corner}; {a.clock_mhz:g} MHz; {len(units)} units x {len(fmts)} formats, "
+          f"{a.jobs} side by side")
+    pairs = [(u, fmt) for fmt in fmts for u in units]
+    rows: list = [None] * len(pairs)
+    for i, row in timing.parallel(functools.partial(search_unit, lib_name=a.lib, clock_mhz=a.clock_mhz, t0=t0),
+                                  pairs, a.jobs):
+        rows[i] = row
+    tops: list = []
     if not a.no_top:
+        todo = []
         for fmt in fmts:
             params = {TOP_PARAM[r["unit"]]: r["best"]["stages"] for r in rows
                       if r["format"] == f"{fmt[0]}/{fmt[1]}" and r["best"] and r["unit"] in TOP_PARAM}
             print(f"  {TOP_UNIT} {fmt[0]}/{fmt[1]} {params} ...", flush=True)
-            t = summary(synth.synth_cached(TOP_UNIT, fmt, None, False, a.lib, a.clock_mhz, a.time_top, params))
-            tops.append(t)
-            print(f"{TOP_UNIT:<15} {t['format']:<5} {params}: {t['area_um2']:,.0f} um2, "
+            todo.append((fmt, params))
+        tops = [None] * len(todo)
+        for i, t in timing.parallel(functools.partial(top_run, lib_name=a.lib, clock_mhz=a.clock_mhz,
+                                                      timed=a.time_top), todo, a.jobs):
+            tops[i] = t
+            print(f"{TOP_UNIT:<15} {t['format']:<5} {t['params']}: {t['area_um2']:,.0f} um2, "
                   f"{t['flip_flops']:,} FFs" + (f", {t['min_period_ns']:.3f} ns" if t.get("min_period_ns") else ""),
                   flush=True)
     rep = {"lib": a.lib, "corner": lib.corner, "clock_mhz": a.clock_mhz, "fo4_ns": fo4,
