@@ -31,6 +31,7 @@ import concurrent.futures
 import functools
 import json
 import multiprocessing
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -58,8 +59,8 @@ def where(p: dict | None) -> str:
 def summary_md(rep: dict) -> str:
     fo4 = rep["fo4_ns"]
     lines = [f"# Static timing: {rep['lib']} ({rep['corner']})", "",
-             f"FO4 = {fo4 * 1e3:.1f} ps (X1 inverter driving four, pin loads only). "
-             f"{rep['sta_assumptions']}", ""]
+             f"RTL and flow: {rep.get('source', '-')}. FO4 = {fo4 * 1e3:.1f} ps (X1 inverter "
+             f"driving four, pin loads only). {rep['sta_assumptions']}", ""]
     for mhz in rep["clock_mhz"]:
         rows = [r for r in rep["rows"] if r["clock_mhz"] == mhz]
         lines += [f"## {mhz:g} MHz ({1e3 / mhz:.3f} ns, {1e3 / mhz / fo4:.0f} FO4)", "",
@@ -77,6 +78,20 @@ def summary_md(rep: dict) -> str:
                 f"{r['flip_flops']} | {r['area_um2']:.0f} |")
         lines.append("")
     return "\n".join(lines)
+
+
+def source_state() -> str:
+    """The commit the RTL and flow were read from, and whether rtl/ or synth/ differ
+    from it: every run of a report is keyed by those files' contents, so this names
+    what the whole report was measured on."""
+    try:
+        rev = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
+                             capture_output=True, text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "rtl", "synth"],
+                               capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "not a git checkout"
+    return f"commit {rev}" + (" with uncommitted changes in rtl/ or synth/" if dirty else "")
 
 
 def parse_timed(ap: argparse.ArgumentParser):
@@ -166,7 +181,7 @@ def main():
               + (f" (kept from {r.get('measured', 'an earlier run')})" if r["reused"]
                  else f" ({r['seconds']:.0f} s; {time.time() - t0:.0f} s so far)"),
               flush=True)
-    rep = {"lib": a.lib, "corner": lib.corner, "fo4_ns": fo4, "clock_mhz": clocks,
+    rep = {"lib": a.lib, "corner": lib.corner, "source": source_state(), "fo4_ns": fo4, "clock_mhz": clocks,
            "abc_script": synth.ABC_SCRIPT, "abc_margin": synth.ABC_MARGIN,
            "adders": synth.ADDERS,
            "sta_assumptions": sta.ASSUMPTIONS,
