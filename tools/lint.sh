@@ -11,8 +11,10 @@ for f in $(find rtl -name '*.v' | sort); do
   top=$(basename "$f" .v)
   sets=("" "-GEXP_W=5 -GMAN_W=10")
   grep -q "parameter ARCH" "$f" && sets+=("-GARCH=1" "-GARCH=1 -GEXP_W=5 -GMAN_W=10")
+  # the checks (`TNI_CHECKS, as the benches build them) are linted too
+  grep -q "TNI_CHECKS" "$f" && sets+=("-DTNI_CHECKS --assert")
   for params in "${sets[@]}"; do
-    if grep -q "parameter EXP_W" "$f" || [ -z "$params" ]; then
+    if grep -q "parameter EXP_W" "$f" || [ -z "$params" ] || [ "${params#-D}" != "$params" ]; then
       if ! out=$(verilator --lint-only -Wall -Irtl/include $dirs --top-module "$top" $params "$f" 2>&1); then
         echo "lint: $f ${params:-(defaults)}"; echo "$out" | grep -v '^ *\.\.\.' | head -n 30; fail=1
       fi

@@ -58,15 +58,80 @@ generate
 if (STALL_SEED == 0) begin : g_nostall
     assign hide = 1'b0;
 end else begin : g_stall
-    // 16-bit Galois LFSR (taps 16, 15, 13, 4); a stall decision per cycle
+    // 16-bit Galois LFSR (taps 16, 15, 13, 4); a stall decision per cycle.  A
+    // beat already shown and refused stays shown (the valid/ready rule).
     reg [15:0] lfsr;
+    reg        shown;
     always @(posedge clk) begin
-        lfsr <= {1'b0, lfsr[15:1]} ^ (lfsr[0] ? 16'hB400 : 16'h0000);
-        if (rst) lfsr <= STALL_SEED[15:0] | 16'h0001;
+        lfsr  <= {1'b0, lfsr[15:1]} ^ (lfsr[0] ? 16'hB400 : 16'h0000);
+        shown <= m_valid && !m_ready;
+        if (rst) begin
+            lfsr  <= STALL_SEED[15:0] | 16'h0001;
+            shown <= 1'b0;
+        end
     end
-    assign hide = ({24'd0, lfsr[7:0]} * 100) < (STALL_PCT * 256);
+    assign hide = !shown && ({24'd0, lfsr[7:0]} * 100) < (STALL_PCT * 256);
 end
 endgenerate
+
+`ifdef TNI_CHECKS
+// ---------------------------------------------------------------- checks
+// Both streams keep the valid/ready rule; the FIFO never holds more than
+// DEPTH.  Proven alone (F_TOP_TNI_FIFO, tb/formal): with the input's beats
+// numbered, entry k from the head holds beat out + k, so every beat leaves
+// once, in order, under any stalls (the LFSR's included).
+`ifdef F_TOP_TNI_FIFO
+localparam F_TOP = 1;
+`else
+localparam F_TOP = 0;
+`endif
+tni_stream_prop #(.WIDTH(WIDTH), .ASSUME(F_TOP)) f_s (
+    .clk(clk), .rst(rst), .data(s_data), .valid(s_valid), .ready(s_ready));
+tni_stream_prop #(.WIDTH(WIDTH)) f_m (
+    .clk(clk), .rst(rst), .data(m_data), .valid(m_valid), .ready(m_ready));
+reg f_reset_done;   // a reset was seen: the state is defined
+initial f_reset_done = 1'b0;
+always @(posedge clk)
+    if (rst) f_reset_done <= 1'b1;
+always @*
+    if (f_reset_done && !rst)
+        assert (count <= DEPTH);
+`ifdef F_TOP_TNI_FIFO
+reg             f_past_valid;
+reg [WIDTH-1:0] f_in, f_out;   // beats in and out: the input's beat k carries k
+initial begin
+    f_past_valid = 1'b0;
+    f_in         = 0;
+    f_out        = 0;
+end
+always @(posedge clk) begin
+    f_past_valid <= 1'b1;
+    if (s_valid && s_ready) f_in  <= f_in + 1'b1;
+    if (m_valid && m_ready) f_out <= f_out + 1'b1;
+    if (rst) begin
+        f_in  <= 0;
+        f_out <= 0;
+    end
+end
+genvar fk;
+for (fk = 0; fk < DEPTH; fk = fk + 1) begin : g_f_entry
+    wire [AW-1:0] at = rd_ptr[AW-1:0] + fk[AW-1:0];
+    always @*
+        if (f_reset_done && !rst && fk < count)
+            assert (mem[at] == f_out + fk[WIDTH-1:0]);
+end
+always @* begin
+    if (!f_past_valid) assume (rst);
+    else assert (f_reset_done);   // reset came first: every later state is a defined one
+    if (s_valid) assume (s_data == f_in);
+    if (f_reset_done && !rst) begin
+        assert (f_in - f_out == count[WIDTH-1:0]);
+        cover (full && m_valid && m_ready && s_valid);   // full, one in as one leaves
+        cover (f_out == DEPTH + 1);                      // the pointers wrapped
+    end
+end
+`endif
+`endif
 
 endmodule
 

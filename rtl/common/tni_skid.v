@@ -63,6 +63,63 @@ always @(posedge clk) begin
     end
 end
 
+`ifdef TNI_CHECKS
+// ---------------------------------------------------------------- checks
+// In every Verilator bench and in the formal flow (tb/formal): both streams
+// keep the valid/ready rule; a beat is parked only behind a stalled output
+// and s_ready is low while one is.  Proven alone (F_TOP_TNI_SKID): with the
+// input's beats numbered, every beat leaves once, in order, whatever the
+// stalls on either side.
+`ifdef F_TOP_TNI_SKID
+localparam F_TOP = 1;
+`else
+localparam F_TOP = 0;
+`endif
+tni_stream_prop #(.WIDTH(WIDTH), .ASSUME(F_TOP)) f_s (
+    .clk(clk), .rst(rst), .data(s_data), .valid(s_valid), .ready(s_ready));
+tni_stream_prop #(.WIDTH(WIDTH)) f_m (
+    .clk(clk), .rst(rst), .data(m_data), .valid(m_valid), .ready(m_ready));
+reg f_reset_done;   // a reset was seen: the state is defined
+initial f_reset_done = 1'b0;
+always @(posedge clk)
+    if (rst) f_reset_done <= 1'b1;
+always @*
+    if (f_reset_done && !rst) begin
+        assert (!tmp_valid_reg || m_valid_reg);
+        assert (!(tmp_valid_reg && s_ready_reg));
+    end
+`ifdef F_TOP_TNI_SKID
+reg             f_past_valid;
+reg [WIDTH-1:0] f_in, f_out;   // beats in and out: the input's beat k carries k
+initial begin
+    f_past_valid = 1'b0;
+    f_in         = 0;
+    f_out        = 0;
+end
+always @(posedge clk) begin
+    f_past_valid <= 1'b1;
+    if (s_valid && s_ready) f_in  <= f_in + 1'b1;
+    if (m_valid && m_ready) f_out <= f_out + 1'b1;
+    if (rst) begin
+        f_in  <= 0;
+        f_out <= 0;
+    end
+end
+always @* begin
+    if (!f_past_valid) assume (rst);
+    else assert (f_reset_done);   // reset came first: every later state is a defined one
+    if (s_valid) assume (s_data == f_in);
+    if (f_reset_done && !rst) begin
+        assert (f_in - f_out == {{(WIDTH-1){1'b0}}, m_valid_reg} + {{(WIDTH-1){1'b0}}, tmp_valid_reg});
+        if (m_valid_reg) assert (m_data_reg == f_out);
+        if (tmp_valid_reg) assert (tmp_data_reg == f_out + 1'b1);
+        cover (tmp_valid_reg && m_ready);                     // parked, then drained
+        cover (f_out == 3 && s_valid && s_ready && m_ready);  // beats in and out together
+    end
+end
+`endif
+`endif
+
 endmodule
 
 `resetall

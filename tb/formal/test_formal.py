@@ -1,0 +1,36 @@
+# SPDX-License-Identifier: MIT
+"""The formal proofs (tb/formal/run.py) that make test runs, and planted bugs
+each of them must catch: a proof that cannot fail proves nothing."""
+from __future__ import annotations
+
+import shutil
+
+import pytest
+
+from tb.formal import run
+
+pytestmark = pytest.mark.skipif(not all(shutil.which(b) for b in ("yosys", "yosys-smtbmc", "z3")),
+                                reason="yosys, yosys-smtbmc or z3 missing")
+PROOFS = {p.name: p for p in run.PROOFS}
+
+
+@pytest.mark.parametrize("name", [p.name for p in run.PROOFS if p.quick])
+def test_proof_holds(name, tmp_path):
+    r = run.prove(PROOFS[name], out=tmp_path)
+    assert r["ok"], r
+
+
+# (proof, (module, correct text, planted bug), the check that must fail)
+MUTANTS = [
+    ("skid", ("tni_skid", "tmp_valid_next = 1'b0;", "tmp_valid_next = tmp_valid_reg;"), "base"),
+    ("stage", ("tni_stage", "assign s_ready = !valid_q || m_ready;", "assign s_ready = 1'b1;"), "base"),
+    ("fifo", ("tni_fifo", "assign s_ready = !full;", "assign s_ready = 1'b1;"), "base"),
+    # the stall LFSR as it was: a shown, refused beat could be hidden again
+    ("fifo_stall", ("tni_fifo", "assign hide = !shown && ", "assign hide = "), "base"),
+]
+
+
+@pytest.mark.parametrize("name, mutate, fails", MUTANTS, ids=[m[0] for m in MUTANTS])
+def test_planted_bug_is_caught(name, mutate, fails, tmp_path):
+    r = run.prove(PROOFS[name], mutate=mutate, out=tmp_path)
+    assert not r[fails]["ok"], f"{name}: the planted bug {mutate[2]!r} was not caught: {r}"
