@@ -45,16 +45,16 @@ if (HOLD != 0 && HOLD != 1) begin : g_bad_hold
 end
 endgenerate
 integer       i;
-/* verilator lint_off UNUSEDSIGNAL */
-integer       c;      // only its low IW bits name an input
-/* verilator lint_on UNUSEDSIGNAL */
+reg  [IW:0]   c;      // last + i, wrapped to an input (IW + 1 bits: no modulo)
 
 always @* begin
     pick  = {IW{1'b0}};
     found = 1'b0;
     for (i = 1; i <= N; i = i + 1) begin
-        c = ({{(32-IW){1'b0}}, last} + i) % N;
-        if (!found && s_valid[c]) begin
+        c = {1'b0, last} + i[IW:0];
+        if (c >= N[IW:0])
+            c = c - N[IW:0];
+        if (!found && s_valid[c[IW-1:0]]) begin
             pick  = c[IW-1:0];
             found = 1'b1;
         end
@@ -80,6 +80,91 @@ always @(posedge clk) begin
         locked <= 1'b0;
     end
 end
+
+`ifdef TNI_CHECKS
+// ---------------------------------------------------------------- checks
+// A transfer on the output is one on the granted input and on no other.  With
+// HOLD = 1 every stream keeps the valid/ready rule.  Proven alone
+// (F_TOP_TNI_ARB, tb/formal; HOLD = 1): with each input's beats numbered,
+// every beat leaves once, in its input's order, with its input's index, and
+// an input that waits is served within N transfers (at most N - 1 to others).
+`ifdef F_TOP_TNI_ARB
+localparam F_TOP = 1;
+`else
+localparam F_TOP = 0;
+`endif
+reg f_reset_done;   // a reset was seen: the state is defined
+initial f_reset_done = 1'b0;
+always @(posedge clk)
+    if (rst) f_reset_done <= 1'b1;
+always @* begin
+    assert ($onehot0(s_ready));   // one input at a time
+    assert (s_ready == ((m_valid && m_ready) ? ({{(N-1){1'b0}}, 1'b1} << m_index) : {N{1'b0}}));
+    if (m_valid) assert (s_valid[m_index]);
+    if (f_reset_done && !rst) assert (last < N && (!locked || held < N));   // they name inputs
+end
+genvar fi;
+generate
+if (HOLD != 0) begin : g_f_rule
+    tni_stream_prop #(.WIDTH(WIDTH + IW)) f_m (
+        .clk(clk), .rst(rst), .data({m_index, m_data}), .valid(m_valid), .ready(m_ready));
+    for (fi = 0; fi < N; fi = fi + 1) begin : g_in
+        tni_stream_prop #(.WIDTH(WIDTH), .ASSUME(F_TOP)) f_s (
+            .clk(clk), .rst(rst), .data(s_data[fi * WIDTH +: WIDTH]), .valid(s_valid[fi]),
+            .ready(s_ready[fi]));
+    end
+end
+endgenerate
+`ifdef F_TOP_TNI_ARB
+reg f_past_valid;
+initial f_past_valid = 1'b0;
+always @(posedge clk)
+    f_past_valid <= 1'b1;
+always @* begin
+    if (!f_past_valid) assume (rst);
+    else assert (f_reset_done);   // reset came first: every later state is a defined one
+end
+// inputs strictly between the last winner and the held grant
+wire [IW:0] f_ahead_held = held > last ? {1'b0, held} - {1'b0, last} - 1'b1
+                                       : {1'b0, held} + N[IW:0] - {1'b0, last} - 1'b1;
+// HOLD = 0 arbitrates over readies (no rule): only the routing checks above apply
+for (fi = 0; fi < N && HOLD != 0; fi = fi + 1) begin : g_f_in
+    reg  [WIDTH-1:0] f_in, f_out;   // input fi's beats in and out: its beat k carries k
+    reg  [IW:0]      f_wait;        // transfers to others while fi waits
+    // inputs strictly between the last winner and fi, in the rotation: served first
+    localparam [IW:0] F_I = fi;
+    wire [IW:0]      f_ahead = F_I > {1'b0, last} ? F_I - {1'b0, last} - 1'b1
+                                                  : F_I + N[IW:0] - {1'b0, last} - 1'b1;
+    initial begin
+        f_in   = 0;
+        f_out  = 0;
+        f_wait = 0;
+    end
+    always @(posedge clk) begin
+        if (s_valid[fi] && s_ready[fi]) f_in <= f_in + 1'b1;
+        if (m_valid && m_ready && m_index == fi) f_out <= f_out + 1'b1;
+        f_wait <= (s_valid[fi] && !s_ready[fi]) ? f_wait + (m_valid && m_ready) : {(IW+1){1'b0}};
+        if (rst) begin
+            f_in   <= 0;
+            f_out  <= 0;
+            f_wait <= 0;
+        end
+    end
+    always @* begin
+        if (s_valid[fi]) assume (s_data[fi * WIDTH +: WIDTH] == f_in);
+        if (f_reset_done && !rst) begin
+            assert (f_in == f_out);
+            if (m_valid && m_index == fi) assert (m_data == f_out);
+            if (s_valid[fi]) assert (f_wait + f_ahead <= N - 1);
+            // a grant held while fi already waited went to an input ahead of fi
+            if (locked && s_valid[fi] && held != fi && f_wait != 0) assert (f_ahead > f_ahead_held);
+            assert (f_wait <= N - 1);
+            cover (f_wait == N - 1 && s_valid[fi]);   // waited the longest it may
+        end
+    end
+end
+`endif
+`endif
 
 endmodule
 

@@ -64,6 +64,65 @@ tni_skid #(.WIDTH(WIDTH)) u_skid (
     .m_data(m_data), .m_valid(m_valid), .m_ready(m_ready)
 );
 
+`ifdef TNI_CHECKS
+// ---------------------------------------------------------------- checks
+// Proven alone (F_TOP_TNI_PIPE, tb/formal): the output keeps the valid/ready
+// rule whatever the input does (s_valid is a pulse per beat: the datapath has
+// already taken its operands), except with no registers at all (LAT + STAGES
+// = 0), where the input is the skid buffer's and must keep the rule too; and
+// every beat taken comes out exactly once: the
+// beats in flight are the valid bits set plus what the skid buffer holds.  The
+// data only moves through registers clocked by `en` (tni_preg) beside the
+// valid bits; that it arrives intact is the unit benches' bit-exact check.
+`ifdef F_TOP_TNI_PIPE
+localparam F_TOP = 1;
+`else
+localparam F_TOP = 0;
+`endif
+tni_stream_prop #(.WIDTH(WIDTH)) f_m (
+    .clk(clk), .rst(rst), .data(m_data), .valid(m_valid), .ready(m_ready));
+if (NV == 0) begin : g_f_in_rule
+    tni_stream_prop #(.WIDTH(WIDTH), .ASSUME(F_TOP)) f_s (
+        .clk(clk), .rst(rst), .data(s_data), .valid(s_valid), .ready(s_ready));
+end
+`ifdef F_TOP_TNI_PIPE
+reg          f_past_valid, f_reset_done, f_rst_q;
+reg [NV+2:0] f_in, f_out;   // beats taken and beats out
+initial begin
+    f_past_valid = 1'b0;
+    f_reset_done = 1'b0;
+    f_in         = 0;
+    f_out        = 0;
+end
+always @(posedge clk) begin
+    f_past_valid <= 1'b1;
+    f_rst_q      <= rst;
+    if (s_valid && s_ready) f_in  <= f_in + 1'b1;
+    if (m_valid && m_ready) f_out <= f_out + 1'b1;
+    if (rst) begin
+        f_reset_done <= 1'b1;
+        f_in         <= 0;
+        f_out        <= 0;
+    end
+end
+integer fk;
+reg [NV+2:0] f_flight;   // valid bits set, the skid buffer's two registers
+always @* begin
+    f_flight = {{(NV+2){1'b0}}, m_valid} + {{(NV+2){1'b0}}, !skid_ready && !f_rst_q};
+    for (fk = 0; fk < NV; fk = fk + 1)
+        f_flight = f_flight + {{(NV+2){1'b0}}, g_regs.valid_q[fk]};
+end
+always @* begin
+    if (!f_past_valid) assume (rst);
+    else assert (f_reset_done);   // reset came first: every later state is a defined one
+    if (f_reset_done && !rst) begin
+        assert (f_in - f_out == f_flight);
+        cover (f_flight == NV + 2);   // every register full
+    end
+end
+`endif
+`endif
+
 endmodule
 
 `resetall

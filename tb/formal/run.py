@@ -53,6 +53,12 @@ PROOFS = [
     Proof("skid", "tni_skid", {"WIDTH": 4}, depth=6, cover=8),
     Proof("stage", "tni_stage", {"WIDTH": 4}, depth=4, cover=8),
     Proof("fifo", "tni_fifo", {"WIDTH": 4, "DEPTH": 4}, depth=8, cover=12),
+    Proof("arb", "tni_arb", {"N": 3, "WIDTH": 3}, depth=8, cover=16),
+    Proof("arb_nohold", "tni_arb", {"N": 3, "WIDTH": 3, "HOLD": 0}, depth=4, cover=8),
+    Proof("pipe", "tni_pipe", {"WIDTH": 2, "STAGES": 2, "LAT": 1}, depth=8, cover=12),
+    Proof("pipe_comb", "tni_pipe", {"WIDTH": 2, "STAGES": 0, "LAT": 0}, depth=6, cover=8),
+    *(Proof(f"stack_next_d{d}", "tni_stack_next", {"EXP_W": 2, "MAN_W": 3, "DEPTH": d}, depth=1, cover=1)
+      for d in (1, 2, 3, 4)),
     Proof("fifo_stall", "tni_fifo", {"WIDTH": 4, "DEPTH": 4, "STALL_SEED": 5}, depth=8, cover=12),
 ]
 
@@ -103,7 +109,9 @@ def check(p: Proof, model: Path, kind: str) -> tuple[bool, str]:
     vcd = model.parent / f"{kind}.vcd"
     args = {"base": ["-t", str(p.depth)], "step": ["-i", "-t", str(p.depth)],
             "cover": ["-c", "-t", str(p.cover)]}[kind]
-    r = subprocess.run([smtbmc, "-s", "z3", "--presat", *args, "--dump-vcd", str(vcd), str(model)],
+    # --unroll: z3 4.8 stalls for minutes on some of yosys's incremental
+    # queries (the round-robin arbiter's first step) that it answers unrolled at once
+    r = subprocess.run([smtbmc, "-s", "z3", "--presat", "--unroll", *args, "--dump-vcd", str(vcd), str(model)],
                        capture_output=True, text=True)
     (model.parent / f"{kind}.log").write_text(r.stdout + r.stderr)
     ok = r.returncode == 0 and "PASSED" in r.stdout

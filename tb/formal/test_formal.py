@@ -25,12 +25,19 @@ MUTANTS = [
     ("skid", ("tni_skid", "tmp_valid_next = 1'b0;", "tmp_valid_next = tmp_valid_reg;"), "base"),
     ("stage", ("tni_stage", "assign s_ready = !valid_q || m_ready;", "assign s_ready = 1'b1;"), "base"),
     ("fifo", ("tni_fifo", "assign s_ready = !full;", "assign s_ready = 1'b1;"), "base"),
+    # the rotation stops: the input after the last winner is starved
+    ("arb", ("tni_arb", "        last <= grant;", "        last <= last;"), "base"),
+    # a refused grant is not held: the output breaks the rule
+    ("arb", ("tni_arb", "wire          keep  = HOLD != 0 && locked;", "wire          keep  = 1'b0;"), "base"),
+    ("pipe", ("tni_pipe", "    assign s_ready    = advance;", "    assign s_ready    = 1'b1;"), "base"),
+    ("stack_next_d3", ("tni_stack_next", "            n_ovf = 1'b1;", "            n_ovf = ovf;"), "base"),
+    ("stack_next_d2", ("tni_stack_next", "            n_sp = sp + 1'b1;", "            n_sp = sp;"), "base"),
     # the stall LFSR as it was: a shown, refused beat could be hidden again
     ("fifo_stall", ("tni_fifo", "assign hide = !shown && ", "assign hide = "), "base"),
 ]
 
 
-@pytest.mark.parametrize("name, mutate, fails", MUTANTS, ids=[m[0] for m in MUTANTS])
+@pytest.mark.parametrize("name, mutate, fails", MUTANTS, ids=[f"{m[0]}-{i}" for i, m in enumerate(MUTANTS)])
 def test_planted_bug_is_caught(name, mutate, fails, tmp_path):
     r = run.prove(PROOFS[name], mutate=mutate, out=tmp_path)
     assert not r[fails]["ok"], f"{name}: the planted bug {mutate[2]!r} was not caught: {r}"
