@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # Creates or reuses the project's virtual environment and installs what is missing.
-# System tools (Icarus Verilog, g++, make, perl, yosys, OpenSTA, ccache) come from
+# System tools (Icarus Verilog, g++, make, perl, yosys, OpenSTA, z3, ccache) come from
 # apt-get, only when absent.
 set -euo pipefail
 VENV=${VENV:-.venv}
@@ -16,6 +16,8 @@ command -v perl >/dev/null 2>&1 || missing+=(perl)
 command -v yosys >/dev/null 2>&1 || missing+=(yosys)
 # Debian's OpenSTA for `make timing` (static timing on the mapped netlists)
 command -v sta >/dev/null 2>&1 || missing+=(opensta)
+# z3: the solver of the formal proofs (yosys-smtbmc comes with Debian's yosys)
+command -v z3 >/dev/null 2>&1 || missing+=(z3)
 # ccache: every Verilator model compiles the same runtime; ccache compiles it once
 command -v ccache >/dev/null 2>&1 || missing+=(ccache)
 if [ ${#missing[@]} -gt 0 ]; then

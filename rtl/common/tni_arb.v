@@ -101,7 +101,8 @@ always @* begin
     assert ($onehot0(s_ready));   // one input at a time
     assert (s_ready == ((m_valid && m_ready) ? ({{(N-1){1'b0}}, 1'b1} << m_index) : {N{1'b0}}));
     if (m_valid) assert (s_valid[m_index]);
-    if (f_reset_done && !rst) assert (last < N && (!locked || held < N));   // they name inputs
+    if (f_reset_done && !rst)   // they name inputs
+        assert ({1'b0, last} < N[IW:0] && (!locked || {1'b0, held} < N[IW:0]));
 end
 genvar fi;
 generate
@@ -109,7 +110,7 @@ if (HOLD != 0) begin : g_f_rule
     tni_stream_prop #(.WIDTH(WIDTH + IW)) f_m (
         .clk(clk), .rst(rst), .data({m_index, m_data}), .valid(m_valid), .ready(m_ready));
     for (fi = 0; fi < N; fi = fi + 1) begin : g_in
-        tni_stream_prop #(.WIDTH(WIDTH), .ASSUME(F_TOP)) f_s (
+        tni_stream_prop #(.WIDTH(WIDTH), .ASSUME(F_TOP ? 1 : 2)) f_s (
             .clk(clk), .rst(rst), .data(s_data[fi * WIDTH +: WIDTH]), .valid(s_valid[fi]),
             .ready(s_ready[fi]));
     end

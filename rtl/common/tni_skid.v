@@ -75,7 +75,7 @@ localparam F_TOP = 1;
 `else
 localparam F_TOP = 0;
 `endif
-tni_stream_prop #(.WIDTH(WIDTH), .ASSUME(F_TOP)) f_s (
+tni_stream_prop #(.WIDTH(WIDTH), .ASSUME(F_TOP ? 1 : 2)) f_s (
     .clk(clk), .rst(rst), .data(s_data), .valid(s_valid), .ready(s_ready));
 tni_stream_prop #(.WIDTH(WIDTH)) f_m (
     .clk(clk), .rst(rst), .data(m_data), .valid(m_valid), .ready(m_ready));

@@ -10,11 +10,15 @@
 //
 // ASSUME = 0 asserts the rule (a block's output stream); ASSUME = 1 assumes it
 // (a block's input stream, where that block is the top of a proof: its
-// environment's promise).  A block nested in a proof asserts the rule on its
-// inputs too, so the block driving them is checked.
+// environment's promise); ASSUME = 2 is a nested block's input stream, asserted
+// only under `TNI_CHECK_INPUTS: a block's outputs keep the rule whatever its
+// inputs do, and some inputs are driven by a choice that may change while
+// refused (stage A of tni_trv: docs/rtl.md), which the blocks tolerate.
 module tni_stream_prop #(
     parameter WIDTH  = 32,
-    parameter ASSUME = 0
+    /* verilator lint_off UNUSEDPARAM */
+    parameter ASSUME = 0   // used under `TNI_CHECKS only
+    /* verilator lint_on UNUSEDPARAM */
 ) (
     input wire             clk,
     input wire             rst,
@@ -37,10 +41,18 @@ end
 wire held = !waiting || rst || (valid && data == last);
 
 generate
-if (ASSUME != 0) begin : g_assume
+if (ASSUME == 1) begin : g_assume
     always @* assume (held);
-end else begin : g_assert
+end else if (ASSUME == 0) begin : g_assert
     always @* assert (held);
+end else begin : g_input
+`ifdef TNI_CHECK_INPUTS
+    always @* assert (held);
+`else
+    /* verilator lint_off UNUSEDSIGNAL */
+    wire unused = held;
+    /* verilator lint_on UNUSEDSIGNAL */
+`endif
 end
 endgenerate
 `else

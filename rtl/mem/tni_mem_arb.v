@@ -56,6 +56,85 @@ assign s_rsp_data  = m_rsp_data;
 assign s_rsp_valid = (m_rsp_valid && head_valid) ? ({{(N-1){1'b0}}, 1'b1} << head) : {N{1'b0}};
 assign m_rsp_ready = head_valid && s_rsp_ready[head];
 
+`ifdef TNI_CHECKS
+// ---------------------------------------------------------------- checks
+// A response goes to one port, only while a request is in flight.  Proven
+// alone (F_TOP_TNI_MEM_ARB, tb/formal; bounded: the order queue's contents are
+// inside tni_fifo): against a memory that answers in request order with the
+// request's address as data, and ports whose requests carry their port number
+// and a sequence number, every response reaches the port that asked, in that
+// port's order; requests and responses keep the valid/ready rule.
+`ifdef F_TOP_TNI_MEM_ARB
+localparam F_TOP = 1;
+`else
+localparam F_TOP = 0;
+`endif
+always @* begin
+    assert ($onehot0(s_rsp_valid));
+    if (m_rsp_ready) assert (head_valid);
+end
+tni_stream_prop #(.WIDTH(ADDR_W)) f_m_req (
+    .clk(clk), .rst(rst), .data(m_req_addr), .valid(m_req_valid), .ready(m_req_ready));
+tni_stream_prop #(.WIDTH(LINE_BITS), .ASSUME(F_TOP ? 1 : 2)) f_m_rsp (
+    .clk(clk), .rst(rst), .data(m_rsp_data), .valid(m_rsp_valid), .ready(m_rsp_ready));
+`ifdef F_TOP_TNI_MEM_ARB
+localparam SB = ADDR_W - IW;   // sequence bits of a port's request address
+reg             f_past_valid, f_reset_done;
+reg [ADDR_W-1:0] f_q [0:OUTST-1];   // the addresses in flight, in memory's order
+reg [IW+8:0]    f_req, f_rsp;       // memory-side requests and responses
+initial begin
+    f_past_valid = 1'b0;
+    f_reset_done = 1'b0;
+    f_req        = 0;
+    f_rsp        = 0;
+end
+always @(posedge clk) begin
+    f_past_valid <= 1'b1;
+    if (m_req_valid && m_req_ready) begin
+        f_q[f_req % OUTST] <= m_req_addr;
+        f_req <= f_req + 1'b1;
+    end
+    if (m_rsp_valid && m_rsp_ready) f_rsp <= f_rsp + 1'b1;
+    if (rst) begin
+        f_reset_done <= 1'b1;
+        f_req        <= 0;
+        f_rsp        <= 0;
+    end
+end
+always @* begin
+    if (!f_past_valid) assume (rst);
+    else assert (f_reset_done);
+    if (m_rsp_valid) assume (f_req != f_rsp && m_rsp_data == {{(LINE_BITS-ADDR_W){1'b0}}, f_q[f_rsp % OUTST]});
+end
+genvar fp;
+for (fp = 0; fp < N; fp = fp + 1) begin : g_f_port
+    reg [SB-1:0] f_sent, f_got;   // port fp's requests and responses
+    initial begin
+        f_sent = 0;
+        f_got  = 0;
+    end
+    always @(posedge clk) begin
+        if (s_req_valid[fp] && s_req_ready[fp]) f_sent <= f_sent + 1'b1;
+        if (s_rsp_valid[fp] && s_rsp_ready[fp]) f_got  <= f_got + 1'b1;
+        if (rst) begin
+            f_sent <= 0;
+            f_got  <= 0;
+        end
+    end
+    tni_stream_prop #(.WIDTH(ADDR_W), .ASSUME(1)) f_s (
+        .clk(clk), .rst(rst), .data(s_req_addr[fp * ADDR_W +: ADDR_W]), .valid(s_req_valid[fp]),
+        .ready(s_req_ready[fp]));
+    always @* begin
+        if (s_req_valid[fp]) assume (s_req_addr[fp * ADDR_W +: ADDR_W] == {fp[IW-1:0], f_sent});
+        if (f_reset_done && !rst && s_rsp_valid[fp]) begin
+            assert (s_rsp_data[ADDR_W-1:0] == {fp[IW-1:0], f_got});
+            cover (f_got == 1);   // answered twice
+        end
+    end
+end
+`endif
+`endif
+
 endmodule
 
 `resetall

@@ -32,6 +32,8 @@ MUTANTS = [
     ("pipe", ("tni_pipe", "    assign s_ready    = advance;", "    assign s_ready    = 1'b1;"), "base"),
     ("stack_next_d3", ("tni_stack_next", "            n_ovf = 1'b1;", "            n_ovf = ovf;"), "base"),
     ("stack_next_d2", ("tni_stack_next", "            n_sp = sp + 1'b1;", "            n_sp = sp;"), "base"),
+    # a response routed by the request being granted now, not by the order queue
+    ("mem_arb", ("tni_mem_arb", "1'b1} << head) : {N{1'b0}};", "1'b1} << idx) : {N{1'b0}};"), "base"),
     # the stall LFSR as it was: a shown, refused beat could be hidden again
     ("fifo_stall", ("tni_fifo", "assign hide = !shown && ", "assign hide = "), "base"),
 ]
