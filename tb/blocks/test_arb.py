@@ -84,7 +84,7 @@ async def arbitrate(dut):
 @pytest.mark.parametrize("hold", [1, 0], ids=["hold", "no-hold"])
 def test_arb(hold):
     simulator = "verilator" if sim.have("verilator") else "icarus"
-    sim.run(sim=simulator, toplevel="tni_arb", modules=["tni_arb"],
+    sim.run(sim=simulator, toplevel="tni_arb", modules=sim.rtl_closure("tni_arb"),
             test_module="tb.blocks.test_arb", parameters={"N": N, "WIDTH": WIDTH, "HOLD": hold},
             build_id=f"tni_arb-h{hold}",
             extra_env={"SEED": SEED, "EXPECT_RULE_BREAK": int(hold == 0)})
