@@ -93,10 +93,8 @@ localparam F_TOP = 1;
 `else
 localparam F_TOP = 0;
 `endif
-reg f_reset_done;   // a reset was seen: the state is defined
-initial f_reset_done = 1'b0;
-always @(posedge clk)
-    if (rst) f_reset_done <= 1'b1;
+wire f_reset_done;   // a reset was seen: the state is defined
+tni_f_reset #(.PROOF(F_TOP)) f_r (.clk(clk), .rst(rst), .done(f_reset_done));
 always @* begin
     assert ($onehot0(s_ready));   // one input at a time
     assert (s_ready == ((m_valid && m_ready) ? ({{(N-1){1'b0}}, 1'b1} << m_index) : {N{1'b0}}));
@@ -117,39 +115,25 @@ if (HOLD != 0) begin : g_f_rule
 end
 endgenerate
 `ifdef F_TOP_TNI_ARB
-reg f_past_valid;
-initial f_past_valid = 1'b0;
-always @(posedge clk)
-    f_past_valid <= 1'b1;
-always @* begin
-    if (!f_past_valid) assume (rst);
-    else assert (f_reset_done);   // reset came first: every later state is a defined one
-end
 // inputs strictly between the last winner and the held grant
 wire [IW:0] f_ahead_held = held > last ? {1'b0, held} - {1'b0, last} - 1'b1
                                        : {1'b0, held} + N[IW:0] - {1'b0, last} - 1'b1;
 // HOLD = 0 arbitrates over readies (no rule): only the routing checks above apply
 for (fi = 0; fi < N && HOLD != 0; fi = fi + 1) begin : g_f_in
-    reg  [WIDTH-1:0] f_in, f_out;   // input fi's beats in and out: its beat k carries k
+    wire [WIDTH-1:0] f_in, f_out;   // input fi's beats in and out: its beat k carries k
     reg  [IW:0]      f_wait;        // transfers to others while fi waits
     // inputs strictly between the last winner and fi, in the rotation: served first
     localparam [IW:0] F_I = fi;
     wire [IW:0]      f_ahead = F_I > {1'b0, last} ? F_I - {1'b0, last} - 1'b1
                                                   : F_I + N[IW:0] - {1'b0, last} - 1'b1;
-    initial begin
-        f_in   = 0;
-        f_out  = 0;
-        f_wait = 0;
-    end
+    tni_f_beats #(.WIDTH(WIDTH)) f_bi (.clk(clk), .rst(rst), .valid(s_valid[fi]), .ready(s_ready[fi]),
+        .n(f_in));
+    tni_f_beats #(.WIDTH(WIDTH)) f_bo (.clk(clk), .rst(rst), .valid(m_valid && m_index == fi),
+        .ready(m_ready), .n(f_out));
+    initial f_wait = 0;
     always @(posedge clk) begin
-        if (s_valid[fi] && s_ready[fi]) f_in <= f_in + 1'b1;
-        if (m_valid && m_ready && m_index == fi) f_out <= f_out + 1'b1;
         f_wait <= (s_valid[fi] && !s_ready[fi]) ? f_wait + (m_valid && m_ready) : {(IW+1){1'b0}};
-        if (rst) begin
-            f_in   <= 0;
-            f_out  <= 0;
-            f_wait <= 0;
-        end
+        if (rst) f_wait <= 0;
     end
     always @* begin
         if (s_valid[fi]) assume (s_data[fi * WIDTH +: WIDTH] == f_in);

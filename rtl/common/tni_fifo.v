@@ -85,34 +85,17 @@ localparam F_TOP = 1;
 `else
 localparam F_TOP = 0;
 `endif
-tni_stream_prop #(.WIDTH(WIDTH), .ASSUME(F_TOP ? 1 : 2)) f_s (
-    .clk(clk), .rst(rst), .data(s_data), .valid(s_valid), .ready(s_ready));
-tni_stream_prop #(.WIDTH(WIDTH)) f_m (
-    .clk(clk), .rst(rst), .data(m_data), .valid(m_valid), .ready(m_ready));
-reg f_reset_done;   // a reset was seen: the state is defined
-initial f_reset_done = 1'b0;
-always @(posedge clk)
-    if (rst) f_reset_done <= 1'b1;
+wire f_reset_done;   // a reset was seen: the state is defined
+tni_f_pass #(.WIDTH(WIDTH), .PROOF(F_TOP)) f_io (
+    .clk(clk), .rst(rst), .s_data(s_data), .s_valid(s_valid), .s_ready(s_ready),
+    .m_data(m_data), .m_valid(m_valid), .m_ready(m_ready), .done(f_reset_done));
 always @*
     if (f_reset_done && !rst)
         assert (count <= DEPTH);
 `ifdef F_TOP_TNI_FIFO
-reg             f_past_valid;
-reg [WIDTH-1:0] f_in, f_out;   // beats in and out: the input's beat k carries k
-initial begin
-    f_past_valid = 1'b0;
-    f_in         = 0;
-    f_out        = 0;
-end
-always @(posedge clk) begin
-    f_past_valid <= 1'b1;
-    if (s_valid && s_ready) f_in  <= f_in + 1'b1;
-    if (m_valid && m_ready) f_out <= f_out + 1'b1;
-    if (rst) begin
-        f_in  <= 0;
-        f_out <= 0;
-    end
-end
+wire [WIDTH-1:0] f_in, f_out;   // beats in and out: the input's beat k carries k
+tni_f_beats #(.WIDTH(WIDTH)) f_bi (.clk(clk), .rst(rst), .valid(s_valid), .ready(s_ready), .n(f_in));
+tni_f_beats #(.WIDTH(WIDTH)) f_bo (.clk(clk), .rst(rst), .valid(m_valid), .ready(m_ready), .n(f_out));
 genvar fk;
 for (fk = 0; fk < DEPTH; fk = fk + 1) begin : g_f_entry
     wire [AW-1:0] at = rd_ptr[AW-1:0] + fk[AW-1:0];
@@ -121,8 +104,6 @@ for (fk = 0; fk < DEPTH; fk = fk + 1) begin : g_f_entry
             assert (mem[at] == f_out + fk[WIDTH-1:0]);
 end
 always @* begin
-    if (!f_past_valid) assume (rst);
-    else assert (f_reset_done);   // reset came first: every later state is a defined one
     if (s_valid) assume (s_data == f_in);
     if (f_reset_done && !rst) begin
         assert (f_in - f_out == count[WIDTH-1:0]);

@@ -86,25 +86,14 @@ if (NV == 0) begin : g_f_in_rule
         .clk(clk), .rst(rst), .data(s_data), .valid(s_valid), .ready(s_ready));
 end
 `ifdef F_TOP_TNI_PIPE
-reg          f_past_valid, f_reset_done, f_rst_q;
-reg [NV+2:0] f_in, f_out;   // beats taken and beats out
-initial begin
-    f_past_valid = 1'b0;
-    f_reset_done = 1'b0;
-    f_in         = 0;
-    f_out        = 0;
-end
-always @(posedge clk) begin
-    f_past_valid <= 1'b1;
-    f_rst_q      <= rst;
-    if (s_valid && s_ready) f_in  <= f_in + 1'b1;
-    if (m_valid && m_ready) f_out <= f_out + 1'b1;
-    if (rst) begin
-        f_reset_done <= 1'b1;
-        f_in         <= 0;
-        f_out        <= 0;
-    end
-end
+wire         f_reset_done;   // a reset was seen: the state is defined
+reg          f_rst_q;
+wire [NV+2:0] f_in, f_out;   // beats taken and beats out
+tni_f_reset #(.PROOF(1)) f_r (.clk(clk), .rst(rst), .done(f_reset_done));
+tni_f_beats #(.WIDTH(NV + 3)) f_bi (.clk(clk), .rst(rst), .valid(s_valid), .ready(s_ready), .n(f_in));
+tni_f_beats #(.WIDTH(NV + 3)) f_bo (.clk(clk), .rst(rst), .valid(m_valid), .ready(m_ready), .n(f_out));
+always @(posedge clk)
+    f_rst_q <= rst;
 integer fk;
 reg [NV+2:0] f_flight;   // valid bits set, the skid buffer's two registers
 always @* begin
@@ -113,8 +102,6 @@ always @* begin
         f_flight = f_flight + {{(NV+2){1'b0}}, g_regs.valid_q[fk]};
 end
 always @* begin
-    if (!f_past_valid) assume (rst);
-    else assert (f_reset_done);   // reset came first: every later state is a defined one
     if (f_reset_done && !rst) begin
         assert (f_in - f_out == f_flight);
         cover (f_flight == NV + 2);   // every register full

@@ -79,48 +79,24 @@ tni_stream_prop #(.WIDTH(LINE_BITS), .ASSUME(F_TOP ? 1 : 2)) f_m_rsp (
     .clk(clk), .rst(rst), .data(m_rsp_data), .valid(m_rsp_valid), .ready(m_rsp_ready));
 `ifdef F_TOP_TNI_MEM_ARB
 localparam SB = ADDR_W - IW;   // sequence bits of a port's request address
-reg             f_past_valid, f_reset_done;
-reg [ADDR_W-1:0] f_q [0:OUTST-1];   // the addresses in flight, in memory's order
-reg [IW+8:0]    f_req, f_rsp;       // memory-side requests and responses
-initial begin
-    f_past_valid = 1'b0;
-    f_reset_done = 1'b0;
-    f_req        = 0;
-    f_rsp        = 0;
-end
-always @(posedge clk) begin
-    f_past_valid <= 1'b1;
-    if (m_req_valid && m_req_ready) begin
-        f_q[f_req % OUTST] <= m_req_addr;
-        f_req <= f_req + 1'b1;
-    end
-    if (m_rsp_valid && m_rsp_ready) f_rsp <= f_rsp + 1'b1;
-    if (rst) begin
-        f_reset_done <= 1'b1;
-        f_req        <= 0;
-        f_rsp        <= 0;
-    end
-end
+wire             f_reset_done;       // a reset was seen: the state is defined
+reg  [ADDR_W-1:0] f_q [0:OUTST-1];   // the addresses in flight, in memory's order
+wire [IW+8:0]    f_req, f_rsp;       // memory-side requests and responses
+tni_f_reset #(.PROOF(1)) f_r (.clk(clk), .rst(rst), .done(f_reset_done));
+tni_f_beats #(.WIDTH(IW + 9)) f_bq (.clk(clk), .rst(rst), .valid(m_req_valid), .ready(m_req_ready), .n(f_req));
+tni_f_beats #(.WIDTH(IW + 9)) f_br (.clk(clk), .rst(rst), .valid(m_rsp_valid), .ready(m_rsp_ready), .n(f_rsp));
+always @(posedge clk)
+    if (m_req_valid && m_req_ready) f_q[f_req % OUTST] <= m_req_addr;
 always @* begin
-    if (!f_past_valid) assume (rst);
-    else assert (f_reset_done);
     if (m_rsp_valid) assume (f_req != f_rsp && m_rsp_data == {{(LINE_BITS-ADDR_W){1'b0}}, f_q[f_rsp % OUTST]});
 end
 genvar fp;
 for (fp = 0; fp < N; fp = fp + 1) begin : g_f_port
-    reg [SB-1:0] f_sent, f_got;   // port fp's requests and responses
-    initial begin
-        f_sent = 0;
-        f_got  = 0;
-    end
-    always @(posedge clk) begin
-        if (s_req_valid[fp] && s_req_ready[fp]) f_sent <= f_sent + 1'b1;
-        if (s_rsp_valid[fp] && s_rsp_ready[fp]) f_got  <= f_got + 1'b1;
-        if (rst) begin
-            f_sent <= 0;
-            f_got  <= 0;
-        end
-    end
+    wire [SB-1:0] f_sent, f_got;   // port fp's requests and responses
+    tni_f_beats #(.WIDTH(SB)) f_bs (.clk(clk), .rst(rst), .valid(s_req_valid[fp]), .ready(s_req_ready[fp]),
+        .n(f_sent));
+    tni_f_beats #(.WIDTH(SB)) f_bg (.clk(clk), .rst(rst), .valid(s_rsp_valid[fp]), .ready(s_rsp_ready[fp]),
+        .n(f_got));
     tni_stream_prop #(.WIDTH(ADDR_W), .ASSUME(1)) f_s (
         .clk(clk), .rst(rst), .data(s_req_addr[fp * ADDR_W +: ADDR_W]), .valid(s_req_valid[fp]),
         .ready(s_req_ready[fp]));
