@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 """Formal proofs of the control blocks: yosys 0.23, yosys-smtbmc and z3.
 
-    python -m tb.formal.run [NAME ...] [--list] [--quick]
+    python -m tb.formal.run [NAME ...] [--list]
 
 Each proof reads a block's RTL with its checks (`TNI_CHECKS: the assertions
 every Verilator bench runs too) and the proof's own part (`F_TOP_<MODULE>: the
@@ -46,7 +46,6 @@ class Proof:
     params: dict = field(default_factory=dict)
     depth: int = 8        # base and induction length
     cover: int = 12       # cover depth
-    quick: bool = True    # in make test (the rest: make formal)
     bounded: bool = False  # base and cover only: the induction needs what submodules hide
 
 
@@ -147,25 +146,23 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="formal")
     ap.add_argument("names", nargs="*", help="proofs to run (default: all)")
     ap.add_argument("--list", action="store_true")
-    ap.add_argument("--quick", action="store_true", help="only the proofs make test runs")
     a = ap.parse_args(argv)
     known = {p.name: p for p in PROOFS}
     if a.list:
         for p in PROOFS:
-            print(f"{p.name:<16} {p.top:<16} {p.params} depth {p.depth}{'' if p.quick else '  (make formal only)'}")
+            print(f"{p.name:<16} {p.top:<16} {p.params} depth {p.depth}{' (bounded)' if p.bounded else ''}")
         return 0
     for n in a.names:
         if n not in known:
             raise SystemExit(f"formal: unknown proof {n!r} (known: {', '.join(known)})")
-    todo = [known[n] for n in a.names] or [p for p in PROOFS if p.quick or not a.quick]
+    todo = [known[n] for n in a.names] or PROOFS
     print(f"{'proof':<16} {'module':<16} {'depth':>5}  {'base':<6} {'step':<6} cover")
     failed = 0
     for p in todo:
         r = prove(p)
         failed += not r["ok"]
-        print(f"{p.name:<16} {p.top:<16} {p.depth:>5}  {r['base']['why'] if not r['base']['ok'] else 'pass':<6} "
-              f"{r['step']['why'] if not r['step']['ok'] or p.bounded else 'pass':<6} {r['cover']['why']}  ({r['seconds']:.0f} s)",
-              flush=True)
+        print(f"{p.name:<16} {p.top:<16} {p.depth:>5}  {r['base']['why']:<6} {r['step']['why']:<6} "
+              f"{r['cover']['why']}  ({r['seconds']:.0f} s)", flush=True)
     print(f"{len(todo) - failed} of {len(todo)} proofs hold")
     return 1 if failed else 0
 

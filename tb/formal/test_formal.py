@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: MIT
-"""The formal proofs (tb/formal/run.py) that make test runs, and planted bugs
+"""Every formal proof (tb/formal/run.py), and planted bugs
 each of them must catch: a proof that cannot fail proves nothing."""
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ pytestmark = pytest.mark.skipif(not all(shutil.which(b) for b in ("yosys", "yosy
 PROOFS = {p.name: p for p in run.PROOFS}
 
 
-@pytest.mark.parametrize("name", [p.name for p in run.PROOFS if p.quick])
+@pytest.mark.parametrize("name", [p.name for p in run.PROOFS])
 def test_proof_holds(name, tmp_path):
     r = run.prove(PROOFS[name], out=tmp_path)
     assert r["ok"], r
