@@ -108,7 +108,7 @@ if (HOLD != 0) begin : g_f_rule
     tni_stream_prop #(.WIDTH(WIDTH + IW)) f_m (
         .clk(clk), .rst(rst), .data({m_index, m_data}), .valid(m_valid), .ready(m_ready));
     for (fi = 0; fi < N; fi = fi + 1) begin : g_in
-        tni_stream_prop #(.WIDTH(WIDTH), .ASSUME(F_TOP ? 1 : 2)) f_s (
+        tni_stream_prop #(.WIDTH(WIDTH), .ASSUME(F_TOP)) f_s (
             .clk(clk), .rst(rst), .data(s_data[fi * WIDTH +: WIDTH]), .valid(s_valid[fi]),
             .ready(s_ready[fi]));
     end

@@ -22,7 +22,7 @@ module tni_f_pass #(
     output wire             done
 );
 
-tni_stream_prop #(.WIDTH(WIDTH), .ASSUME(PROOF ? 1 : 2)) f_s (
+tni_stream_prop #(.WIDTH(WIDTH), .ASSUME(PROOF)) f_s (
     .clk(clk), .rst(rst), .data(s_data), .valid(s_valid), .ready(s_ready));
 tni_stream_prop #(.WIDTH(WIDTH)) f_m (
     .clk(clk), .rst(rst), .data(m_data), .valid(m_valid), .ready(m_ready));

@@ -82,7 +82,7 @@ localparam F_TOP = 0;
 tni_stream_prop #(.WIDTH(WIDTH)) f_m (
     .clk(clk), .rst(rst), .data(m_data), .valid(m_valid), .ready(m_ready));
 if (NV == 0) begin : g_f_in_rule
-    tni_stream_prop #(.WIDTH(WIDTH), .ASSUME(F_TOP ? 1 : 2)) f_s (
+    tni_stream_prop #(.WIDTH(WIDTH), .ASSUME(F_TOP)) f_s (
         .clk(clk), .rst(rst), .data(s_data), .valid(s_valid), .ready(s_ready));
 end
 `ifdef F_TOP_TNI_PIPE

@@ -8,12 +8,9 @@
 // excepted).  Only under `TNI_CHECKS, which the formal flow (tb/formal) and
 // the benches' simulator builds define; synthesis sees an empty module.
 //
-// ASSUME = 0 asserts the rule (a block's output stream); ASSUME = 1 assumes it
-// (a block's input stream, where that block is the top of a proof: its
-// environment's promise); ASSUME = 2 is a nested block's input stream, asserted
-// only under `TNI_CHECK_INPUTS: a block's outputs keep the rule whatever its
-// inputs do, and some inputs are driven by a choice that may change while
-// refused (stage A of tni_trv: docs/rtl.md), which the blocks tolerate.
+// ASSUME = 0 asserts the rule (a block's output stream, and a nested block's
+// input: the stream a neighbour drives); ASSUME = 1 assumes it (a block's input
+// stream, where that block is the top of a proof: its environment's promise).
 module tni_stream_prop #(
     parameter WIDTH  = 32,
     /* verilator lint_off UNUSEDPARAM */
@@ -43,16 +40,8 @@ wire held = !waiting || rst || (valid && data == last);
 generate
 if (ASSUME == 1) begin : g_assume
     always @* assume (held);
-end else if (ASSUME == 0) begin : g_assert
+end else begin : g_assert
     always @* assert (held);
-end else begin : g_input
-`ifdef TNI_CHECK_INPUTS
-    always @* assert (held);
-`else
-    /* verilator lint_off UNUSEDSIGNAL */
-    wire unused = held;
-    /* verilator lint_on UNUSEDSIGNAL */
-`endif
 end
 endgenerate
 `else

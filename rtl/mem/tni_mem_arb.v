@@ -75,7 +75,7 @@ always @* begin
 end
 tni_stream_prop #(.WIDTH(ADDR_W)) f_m_req (
     .clk(clk), .rst(rst), .data(m_req_addr), .valid(m_req_valid), .ready(m_req_ready));
-tni_stream_prop #(.WIDTH(LINE_BITS), .ASSUME(F_TOP ? 1 : 2)) f_m_rsp (
+tni_stream_prop #(.WIDTH(LINE_BITS), .ASSUME(F_TOP)) f_m_rsp (
     .clk(clk), .rst(rst), .data(m_rsp_data), .valid(m_rsp_valid), .ready(m_rsp_ready));
 `ifdef F_TOP_TNI_MEM_ARB
 localparam SB = ADDR_W - IW;   // sequence bits of a port's request address

@@ -277,9 +277,18 @@ wire a1_shd_go     = r1_valid && a1_shd && hit_qa_ready;
 // A new ray goes before FIFO#0 while a slot is free: the buffer then stays full
 // and the rays in flight hide the memory and IST latency.  FIFO#0 is never
 // starved for long: every new ray takes a slot.
-wire sel_r1  = a1_wants_pipe;
-wire sel_new = !sel_r1 && s_ray_valid && have_free;
-wire sel_r0  = !sel_r1 && !sel_new && r0_valid;
+wire pick_r1  = a1_wants_pipe;
+wire pick_new = !pick_r1 && s_ray_valid && have_free;
+// A holds its choice while u_a0 refuses it (the valid/ready rule on A's stream):
+// the source offered at a refused edge is offered again, a new ray with the same
+// slot (free_slot holds, and only A takes slots).  The held source is still there:
+// r1 and r0 are register stages popped only on the transfer, and the new ray's
+// stream keeps the rule.
+reg       a_wait;        // A's offer was refused at the last edge
+reg [1:0] a_wait_src;    // what it offered: 2 r1, 1 a new ray, 0 r0
+wire sel_r1  = a_wait ? a_wait_src == 2'd2 : pick_r1;
+wire sel_new = a_wait ? a_wait_src == 2'd1 && s_ray_valid : pick_new;
+wire sel_r0  = a_wait ? a_wait_src == 2'd0 : !pick_r1 && !pick_new && r0_valid;
 
 // A's token waits a cycle in a register stage (u_a0) before the step computes
 // its fetch address from it (the single pipeline's reads the slot's child), and
@@ -287,10 +296,15 @@ wire sel_r0  = !sel_r1 && !sel_new && r0_valid;
 // starts from registers
 wire   a_ready;
 wire   a_valid        = sel_r1 || sel_r0 || sel_new;
-assign s_ray_ready    = !a1_wants_pipe && have_free && a_ready;
+assign s_ray_ready    = (a_wait ? a_wait_src == 2'd1 : !a1_wants_pipe && have_free) && a_ready;
 assign r1_pop         = (sel_r1 && a_ready) || a1_shd_go;
 assign r0_pop         = sel_r0 && a_ready;
 wire   new_fire       = sel_new && a_ready;
+always @(posedge clk) begin
+    a_wait <= a_valid && !a_ready;
+    if (!a_wait) a_wait_src <= sel_r1 ? 2'd2 : sel_new ? 2'd1 : 2'd0;
+    if (rst) a_wait <= 1'b0;
+end
 
 wire [TOK_BITS-1:0] tok_r1  = tok(a1_slot, a1_cnode, a1_cst, a1_ccur);
 wire [TOK_BITS-1:0] tok_new = tok(free_slot, 32'd0, {ST_W{1'b0}}, TNI_NULL);
@@ -579,7 +593,10 @@ always @(posedge clk) begin
     if (new_fire) busy[free_slot] <= 1'b1;
     if (e_free)   busy[e_slot]    <= 1'b0;
     if (a_free)   busy[a1_slot]   <= 1'b0;
-    {have_free, free_slot} <= new_fire ? next_f1 : next_f0;
+    if (new_fire)
+        {have_free, free_slot} <= next_f1;
+    else if (!(sel_new && !a_ready))   // a refused new ray keeps its slot
+        {have_free, free_slot} <= next_f0;
     if (rst) begin
         busy      <= {SLOTS{1'b0}};
         have_free <= 1'b1;

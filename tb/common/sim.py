@@ -123,11 +123,8 @@ def run(*, sim: str, toplevel: str, modules: list[str], test_module: str, parame
         build_args = ["-Wno-fatal", "-O3", "--x-assign", "fast", "--x-initial", "fast"]
         # the RTL's checks (`TNI_CHECKS: the valid/ready rule on every internal stream,
         # the blocks' invariants) run in every Verilator build; TNI_CHECKS=0 leaves them out
-        # (TNI_CHECKS=inputs: the rule on every block's inputs too, tni_stream_prop)
         if os.environ.get("TNI_CHECKS", "1") != "0":
             build_args += ["--assert", "-DTNI_CHECKS"]
-        if os.environ.get("TNI_CHECKS") == "inputs":
-            build_args += ["-DTNI_CHECK_INPUTS"]
         # The PyPI wheel's verilated.mk leaves CFG_CXXFLAGS_PCH_I empty, which breaks
         # every model large enough to be split into several C++ files; the runner
         # calls make itself, so the fix goes in as a command-line variable via MAKEFLAGS.

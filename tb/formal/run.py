@@ -90,7 +90,7 @@ def smt2(p: Proof, mutate: tuple[str, str, str] | None = None, out: Path = OUT) 
         srcs = [d / src.name if f == src else f for f in srcs]
     files = " ".join(str(f) for f in srcs)
     chparam = "".join(f" -chparam {k} {v}" for k, v in p.params.items())
-    script = f"""read_verilog -formal -DTNI_CHECKS -DTNI_CHECK_INPUTS -DF_TOP_{p.top.upper()} -I{ROOT / 'rtl' / 'include'} {files}
+    script = f"""read_verilog -formal -DTNI_CHECKS -DF_TOP_{p.top.upper()} -I{ROOT / 'rtl' / 'include'} {files}
 hierarchy -check -top {p.top}{chparam}
 prep -top {p.top}
 async2sync
