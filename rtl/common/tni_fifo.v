@@ -29,6 +29,12 @@ module tni_fifo #(
 
 localparam AW = $clog2(DEPTH);
 
+generate
+if (DEPTH < 2 || (DEPTH & (DEPTH - 1)) != 0) begin : g_bad_depth
+    tni_fifo_DEPTH_must_be_a_power_of_two_at_least_2 u_error ();
+end
+endgenerate
+
 reg [WIDTH-1:0] mem [0:DEPTH-1];
 reg [AW:0]      wr_ptr, rd_ptr;
 

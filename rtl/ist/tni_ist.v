@@ -214,6 +214,28 @@ always @(posedge clk) begin
     end
 end
 
+`ifdef TNI_CHECKS
+// ---------------------------------------------------------------- checks
+// The four streams keep the valid/ready rule; the counters never wrap; every job
+// has at least one triangle.  A job of count 0 is the caller's error (the TRV
+// sends a leaf's count, and 0 marks an inner node): the sequencer would take it
+// for 2^17 triangles, so this check stops the simulation on it.
+tni_stream_prop #(.WIDTH(JOB_BITS + TAG_W)) f_job (
+    .clk(clk), .rst(rst), .data(s_job), .valid(s_job_valid), .ready(s_job_ready));
+tni_stream_prop #(.WIDTH(33)) f_req (
+    .clk(clk), .rst(rst), .data({tri_req_user, tri_req_addr}), .valid(tri_req_valid), .ready(tri_req_ready));
+tni_stream_prop #(.WIDTH(513)) f_rsp (
+    .clk(clk), .rst(rst), .data({tri_rsp_user, tri_rsp_data}), .valid(tri_rsp_valid), .ready(tri_rsp_ready));
+tni_stream_prop #(.WIDTH(RES_BITS + TAG_W)) f_res (
+    .clk(clk), .rst(rst), .data(m_res), .valid(m_res_valid), .ready(m_res_ready));
+always @*
+    if (!rst) begin
+        if (s_job_valid) assert (s_job[JB_LIST + JL_COUNT +: JL_COUNT_BITS] != 17'd0);
+        if (dp_fire)  assert (cnt_tests != 32'hFFFF_FFFF);
+        if (job_fire) assert (cnt_jobs != 32'hFFFF_FFFF);
+    end
+`endif
+
 endmodule
 
 `resetall

@@ -222,7 +222,7 @@ wire [WB-1:0]                h_way  = q_out[WB + QB + USER_W - 1 -: WB];
 wire [QB-1:0]                h_rec  = q_out[QB + USER_W - 1 -: QB];
 wire [USER_W-1:0]            h_user = q_out[USER_W-1:0];
 
-// fills, in order, until their miss reaches the head
+// fills, in order, until their miss reaches the head (room for MSHR; a FIFO holds 2 or more)
 wire [LINE_BITS-1:0] fill;
 wire                 fill_valid;
 /* verilator lint_off UNUSEDSIGNAL */
@@ -230,7 +230,7 @@ wire [$clog2(MSHR):0] fill_count;
 /* verilator lint_on UNUSEDSIGNAL */
 wire                 out_ready;
 wire                 fill_pop = q_valid && !h_hit && fill_valid && out_ready;
-tni_fifo #(.WIDTH(LINE_BITS), .DEPTH(MSHR)) u_fill (
+tni_fifo #(.WIDTH(LINE_BITS), .DEPTH(MSHR < 2 ? 2 : MSHR)) u_fill (
     .clk(clk), .rst(rst),
     .s_data(mem_rsp_data), .s_valid(mem_rsp_valid), .s_ready(mem_rsp_ready),
     .m_data(fill), .m_valid(fill_valid), .m_ready(fill_pop), .count(fill_count));
@@ -253,6 +253,74 @@ tni_skid #(.WIDTH(REC_BITS + USER_W)) u_out (
     .clk(clk), .rst(rst),
     .s_data({line[h_rec * REC_BITS +: REC_BITS], h_user}), .s_valid(out_valid), .s_ready(out_ready),
     .m_data({m_data, m_user}), .m_valid(m_valid), .m_ready(m_ready));
+
+`ifdef TNI_CHECKS
+// ---------------------------------------------------------------- checks
+// All four streams keep the valid/ready rule; at most MSHR misses are out; the
+// cache takes every memory response the cycle it comes (the header's promise,
+// given a memory that answers only the lines asked for); the counters never wrap.
+// Proven alone (F_TOP_TNI_L1, tb/formal; bounded: the induction would need the
+// pending queue's contents, inside tni_fifo): against a memory that answers in
+// request order with each record's address as its data, and requests that carry
+// their address, a sequence number and the bypass bit in s_user, every request is
+// answered once, in order, with the record memory holds at its address.
+`ifdef F_TOP_TNI_L1
+localparam F_TOP = 1;
+`else
+localparam F_TOP = 0;
+`endif
+wire f_reset_done;   // a reset was seen: the state is defined
+tni_f_reset #(.PROOF(F_TOP)) f_r (.clk(clk), .rst(rst), .done(f_reset_done));
+tni_stream_prop #(.WIDTH(ADDR_W + USER_W + 1), .ASSUME(F_TOP)) f_s (
+    .clk(clk), .rst(rst), .data({s_addr, s_user, s_bypass}), .valid(s_valid), .ready(s_ready));
+tni_stream_prop #(.WIDTH(REC_BITS + USER_W)) f_m (
+    .clk(clk), .rst(rst), .data({m_data, m_user}), .valid(m_valid), .ready(m_ready));
+tni_stream_prop #(.WIDTH(ADDR_W)) f_mq (
+    .clk(clk), .rst(rst), .data(mem_req_addr), .valid(mem_req_valid), .ready(mem_req_ready));
+tni_stream_prop #(.WIDTH(LINE_BITS), .ASSUME(F_TOP)) f_mr (
+    .clk(clk), .rst(rst), .data(mem_rsp_data), .valid(mem_rsp_valid), .ready(mem_rsp_ready));
+always @*
+    if (f_reset_done && !rst) begin
+        assert (misses_out <= MSHR);
+        if (mem_rsp_valid) assert (mem_rsp_ready);
+        if (w_fire && w_count) assert (cnt_hits != 32'hFFFF_FFFF);
+        if (w_write) assert (cnt_misses != 32'hFFFF_FFFF);
+    end
+`ifdef F_TOP_TNI_L1
+localparam F_BW = USER_W - ADDR_W - 1;   // sequence bits in s_user: {bypass, seq, addr}
+wire [F_BW-1:0]   f_in, f_out;           // requests in, answers out
+wire [7:0]        f_req, f_rsp;          // line requests and responses on the memory side
+reg  [ADDR_W-1:0] f_q [0:7];             // the lines asked for, in memory's order
+tni_f_beats #(.WIDTH(F_BW)) f_bi (.clk(clk), .rst(rst), .valid(s_valid), .ready(s_ready), .n(f_in));
+tni_f_beats #(.WIDTH(F_BW)) f_bo (.clk(clk), .rst(rst), .valid(m_valid), .ready(m_ready), .n(f_out));
+tni_f_beats #(.WIDTH(8)) f_bq (.clk(clk), .rst(rst), .valid(mem_req_valid), .ready(mem_req_ready), .n(f_req));
+tni_f_beats #(.WIDTH(8)) f_br (.clk(clk), .rst(rst), .valid(mem_rsp_valid), .ready(mem_rsp_ready), .n(f_rsp));
+always @(posedge clk)
+    if (mem_req_valid && mem_req_ready) f_q[f_req[2:0]] <= mem_req_addr;
+// memory's line: record k holds its own byte address
+wire [LINE_BITS-1:0] f_line;
+wire [ADDR_W-1:0]    f_rec_addr = {m_user[ADDR_W-1:RB], {RB{1'b0}}};
+genvar fr;
+for (fr = 0; fr < LINE_RECS; fr = fr + 1) begin : g_f_rec
+    wire [ADDR_W-1:0] a = f_q[f_rsp[2:0]] + fr * (REC_BITS / 8);
+    assign f_line[fr * REC_BITS +: REC_BITS] = {{(REC_BITS > ADDR_W ? REC_BITS - ADDR_W : 0){1'b0}}, a};
+end
+always @* begin
+    if (s_valid) assume (s_user == {s_bypass, f_in, s_addr});
+    if (mem_rsp_valid) assume (f_req - f_rsp <= 8'd4 && f_req != f_rsp && mem_rsp_data == f_line);
+    if (f_reset_done && !rst && m_valid) begin
+        assert (m_user[ADDR_W +: F_BW] == f_out);
+        if (!m_user[USER_W-1])
+            assert (m_data == {{(REC_BITS > ADDR_W ? REC_BITS - ADDR_W : 0){1'b0}}, f_rec_addr});
+    end
+    if (f_reset_done && !rst) begin
+        cover (misses_out == MSHR && m_valid);                   // every miss out, data leaving
+        cover (cnt_misses == SETS * WAYS + 1 && cnt_hits == 2);  // a line replaced, hits
+        cover (q_valid && !h_hit && !fill_valid && q_count > 1);   // a miss waits, more queued behind
+    end
+end
+`endif
+`endif
 
 endmodule
 

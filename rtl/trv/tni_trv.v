@@ -635,11 +635,58 @@ for (ci = 0; ci < N_CNT; ci = ci + 1) begin : g_cnt
             if (rst) c <= 32'd0;
         end
         assign counters[ci*32 +: 32] = c;
+`ifdef TNI_CHECKS
+        always @*   // a counter never wraps
+            if (!rst) assert (add == 2'd0 || c <= 32'hFFFF_FFFF - {30'd0, add});
+`endif
     end else begin : g_zero
         assign counters[ci*32 +: 32] = 32'd0;
     end
 end
 endgenerate
+
+`ifdef TNI_CHECKS
+// ---------------------------------------------------------------- checks
+// The loop's invariants.  A slot's token is in one place at a time: between A
+// and E (f_pipe), at the IST (f_ist: E's job to A's result), or waiting in
+// FIFO#0 and u_r0 (neither).  A new ray takes a free slot, a ray leaves once,
+// from a busy slot.  FIFO#0, FIFO#1 and the job FIFO hold SLOTS tokens each, so
+// they always have room.  A new ray and E never write one slot in a cycle.
+// Every IST job has at least one triangle (a leaf's count is > 0: 0 marks an
+// inner node).
+wire f_reset_done;
+tni_f_reset f_r (.clk(clk), .rst(rst), .done(f_reset_done));
+reg  [SLOTS-1:0] f_pipe, f_ist;
+wire [SW-1:0]    f_a_slot = tok_a[TK_SLOT +: TK_SLOT_BITS];
+wire             f_a_fire = a_valid && a_ready;
+always @(posedge clk) begin
+    if (e_fire)           f_pipe[e_slot] <= 1'b0;
+    if (f_a_fire)         f_pipe[f_a_slot] <= 1'b1;
+    if (r1_pop)           f_ist[a1_slot] <= 1'b0;
+    if (e_fire && e_ist)  f_ist[e_slot] <= 1'b1;
+    if (rst) begin
+        f_pipe <= {SLOTS{1'b0}};
+        f_ist  <= {SLOTS{1'b0}};
+    end
+end
+always @*
+    if (f_reset_done && !rst) begin
+        if (f_a_fire) begin
+            assert (!f_pipe[f_a_slot]);
+            if (sel_r1)  assert (f_ist[f_a_slot] && busy[f_a_slot]);
+            if (sel_new) assert (!busy[f_a_slot]);
+            if (sel_r0)  assert (busy[f_a_slot] && !f_ist[f_a_slot]);
+        end
+        if (e_fire) assert (f_pipe[e_slot] && busy[e_slot] && !f_ist[e_slot]);
+        if (a1_shd_go) assert (f_ist[a1_slot] && busy[a1_slot]);
+        if (e_free && a_free) assert (e_slot != a1_slot);
+        if (new_fire && e_fire) assert (free_slot != e_slot);
+        if (have_free) assert (!busy[free_slot]);
+        if (f0_in_valid) assert (f0_ready);
+        if (s_res_valid) assert (s_res_ready);
+        if (e_valid && e_ist) assert (job_q_ready && e_jcount != 17'd0);
+    end
+`endif
 
 endmodule
 

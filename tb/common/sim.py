@@ -13,15 +13,19 @@ import os
 import re
 import shutil
 import sys
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-RTL = ROOT / "rtl"
+# TNI_RTL: another copy of rtl/ (tb/mutants.py plants a bug in one), built apart
+# under TNI_SIM_BUILD
+RTL = Path(os.environ.get("TNI_RTL", ROOT / "rtl"))
 TB_HDL = ROOT / "tb" / "hdl"
-BUILD = ROOT / "sim_build" / "tb"
+BUILD = Path(os.environ.get("TNI_SIM_BUILD", ROOT / "sim_build" / "tb"))
 WAVES_LIST = BUILD / "waves.txt"
 CXX_OPT = os.environ.get("TNI_CXX_OPT", "-O2")   # C++ optimisation of Verilator models
 CCACHE_DIR = ROOT / "sim_build" / "ccache"   # unless CCACHE_DIR says otherwise
+COVERAGE_DAT = ROOT / "sim_build" / "coverage" / "dat"   # TNI_COVERAGE=1: one file per run
 
 
 def rtl_sources(*names: str) -> list[Path]:
@@ -115,8 +119,9 @@ def run(*, sim: str, toplevel: str, modules: list[str], test_module: str, parame
     if sim == "verilator":
         _verilator_on_path()
     waves = os.environ.get("WAVES", "0") == "1"
+    coverage = sim == "verilator" and os.environ.get("TNI_COVERAGE") == "1"
     # a waves build is its own build: the runner does not rebuild on changed flags
-    build_dir = BUILD / f"{build_id}-{sim}{'-waves' if waves else ''}"
+    build_dir = BUILD / f"{build_id}-{sim}{'-waves' if waves else ''}{'-cov' if coverage else ''}"
     runner = get_runner(sim)
     build_args = []
     if sim == "verilator":
@@ -125,6 +130,9 @@ def run(*, sim: str, toplevel: str, modules: list[str], test_module: str, parame
         # the blocks' invariants) run in every Verilator build; TNI_CHECKS=0 leaves them out
         if os.environ.get("TNI_CHECKS", "1") != "0":
             build_args += ["--assert", "-DTNI_CHECKS"]
+        # TNI_COVERAGE=1 (tb/coverage.py): line coverage, each run's data in COVERAGE_DAT
+        if coverage:
+            build_args += ["--coverage-line"]
         # The PyPI wheel's verilated.mk leaves CFG_CXXFLAGS_PCH_I empty, which breaks
         # every model large enough to be split into several C++ files; the runner
         # calls make itself, so the fix goes in as a command-line variable via MAKEFLAGS.
@@ -174,9 +182,14 @@ def run(*, sim: str, toplevel: str, modules: list[str], test_module: str, parame
     env.update({k: str(v) for k, v in (extra_env or {}).items()})
     test_dir = Path(test_dir) if test_dir else build_dir
     test_dir.mkdir(parents=True, exist_ok=True)
+    plusargs = list(plusargs or [])
+    if coverage:
+        COVERAGE_DAT.mkdir(parents=True, exist_ok=True)
+        dat = COVERAGE_DAT / f"{build_dir.name}-{os.getpid()}-{time.time_ns()}.dat"
+        plusargs.append(f"+verilator+coverage+file+{dat}")
     results = runner.test(hdl_toplevel=toplevel, test_module=test_module, test_dir=test_dir,
                           build_dir=build_dir, extra_env=env, waves=waves, testcase=testcase,
-                          plusargs=plusargs or [], log_file=None if not quiet else test_dir / "sim.log")
+                          plusargs=plusargs, log_file=None if not quiet else test_dir / "sim.log")
     if waves:
         found = [f for d in dict.fromkeys([build_dir, test_dir]) for ext in ("fst", "vcd")
                  for f in sorted(d.glob(f"*.{ext}"))]

@@ -61,6 +61,8 @@ PROOFS = [
       for d in (1, 2, 3, 4)),
     Proof("mem_arb", "tni_mem_arb", {"N": 2, "ADDR_W": 3, "LINE_BITS": 3, "OUTST": 2}, depth=8, cover=14,
           bounded=True),
+    Proof("l1", "tni_l1", {"ADDR_W": 5, "REC_BITS": 8, "LINE_RECS": 2, "SETS": 2, "WAYS": 2, "PEND": 4,
+                           "MSHR": 2, "USER_W": 9}, depth=8, cover=12, bounded=True),
     Proof("fifo_stall", "tni_fifo", {"WIDTH": 4, "DEPTH": 4, "STALL_SEED": 5}, depth=8, cover=12),
 ]
 

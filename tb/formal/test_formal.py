@@ -34,6 +34,8 @@ MUTANTS = [
     ("stack_next_d2", ("tni_stack_next", "            n_sp = sp + 1'b1;", "            n_sp = sp;"), "base"),
     # a response routed by the request being granted now, not by the order queue
     ("mem_arb", ("tni_mem_arb", "1'b1} << head) : {N{1'b0}};", "1'b1} << idx) : {N{1'b0}};"), "base"),
+    # a hit reads the victim way, not the way that hit
+    ("l1", ("tni_l1", "w_way     <= hit ? hit_way : vict;", "w_way     <= vict;"), "base"),
     # the stall LFSR as it was: a shown, refused beat could be hidden again
     ("fifo_stall", ("tni_fifo", "assign hide = !shown && ", "assign hide = "), "base"),
 ]
