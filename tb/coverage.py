@@ -63,7 +63,8 @@ def main(argv=None) -> int:
             shutil.rmtree(COVERAGE_DAT)
         for tests, select in RUNS:
             print(f"coverage: {' '.join(tests)} -k '{select}', with line coverage", flush=True)
-            r = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", *tests, "-k", select],
+            r = subprocess.run([sys.executable, "-m", "pytest", "-q", "-n", "2", "-p", "no:cacheprovider", *tests,
+                                "-k", select],
                                cwd=ROOT, env=dict(os.environ, TNI_COVERAGE="1"))
             if r.returncode != 0:
                 raise SystemExit(f"coverage: the benches failed (pytest exit {r.returncode})")

@@ -62,8 +62,11 @@ SIM_MUTANTS = [
            "tb/tni/test_tni.py::test_reset_mid_frame[two]",
            "stage A's choice changes while u_a0 refuses it (the bug fixed in 5c0aac4)"),
     Mutant("ist-any-hit-keeps-closest", "tni_ist", "(!b_valid || (!m_any && closer))", "(!b_valid || closer)",
-           "tb/tni/test_tni.py::test_random_scene[t1-d1-s4-two]",
+           "tb/blocks/test_ist.py::test_ist[mt-8-23]",
            "an any-hit ray takes a later, closer hit instead of its first"),
+    Mutant("ist-last-early", "tni_ist", "assign seq_last = idx == q_count - 1'b1;",
+           "assign seq_last = idx == q_count - 17'd2;", "tb/blocks/test_ist.py::test_ist[mt-8-23]",
+           "a job's last triangle is never requested"),
     Mutant("trv-new-ray-busy-slot", "tni_trv", "        {have_free, free_slot} <= next_f1;",
            "        {have_free, free_slot} <= next_f0;", "tb/tni/test_tni.py::test_random_scene[t1-d1-s4-two]",
            "after a new ray the next one may be given the same slot"),
@@ -102,11 +105,12 @@ def run_sim(m: Mutant) -> dict:
     rtl = apply(m.module, m.old, m.new, d)
     env = dict(os.environ, TNI_RTL=str(rtl), TNI_SIM_BUILD=str(d / "tb"))
     t0 = time.time()
-    r = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", m.check],
-                       cwd=ROOT, env=env, capture_output=True, text=True)
+    # the bench's own files (the T&I bench's simulator log) under d too
+    r = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
+                        "--basetemp", str(d / "tmp"), m.check], cwd=ROOT, env=env, capture_output=True, text=True)
     secs = time.time() - t0
     out = r.stdout + r.stderr
-    logs = "".join(p.read_text(errors="replace") for p in sorted((d / "tb").rglob("sim.log")))
+    logs = "".join(p.read_text(errors="replace") for p in sorted(d.rglob("sim.log")))
     why = first_why(logs + "\n" + out)
     (d / "pytest.log").write_text(out)
     if r.returncode == 5 or "no tests ran" in out or "not found" in out and "ERROR" in out:

@@ -282,10 +282,14 @@ tni_stream_prop #(.WIDTH(LINE_BITS), .ASSUME(F_TOP)) f_mr (
 always @*
     if (f_reset_done && !rst) begin
         assert (misses_out <= MSHR);
-        if (mem_rsp_valid) assert (mem_rsp_ready);
         if (w_fire && w_count) assert (cnt_hits != 32'hFFFF_FFFF);
         if (w_write) assert (cnt_misses != 32'hFFFF_FFFF);
     end
+// at the clock edge: a bench that drives mem_rsp_valid from the falling edge holds
+// a beat's valid after its transfer until then, which a check of every change would
+// take for a refused response
+always @(posedge clk)
+    if (f_reset_done && !rst && mem_rsp_valid) assert (mem_rsp_ready);
 `ifdef F_TOP_TNI_L1
 localparam F_BW = USER_W - ADDR_W - 1;   // sequence bits in s_user: {bypass, seq, addr}
 wire [F_BW-1:0]   f_in, f_out;           // requests in, answers out
