@@ -88,7 +88,7 @@ def apply(module: str, old: str, new: str, dest: Path) -> Path:
 
 
 # what a failing run says, most telling first: an RTL assertion, a bench's, an error
-_WHY = [re.compile(r"Assertion failed in .*"), re.compile(r"AssertionError: .*"), re.compile(r"%Error: .*"),
+_WHY = [re.compile(r"\S+\.v:\d+: Assertion failed in .*"), re.compile(r"AssertionError: .*"), re.compile(r"%Error: .*"),
         re.compile(r"Error: .*")]
 
 

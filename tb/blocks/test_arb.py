@@ -12,11 +12,10 @@ import random
 
 import cocotb
 import pytest
-from cocotb.clock import Clock
-from cocotb.triggers import FallingEdge, ReadOnly, RisingEdge
+from cocotb.triggers import FallingEdge, ReadOnly
 
 from tb.common import sim
-from tb.common.stream import SEED, RuleCheck
+from tb.common.stream import SEED, RuleCheck, reset
 
 N, WIDTH = 3, 16
 
@@ -25,13 +24,7 @@ N, WIDTH = 3, 16
 async def arbitrate(dut):
     rng = random.Random(SEED)
     beats = int(os.environ.get("BEATS", "3000"))
-    cocotb.start_soon(Clock(dut.clk, 2, unit="ns").start())
-    dut.rst.value = 1
-    dut.s_valid.value = 0
-    dut.m_ready.value = 0
-    for _ in range(3):
-        await RisingEdge(dut.clk)
-    dut.rst.value = 0
+    await reset(dut, after=0)
     queues = [[(i << 12) | k for k in range(beats)] for i in range(N)]
     sent = [0] * N              # beats accepted per input
     valid = [False] * N

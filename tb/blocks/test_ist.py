@@ -24,7 +24,6 @@ from types import SimpleNamespace
 import cocotb
 import numpy as np
 import pytest
-from cocotb.clock import Clock
 from cocotb.triggers import FallingEdge, ReadOnly, RisingEdge
 
 from model import buses, fp, layout, procedural
@@ -33,7 +32,7 @@ from model.geometry import MT, WATERTIGHT, Numerics
 from model.rays import ANY, CLOSEST, make_rays
 from model.traverse import _Hits
 from tb.common import sim
-from tb.common.stream import SEED, RuleCheck
+from tb.common.stream import SEED, RuleCheck, reset
 
 TAG_W = 8
 TRI_BASE = 0x4000
@@ -118,15 +117,9 @@ async def ist(dut):
     res_bits = buses.bits(buses.RES, W=fmt.width)
     expect_tris = [(TRI_BASE + (s + i) * layout.TRIANGLE.bytes, int(i == c - 1))
                    for s, c in zip(d["start"], d["count"]) for i in range(c)]
-    cocotb.start_soon(Clock(dut.clk, 2, unit="ns").start())
-    dut.rst.value = 1
-    for s in ("s_job_valid", "tri_req_ready", "tri_rsp_valid", "m_res_ready", "s_job", "tri_rsp_data",
-              "tri_rsp_user"):
-        getattr(dut, s).value = 0
     dut.cfg_tri_base.value = TRI_BASE
-    for _ in range(3):
-        await RisingEdge(dut.clk)
-    dut.rst.value = 0
+    await reset(dut, zero=("s_job_valid", "tri_req_ready", "tri_rsp_valid", "m_res_ready", "s_job",
+                           "tri_rsp_data", "tri_rsp_user"), after=0)
     sent = got = n_req = cycle = 0
     offered = False
     mem: list[tuple[int, int, int]] = []     # (cycle it may answer, triangle, last), in order
@@ -188,13 +181,8 @@ async def ist(dut):
 @cocotb.test()
 async def zero_count(dut):
     """A job of zero triangles: the RTL's check must stop the simulation."""
-    cocotb.start_soon(Clock(dut.clk, 2, unit="ns").start())
-    dut.rst.value = 1
-    dut.s_job_valid.value = 0
+    await reset(dut, zero=("s_job_valid", "tri_req_ready", "tri_rsp_valid"), after=0)
     dut.m_res_ready.value = 1
-    for _ in range(3):
-        await RisingEdge(dut.clk)
-    dut.rst.value = 0
     await FallingEdge(dut.clk)
     dut.s_job.value = 0          # count 0
     dut.s_job_valid.value = 1

@@ -24,12 +24,11 @@ import random
 
 import cocotb
 import pytest
-from cocotb.clock import Clock
-from cocotb.triggers import FallingEdge, ReadOnly, RisingEdge
+from cocotb.triggers import FallingEdge, ReadOnly
 
 from model.cache import L1Model
 from tb.common import sim
-from tb.common.stream import SEED, RuleCheck
+from tb.common.stream import SEED, RuleCheck, reset
 
 ADDR_W = 16
 
@@ -66,14 +65,8 @@ async def l1(dut):
             misses.append(model.line_of(addr))
         expect.append((word(addr - addr % rb, p["REC_BITS"]), user))
 
-    cocotb.start_soon(Clock(dut.clk, 2, unit="ns").start())
-    dut.rst.value = 1
-    for s in ("s_valid", "m_ready", "mem_req_ready", "mem_rsp_valid", "s_addr", "s_user", "s_bypass",
-              "mem_rsp_data"):
-        getattr(dut, s).value = 0
-    for _ in range(3):
-        await RisingEdge(dut.clk)
-    dut.rst.value = 0
+    await reset(dut, zero=("s_valid", "m_ready", "mem_req_ready", "mem_rsp_valid", "s_addr", "s_user",
+                           "s_bypass", "mem_rsp_data"), after=0)
 
     def line_data(addr: int) -> int:
         return sum(word(addr + k * rb, p["REC_BITS"]) << (k * p["REC_BITS"]) for k in range(p["LINE_RECS"]))

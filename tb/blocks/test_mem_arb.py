@@ -13,11 +13,10 @@ import random
 
 import cocotb
 import pytest
-from cocotb.clock import Clock
-from cocotb.triggers import FallingEdge, ReadOnly, RisingEdge
+from cocotb.triggers import FallingEdge, ReadOnly
 
 from tb.common import sim
-from tb.common.stream import SEED, RuleCheck
+from tb.common.stream import SEED, RuleCheck, reset
 
 ADDR_W, LINE_BITS = 16, 16
 
@@ -27,13 +26,8 @@ async def mem_arb(dut):
     n, outst = int(os.environ["N"]), int(os.environ["OUTST"])
     per_port = int(os.environ.get("REQUESTS", "1500"))
     rng = random.Random(SEED)
-    cocotb.start_soon(Clock(dut.clk, 2, unit="ns").start())
-    dut.rst.value = 1
-    for s in ("s_req_valid", "s_req_addr", "s_rsp_ready", "m_req_ready", "m_rsp_valid", "m_rsp_data"):
-        getattr(dut, s).value = 0
-    for _ in range(3):
-        await RisingEdge(dut.clk)
-    dut.rst.value = 0
+    await reset(dut, zero=("s_req_valid", "s_req_addr", "s_rsp_ready", "m_req_ready", "m_rsp_valid",
+                           "m_rsp_data"), after=0)
     addrs = [[(p << 12) | k for k in range(per_port)] for p in range(n)]
     sent, got = [0] * n, [[] for _ in range(n)]
     offered = [False] * n

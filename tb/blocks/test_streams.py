@@ -11,11 +11,10 @@ import random
 
 import cocotb
 import pytest
-from cocotb.clock import Clock
-from cocotb.triggers import FallingEdge, ReadOnly, RisingEdge
+from cocotb.triggers import FallingEdge, ReadOnly
 
 from tb.common import sim
-from tb.common.stream import SEED, RuleCheck
+from tb.common.stream import SEED, RuleCheck, reset
 
 WIDTH = 12
 
@@ -62,13 +61,7 @@ async def stream_block(dut):
     has_count = os.environ["BLOCK"] == "tni_fifo"
     depth = int(os.environ.get("DEPTH", "2"))
     stalls = int(os.environ.get("STALL_SEED", "0")) != 0
-    cocotb.start_soon(Clock(dut.clk, 2, unit="ns").start())
-    dut.rst.value = 1
-    dut.s_valid.value = 0
-    dut.m_ready.value = 0
-    for _ in range(3):
-        await RisingEdge(dut.clk)
-    dut.rst.value = 0
+    await reset(dut, after=0)
     # random idle and backpressure, in four mixes
     for idle, stall in ((0.5, 0.1), (0.1, 0.5), (0.3, 0.3), (0.0, 0.7)):
         cycles, inside = await run_stream(dut, rng, beats // 4, idle, stall, has_count, depth)

@@ -24,15 +24,18 @@ VECTORS = {"icarus": int(os.environ.get("N_ICARUS", "4000")),
 FORMATS = [(8, 23), (5, 10)] + ([(8, 15)] if os.environ.get("TNI_ALL_FORMATS") == "1" else [])
 
 
-async def reset(dut, cycles: int = 3):
+async def reset(dut, cycles: int = 3, zero=("s_valid", "m_ready"), after: int = 1):
+    """Start the 2 ns clock, hold rst for `cycles` edges with the inputs named in
+    `zero` at 0, release it and wait `after` more edges."""
     cocotb.start_soon(Clock(dut.clk, 2, unit="ns").start())
     dut.rst.value = 1
-    dut.s_valid.value = 0
-    dut.m_ready.value = 0
+    for name in zero:
+        getattr(dut, name).value = 0
     for _ in range(cycles):
         await RisingEdge(dut.clk)
     dut.rst.value = 0
-    await RisingEdge(dut.clk)
+    for _ in range(after):
+        await RisingEdge(dut.clk)
 
 
 class RuleCheck:
