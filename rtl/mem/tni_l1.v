@@ -294,19 +294,20 @@ always @(posedge clk)
 localparam F_BW = USER_W - ADDR_W - 1;   // sequence bits in s_user: {bypass, seq, addr}
 wire [F_BW-1:0]   f_in, f_out;           // requests in, answers out
 wire [7:0]        f_req, f_rsp;          // line requests and responses on the memory side
-reg  [ADDR_W-1:0] f_q [0:7];             // the lines asked for, in memory's order
+localparam F_Q = 8;                      // lines in flight the memory model keeps
+reg  [ADDR_W-1:0] f_q [0:F_Q-1];         // the lines asked for, in memory's order
 tni_f_beats #(.WIDTH(F_BW)) f_bi (.clk(clk), .rst(rst), .valid(s_valid), .ready(s_ready), .n(f_in));
 tni_f_beats #(.WIDTH(F_BW)) f_bo (.clk(clk), .rst(rst), .valid(m_valid), .ready(m_ready), .n(f_out));
 tni_f_beats #(.WIDTH(8)) f_bq (.clk(clk), .rst(rst), .valid(mem_req_valid), .ready(mem_req_ready), .n(f_req));
 tni_f_beats #(.WIDTH(8)) f_br (.clk(clk), .rst(rst), .valid(mem_rsp_valid), .ready(mem_rsp_ready), .n(f_rsp));
 always @(posedge clk)
-    if (mem_req_valid && mem_req_ready) f_q[f_req[2:0]] <= mem_req_addr;
+    if (mem_req_valid && mem_req_ready) f_q[f_req % F_Q] <= mem_req_addr;
 // memory's line: record k holds its own byte address
 wire [LINE_BITS-1:0] f_line;
 wire [ADDR_W-1:0]    f_rec_addr = {m_user[ADDR_W-1:RB], {RB{1'b0}}};
 genvar fr;
 for (fr = 0; fr < LINE_RECS; fr = fr + 1) begin : g_f_rec
-    wire [ADDR_W-1:0] a = f_q[f_rsp[2:0]] + fr * (REC_BITS / 8);
+    wire [ADDR_W-1:0] a = f_q[f_rsp % F_Q] + fr * (REC_BITS / 8);
     assign f_line[fr * REC_BITS +: REC_BITS] = {{(REC_BITS > ADDR_W ? REC_BITS - ADDR_W : 0){1'b0}}, a};
 end
 always @* begin
