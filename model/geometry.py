@@ -126,12 +126,10 @@ def tri_mt(org, dirn, v0, v1, v2, fmt: Format):
     return ok, t, u, v
 
 
-def shear_constants(dirn, fmt: Format):
-    """Per-ray constants of the watertight test, computed by the host (like 1/d).
-
-    kz = axis of largest |d| (first on ties), kx, ky the next two cyclically,
-    swapped when d[kz] < 0 to keep the winding.  S = (dx/dz, dy/dz, 1/dz).
-    """
+def watertight_axes(dirn):
+    """The watertight test's axis permutation k = (kx, ky, kz) and d's components on
+    those axes: kz = axis of largest |d| (first on ties), kx, ky the next two
+    cyclically, swapped when d[kz] < 0 to keep the winding."""
     ad = np.abs(dirn)
     kz = np.argmax(ad, axis=-1)
     kx = (kz + 1) % 3
@@ -141,11 +139,17 @@ def shear_constants(dirn, fmt: Format):
     kx, ky = np.where(swap, ky, kx), np.where(swap, kx, ky)
     dx = np.take_along_axis(dirn, kx[..., None], -1)[..., 0]
     dy = np.take_along_axis(dirn, ky[..., None], -1)[..., 0]
+    return np.stack([kx, ky, kz], axis=-1), dx, dy, dz
+
+
+def shear_constants(dirn, fmt: Format):
+    """Per-ray constants of the watertight test, computed by the host (like 1/d):
+    the axes (watertight_axes) and S = (dx/dz, dy/dz, 1/dz) rounded into fmt."""
+    k, dx, dy, dz = watertight_axes(dirn)
     with np.errstate(all="ignore"):
         sx = fp.div(dx, dz, fmt)
         sy = fp.div(dy, dz, fmt)
         sz = fp.rcp(dz, fmt)
-    k = np.stack([kx, ky, kz], axis=-1)
     return k, np.stack([sx, sy, sz], axis=-1)
 
 

@@ -34,6 +34,16 @@ def tmin_rel(fmt: Format) -> float:
 
 
 def camera_rays(spec: SceneSpec, fmt: Format) -> tuple[Rays, np.ndarray, np.ndarray]:
+    """Primary rays rounded into the format (make_rays), with their origins and
+    directions."""
+    o, d = camera_rays64(spec)
+    rays = make_rays(o, d, 0.0, np.inf, CLOSEST, fmt)
+    return rays, rays.org, rays.dir
+
+
+def camera_rays64(spec: SceneSpec) -> tuple[np.ndarray, np.ndarray]:
+    """Origins and unit directions of the primary rays in float64, one per pixel in
+    row-major order, before any rounding (what the FP64 reference traces)."""
     cam = spec.camera
     f = cam.look_at - cam.eye
     f = f / np.linalg.norm(f)
@@ -49,9 +59,7 @@ def camera_rays(spec: SceneSpec, fmt: Format) -> tuple[Rays, np.ndarray, np.ndar
     X, Y = np.meshgrid(xs, ys)  # row-major: pixel order
     d = f + X[..., None] * r + Y[..., None] * u
     d = (d / np.linalg.norm(d, axis=-1, keepdims=True)).reshape(-1, 3)
-    o = np.broadcast_to(cam.eye, d.shape)
-    rays = make_rays(o, d, 0.0, np.inf, CLOSEST, fmt)
-    return rays, rays.org, rays.dir
+    return np.broadcast_to(np.asarray(cam.eye, dtype=np.float64), d.shape), d
 
 
 @dataclass

@@ -1,0 +1,193 @@
+# SPDX-License-Identifier: MIT
+"""What accuracy costs, measured against the FP64 reference (make accuracy).
+
+    python -m model.accuracy [--scenes forest,car] [--res 128x72] [--configs a,b]
+                             [--arch two] [--workers 2] [--out sim_build/accuracy]
+
+For every scene and numerical configuration (geometry.Numerics: format, box
+rounding, BOX_ULPS, triangle test), the golden model traces
+
+* the primary rays, rounded into the configuration's format, against the truth:
+  the same camera rays in float64 on the unrounded scene (model/reference.py);
+* where the scene has lights, one shadow ray per light from every truth primary
+  hit: the same rays (tmin, tmax by render's rule for the configuration's format)
+  rounded into the format, against the reference's answer for them in float64;
+
+and reports the error (false misses, false hits, another primitive, t's relative
+error; shadow rays wrongly occluded or wrongly lit) beside the work the model
+counts (TRV passes and triangle tests per primary ray).  The configurations are
+the FP32 baseline, each factor alone, then combinations.  Cycles, clock and area
+are not here: the RTL's cycles come from make sim, the clock and area of each
+format from make precision; storage that follows the format (packed, quantized
+nodes) is not built yet, so a narrower format moves no memory traffic here.
+
+Writes OUT/results.json and OUT/table.md and prints a line per run.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+
+from . import bvh, render
+from .cli import UsageError, parse_res
+from .fp import FP32, Format
+from .geometry import BOX_RNE, WATERTIGHT, Numerics
+from .rays import ANY, make_rays
+from .reference import Reference, compare
+from .scene import SceneError, load_scene
+from .traverse import traverse
+
+ROOT = Path(__file__).resolve().parent.parent
+OUT = ROOT / "sim_build" / "accuracy"
+F815, F510 = Format(8, 15), Format(5, 10)
+BASE = Numerics()
+# name -> configuration: the baseline, each factor alone, then combinations
+CONFIGS = {
+    "fp32": BASE,
+    "8/15": Numerics(fmt=F815),
+    "5/10": Numerics(fmt=F510),
+    "wt": Numerics(tri_test=WATERTIGHT),
+    "box-rne": Numerics(box_rounding=BOX_RNE),
+    "ulps0": Numerics(box_ulps=0),
+    "ulps1": Numerics(box_ulps=1),
+    "8/15-wt": Numerics(fmt=F815, tri_test=WATERTIGHT),
+    "5/10-wt": Numerics(fmt=F510, tri_test=WATERTIGHT),
+    "5/10-wt-rne-ulps0": Numerics(fmt=F510, tri_test=WATERTIGHT, box_rounding=BOX_RNE, box_ulps=0),
+}
+
+
+def shadow_rays64(spec, truth, fmt: Format):
+    """Shadow rays from the truth's primary hits, one per light (render's rule:
+    unnormalised toward the light, tmin = tmin_rel(fmt), tmax = 1 - tmin)."""
+    o, d = render.camera_rays64(spec)
+    hit = np.nonzero(truth.hit)[0]
+    p = o[hit] + truth.t[hit, None] * d[hit]
+    tm = render.tmin_rel(fmt)
+    org = np.concatenate([p] * len(spec.lights))
+    dirn = np.concatenate([lt.position - p for lt in spec.lights])
+    return org, dirn, tm, 1.0 - tm
+
+
+def run_scene(name: str, spec, configs: dict, arch: str, workers: int, log) -> list[dict]:
+    t0 = time.time()
+    ref = Reference(spec.tris)
+    truth = ref.trace(*render.camera_rays64(spec))
+    log(f"{name}: {len(spec.tris):,} triangles, {len(truth.hit):,} primary rays, reference "
+        f"{time.time() - t0:.1f} s")
+    rows, shadow_truth = [], {}
+    for cname, num in configs.items():
+        t1 = time.time()
+        try:
+            scene = bvh.build_scene(spec.tris, num.fmt, spec.leaf_size)
+        except ValueError as e:   # the scene does not fit the format
+            log(f"  {cname:<18} skipped: {e}")
+            rows.append({"scene": name, "config": cname, "numerics": _num(num), "error": str(e)})
+            continue
+        rays, _, _ = render.camera_rays(spec, num.fmt)
+        res = traverse(arch, scene, rays, num, workers=workers)
+        row = {"scene": name, "config": cname, "numerics": _num(num),
+               "primary": compare(truth, res.hit, res.t, res.prim),
+               "work": {"trv_passes_per_ray": res.counters["trv_passes"] / len(rays),
+                        "tri_tests_per_ray": res.counters["tri_tests"] / len(rays)}}
+        if spec.lights and truth.hit.any():
+            org, dirn, tmin, tmax = shadow_rays64(spec, truth, num.fmt)
+            key = num.fmt.name
+            if key not in shadow_truth:
+                shadow_truth[key] = ref.trace(org, dirn, tmin, tmax)
+            st = shadow_truth[key]
+            sr = traverse(arch, scene, make_rays(org, dirn, tmin, tmax, ANY, num.fmt), num, workers=workers)
+            row["shadow"] = {"rays": len(st.hit), "occluded": int(st.hit.sum()),
+                             "wrongly_occluded": int((sr.hit & ~st.hit).sum()),
+                             "wrongly_lit": int((~sr.hit & st.hit).sum())}
+        row["seconds"] = round(time.time() - t1, 1)
+        rows.append(row)
+        p, s = row["primary"], row.get("shadow")
+        log(f"  {cname:<18} primary: {p['false_misses']} false misses, {p['false_hits']} false hits, "
+            f"{p['other_prim']} other prim, t rel p99 {p['t_rel_p99']:.1e}"
+            + (f"; shadow: {s['wrongly_occluded']} wrongly occluded, {s['wrongly_lit']} wrongly lit"
+               if s else "") + f" ({row['seconds']:.0f} s)")
+    return rows
+
+
+def _num(num: Numerics) -> dict:
+    d = asdict(num)
+    d["fmt"] = num.fmt.name
+    return d
+
+
+def table_md(rep: dict) -> str:
+    lines = [f"# Accuracy against the FP64 reference ({rep['res']}, {rep['arch']})", "",
+             "Primary rays rounded into each configuration's format against the same camera rays "
+             "in float64 on the unrounded scene; shadow rays from the truth's hits, the same rays in "
+             "both. t rel: |t - t_ref| / t_ref over rays both hit. Work: the model's counters per "
+             "primary ray. Cycles, clock and area: not in this table (make sim, make precision).", ""]
+    for scene in dict.fromkeys(r["scene"] for r in rep["rows"]):
+        lines += [f"## {scene}", "",
+                  "| config | format | box rounding | BOX_ULPS | test | false misses | false hits | "
+                  "other prim | t rel median | t rel p99 | t rel max | shadow wrongly occluded | "
+                  "shadow wrongly lit | TRV passes/ray | tri tests/ray |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+        for r in rep["rows"]:
+            if r["scene"] != scene:
+                continue
+            n = r["numerics"]
+            head = f"| {r['config']} | {n['fmt']} | {n['box_rounding']} | {n['box_ulps']} | {n['tri_test']} |"
+            if "error" in r:
+                lines.append(head + f" skipped: {r['error']} |" + " |" * 9)
+                continue
+            p, s, w = r["primary"], r.get("shadow"), r["work"]
+            sh = f"{s['wrongly_occluded']} | {s['wrongly_lit']}" if s else "- | -"
+            lines.append(head + f" {p['false_misses']} | {p['false_hits']} | {p['other_prim']} | "
+                         f"{p['t_rel_median']:.1e} | {p['t_rel_p99']:.1e} | {p['t_rel_max']:.1e} | {sh} | "
+                         f"{w['trv_passes_per_ray']:.2f} | {w['tri_tests_per_ray']:.2f} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="accuracy")
+    ap.add_argument("--scenes", default="forest,car",
+                    help="scene names in scenes/ or paths of scene files (comma list)")
+    ap.add_argument("--res", default="128x72", help="WxH of the primary rays")
+    ap.add_argument("--configs", default=",".join(CONFIGS), help=f"of: {', '.join(CONFIGS)}")
+    ap.add_argument("--arch", default="two", choices=["two", "single"])
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--out", default=str(OUT))
+    a = ap.parse_args(argv)
+    try:
+        w, h = parse_res(a.res)
+    except UsageError as e:
+        raise SystemExit(f"accuracy: {e}")
+    unknown = [c for c in a.configs.split(",") if c not in CONFIGS]
+    if unknown:
+        raise SystemExit(f"accuracy: --configs: unknown {', '.join(unknown)} (known: {', '.join(CONFIGS)})")
+    if a.workers < 1:
+        raise SystemExit(f"accuracy: --workers {a.workers} is not a positive count")
+    configs = {c: CONFIGS[c] for c in a.configs.split(",")}
+    t0 = time.time()
+    rows = []
+    for s in a.scenes.split(","):
+        path = Path(s) if s.endswith(".toml") else ROOT / "scenes" / f"{s}.toml"
+        try:
+            spec = load_scene(path, w, h)
+        except (OSError, SceneError) as e:
+            raise SystemExit(f"accuracy: scene {s!r}: {e}")
+        rows += run_scene(path.stem, spec, configs, a.arch, a.workers, lambda m: print(m, flush=True))
+    rep = {"res": f"{w}x{h}", "arch": a.arch, "seconds": round(time.time() - t0, 1),
+           "reference": Reference.__doc__, "rows": rows}
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "results.json").write_text(json.dumps(rep, indent=2) + "\n")
+    (out / "table.md").write_text(table_md(rep) + "\n")
+    print(f"accuracy: wrote {out / 'results.json'}, {out / 'table.md'} ({time.time() - t0:.0f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,136 @@
+# SPDX-License-Identifier: MIT
+"""The FP64 reference (model/reference.py): equal to a brute-force search, watertight
+on closed meshes through their vertices and edges, ties to the least primitive id,
+and the measure it gives of the formats the unit runs."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from model import bvh, fp, procedural, render
+from model.fp import FP32, Format
+from model.geometry import Numerics
+from model.reference import Reference, compare, watertight64
+from model.scene import load_scene
+from model.traverse import traverse
+
+from .conftest import ROOT
+
+
+def brute_force(tris, org, dirn, tmin, tmax):
+    """Every ray against every triangle: (hit, t, prim) by the reference's rules."""
+    n, m = len(org), len(tris)
+    ray = np.repeat(np.arange(n), m)
+    tri = np.tile(np.arange(m), n)
+    ok, t = watertight64(org[ray], dirn[ray], tris[tri, 0], tris[tri, 1], tris[tri, 2])
+    ok &= (t >= tmin) & (t <= tmax)
+    t = np.where(ok, t, np.inf).reshape(n, m)
+    best = np.argmin(t, axis=1)          # argmin takes the first, the least id, on ties
+    hit = np.isfinite(t[np.arange(n), best])
+    return hit, np.where(hit, t[np.arange(n), best], np.inf), np.where(hit, best, -1)
+
+
+def test_equal_to_brute_force():
+    rng = np.random.default_rng(7)
+    tris, _ = procedural.random_tris(seed=3, n=400)
+    org = rng.uniform(-12, 12, (1500, 3))
+    # most rays aimed at a triangle (through overlapping ones behind it), some anywhere
+    aim = tris[rng.integers(0, len(tris), 1500)].mean(axis=1) + rng.normal(0, 0.3, (1500, 3))
+    dirn = np.where(np.arange(1500)[:, None] < 1200, aim - org, rng.normal(size=(1500, 3)))
+    dirn[:100, 1] = 0.0                  # axis-parallel rays: d components of 0
+    dirn[100:150, :2] = 0.0
+    truth = Reference(tris, leaf_size=3).trace(org, dirn, 0.0, np.inf)
+    hit, t, prim = brute_force(tris, org, dirn, 0.0, np.inf)
+    assert hit.sum() > 300, "too few hits to test anything"
+    assert np.array_equal(truth.hit, hit)
+    assert np.array_equal(truth.prim, prim)
+    assert np.array_equal(truth.t, t)
+
+
+@pytest.mark.parametrize("mesh", ["sphere", "box"])
+def test_closed_mesh_through_every_vertex_and_edge_never_leaks(mesh):
+    # the sphere rounded to FP32: in float64 its pole vertices differ by an ulp from
+    # one u to the next (sin(pi) is 1.2e-16), which leaves real slits between the
+    # pole triangles; rounded, they are one point and the mesh is closed
+    tris = fp.quantize(procedural.sphere((0.3, -0.2, 0.1), 2.0, 16, 8), FP32) if mesh == "sphere" else \
+        procedural.box((-1.0, -0.5, -2.0), (1.5, 0.75, 1.0))
+    center = tris.reshape(-1, 3).mean(axis=0)
+    # from inside: at every vertex and every edge's midpoint (a ray through a shared
+    # edge or vertex, the case a non-watertight test can lose)
+    verts = tris.reshape(-1, 3)
+    mids = (tris + np.roll(tris, 1, axis=1)).reshape(-1, 3) / 2
+    aims = np.concatenate([verts, mids])
+    truth = Reference(tris).trace(np.broadcast_to(center, aims.shape), aims - center)
+    assert truth.hit.all(), f"{(~truth.hit).sum()} of {len(aims)} rays left the closed {mesh}"
+    # and from outside, through the same points toward the centre
+    org = center + 3.0 * (aims - center)
+    truth = Reference(tris).trace(org, center - org)
+    assert truth.hit.all(), f"{(~truth.hit).sum()} of {len(aims)} rays passed through the closed {mesh}"
+
+
+def test_shared_edge_tie_goes_to_the_least_primitive_id():
+    # two triangles sharing the edge x = 0 in the plane z = 0; a ray down through the edge
+    a = np.array([[0.0, -1.0, 0.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
+    b = np.array([[0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]])
+    for order in ([a, b], [b, a]):
+        truth = Reference(np.stack(order), prim_id=np.array([5, 2])).trace(
+            np.array([[0.0, 0.25, 1.0]]), np.array([[0.0, 0.0, -1.0]]))
+        assert truth.hit[0] and truth.t[0] == 1.0 and truth.prim[0] == 2
+
+
+def test_bad_scene_is_one_clear_error():
+    with pytest.raises(ValueError, match="not finite"):
+        Reference(np.array([[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, np.nan, 0.0]]]))
+    with pytest.raises(ValueError, match=r"shape \(n, 3, 3\)"):
+        Reference(np.zeros((0, 3, 3)))
+
+
+def test_formats_measured_against_the_truth():
+    """The forest's primary rays at 128x72: FP32 as the baseline, FP 5/10 measurably
+    worse (issue 13's first measure).  The bounds are the formats' own: t within
+    16 unit roundoffs on 99% of the rays both hit."""
+    spec = load_scene(ROOT / "scenes" / "forest.toml", 128, 72)
+    truth = Reference(spec.tris).trace(*render.camera_rays64(spec))
+    rows = {}
+    for fmt in (FP32, Format(5, 10)):
+        scene = bvh.build_scene(spec.tris, fmt, spec.leaf_size)
+        rays, _, _ = render.camera_rays(spec, fmt)
+        res = traverse("two", scene, rays, Numerics(fmt=fmt), workers=2)
+        rows[fmt.name] = c = compare(truth, res.hit, res.t, res.prim)
+        print(f"\n{fmt.name}: {c}")
+    base, low = rows["8/23"], rows["5/10"]
+    assert base["truth_hits"] > 5000
+    assert base["false_misses"] + base["false_hits"] <= base["rays"] // 2000
+    assert base["t_rel_p99"] <= 16 * FP32.eps
+    assert low["t_rel_median"] > 100 * base["t_rel_median"]
+    assert low["false_misses"] + low["false_hits"] + low["other_prim"] > \
+        base["false_misses"] + base["false_hits"] + base["other_prim"]
+
+
+def test_accuracy_sweep_writes_its_table(tmp_path, capsys):
+    from model import accuracy
+    assert accuracy.main(["--scenes", "default", "--res", "24x16", "--configs", "fp32,5/10-wt",
+                          "--workers", "1", "--out", str(tmp_path)]) == 0
+    rep = json.loads((tmp_path / "results.json").read_text())
+    rows = {r["config"]: r for r in rep["rows"]}
+    assert set(rows) == {"fp32", "5/10-wt"}
+    base = rows["fp32"]
+    assert base["primary"]["rays"] == 24 * 16 and base["primary"]["truth_hits"] > 0
+    assert base["shadow"]["rays"] == base["primary"]["truth_hits"]      # one light
+    assert rows["5/10-wt"]["numerics"] == {"fmt": "5/10", "box_rounding": "directed", "tri_test": "wt",
+                                           "box_ulps": 2}
+    assert "| 5/10-wt | 5/10 | directed | 2 | wt |" in (tmp_path / "table.md").read_text()
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--configs", "fp32,fp16"], "unknown fp16"),
+    (["--res", "12by4"], "RES='12by4'"),
+    (["--scenes", "no-such-scene"], "scene 'no-such-scene'"),
+])
+def test_accuracy_bad_input_is_one_clear_error(args, message, tmp_path):
+    from model import accuracy
+    with pytest.raises(SystemExit) as e:
+        accuracy.main(args + ["--out", str(tmp_path)])
+    assert message in str(e.value)
