@@ -190,20 +190,25 @@ async def zero_count(dut):
         await RisingEdge(dut.clk)
 
 
-def _run(fmt, tri_test, testcase, build_extra=None, env=None):
+def _run(fmt, tri_test, testcase, env=None, simulator="verilator"):
     ist_stages = sim.ist_stages_default(tri_test == 1)
     params = {"EXP_W": fmt[0], "MAN_W": fmt[1], "TRI_TEST": tri_test, "TAG_W": TAG_W, "JOBQ": 8,
               "IST_STAGES": ist_stages}
-    return sim.run(sim="verilator", toplevel="tni_ist", modules=sim.rtl_closure("tni_ist"),
+    return sim.run(sim=simulator, toplevel="tni_ist", modules=sim.rtl_closure("tni_ist"),
                    test_module="tb.blocks.test_ist", parameters=params, testcase=testcase,
                    build_id=f"tni_ist-{fmt[0]}-{fmt[1]}-t{tri_test}",
                    extra_env={"SEED": SEED, "EXP_W": fmt[0], "MAN_W": fmt[1], "TRI_TEST": tri_test, **(env or {})})
 
 
-@pytest.mark.skipif(not sim.have("verilator"), reason="verilator not available")
+@pytest.mark.parametrize("simulator", ["verilator", "icarus"])
 @pytest.mark.parametrize("fmt, tri_test", [((8, 23), 0), ((5, 10), 1)], ids=["mt-8-23", "wt-5-10"])
-def test_ist(fmt, tri_test):
-    _run(fmt, tri_test, "ist", env={"BIG": int(fmt == (8, 23))})
+def test_ist(fmt, tri_test, simulator):
+    if not sim.have(simulator):
+        pytest.skip(f"{simulator} not available")
+    # the job of the most triangles a TRV sends (131,070) under Verilator only: Icarus
+    # takes minutes for it
+    _run(fmt, tri_test, "ist", env={"BIG": int(fmt == (8, 23) and simulator == "verilator")},
+         simulator=simulator)
 
 
 @pytest.mark.skipif(not sim.have("verilator") or os.environ.get("TNI_CHECKS") == "0",

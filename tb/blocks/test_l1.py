@@ -149,18 +149,12 @@ CONFIGS = {
 }
 
 
+@pytest.mark.parametrize("simulator", ["verilator", "icarus"])
 @pytest.mark.parametrize("name", CONFIGS)
-def test_l1(name):
+def test_l1(name, simulator):
+    if not sim.have(simulator):
+        pytest.skip(f"{simulator} not available")
     cfg = CONFIGS[name]
-    simulator = "verilator" if sim.have("verilator") else "icarus"
     sim.run(sim=simulator, toplevel="tni_l1", modules=sim.rtl_closure("tni_l1"),
             test_module="tb.blocks.test_l1", parameters={"ADDR_W": ADDR_W, **cfg},
             build_id=f"tni_l1-{name}", extra_env={"SEED": SEED, **cfg})
-
-
-@pytest.mark.skipif(not sim.have("icarus"), reason="icarus not available")
-def test_l1_icarus():
-    cfg = CONFIGS["s4w2r2"]
-    sim.run(sim="icarus", toplevel="tni_l1", modules=sim.rtl_closure("tni_l1"),
-            test_module="tb.blocks.test_l1", parameters={"ADDR_W": ADDR_W, **cfg},
-            build_id="tni_l1-s4w2r2", extra_env={"SEED": SEED, "REQUESTS": 1000, **cfg})

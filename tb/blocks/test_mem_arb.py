@@ -89,10 +89,13 @@ async def mem_arb(dut):
     assert peak == outst, f"the order queue never filled ({peak} of {outst}): OUTST untested"
 
 
+@pytest.mark.parametrize("simulator", ["verilator", "icarus"])
 @pytest.mark.parametrize("n,outst", [(2, 4), (3, 8), (1, 2)])
-def test_mem_arb(n, outst):
-    simulator = "verilator" if sim.have("verilator") else "icarus"
+def test_mem_arb(n, outst, simulator):
+    if not sim.have(simulator):
+        pytest.skip(f"{simulator} not available")
     sim.run(sim=simulator, toplevel="tni_mem_arb", modules=sim.rtl_closure("tni_mem_arb"),
             test_module="tb.blocks.test_mem_arb",
             parameters={"N": n, "ADDR_W": ADDR_W, "LINE_BITS": LINE_BITS, "OUTST": outst},
-            build_id=f"tni_mem_arb-n{n}-o{outst}", extra_env={"SEED": SEED, "N": n, "OUTST": outst})
+            build_id=f"tni_mem_arb-n{n}-o{outst}",
+            extra_env={"SEED": SEED, "N": n, "OUTST": outst})
