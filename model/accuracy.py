@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 """What accuracy costs, measured against the FP64 reference (make accuracy).
 
-    python -m model.accuracy [--scenes forest,car] [--res 128x72] [--configs a,b]
+    python -m model.accuracy [--scenes forest,car,shared:bunny,shared] [--res 128x72] [--configs a,b]
                              [--arch two] [--workers 2] [--out sim_build/accuracy]
 
 For every scene and numerical configuration (geometry.Numerics: format, box
@@ -15,7 +15,12 @@ rounding, BOX_ULPS, triangle test), the golden model traces
 
 and reports the error (false misses, false hits, another primitive, t's relative
 error; shadow rays wrongly occluded or wrongly lit) beside the work the model
-counts (TRV passes and triangle tests per primary ray).  The configurations are
+counts (TRV passes and triangle tests per primary ray).
+
+The hard case (ROBUSTNESS T1, T2, T8): a closed sphere (48 x 24, vertices in
+FP32, so that its poles close) near the origin and 1000 units from it, rays from
+random points near its centre through every vertex and every edge's midpoint:
+every ray must hit it (the reference's do); a ray that misses leaks through.  The configurations are
 the FP32 baseline, each factor alone, then combinations.  Cycles, clock and area
 are not here: the RTL's cycles come from make sim, the clock and area of each
 format from make precision; storage that follows the format (packed, quantized
@@ -34,13 +39,13 @@ from pathlib import Path
 
 import numpy as np
 
-from . import bvh, render
+from . import bvh, fp, procedural, render
 from .cli import UsageError, parse_res
 from .fp import FP32, Format
 from .geometry import BOX_RNE, WATERTIGHT, Numerics
-from .rays import ANY, make_rays
+from .rays import ANY, CLOSEST, make_rays
 from .reference import Reference, compare
-from .scene import SceneError, load_scene
+from .scene import SHARED_MESHES, SHARED_SCENES, SceneError, load_scene, shared_scene_text
 from .traverse import traverse
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -115,6 +120,32 @@ def run_scene(name: str, spec, configs: dict, arch: str, workers: int, log) -> l
     return rows
 
 
+def closed_sphere(offset: float, seed: int = 1):
+    """The hard case's mesh and rays (float64): a closed sphere at ``offset`` on x,
+    rays from near its centre through every vertex and edge midpoint."""
+    tris = fp.quantize(procedural.sphere((offset + 0.3, -0.2, 0.1), 2.0, 48, 24), FP32)
+    aims = np.concatenate([tris.reshape(-1, 3), (tris + np.roll(tris, 1, axis=1)).reshape(-1, 3) / 2])
+    org = tris.reshape(-1, 3).mean(axis=0) + np.random.default_rng(seed).uniform(-0.5, 0.5, aims.shape)
+    return tris, org, aims - org
+
+
+def run_hard(configs: dict, arch: str, workers: int, log) -> list[dict]:
+    rows = []
+    for offset in (0.0, 1000.0):
+        name = f"closed-sphere-at-{offset:g}"
+        tris, org, dirn = closed_sphere(offset)
+        truth = Reference(tris).trace(org, dirn)
+        for cname, num in configs.items():
+            scene = bvh.build_scene(tris, num.fmt, 4)
+            res = traverse(arch, scene, make_rays(org, dirn, 0.0, np.inf, CLOSEST, num.fmt), num,
+                           workers=workers)
+            rows.append({"scene": name, "config": cname, "numerics": _num(num), "rays": len(org),
+                         "reference_leaks": int((~truth.hit).sum()), "leaks": int((~res.hit).sum())})
+        log(f"{name}: {len(org):,} rays; leaks " + ", ".join(f"{r['config']} {r['leaks']}" for r in rows
+                                                           if r["scene"] == name))
+    return rows
+
+
 def _num(num: Numerics) -> dict:
     d = asdict(num)
     d["fmt"] = num.fmt.name
@@ -127,6 +158,17 @@ def table_md(rep: dict) -> str:
              "in float64 on the unrounded scene; shadow rays from the truth's hits, the same rays in "
              "both. t rel: |t - t_ref| / t_ref over rays both hit. Work: the model's counters per "
              "primary ray. Cycles, clock and area: not in this table (make sim, make precision).", ""]
+    if rep.get("hard"):
+        scenes = list(dict.fromkeys(r["scene"] for r in rep["hard"]))
+        lines += ["## The hard case: rays from inside a closed sphere through its vertices and edges", "",
+                  "Rays that leak out (miss), of " + f"{rep['hard'][0]['rays']:,} per sphere; the reference: "
+                  + ", ".join(f"{s} {next(r['reference_leaks'] for r in rep['hard'] if r['scene'] == s)}"
+                              for s in scenes) + ".", "",
+                  "| config | " + " | ".join(scenes) + " |", "|---|" + "---|" * len(scenes)]
+        for c in dict.fromkeys(r["config"] for r in rep["hard"]):
+            lines.append(f"| {c} | " + " | ".join(str(next(r["leaks"] for r in rep["hard"] if r["scene"] == s
+                                                           and r["config"] == c)) for s in scenes) + " |")
+        lines.append("")
     for scene in dict.fromkeys(r["scene"] for r in rep["rows"]):
         lines += [f"## {scene}", "",
                   "| config | format | box rounding | BOX_ULPS | test | false misses | false hits | "
@@ -153,11 +195,13 @@ def table_md(rep: dict) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="accuracy")
     ap.add_argument("--scenes", default="forest,car",
-                    help="scene names in scenes/ or paths of scene files (comma list)")
+                    help="scene names in scenes/, paths of scene files, shared:NAME for a mesh of "
+                         "../shared/scenes (one light), or shared for all of them (comma list)")
     ap.add_argument("--res", default="128x72", help="WxH of the primary rays")
     ap.add_argument("--configs", default=",".join(CONFIGS), help=f"of: {', '.join(CONFIGS)}")
     ap.add_argument("--arch", default="two", choices=["two", "single"])
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--no-hard", action="store_true", help="leave out the hard case (the closed sphere)")
     ap.add_argument("--out", default=str(OUT))
     a = ap.parse_args(argv)
     try:
@@ -170,18 +214,33 @@ def main(argv=None) -> int:
     if a.workers < 1:
         raise SystemExit(f"accuracy: --workers {a.workers} is not a positive count")
     configs = {c: CONFIGS[c] for c in a.configs.split(",")}
+    out = Path(a.out)
+    names = []
+    for s in a.scenes.split(","):
+        names += [f"shared:{m}" for m in SHARED_MESHES] if s == "shared" else [s]
     t0 = time.time()
     rows = []
-    for s in a.scenes.split(","):
-        path = Path(s) if s.endswith(".toml") else ROOT / "scenes" / f"{s}.toml"
+    for s in names:
+        if s.startswith("shared:"):
+            if not SHARED_SCENES.is_dir():
+                raise SystemExit(f"accuracy: scene {s!r}: the shared scenes folder {SHARED_SCENES} is absent")
+            try:
+                text = shared_scene_text(s[len("shared:"):], w, h, 1)
+            except SceneError as e:
+                raise SystemExit(f"accuracy: scene {s!r}: {e}")
+            path = out / "scenes" / f"{s[len('shared:'):]}.toml"
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(text)
+        else:
+            path = Path(s) if s.endswith(".toml") else ROOT / "scenes" / f"{s}.toml"
         try:
             spec = load_scene(path, w, h)
         except (OSError, SceneError) as e:
             raise SystemExit(f"accuracy: scene {s!r}: {e}")
         rows += run_scene(path.stem, spec, configs, a.arch, a.workers, lambda m: print(m, flush=True))
+    hard = [] if a.no_hard else run_hard(configs, a.arch, a.workers, lambda m: print(m, flush=True))
     rep = {"res": f"{w}x{h}", "arch": a.arch, "seconds": round(time.time() - t0, 1),
-           "reference": Reference.__doc__, "rows": rows}
-    out = Path(a.out)
+           "reference": Reference.__doc__, "rows": rows, "hard": hard}
     out.mkdir(parents=True, exist_ok=True)
     (out / "results.json").write_text(json.dumps(rep, indent=2) + "\n")
     (out / "table.md").write_text(table_md(rep) + "\n")

@@ -39,6 +39,20 @@ class SceneError(Exception):
     """A scene or mesh file that cannot be used; str() is the one-line message."""
 
 
+def shared_scene_text(name: str, width: int, height: int, lights: int = 0,
+                      shared: Path = SHARED_SCENES) -> str:
+    """A scene file's text for the third-party mesh ``name`` of SHARED_MESHES under
+    ``shared``: the camera placed automatically, ``lights`` lights far above it
+    (light i at (1000 (i + 1), 2000, 1500))."""
+    if name not in SHARED_MESHES:
+        raise SceneError(f"shared mesh {name!r}: unknown (known: {', '.join(sorted(SHARED_MESHES))})")
+    text = f'[scene]\nname = "{name}"\n[mesh]\npath = "{Path(shared) / SHARED_MESHES[name]}"\n' \
+           f"[image]\nwidth = {width}\nheight = {height}\n"
+    for i in range(lights):
+        text += "[[light]]\nposition = [%g, %g, %g]\n" % (1e3 * (i + 1), 2e3, 1.5e3)
+    return text
+
+
 @dataclass
 class Camera:
     eye: np.ndarray

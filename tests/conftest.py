@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from model.scene import SHARED_MESHES, SHARED_SCENES  # noqa: F401  (re-exported to tests)
+from model.scene import SHARED_MESHES, SHARED_SCENES, shared_scene_text  # noqa: F401  (re-exported to tests)
 
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = Path(os.environ.get("TNI_SHARED_SCENES", SHARED_SCENES))
@@ -23,13 +23,8 @@ def pytest_report_header(config):
 def shared_scene_file(tmp_path: Path, name: str, width: int, height: int, lights: int = 0) -> Path:
     if not SHARED.is_dir():
         pytest.skip(f"shared scenes folder {SHARED} is absent")
-    rel = SHARED_MESHES[name]
-    text = f'[scene]\nname = "{name}"\n[mesh]\npath = "{SHARED / rel}"\n' \
-           f"[image]\nwidth = {width}\nheight = {height}\n"
-    for i in range(lights):
-        text += "[[light]]\nposition = [%g, %g, %g]\n" % (1e3 * (i + 1), 2e3, 1.5e3)
     p = tmp_path / f"{name}.toml"
-    p.write_text(text)
+    p.write_text(shared_scene_text(name, width, height, lights, SHARED))
     return p
 
 

@@ -122,6 +122,12 @@ def test_accuracy_sweep_writes_its_table(tmp_path, capsys):
     assert rows["5/10-wt"]["numerics"] == {"fmt": "5/10", "box_rounding": "directed", "tri_test": "wt",
                                            "box_ulps": 2}
     assert "| 5/10-wt | 5/10 | directed | 2 | wt |" in (tmp_path / "table.md").read_text()
+    # the hard case: no ray leaks out of the closed sphere with the watertight test,
+    # nor in the reference; Moller-Trumbore loses rays through edges and vertices
+    hard = {(r["scene"], r["config"]): r for r in rep["hard"]}
+    assert len(hard) == 4 and all(r["reference_leaks"] == 0 for r in hard.values())
+    assert all(hard[s, "5/10-wt"]["leaks"] == 0 for s in ("closed-sphere-at-0", "closed-sphere-at-1000"))
+    assert hard["closed-sphere-at-0", "fp32"]["leaks"] > 0
 
 
 @pytest.mark.parametrize("args, message", [

@@ -19,7 +19,7 @@ from model import bvh, procedural, render
 from model import traverse as T
 from model.geometry import WATERTIGHT
 from model.rays import ANY, CLOSEST, Rays, make_rays
-from model.scene import SHARED_MESHES, load_scene
+from model.scene import SHARED_MESHES, load_scene, shared_scene_text
 from tb.common import sim
 from tb.tni.check import compare, read_hits
 from tb.tni.host import RtlConfig, run_rays
@@ -253,10 +253,8 @@ def test_shared_mesh(name, arch, tmp_path):
     """Every third-party mesh, primary and shadow rays at 32x24, through the RTL."""
     if not SHARED.is_dir():
         pytest.skip(f"shared scenes folder {SHARED} is absent")
-    text = (f'[scene]\nname = "{name}"\n[mesh]\npath = "{SHARED / SHARED_MESHES[name]}"\n'
-            f"[image]\nwidth = 32\nheight = 24\n[[light]]\nposition = [1000.0, 2000.0, 1500.0]\n")
     p = tmp_path / f"{name}.toml"
-    p.write_text(text)
+    p.write_text(shared_scene_text(name, 32, 24, 1, SHARED))
     spec = load_scene(p)
     cfg = RtlConfig(arch=arch)
     scene = bvh.build_scene(spec.tris, cfg.fmt, spec.leaf_size)
