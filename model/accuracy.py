@@ -18,7 +18,8 @@ error; shadow rays wrongly occluded or wrongly lit) beside the work the model
 counts (TRV passes and triangle tests per primary ray).
 
 The hard case (ROBUSTNESS T1, T2, T8): a closed sphere (48 x 24, vertices in
-FP32, so that its poles close) near the origin and 1000 units from it, rays from
+FP32, so that its poles close) near the origin, 1000 and 100,000 units from it
+(T8's distance; beyond FP 5/10's range, which the table says), rays from
 random points near its centre through every vertex and every edge's midpoint:
 every ray must hit it (the reference's do); a ray that misses leaks through.  The configurations are
 the FP32 baseline, each factor alone, then combinations.  Cycles, clock and area
@@ -131,18 +132,24 @@ def closed_sphere(offset: float, seed: int = 1):
 
 def run_hard(configs: dict, arch: str, workers: int, log) -> list[dict]:
     rows = []
-    for offset in (0.0, 1000.0):
+    for offset in (0.0, 1e3, 1e5):
         name = f"closed-sphere-at-{offset:g}"
         tris, org, dirn = closed_sphere(offset)
         truth = Reference(tris).trace(org, dirn)
         for cname, num in configs.items():
-            scene = bvh.build_scene(tris, num.fmt, 4)
+            row = {"scene": name, "config": cname, "numerics": _num(num), "rays": len(org),
+                   "reference_leaks": int((~truth.hit).sum())}
+            try:
+                scene = bvh.build_scene(tris, num.fmt, 4)
+            except ValueError as e:   # beyond the format's range
+                rows.append(row | {"leaks": None, "error": str(e)})
+                continue
             res = traverse(arch, scene, make_rays(org, dirn, 0.0, np.inf, CLOSEST, num.fmt), num,
                            workers=workers)
-            rows.append({"scene": name, "config": cname, "numerics": _num(num), "rays": len(org),
-                         "reference_leaks": int((~truth.hit).sum()), "leaks": int((~res.hit).sum())})
-        log(f"{name}: {len(org):,} rays; leaks " + ", ".join(f"{r['config']} {r['leaks']}" for r in rows
-                                                           if r["scene"] == name))
+            rows.append(row | {"leaks": int((~res.hit).sum())})
+        log(f"{name}: {len(org):,} rays; leaks " + ", ".join(
+            f"{r['config']} {'out of range' if r['leaks'] is None else r['leaks']}" for r in rows
+            if r["scene"] == name))
     return rows
 
 
@@ -166,8 +173,9 @@ def table_md(rep: dict) -> str:
                               for s in scenes) + ".", "",
                   "| config | " + " | ".join(scenes) + " |", "|---|" + "---|" * len(scenes)]
         for c in dict.fromkeys(r["config"] for r in rep["hard"]):
-            lines.append(f"| {c} | " + " | ".join(str(next(r["leaks"] for r in rep["hard"] if r["scene"] == s
-                                                           and r["config"] == c)) for s in scenes) + " |")
+            cells = [next(r for r in rep["hard"] if r["scene"] == s and r["config"] == c) for s in scenes]
+            lines.append(f"| {c} | " + " | ".join("out of range" if r["leaks"] is None else str(r["leaks"])
+                                                   for r in cells) + " |")
         lines.append("")
     for scene in dict.fromkeys(r["scene"] for r in rep["rows"]):
         lines += [f"## {scene}", "",

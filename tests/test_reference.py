@@ -125,8 +125,10 @@ def test_accuracy_sweep_writes_its_table(tmp_path, capsys):
     # the hard case: no ray leaks out of the closed sphere with the watertight test,
     # nor in the reference; Moller-Trumbore loses rays through edges and vertices
     hard = {(r["scene"], r["config"]): r for r in rep["hard"]}
-    assert len(hard) == 4 and all(r["reference_leaks"] == 0 for r in hard.values())
+    assert len(hard) == 6 and all(r["reference_leaks"] == 0 for r in hard.values())
     assert all(hard[s, "5/10-wt"]["leaks"] == 0 for s in ("closed-sphere-at-0", "closed-sphere-at-1000"))
+    assert hard["closed-sphere-at-100000", "5/10-wt"]["leaks"] is None     # beyond 5/10's range
+    assert hard["closed-sphere-at-100000", "fp32"]["leaks"] is not None
     assert hard["closed-sphere-at-0", "fp32"]["leaks"] > 0
 
 
