@@ -74,11 +74,9 @@ async def arbitrate(dut):
         rule.check()
 
 
-@pytest.mark.parametrize("simulator", ["verilator", "icarus"])
+@sim.each_simulator()
 @pytest.mark.parametrize("hold", [1, 0], ids=["hold", "no-hold"])
 def test_arb(hold, simulator):
-    if not sim.have(simulator):
-        pytest.skip(f"{simulator} not available")
     sim.run(sim=simulator, toplevel="tni_arb", modules=sim.rtl_closure("tni_arb"),
             test_module="tb.blocks.test_arb", parameters={"N": N, "WIDTH": WIDTH, "HOLD": hold},
             build_id=f"tni_arb-h{hold}",

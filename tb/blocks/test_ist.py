@@ -200,11 +200,9 @@ def _run(fmt, tri_test, testcase, env=None, simulator="verilator"):
                    extra_env={"SEED": SEED, "EXP_W": fmt[0], "MAN_W": fmt[1], "TRI_TEST": tri_test, **(env or {})})
 
 
-@pytest.mark.parametrize("simulator", ["verilator", "icarus"])
+@sim.each_simulator()
 @pytest.mark.parametrize("fmt, tri_test", [((8, 23), 0), ((5, 10), 1)], ids=["mt-8-23", "wt-5-10"])
 def test_ist(fmt, tri_test, simulator):
-    if not sim.have(simulator):
-        pytest.skip(f"{simulator} not available")
     # the job of the most triangles a TRV sends (131,070) under Verilator only: Icarus
     # takes minutes for it
     _run(fmt, tri_test, "ist", env={"BIG": int(fmt == (8, 23) and simulator == "verilator")},

@@ -149,11 +149,9 @@ CONFIGS = {
 }
 
 
-@pytest.mark.parametrize("simulator", ["verilator", "icarus"])
+@sim.each_simulator()
 @pytest.mark.parametrize("name", CONFIGS)
 def test_l1(name, simulator):
-    if not sim.have(simulator):
-        pytest.skip(f"{simulator} not available")
     cfg = CONFIGS[name]
     sim.run(sim=simulator, toplevel="tni_l1", modules=sim.rtl_closure("tni_l1"),
             test_module="tb.blocks.test_l1", parameters={"ADDR_W": ADDR_W, **cfg},

@@ -89,11 +89,9 @@ async def mem_arb(dut):
     assert peak == outst, f"the order queue never filled ({peak} of {outst}): OUTST untested"
 
 
-@pytest.mark.parametrize("simulator", ["verilator", "icarus"])
+@sim.each_simulator()
 @pytest.mark.parametrize("n,outst", [(2, 4), (3, 8), (1, 2)])
 def test_mem_arb(n, outst, simulator):
-    if not sim.have(simulator):
-        pytest.skip(f"{simulator} not available")
     sim.run(sim=simulator, toplevel="tni_mem_arb", modules=sim.rtl_closure("tni_mem_arb"),
             test_module="tb.blocks.test_mem_arb",
             parameters={"N": n, "ADDR_W": ADDR_W, "LINE_BITS": LINE_BITS, "OUTST": outst},

@@ -115,11 +115,9 @@ async def stack(dut):
     dut._log.info(f"DEPTH {depth}: {len(stacks)} stacks, {checked} passes equal to the model")
 
 
-@pytest.mark.parametrize("simulator", ["verilator", "icarus"])
+@sim.each_simulator()
 @pytest.mark.parametrize("depth", [1, 2, 3])
 def test_stack_exhaustive(depth, simulator):
-    if not sim.have(simulator):
-        pytest.skip(f"{simulator} not available")
     sim.run(sim=simulator, toplevel="tni_stack_tb", modules=sim.rtl_closure("tni_stack_tb"),
             test_module="tb.blocks.test_stack", parameters={"EXP_W": EXP_W, "MAN_W": MAN_W, "DEPTH": depth},
             build_id=f"tni_stack_tb-d{depth}", extra_env={"SEED": SEED, "DEPTH": depth})

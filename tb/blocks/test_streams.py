@@ -85,11 +85,9 @@ BLOCKS = {
 }
 
 
-@pytest.mark.parametrize("simulator", ["verilator", "icarus"])
+@sim.each_simulator()
 @pytest.mark.parametrize("name", BLOCKS)
 def test_stream_block(name, simulator):
-    if not sim.have(simulator):
-        pytest.skip(f"{simulator} not available")
     top, params = BLOCKS[name]
     sim.run(sim=simulator, toplevel=top, modules=sim.rtl_closure(top), test_module="tb.blocks.test_streams",
             parameters={"WIDTH": WIDTH, **params}, build_id=f"{top}-{name}",
