@@ -99,6 +99,15 @@ def have(sim: str) -> bool:
     return shutil.which("iverilog") is not None
 
 
+def each_simulator():
+    """A pytest parametrisation of a test's ``simulator`` argument over Verilator and
+    Icarus, each skipped where it is not installed."""
+    import pytest
+    return pytest.mark.parametrize("simulator", [
+        pytest.param(s, marks=pytest.mark.skipif(not have(s), reason=f"{s} not available"))
+        for s in ("verilator", "icarus")])
+
+
 def all_rtl_modules() -> list[str]:
     """Every module of rtl/ (for benches whose top pulls in most of the design)."""
     return sorted(p.stem for p in RTL.rglob("*.v"))
@@ -132,7 +141,7 @@ def run(*, sim: str, toplevel: str, modules: list[str], test_module: str, parame
             build_args += ["--assert", "-DTNI_CHECKS"]
         # TNI_COVERAGE=1 (tb/coverage.py): line coverage, each run's data in COVERAGE_DAT
         if coverage:
-            build_args += ["--coverage-line"]
+            build_args += ["--coverage-line", "--coverage-toggle"]
         # The PyPI wheel's verilated.mk leaves CFG_CXXFLAGS_PCH_I empty, which breaks
         # every model large enough to be split into several C++ files; the runner
         # calls make itself, so the fix goes in as a command-line variable via MAKEFLAGS.
