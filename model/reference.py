@@ -96,7 +96,9 @@ def _slabs(org, inv, tmin, tmax, bmin, bmax):
     # an axis with d = 0 and the origin on a slab plane gives 0 * inf: inside
     near = np.where(np.isnan(t0) | np.isnan(t1), -np.inf, np.minimum(t0, t1)).max(axis=1)
     far = np.where(np.isnan(t0) | np.isnan(t1), np.inf, np.maximum(t0, t1)).min(axis=1)
-    return np.maximum(near, tmin) <= np.minimum(far * FAR_SCALE, tmax)
+    # the far distance moved away from 0 by 2 gamma_3 of itself (outward on either side)
+    far = np.where(far > 0, far * FAR_SCALE, far / FAR_SCALE)
+    return np.maximum(near, tmin) <= np.minimum(far, tmax)
 
 
 class Reference:
