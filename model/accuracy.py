@@ -27,7 +27,9 @@ are not here: the RTL's cycles come from make sim, the clock and area of each
 format from make precision; storage that follows the format (packed, quantized
 nodes) is not built yet, so a narrower format moves no memory traffic here.
 
-Writes OUT/results.json and OUT/table.md and prints a line per run.
+Writes OUT/results.json, OUT/table.md and OUT/pareto.md (per scene, the
+configurations no other one beats on both wrong answers and work per ray) and
+prints a line per run.
 """
 from __future__ import annotations
 
@@ -200,6 +202,43 @@ def table_md(rep: dict) -> str:
     return "\n".join(lines)
 
 
+def wrong(r: dict) -> int:
+    """A run's wrong answers: primary false misses, false hits and other primitives,
+    shadow rays wrongly occluded or lit."""
+    p, s = r["primary"], r.get("shadow") or {}
+    return p["false_misses"] + p["false_hits"] + p["other_prim"] + s.get("wrongly_occluded", 0) \
+        + s.get("wrongly_lit", 0)
+
+
+def work(r: dict) -> float:
+    """A run's work per primary ray: TRV passes plus triangle tests."""
+    return r["work"]["trv_passes_per_ray"] + r["work"]["tri_tests_per_ray"]
+
+
+def pareto(rows: list[dict]) -> dict[str, list[dict]]:
+    """Per scene, the runs that no other run of the scene beats on both wrong() and
+    work() (at least as good on both, better on one), fewest wrong answers first."""
+    out: dict[str, list[dict]] = {}
+    for scene in dict.fromkeys(r["scene"] for r in rows):
+        rs = [r for r in rows if r["scene"] == scene and "error" not in r]
+        out[scene] = sorted((r for r in rs if not any(
+            wrong(o) <= wrong(r) and work(o) <= work(r) and (wrong(o), work(o)) != (wrong(r), work(r))
+            for o in rs)), key=lambda r: (wrong(r), work(r)))
+    return out
+
+
+def pareto_md(rep: dict) -> str:
+    lines = [f"# The configurations no other beats on both wrong answers and work ({rep['res']})", "",
+             "Wrong answers: primary false misses, false hits and other primitives, shadow rays wrongly "
+             "occluded or lit. Work: TRV passes plus triangle tests per primary ray (the model's "
+             "counters; not cycles, clock or area).", ""]
+    for scene, front in pareto(rep["rows"]).items():
+        lines += [f"## {scene}", "", "| config | wrong answers | work per ray |", "|---|---|---|"]
+        lines += [f"| {r['config']} | {wrong(r)} | {work(r):.2f} |" for r in front]
+        lines.append("")
+    return "\n".join(lines)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="accuracy")
     ap.add_argument("--scenes", default="forest,car",
@@ -252,7 +291,9 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     (out / "results.json").write_text(json.dumps(rep, indent=2) + "\n")
     (out / "table.md").write_text(table_md(rep) + "\n")
-    print(f"accuracy: wrote {out / 'results.json'}, {out / 'table.md'} ({time.time() - t0:.0f} s)")
+    (out / "pareto.md").write_text(pareto_md(rep) + "\n")
+    print(f"accuracy: wrote {out / 'results.json'}, {out / 'table.md'}, {out / 'pareto.md'} "
+          f"({time.time() - t0:.0f} s)")
     return 0
 
 

@@ -122,6 +122,11 @@ def test_accuracy_sweep_writes_its_table(tmp_path, capsys):
     assert rows["5/10-wt"]["numerics"] == {"fmt": "5/10", "box_rounding": "directed", "tri_test": "wt",
                                            "box_ulps": 2}
     assert "| 5/10-wt | 5/10 | directed | 2 | wt |" in (tmp_path / "table.md").read_text()
+    # the front: no run of it is beaten on both wrong answers and work by another run
+    front = accuracy.pareto(rep["rows"])["default"]
+    assert front and all(not (accuracy.wrong(o) <= accuracy.wrong(r) and accuracy.work(o) < accuracy.work(r))
+                         for r in front for o in rep["rows"])
+    assert f"| {front[0]['config']} | {accuracy.wrong(front[0])} |" in (tmp_path / "pareto.md").read_text()
     # the hard case: no ray leaks out of the closed sphere with the watertight test,
     # nor in the reference; Moller-Trumbore loses rays through edges and vertices
     hard = {(r["scene"], r["config"]): r for r in rep["hard"]}
