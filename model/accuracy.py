@@ -47,7 +47,7 @@ from .cli import UsageError, parse_res
 from .fp import FP32, Format
 from .geometry import BOX_RNE, WATERTIGHT, Numerics
 from .rays import ANY, CLOSEST, make_rays
-from .reference import Reference, compare
+from .reference import Reference, compare, through_vertices_and_edges
 from .scene import SHARED_MESHES, SHARED_SCENES, SceneError, load_scene, shared_scene_text
 from .traverse import traverse
 
@@ -127,7 +127,7 @@ def closed_sphere(offset: float, seed: int = 1):
     """The hard case's mesh and rays (float64): a closed sphere at ``offset`` on x,
     rays from near its centre through every vertex and edge midpoint."""
     tris = fp.quantize(procedural.sphere((offset + 0.3, -0.2, 0.1), 2.0, 48, 24), FP32)
-    aims = np.concatenate([tris.reshape(-1, 3), (tris + np.roll(tris, 1, axis=1)).reshape(-1, 3) / 2])
+    aims = through_vertices_and_edges(tris)
     org = tris.reshape(-1, 3).mean(axis=0) + np.random.default_rng(seed).uniform(-0.5, 0.5, aims.shape)
     return tris, org, aims - org
 

@@ -88,6 +88,13 @@ def watertight64(org, dirn, v0, v1, v2):
     return inside & (det != 0) & np.isfinite(t), t
 
 
+def through_vertices_and_edges(tris):
+    """Every vertex of ``tris`` (n, 3, 3) and every edge's midpoint, (6n, 3): the
+    points a ray aims at to find a leak in a closed mesh (ROBUSTNESS T1, T2)."""
+    tris = np.asarray(tris, dtype=np.float64)
+    return np.concatenate([tris.reshape(-1, 3), (tris + np.roll(tris, 1, axis=1)).reshape(-1, 3) / 2])
+
+
 def _slabs(org, inv, tmin, tmax, bmin, bmax):
     """Conservative ray-box test, pairs of rows (float64)."""
     with np.errstate(all="ignore"):
@@ -114,6 +121,9 @@ class Reference:
         self.tris = tris[order]
         pid = np.arange(len(tris)) if prim_id is None else np.asarray(prim_id)
         self.prim_id = pid[order]
+        # a ray's stack: a pop pushes at most 2, so depth + 2 is room (the depth is
+        # a loop over the nodes, done once per scene)
+        self.stack_room = self.bvh.depth() + 2
 
     def trace(self, org, dirn, tmin=0.0, tmax=np.inf) -> Truth:
         org = np.asarray(org, dtype=np.float64).reshape(-1, 3)
@@ -125,8 +135,7 @@ class Reference:
         with np.errstate(all="ignore"):
             inv = 1.0 / dirn
         b = self.bvh
-        # every ray's stack of nodes to visit; a pop pushes at most 2, so depth + 2 is room
-        stack = np.zeros((n, b.depth() + 2), dtype=np.int64)
+        stack = np.zeros((n, self.stack_room), dtype=np.int64)   # every ray's nodes to visit
         sp = np.ones(n, dtype=np.int64)     # node 0 on every stack
         while True:
             live = np.nonzero(sp > 0)[0]

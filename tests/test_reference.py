@@ -12,7 +12,7 @@ import pytest
 from model import bvh, fp, procedural, render
 from model.fp import FP32, Format
 from model.geometry import Numerics
-from model.reference import Reference, compare, watertight64
+from model.reference import Reference, compare, through_vertices_and_edges, watertight64
 from model.scene import load_scene
 from model.traverse import traverse
 
@@ -59,9 +59,7 @@ def test_closed_mesh_through_every_vertex_and_edge_never_leaks(mesh):
     center = tris.reshape(-1, 3).mean(axis=0)
     # from inside: at every vertex and every edge's midpoint (a ray through a shared
     # edge or vertex, the case a non-watertight test can lose)
-    verts = tris.reshape(-1, 3)
-    mids = (tris + np.roll(tris, 1, axis=1)).reshape(-1, 3) / 2
-    aims = np.concatenate([verts, mids])
+    aims = through_vertices_and_edges(tris)
     truth = Reference(tris).trace(np.broadcast_to(center, aims.shape), aims - center)
     assert truth.hit.all(), f"{(~truth.hit).sum()} of {len(aims)} rays left the closed {mesh}"
     # and from outside, through the same points toward the centre
