@@ -40,8 +40,9 @@ help:
 	@echo "make timing [LIB=...] [CLOCK_MHZ=500,...] [JOBS=nproc]  OpenSTA on every pipelined unit and core -> sim_build/timing/"
 	@echo "make precision [LIB=...] [CLOCK_MHZ=500]  per FP format (8/23, 8/15, 5/10): the stages the box unit"
 	@echo "           and the ISTs need for the clock, their area, path and latency, the T&I unit at them -> sim_build/precision/"
-	@echo "make accuracy [ACC_SCENES=forest,car] [ACC_RES=128x72]  every numerical configuration against the FP64"
-	@echo "           reference: hit, primitive and t errors, shadow errors, work per ray -> sim_build/accuracy/"
+	@echo "make accuracy [ACC_SCENES=forest,car] [ACC_RES=128x72] [ACC_SCHEDULER=FILE|tcp://HOST:PORT]  every numerical"
+	@echo "           configuration against the FP64 reference: hit, primitive and t errors, shadow errors, work per ray;"
+	@echo "           on a dask cluster with ACC_SCHEDULER -> sim_build/accuracy/ (table.md, pareto.md, pareto.png)"
 	@echo "make layout  regenerate rtl/include/tni_layout.vh, tni_bus*.vh and docs/layout.md from model/layout.py, model/buses.py"
 	@echo "make clean"
 
@@ -106,7 +107,7 @@ precision: setup
 ACC_SCENES ?= forest,car
 ACC_RES ?= 128x72
 accuracy: setup
-	$(PY) -m model.accuracy --scenes $(ACC_SCENES) --res $(ACC_RES)
+	$(PY) -m model.accuracy --scenes $(ACC_SCENES) --res $(ACC_RES) $(if $(ACC_SCHEDULER),--scheduler $(ACC_SCHEDULER))
 
 layout: setup
 	$(PY) -m model layout

@@ -2,7 +2,8 @@
 """What accuracy costs, measured against the FP64 reference (make accuracy).
 
     python -m model.accuracy [--scenes forest,car,shared:bunny,shared] [--res 128x72] [--configs a,b]
-                             [--arch two] [--workers 2] [--out sim_build/accuracy]
+                             [--arch two] [--workers 2 | --scheduler FILE|tcp://HOST:PORT]
+                             [--out sim_build/accuracy]
 
 For every scene and numerical configuration (geometry.Numerics: format, box
 rounding, BOX_ULPS, triangle test), the golden model traces
@@ -27,14 +28,22 @@ are not here: the RTL's cycles come from make sim, the clock and area of each
 format from make precision; storage that follows the format (packed, quantized
 nodes) is not built yet, so a narrower format moves no memory traffic here.
 
-Writes OUT/results.json, OUT/table.md and OUT/pareto.md (per scene, the
+Each scene's reference is traced here; its runs (a configuration each, and
+the hard case's) are tasks: in this process one after another, each traversal
+on --workers processes, or with --scheduler on a dask.distributed cluster whose
+scheduler and workers run apart (`dask scheduler --scheduler-file F`, `dask
+worker --scheduler-file F` on any machine with this project installed), the
+scene and the truth sent to the workers once.  The rows are the same either way.
+
+Writes OUT/results.json, OUT/table.md, OUT/pareto.md (per scene, the
 configurations no other one beats on both wrong answers and work per ray) and
-prints a line per run.
+OUT/pareto.png (the same, plotted), and prints a line per run.
 """
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 from dataclasses import asdict
@@ -82,45 +91,60 @@ def shadow_rays64(spec, truth, fmt: Format):
     return org, dirn, tm, 1.0 - tm
 
 
-def run_scene(name: str, spec, configs: dict, arch: str, workers: int, log) -> list[dict]:
-    t0 = time.time()
-    ref = Reference(spec.tris)
-    truth = ref.trace(*render.camera_rays64(spec))
-    log(f"{name}: {len(spec.tris):,} triangles, {len(truth.hit):,} primary rays, reference "
-        f"{time.time() - t0:.1f} s")
-    rows, shadow_truth = [], {}
-    for cname, num in configs.items():
-        t1 = time.time()
-        try:
-            scene = bvh.build_scene(spec.tris, num.fmt, spec.leaf_size)
-        except ValueError as e:   # the scene does not fit the format
-            log(f"  {cname:<18} skipped: {e}")
-            rows.append({"scene": name, "config": cname, "numerics": _num(num), "error": str(e)})
-            continue
-        rays, _, _ = render.camera_rays(spec, num.fmt)
-        res = traverse(arch, scene, rays, num, workers=workers)
-        row = {"scene": name, "config": cname, "numerics": _num(num),
-               "primary": compare(truth, res.hit, res.t, res.prim),
-               "work": {"trv_passes_per_ray": res.counters["trv_passes"] / len(rays),
-                        "tri_tests_per_ray": res.counters["tri_tests"] / len(rays)}}
-        if spec.lights and truth.hit.any():
-            org, dirn, tmin, tmax = shadow_rays64(spec, truth, num.fmt)
-            key = num.fmt.name
-            if key not in shadow_truth:
-                shadow_truth[key] = ref.trace(org, dirn, tmin, tmax)
-            st = shadow_truth[key]
-            sr = traverse(arch, scene, make_rays(org, dirn, tmin, tmax, ANY, num.fmt), num, workers=workers)
-            row["shadow"] = {"rays": len(st.hit), "occluded": int(st.hit.sum()),
-                             "wrongly_occluded": int((sr.hit & ~st.hit).sum()),
-                             "wrongly_lit": int((~sr.hit & st.hit).sum())}
-        row["seconds"] = round(time.time() - t1, 1)
-        rows.append(row)
-        p, s = row["primary"], row.get("shadow")
-        log(f"  {cname:<18} primary: {p['false_misses']} false misses, {p['false_hits']} false hits, "
+def config_run(name: str, spec, cname: str, num: Numerics, arch: str, workers: int, truth,
+               shadow_truth) -> dict:
+    """One scene at one configuration against the truth: a row of the table.
+    shadow_truth is the reference's answer for the shadow rays of num.fmt (or None)."""
+    t1 = time.time()
+    try:
+        scene = bvh.build_scene(spec.tris, num.fmt, spec.leaf_size)
+    except ValueError as e:   # the scene does not fit the format
+        return {"scene": name, "config": cname, "numerics": _num(num), "error": str(e)}
+    rays, _, _ = render.camera_rays(spec, num.fmt)
+    res = traverse(arch, scene, rays, num, workers=workers)
+    row = {"scene": name, "config": cname, "numerics": _num(num),
+           "primary": compare(truth, res.hit, res.t, res.prim),
+           "work": {"trv_passes_per_ray": res.counters["trv_passes"] / len(rays),
+                    "tri_tests_per_ray": res.counters["tri_tests"] / len(rays)}}
+    if shadow_truth is not None:
+        org, dirn, tmin, tmax = shadow_rays64(spec, truth, num.fmt)
+        sr = traverse(arch, scene, make_rays(org, dirn, tmin, tmax, ANY, num.fmt), num, workers=workers)
+        st = shadow_truth
+        row["shadow"] = {"rays": len(st.hit), "occluded": int(st.hit.sum()),
+                         "wrongly_occluded": int((sr.hit & ~st.hit).sum()),
+                         "wrongly_lit": int((~sr.hit & st.hit).sum())}
+    row["seconds"] = round(time.time() - t1, 1)
+    return row
+
+
+def row_line(row: dict) -> str:
+    if "error" in row:
+        return f"  {row['config']:<18} skipped: {row['error']}"
+    p, s = row["primary"], row.get("shadow")
+    return (f"  {row['config']:<18} primary: {p['false_misses']} false misses, {p['false_hits']} false hits, "
             f"{p['other_prim']} other prim, t rel p99 {p['t_rel_p99']:.1e}"
             + (f"; shadow: {s['wrongly_occluded']} wrongly occluded, {s['wrongly_lit']} wrongly lit"
                if s else "") + f" ({row['seconds']:.0f} s)")
-    return rows
+
+
+def run_scene(name: str, spec, configs: dict, arch: str, runner, log) -> list[dict]:
+    """Every configuration on one scene: the reference here, the runs on the runner."""
+    t0 = time.time()
+    ref = Reference(spec.tris)
+    truth = ref.trace(*render.camera_rays64(spec))
+    shadow_truth = {}
+    if spec.lights and truth.hit.any():
+        for num in configs.values():
+            if num.fmt.name not in shadow_truth:
+                org, dirn, tmin, tmax = shadow_rays64(spec, truth, num.fmt)
+                shadow_truth[num.fmt.name] = ref.trace(org, dirn, tmin, tmax)
+    log(f"{name}: {len(spec.tris):,} triangles, {len(truth.hit):,} primary rays, reference "
+        f"{time.time() - t0:.1f} s")
+    spec_h, truth_h = runner.share(spec), runner.share(truth)
+    jobs = [(name, spec_h, cname, num, arch, runner.workers, truth_h,
+             runner.share(shadow_truth[num.fmt.name]) if num.fmt.name in shadow_truth else None)
+            for cname, num in configs.items()]
+    return runner.map(config_run, jobs, lambda row: log(row_line(row)))
 
 
 def closed_sphere(offset: float, seed: int = 1):
@@ -132,27 +156,95 @@ def closed_sphere(offset: float, seed: int = 1):
     return tris, org, aims - org
 
 
-def run_hard(configs: dict, arch: str, workers: int, log) -> list[dict]:
+def hard_run(name: str, tris, org, dirn, cname: str, num: Numerics, arch: str, workers: int,
+             reference_leaks: int) -> dict:
+    row = {"scene": name, "config": cname, "numerics": _num(num), "rays": len(org),
+           "reference_leaks": reference_leaks}
+    try:
+        scene = bvh.build_scene(tris, num.fmt, 4)
+    except ValueError as e:   # beyond the format's range
+        return row | {"leaks": None, "error": str(e)}
+    res = traverse(arch, scene, make_rays(org, dirn, 0.0, np.inf, CLOSEST, num.fmt), num, workers=workers)
+    return row | {"leaks": int((~res.hit).sum())}
+
+
+def run_hard(configs: dict, arch: str, runner, log) -> list[dict]:
     rows = []
     for offset in (0.0, 1e3, 1e5):
         name = f"closed-sphere-at-{offset:g}"
         tris, org, dirn = closed_sphere(offset)
-        truth = Reference(tris).trace(org, dirn)
-        for cname, num in configs.items():
-            row = {"scene": name, "config": cname, "numerics": _num(num), "rays": len(org),
-                   "reference_leaks": int((~truth.hit).sum())}
-            try:
-                scene = bvh.build_scene(tris, num.fmt, 4)
-            except ValueError as e:   # beyond the format's range
-                rows.append(row | {"leaks": None, "error": str(e)})
-                continue
-            res = traverse(arch, scene, make_rays(org, dirn, 0.0, np.inf, CLOSEST, num.fmt), num,
-                           workers=workers)
-            rows.append(row | {"leaks": int((~res.hit).sum())})
+        leaks = int((~Reference(tris).trace(org, dirn).hit).sum())
+        shared = [runner.share(v) for v in (tris, org, dirn)]
+        got = runner.map(hard_run, [(name, *shared, cname, num, arch, runner.workers, leaks)
+                                    for cname, num in configs.items()])
+        rows += got
         log(f"{name}: {len(org):,} rays; leaks " + ", ".join(
-            f"{r['config']} {'out of range' if r['leaks'] is None else r['leaks']}" for r in rows
-            if r["scene"] == name))
+            f"{r['config']} {'out of range' if r['leaks'] is None else r['leaks']}" for r in got))
     return rows
+
+
+class LocalRunner:
+    """The runs one after another in this process, each traversal on ``workers``
+    processes."""
+
+    def __init__(self, workers: int):
+        self.workers = workers
+
+    def share(self, value):
+        return value
+
+    def close(self):
+        pass
+
+    def map(self, fn, jobs: list, done=None) -> list:
+        out = []
+        for job in jobs:
+            out.append(fn(*job))
+            if done:
+                done(out[-1])
+        return out
+
+
+class DaskRunner:
+    """The runs as tasks of a dask.distributed cluster (a scheduler and workers
+    started apart, for example `dask scheduler --scheduler-file F` and `dask worker
+    --scheduler-file F`): the scene, the truth and the hard case's rays sent to the
+    workers once; each traversal in one process (the cluster's workers run side by
+    side); rows in the order of the jobs, each reported as it ends."""
+    workers = 1
+
+    def __init__(self, where: str, timeout: float = 20.0):
+        try:
+            from dask.distributed import Client
+        except ImportError:
+            raise SystemExit("accuracy: --scheduler needs dask.distributed (make setup installs it)")
+        try:
+            if "://" not in where:
+                if not Path(where).is_file():
+                    raise SystemExit(f"accuracy: --scheduler {where}: no such scheduler file "
+                                     "(give the file `dask scheduler --scheduler-file` wrote, or tcp://HOST:PORT)")
+                self.client = Client(scheduler_file=where, timeout=timeout)
+            else:
+                self.client = Client(where, timeout=timeout)
+        except (OSError, ValueError, TimeoutError) as e:
+            raise SystemExit(f"accuracy: --scheduler {where}: cannot reach a dask scheduler ({e})")
+
+    def share(self, value):
+        return self.client.scatter(value, broadcast=True)
+
+    def map(self, fn, jobs: list, done=None) -> list:
+        from dask.distributed import as_completed
+        futs = [self.client.submit(fn, *job, pure=False) for job in jobs]
+        index = {f.key: i for i, f in enumerate(futs)}
+        out: list = [None] * len(futs)
+        for f in as_completed(futs):
+            out[index[f.key]] = f.result()
+            if done:
+                done(out[index[f.key]])
+        return out
+
+    def close(self):
+        self.client.close()
 
 
 def _num(num: Numerics) -> dict:
@@ -239,6 +331,55 @@ def pareto_md(rep: dict) -> str:
     return "\n".join(lines)
 
 
+def pareto_png(rep: dict, path: Path, panel=(480, 340)):
+    """A panel per scene: every run as a point, work per ray across and wrong answers
+    up (log scale, 0 at the bottom), the front joined and labelled."""
+    from PIL import Image, ImageDraw
+    fronts = pareto(rep["rows"])
+    cols = min(2, max(1, len(fronts)))
+    rows_n = (len(fronts) + cols - 1) // cols
+    pw, ph = panel
+    im = Image.new("RGB", (pw * cols, ph * rows_n + 24), "white")
+    d = ImageDraw.Draw(im)
+    d.text((8, 6), f"Wrong answers against the FP64 reference vs work per ray ({rep['res']}); "
+                   "blue: the front, grey: the rest", fill="black")
+    for k, (scene, front) in enumerate(fronts.items()):
+        x0, y0 = (k % cols) * pw, 24 + (k // cols) * ph
+        rs = [r for r in rep["rows"] if r["scene"] == scene and "error" not in r]
+        wx = [work(r) for r in rs]
+        lo, hi = min(wx), max(wx)
+        hi = hi if hi > lo else lo + 1.0
+        ymax = math.log10(1 + max(wrong(r) for r in rs)) or 1.0
+        L, R, T, B = x0 + 50, x0 + pw - 20, y0 + 24, y0 + ph - 40
+
+        def xy(r):
+            return (L + (R - L) * (work(r) - lo) / (hi - lo), B - (B - T) * math.log10(1 + wrong(r)) / ymax)
+        d.rectangle((L, T, R, B), outline="black")
+        d.text((x0 + 8, y0 + 4), scene, fill="black")
+        d.text((L, B + 6), f"{lo:.2f}", fill="black")
+        d.text((R - 30, B + 6), f"{hi:.2f}", fill="black")
+        d.text((L + (R - L) // 2 - 60, B + 20), "TRV passes + tri tests per ray", fill="black")
+        d.text((x0 + 4, T), f"{10 ** ymax - 1:.0f}", fill="black")
+        d.text((x0 + 4, B - 10), "0", fill="black")
+        blue, grey = (50, 110, 190), (150, 150, 150)
+        d.line([xy(r) for r in sorted(front, key=work)], fill=blue, width=2)
+        for r in rs:
+            x, y = xy(r)
+            d.ellipse((x - 3, y - 3, x + 3, y + 3), fill=blue if any(f is r for f in front) else grey)
+        spots: dict = {}          # the front's runs at one spot share a label
+        for r in sorted(front, key=work):
+            x, y = xy(r)
+            spots.setdefault((round(x), round(y)), []).append(r["config"])
+        placed: list = []
+        for (x, y), names in spots.items():
+            ly = y - 14
+            while any(abs(ly - py) < 12 and abs(x - px) < 150 for px, py in placed):
+                ly -= 12          # above the labels already there
+            placed.append((x, ly))
+            d.text((x + 5, ly), ", ".join(names), fill=blue)
+    im.save(path)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="accuracy")
     ap.add_argument("--scenes", default="forest,car",
@@ -247,7 +388,9 @@ def main(argv=None) -> int:
     ap.add_argument("--res", default="128x72", help="WxH of the primary rays")
     ap.add_argument("--configs", default=",".join(CONFIGS), help=f"of: {', '.join(CONFIGS)}")
     ap.add_argument("--arch", default="two", choices=["two", "single"])
-    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--workers", type=int, default=2, help="processes per traversal (in this process's runs)")
+    ap.add_argument("--scheduler", default="",
+                    help="run on a dask.distributed cluster: its scheduler file or address (tcp://host:port)")
     ap.add_argument("--no-hard", action="store_true", help="leave out the hard case (the closed sphere)")
     ap.add_argument("--out", default=str(OUT))
     a = ap.parse_args(argv)
@@ -266,7 +409,7 @@ def main(argv=None) -> int:
     for s in a.scenes.split(","):
         names += [f"shared:{m}" for m in SHARED_MESHES] if s == "shared" else [s]
     t0 = time.time()
-    rows = []
+    scenes = []           # every scene read before any run: bad input stops the sweep before its work
     for s in names:
         if s.startswith("shared:"):
             if not SHARED_SCENES.is_dir():
@@ -281,18 +424,26 @@ def main(argv=None) -> int:
         else:
             path = Path(s) if s.endswith(".toml") else ROOT / "scenes" / f"{s}.toml"
         try:
-            spec = load_scene(path, w, h)
+            scenes.append((path.stem, load_scene(path, w, h)))
         except (OSError, SceneError) as e:
             raise SystemExit(f"accuracy: scene {s!r}: {e}")
-        rows += run_scene(path.stem, spec, configs, a.arch, a.workers, lambda m: print(m, flush=True))
-    hard = [] if a.no_hard else run_hard(configs, a.arch, a.workers, lambda m: print(m, flush=True))
+    runner = DaskRunner(a.scheduler) if a.scheduler else LocalRunner(a.workers)
+    try:
+        rows = []
+        for stem, spec in scenes:
+            rows += run_scene(stem, spec, configs, a.arch, runner, lambda m: print(m, flush=True))
+        hard = [] if a.no_hard else run_hard(configs, a.arch, runner, lambda m: print(m, flush=True))
+    finally:
+        runner.close()
     rep = {"res": f"{w}x{h}", "arch": a.arch, "seconds": round(time.time() - t0, 1),
+           "runner": f"dask {a.scheduler}" if a.scheduler else f"local, {a.workers} processes",
            "reference": Reference.__doc__, "rows": rows, "hard": hard}
     out.mkdir(parents=True, exist_ok=True)
     (out / "results.json").write_text(json.dumps(rep, indent=2) + "\n")
     (out / "table.md").write_text(table_md(rep) + "\n")
     (out / "pareto.md").write_text(pareto_md(rep) + "\n")
-    print(f"accuracy: wrote {out / 'results.json'}, {out / 'table.md'}, {out / 'pareto.md'} "
+    pareto_png(rep, out / "pareto.png")
+    print(f"accuracy: wrote {out / 'results.json'}, {out / 'table.md'}, {out / 'pareto.md'}, pareto.png "
           f"({time.time() - t0:.0f} s)")
     return 0
 

@@ -6,6 +6,7 @@ latency; and the T&I unit built at those depths.
     python synth/precision.py [--lib nangate45|sky130hd] [--formats 8/23,8/15,5/10]
                               [--units tni_ray_aabb2,tni_ist_dp_mt,tni_ist_dp_wt]
                               [--clock-mhz 500] [--no-top] [--time-top]
+                              [--top-depths 8/23=6/25,...]
 
 Each probe maps the unit at one stage count (synth/synth.py, flattened, as make
 timing does) and times it with OpenSTA; the unit meets the clock when its worst
@@ -21,7 +22,9 @@ one measured to fail.
 The T&I unit (tni_top, two-AABB) is then mapped at each format with the box
 and IST depths found (area only: yosys's quick hierarchical mapping, the gate
 rows' flow; --time-top runs the full, timed flow instead, about 42 minutes per
-format for the 8/23 unit here; --no-top skips it).
+format for the 8/23 unit here; --no-top skips it).  --top-depths FMT=BOX/IST
+gives the T&I unit's BOX_STAGES and IST_STAGES at a format instead of the
+search's (with --units '' the T&I unit alone, at depths found by earlier runs).
 
 Every probe is a run of synth.synth_cached: kept in sim_build/synth/runs and
 reused while the unit's RTL, the flow, the library and the clock are unchanged,
@@ -180,6 +183,34 @@ def top_run(job, lib_name: str, clock_mhz: float, timed: bool) -> dict:
     return summary(synth.synth_cached(TOP_UNIT, fmt, None, False, lib_name, clock_mhz, timed, params))
 
 
+def parse_format(fs: str, flag: str) -> tuple[int, int]:
+    try:
+        e, m = (int(v) for v in fs.split("/"))
+    except ValueError:
+        raise SystemExit(f"precision: {flag}: {fs!r} is not EXP/MAN (for example 8/23)")
+    if e < 2 or m < 1 or e + m + 1 > 32:
+        raise SystemExit(f"precision: {flag}: {fs} does not fit a 32-bit word")
+    return e, m
+
+
+def parse_top_depths(text: str, fmts: list, formats: str) -> dict:
+    """--top-depths FMT=BOX/IST,...: {(exp, man): the T&I unit's parameters}."""
+    given = {}
+    for item in (i for i in text.split(",") if i):
+        fs, _, depths = item.partition("=")
+        try:
+            box, ist = (int(v) for v in depths.split("/"))
+        except ValueError:
+            raise SystemExit(f"precision: --top-depths: {item!r} is not FMT=BOX/IST (for example 8/23=6/25)")
+        if box < 1 or ist < 1:
+            raise SystemExit(f"precision: --top-depths: {item!r}: stage counts start at 1")
+        fmt = parse_format(fs, "--top-depths")
+        if fmt not in fmts:
+            raise SystemExit(f"precision: --top-depths: {fs} is not one of --formats ({formats})")
+        given[fmt] = {"BOX_STAGES": box, "IST_STAGES": ist}
+    return given
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--lib", default=libs.DEFAULT, help=f"one of {', '.join(libs.LIBS)}")
@@ -188,21 +219,16 @@ def main():
     ap.add_argument("--clock-mhz", type=float, default=synth.CLOCK_MHZ)
     ap.add_argument("--no-top", action="store_true", help="skip the T&I unit")
     ap.add_argument("--time-top", action="store_true", help="time the T&I unit (full flow, slow)")
+    ap.add_argument("--top-depths", default="",
+                    help="FMT=BOX/IST,...: the T&I unit's depths at FMT, instead of the search's")
     ap.add_argument("--out", default=str(OUT))
     a, lib = timing.parse_timed(ap)
     units = [u for u in a.units.split(",") if u]
     for u in units:
         if u not in synth.UNITS or synth.default_stages(u) is None:
             raise SystemExit(f"precision: {u!r} is not a pipelined unit of synth/synth.py")
-    fmts = []
-    for fs in a.formats.split(","):
-        try:
-            e, m = (int(v) for v in fs.split("/"))
-        except ValueError:
-            raise SystemExit(f"precision: --formats: {fs!r} is not EXP/MAN (for example 8/23)")
-        if e < 2 or m < 1 or e + m + 1 > 32:
-            raise SystemExit(f"precision: --formats: {fs} does not fit a 32-bit word")
-        fmts.append((e, m))
+    fmts = [parse_format(fs, "--formats") for fs in a.formats.split(",")]
+    given = parse_top_depths(a.top_depths, fmts, a.formats)
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     fo4 = sta.fo4_ns(a.lib, out)
@@ -219,8 +245,9 @@ def main():
     if not a.no_top:
         todo = []
         for fmt in fmts:
-            params = {TOP_PARAM[r["unit"]]: r["best"]["stages"] for r in rows
-                      if r["format"] == f"{fmt[0]}/{fmt[1]}" and r["best"] and r["unit"] in TOP_PARAM}
+            params = given.get(fmt) or {TOP_PARAM[r["unit"]]: r["best"]["stages"] for r in rows
+                                        if r["format"] == f"{fmt[0]}/{fmt[1]}" and r["best"]
+                                        and r["unit"] in TOP_PARAM}
             print(f"  {TOP_UNIT} {fmt[0]}/{fmt[1]} {params} ...", flush=True)
             todo.append((fmt, params))
         tops = [None] * len(todo)
@@ -233,7 +260,8 @@ def main():
     rep = {"lib": a.lib, "corner": lib.corner, "clock_mhz": a.clock_mhz, "fo4_ns": fo4,
            "abc_margin": synth.ABC_MARGIN, "adders": synth.ADDERS, "rtl": rtl_digest(),
            "sta_assumptions": sta.ASSUMPTIONS, "search": __doc__.split("\n\n")[2].strip(),
-           "rows": rows, "top": tops, "top_timed": a.time_top}
+           "rows": rows, "top": tops, "top_timed": a.time_top,
+           "top_depths_given": {f"{e}/{m}": p for (e, m), p in given.items()}}
     (out / "results.json").write_text(json.dumps(rep, indent=2) + "\n")
     (out / "table.md").write_text(table_md(rep))
     print(f"wrote {out / 'results.json'}, {out / 'table.md'} ({time.time() - t0:.0f} s)")

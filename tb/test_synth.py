@@ -253,3 +253,15 @@ def test_precision_search_finds_the_least_depth(least, start):
     # the answer is backed by a measured failure one stage shallower (or depth 1)
     assert seen[best] and (best == 1 or seen[best - 1] is False)
     assert len(calls) <= 2 + 2 * abs(start - least).bit_length() + 1
+
+
+def test_precision_top_depths_are_checked():
+    import precision
+    fmts = [(8, 23), (5, 10)]
+    assert precision.parse_top_depths("8/23=6/25,5/10=5/14", fmts, "") == {
+        (8, 23): {"BOX_STAGES": 6, "IST_STAGES": 25}, (5, 10): {"BOX_STAGES": 5, "IST_STAGES": 14}}
+    assert precision.parse_top_depths("", fmts, "") == {}
+    for bad, msg in [("8/23=6", "is not FMT=BOX/IST"), ("8/23=0/25", "start at 1"),
+                     ("8/15=6/20", "is not one of --formats"), ("8-23=6/25", "is not EXP/MAN")]:
+        with pytest.raises(SystemExit, match=msg):
+            precision.parse_top_depths(bad, fmts, "8/23,5/10")

@@ -5,6 +5,9 @@ and the measure it gives of the formats the unit runs."""
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
+import time
 
 import numpy as np
 import pytest
@@ -133,6 +136,54 @@ def test_accuracy_sweep_writes_its_table(tmp_path, capsys):
     assert hard["closed-sphere-at-100000", "5/10-wt"]["leaks"] is None     # beyond 5/10's range
     assert hard["closed-sphere-at-100000", "fp32"]["leaks"] is not None
     assert hard["closed-sphere-at-0", "fp32"]["leaks"] > 0
+
+
+def _without_seconds(rows):
+    return [{k: v for k, v in r.items() if k != "seconds"} for r in rows]
+
+
+def test_accuracy_sweep_on_a_dask_cluster_equals_the_local_one(tmp_path):
+    """The tiny sweep on a scheduler and two workers, each a process of its own
+    (dask's command line), gives every row the in-process sweep gives."""
+    pytest.importorskip("dask.distributed", reason="dask.distributed not installed (make setup)")
+    from model import accuracy
+    sched = tmp_path / "scheduler.json"
+    procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+                               "--port", "0", "--dashboard-address", ":0", "--scheduler-file", str(sched)],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        for _ in range(300):
+            if sched.exists() and sched.stat().st_size > 0:
+                break
+            time.sleep(0.1)
+        assert sched.exists(), "the dask scheduler wrote no scheduler file in 30 s"
+        procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", "--scheduler-file",
+                                       str(sched), "--nworkers", "2", "--nthreads", "1", "--no-dashboard"],
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=ROOT))
+        args = ["--scenes", "default", "--res", "24x16", "--configs", "fp32,5/10-wt"]
+        assert accuracy.main(args + ["--scheduler", str(sched), "--out", str(tmp_path / "dask")]) == 0
+    finally:
+        for p in procs[::-1]:
+            p.terminate()
+        for p in procs[::-1]:
+            p.wait(timeout=30)
+    assert accuracy.main(args + ["--workers", "1", "--out", str(tmp_path / "local")]) == 0
+    got, want = (json.loads((tmp_path / d / "results.json").read_text()) for d in ("dask", "local"))
+    assert got["runner"].startswith("dask") and want["runner"].startswith("local")
+    assert _without_seconds(got["rows"]) == _without_seconds(want["rows"]) and len(got["rows"]) == 2
+    assert got["hard"] == want["hard"] and len(got["hard"]) == 6
+    assert (tmp_path / "dask" / "pareto.png").stat().st_size > 1000
+
+
+def test_accuracy_unreachable_scheduler_is_one_clear_error(tmp_path):
+    pytest.importorskip("dask.distributed", reason="dask.distributed not installed (make setup)")
+    from model import accuracy
+    with pytest.raises(SystemExit) as e:
+        accuracy.DaskRunner("tcp://127.0.0.1:9", timeout=2.0)
+    assert "--scheduler tcp://127.0.0.1:9: cannot reach a dask scheduler" in str(e.value)
+    assert "\n" not in str(e.value)
+    with pytest.raises(SystemExit, match="no such scheduler file"):
+        accuracy.DaskRunner(str(tmp_path / "none.json"))
 
 
 @pytest.mark.parametrize("args, message", [

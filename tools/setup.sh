@@ -37,7 +37,7 @@ if [ ! -x "$VENV/bin/python" ]; then
 fi
 if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
   echo "setup: installing Python packages into $VENV (pyproject.toml; log in $VENV/pip.log)"
-  if ! "$VENV/bin/python" -m pip install -e ".[sim,test]" > "$VENV/pip.log" 2>&1; then
+  if ! "$VENV/bin/python" -m pip install -e ".[sim,test,sweep]" > "$VENV/pip.log" 2>&1; then
     tail -n 20 "$VENV/pip.log"
     echo "setup: pip install failed; full log in $VENV/pip.log" >&2
     exit 1
