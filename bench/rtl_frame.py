@@ -10,6 +10,11 @@ sim_build/bench/rtl_frame.json.  Targets: >= 54 MRPS and >= 80% utilisation
 
     python bench/rtl_frame.py [--scenes forest,car] [--res 1280x720] [--trace]
                               [--n-trv 4] [--slots 32] [--l1-sets 64] [--l1-ways 4]
+                              [--format 8/23] [--tri-test mt] [--box-stages N] [--ist-stages N]
+
+--format, --tri-test and the stage counts build the unit at another precision
+and depth (for example a format at the least depths make precision finds for it);
+rays and scene are rounded into the format as make sim does.
 """
 from __future__ import annotations
 
@@ -26,7 +31,9 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from model import bvh, render  # noqa: E402
-from model.cli import parse_res  # noqa: E402
+from model.cli import parse_res, tri_test  # noqa: E402
+from model.fp import Format  # noqa: E402
+from model.geometry import MT  # noqa: E402
 from model.scene import load_scene  # noqa: E402
 from tb.tni import policy  # noqa: E402
 from tb.tni.host import RtlConfig  # noqa: E402
@@ -70,16 +77,28 @@ def main():
     ap.add_argument("--l1-mshr", type=int, default=32)
     ap.add_argument("--line-recs", type=int, default=1)
     ap.add_argument("--tile", type=int, default=8, help="ray order: TxT tiles in Morton order (0: scanline)")
+    ap.add_argument("--format", default="8/23", help="EXP_W/MAN_W")
+    ap.add_argument("--tri-test", default=MT, type=tri_test, metavar="{mt,wt,watertight}")
+    ap.add_argument("--box-stages", type=int, default=None, help="ray-AABB pipeline stages (default: the RTL's)")
+    ap.add_argument("--ist-stages", type=int, default=None, help="ray-triangle pipeline stages (default: the RTL's)")
     ap.add_argument("--out", default=str(ROOT / "sim_build" / "bench" / "rtl_frame.json"))
     a = ap.parse_args()
     res = parse_res(a.res)
-    cfg = RtlConfig(arch=a.arch, n_trv=a.n_trv, n_ist=a.n_ist, slots=a.slots, l1t_sets=a.l1_sets, l1t_ways=a.l1_ways,
-                    l1i_sets=a.ist_l1_sets, l1i_ways=a.l1_ways, l1_pend=a.l1_pend,
-                    l1_mshr=a.l1_mshr, line_recs=a.line_recs)
+    try:
+        cfg = RtlConfig(arch=a.arch, fmt=Format.parse(a.format), n_trv=a.n_trv, n_ist=a.n_ist, slots=a.slots,
+                        l1t_sets=a.l1_sets, l1t_ways=a.l1_ways, l1i_sets=a.ist_l1_sets, l1i_ways=a.l1_ways,
+                        l1_pend=a.l1_pend, l1_mshr=a.l1_mshr, line_recs=a.line_recs, tri_test=a.tri_test,
+                        ist_stages=a.ist_stages)
+        if a.box_stages is not None:
+            cfg.box_stages = a.box_stages
+        cfg.check()
+    except ValueError as e:
+        raise SystemExit(f"rtl_frame: {e}")
     rows = []
     for name in a.scenes.split(","):
         print(f"{name} {a.res} primary rays through the RTL ({a.sim}, ARCH={cfg.arch}, "
-              f"N_TRV={cfg.n_trv})", flush=True)
+              f"N_TRV={cfg.n_trv}, FP {cfg.fmt.name}, {cfg.tri_test}, box {cfg.box_stages} / IST "
+              f"{cfg.ist_stages} stages)", flush=True)
         cfg.sim = a.sim
         s = one(name, res, cfg, a.trace, a.tile)
         rows.append(s)
@@ -99,6 +118,8 @@ def main():
     meta = {"machine": platform.machine(), "cpus": os.cpu_count(), "python": platform.python_version(),
             "config": {"arch": cfg.arch, "n_trv": cfg.n_trv, "n_ist": cfg.n_ist, "slots": cfg.slots,
                        "stack_depth": cfg.stack_depth, "l1": f"{cfg.l1t_sets}x{cfg.l1t_ways}x64B",
+                       "format": cfg.fmt.name, "tri_test": cfg.tri_test, "box_stages": cfg.box_stages,
+                       "ist_stages": cfg.ist_stages,
                        "dram_latency": cfg.dram_lat, "dram_bytes_per_cycle": cfg.dram_bytes_per_cycle}}
     for r in rows:
         r.pop("first_mismatches", None)

@@ -15,8 +15,10 @@ rounding, BOX_ULPS, triangle test), the golden model traces
   rounded into the format, against the reference's answer for them in float64;
 
 and reports the error (false misses, false hits, another primitive, t's relative
-error; shadow rays wrongly occluded or wrongly lit) beside the work the model
-counts (TRV passes and triangle tests per primary ray).
+error; shadow rays wrongly occluded or wrongly lit; hits the box test culled;
+the shaded frame's PSNR and differing pixels against the frame shaded from the
+reference) beside the work the model counts (TRV passes and triangle tests per
+primary ray).
 
 The hard case (ROBUSTNESS T1, T2, T8): a closed sphere (48 x 24, vertices in
 FP32, so that its poles close) near the origin, 1000 and 100,000 units from it
@@ -54,7 +56,7 @@ import numpy as np
 from . import bvh, fp, procedural, render
 from .cli import UsageError, parse_res
 from .fp import FP32, Format
-from .geometry import BOX_RNE, WATERTIGHT, Numerics
+from .geometry import BOX_RNE, WATERTIGHT, Numerics, ray_tri
 from .rays import ANY, CLOSEST, make_rays
 from .reference import Reference, compare, through_vertices_and_edges
 from .scene import SHARED_MESHES, SHARED_SCENES, SceneError, load_scene, shared_scene_text
@@ -91,10 +93,39 @@ def shadow_rays64(spec, truth, fmt: Format):
     return org, dirn, tm, 1.0 - tm
 
 
+def culled(scene, rays, res, truth, num: Numerics) -> int:
+    """Primary rays whose truth primitive the configuration's own triangle test
+    accepts (t within the ray's bounds) closer than the answer it gave, or where it
+    gave none: the traversal never tested it, its box test culled a hit."""
+    pos = np.full(int(scene.prim_id.max()) + 1, -1, dtype=np.int64)
+    pos[scene.prim_id] = np.arange(len(scene.prim_id))
+    i = np.nonzero(truth.hit)[0]
+    tri = scene.tris[pos[truth.prim[i]]]
+    with np.errstate(all="ignore"):
+        ok, t, _, _ = ray_tri(rays.org[i], rays.dir[i], rays.k[i], rays.shear[i],
+                              tri[:, 0], tri[:, 1], tri[:, 2], num)
+    ok &= (pos[truth.prim[i]] >= 0) & (t >= rays.tmin[i]) & (t <= rays.tmax[i])
+    return int((ok & (~res.hit[i] | (res.t[i] > t))).sum())
+
+
+def image_error(img: np.ndarray, ref: np.ndarray) -> dict:
+    """The 8-bit images (render.to_srgb8) against each other: PSNR in dB (inf when
+    equal, None in the JSON) and the pixels that differ in any channel."""
+    a, b = render.to_srgb8(img).astype(np.float64), render.to_srgb8(ref).astype(np.float64)
+    mse = float(np.mean((a - b) ** 2))
+    return {"psnr_db": None if mse == 0 else 10 * math.log10(255.0 ** 2 / mse),     # None: equal
+            "pixels_differing": int(np.any(a != b, axis=-1).sum()), "pixels": int(a.shape[0] * a.shape[1])}
+
+
+def psnr(im: dict) -> str:
+    return "equal" if im["psnr_db"] is None else f"{im['psnr_db']:.1f} dB"
+
+
 def config_run(name: str, spec, cname: str, num: Numerics, arch: str, workers: int, truth,
-               shadow_truth) -> dict:
+               shadow_truth, truth_image=None) -> dict:
     """One scene at one configuration against the truth: a row of the table.
-    shadow_truth is the reference's answer for the shadow rays of num.fmt (or None)."""
+    shadow_truth is the reference's answer for the shadow rays of num.fmt (or None);
+    truth_image the frame render shades from the reference (or None)."""
     t1 = time.time()
     try:
         scene = bvh.build_scene(spec.tris, num.fmt, spec.leaf_size)
@@ -103,9 +134,13 @@ def config_run(name: str, spec, cname: str, num: Numerics, arch: str, workers: i
     rays, _, _ = render.camera_rays(spec, num.fmt)
     res = traverse(arch, scene, rays, num, workers=workers)
     row = {"scene": name, "config": cname, "numerics": _num(num),
-           "primary": compare(truth, res.hit, res.t, res.prim),
+           "primary": compare(truth, res.hit, res.t, res.prim) | {"culled": culled(scene, rays, res, truth, num)},
            "work": {"trv_passes_per_ray": res.counters["trv_passes"] / len(rays),
                     "tri_tests_per_ray": res.counters["tri_tests"] / len(rays)}}
+    if truth_image is not None:
+        img = render.render(spec, num.fmt, lambda r, kind: res if kind == "primary"
+                            else traverse(arch, scene, r, num, workers=workers)).image
+        row["image"] = image_error(img, truth_image)
     if shadow_truth is not None:
         org, dirn, tmin, tmax = shadow_rays64(spec, truth, num.fmt)
         sr = traverse(arch, scene, make_rays(org, dirn, tmin, tmax, ANY, num.fmt), num, workers=workers)
@@ -122,7 +157,8 @@ def row_line(row: dict) -> str:
         return f"  {row['config']:<18} skipped: {row['error']}"
     p, s = row["primary"], row.get("shadow")
     return (f"  {row['config']:<18} primary: {p['false_misses']} false misses, {p['false_hits']} false hits, "
-            f"{p['other_prim']} other prim, t rel p99 {p['t_rel_p99']:.1e}"
+            f"{p['other_prim']} other prim, {p['culled']} culled, t rel p99 {p['t_rel_p99']:.1e}"
+            + (f"; image {psnr(row['image'])}" if "image" in row else "")
             + (f"; shadow: {s['wrongly_occluded']} wrongly occluded, {s['wrongly_lit']} wrongly lit"
                if s else "") + f" ({row['seconds']:.0f} s)")
 
@@ -138,11 +174,14 @@ def run_scene(name: str, spec, configs: dict, arch: str, runner, log) -> list[di
             if num.fmt.name not in shadow_truth:
                 org, dirn, tmin, tmax = shadow_rays64(spec, truth, num.fmt)
                 shadow_truth[num.fmt.name] = ref.trace(org, dirn, tmin, tmax)
+    # the truth's frame: every ray render shades (shadows, reflections) in float64
+    image = render.render(spec, None, lambda r, kind: truth if kind == "primary"
+                          else ref.trace(r.org, r.dir, r.tmin, r.tmax)).image
     log(f"{name}: {len(spec.tris):,} triangles, {len(truth.hit):,} primary rays, reference "
         f"{time.time() - t0:.1f} s")
-    spec_h, truth_h = runner.share(spec), runner.share(truth)
+    spec_h, truth_h, image_h = runner.share(spec), runner.share(truth), runner.share(image)
     jobs = [(name, spec_h, cname, num, arch, runner.workers, truth_h,
-             runner.share(shadow_truth[num.fmt.name]) if num.fmt.name in shadow_truth else None)
+             runner.share(shadow_truth[num.fmt.name]) if num.fmt.name in shadow_truth else None, image_h)
             for cname, num in configs.items()]
     return runner.map(config_run, jobs, lambda row: log(row_line(row)))
 
@@ -257,8 +296,12 @@ def table_md(rep: dict) -> str:
     lines = [f"# Accuracy against the FP64 reference ({rep['res']}, {rep['arch']})", "",
              "Primary rays rounded into each configuration's format against the same camera rays "
              "in float64 on the unrounded scene; shadow rays from the truth's hits, the same rays in "
-             "both. t rel: |t - t_ref| / t_ref over rays both hit. Work: the model's counters per "
-             "primary ray. Cycles, clock and area: not in this table (make sim, make precision).", ""]
+             "both. t rel: |t - t_ref| / t_ref over rays both hit. Culled hits: primary rays whose truth "
+             "primitive the configuration's own triangle test accepts closer than its answer (the box "
+             "test culled it). Image: the frame shaded from the configuration's rays (its own hits, "
+             "shadow and reflection rays) against the one shaded from the reference's, 8-bit sRGB. "
+             "Work: the model's counters per primary ray. Cycles, clock and area: not in this table "
+             "(make sim, make precision).", ""]
     if rep.get("hard"):
         scenes = list(dict.fromkeys(r["scene"] for r in rep["hard"]))
         lines += ["## The hard case: rays from inside a closed sphere through its vertices and edges", "",
@@ -274,21 +317,22 @@ def table_md(rep: dict) -> str:
     for scene in dict.fromkeys(r["scene"] for r in rep["rows"]):
         lines += [f"## {scene}", "",
                   "| config | format | box rounding | BOX_ULPS | test | false misses | false hits | "
-                  "other prim | t rel median | t rel p99 | t rel max | shadow wrongly occluded | "
-                  "shadow wrongly lit | TRV passes/ray | tri tests/ray |",
-                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+                  "other prim | culled hits | t rel median | t rel p99 | t rel max | shadow wrongly occluded | "
+                  "shadow wrongly lit | image PSNR dB | pixels differing | TRV passes/ray | tri tests/ray |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in rep["rows"]:
             if r["scene"] != scene:
                 continue
             n = r["numerics"]
             head = f"| {r['config']} | {n['fmt']} | {n['box_rounding']} | {n['box_ulps']} | {n['tri_test']} |"
             if "error" in r:
-                lines.append(head + f" skipped: {r['error']} |" + " |" * 9)
+                lines.append(head + f" skipped: {r['error']} |" + " |" * 12)
                 continue
-            p, s, w = r["primary"], r.get("shadow"), r["work"]
+            p, s, w, im = r["primary"], r.get("shadow"), r["work"], r.get("image")
             sh = f"{s['wrongly_occluded']} | {s['wrongly_lit']}" if s else "- | -"
-            lines.append(head + f" {p['false_misses']} | {p['false_hits']} | {p['other_prim']} | "
-                         f"{p['t_rel_median']:.1e} | {p['t_rel_p99']:.1e} | {p['t_rel_max']:.1e} | {sh} | "
+            ic = f"{psnr(im)} | {im['pixels_differing']:,}" if im else "- | -"
+            lines.append(head + f" {p['false_misses']} | {p['false_hits']} | {p['other_prim']} | {p['culled']} | "
+                         f"{p['t_rel_median']:.1e} | {p['t_rel_p99']:.1e} | {p['t_rel_max']:.1e} | {sh} | {ic} | "
                          f"{w['trv_passes_per_ray']:.2f} | {w['tri_tests_per_ray']:.2f} |")
         lines.append("")
     return "\n".join(lines)

@@ -8,7 +8,7 @@ import numpy as np
 
 from . import fp, layout
 from .fp import Format
-from .geometry import shear_constants
+from .geometry import shear_constants, watertight_axes
 
 CLOSEST = 0
 ANY = 1  # shadow rays: any hit ends the ray
@@ -37,17 +37,24 @@ class Rays:
                       for f in Rays.__dataclass_fields__))
 
 
-def make_rays(org, dirn, tmin=0.0, tmax=np.inf, kind=CLOSEST, fmt: Format = fp.FP32) -> Rays:
-    """Round origins, directions and bounds into the format; derive 1/d and shear."""
-    org = fp.quantize(np.asarray(org, dtype=np.float64).reshape(-1, 3), fmt)
-    dirn = fp.quantize(np.asarray(dirn, dtype=np.float64).reshape(-1, 3), fmt)
+def make_rays(org, dirn, tmin=0.0, tmax=np.inf, kind=CLOSEST, fmt: Format | None = fp.FP32) -> Rays:
+    """Round origins, directions and bounds into the format; derive 1/d and shear.
+    fmt None: float64 as given, unrounded (the rays the FP64 reference traces)."""
+    q = (lambda x: x) if fmt is None else (lambda x: fp.quantize(x, fmt))
+    org = q(np.asarray(org, dtype=np.float64).reshape(-1, 3))
+    dirn = q(np.asarray(dirn, dtype=np.float64).reshape(-1, 3))
     n = len(org)
-    tmin = fp.quantize(np.broadcast_to(np.asarray(tmin, dtype=np.float64), (n,)), fmt)
-    tmax = fp.quantize(np.broadcast_to(np.asarray(tmax, dtype=np.float64), (n,)), fmt)
+    tmin = q(np.broadcast_to(np.asarray(tmin, dtype=np.float64), (n,)).copy())
+    tmax = q(np.broadcast_to(np.asarray(tmax, dtype=np.float64), (n,)).copy())
     kind = np.broadcast_to(np.asarray(kind, dtype=np.int8), (n,)).copy()
     with np.errstate(all="ignore"):
-        inv = fp.rcp(dirn, fmt)
-    k, shear = shear_constants(dirn, fmt)
+        if fmt is None:
+            inv = 1.0 / dirn
+            k, dx, dy, dz = watertight_axes(dirn)
+            shear = np.stack([dx / dz, dy / dz, 1.0 / dz], axis=-1)
+        else:
+            inv = fp.rcp(dirn, fmt)
+            k, shear = shear_constants(dirn, fmt)
     return Rays(org, dirn, inv, tmin, tmax, kind, k, shear)
 
 

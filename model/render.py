@@ -29,11 +29,13 @@ from .traverse import Result
 Tracer = Callable[[Rays, str], Result]  # (rays, kind name) -> Result
 
 
-def tmin_rel(fmt: Format) -> float:
-    return max(1e-4, 16.0 * fmt.eps)
+def tmin_rel(fmt: Format | None) -> float:
+    """Secondary rays' tmin, relative: 16 units of the format's roundoff, at least
+    1e-4 (fmt None, float64: 1e-4)."""
+    return max(1e-4, 16.0 * fmt.eps) if fmt is not None else 1e-4
 
 
-def camera_rays(spec: SceneSpec, fmt: Format) -> tuple[Rays, np.ndarray, np.ndarray]:
+def camera_rays(spec: SceneSpec, fmt: Format | None) -> tuple[Rays, np.ndarray, np.ndarray]:
     """Primary rays rounded into the format (make_rays), with their origins and
     directions."""
     o, d = camera_rays64(spec)
@@ -85,8 +87,9 @@ def _local_shade(spec: SceneSpec, prim, n, vis_sum):
     return albedo * (0.12 + 0.88 * vis_sum[:, None])
 
 
-def render(spec: SceneSpec, fmt: Format, tracer: Tracer) -> Frame:
-    """Generate the rays the scene calls for, trace them with ``tracer``, shade."""
+def render(spec: SceneSpec, fmt: Format | None, tracer: Tracer) -> Frame:
+    """Generate the rays the scene calls for, trace them with ``tracer``, shade.
+    fmt None: every ray in float64, unrounded (for the FP64 reference)."""
     rays, o, d = camera_rays(spec, fmt)
     npx = len(rays)
     res = tracer(rays, "primary")
@@ -153,7 +156,11 @@ def render(spec: SceneSpec, fmt: Format, tracer: Tracer) -> Frame:
     return frame
 
 
+def to_srgb8(image: np.ndarray) -> np.ndarray:
+    """The 8-bit pixels write_png stores (gamma 2.2)."""
+    return (np.clip(image, 0, 1) ** (1 / 2.2) * 255 + 0.5).astype(np.uint8)
+
+
 def write_png(path, image: np.ndarray):
     from PIL import Image
-    img = (np.clip(image, 0, 1) ** (1 / 2.2) * 255 + 0.5).astype(np.uint8)
-    Image.fromarray(img, "RGB").save(path)
+    Image.fromarray(to_srgb8(image), "RGB").save(path)

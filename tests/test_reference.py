@@ -123,6 +123,12 @@ def test_accuracy_sweep_writes_its_table(tmp_path, capsys):
     assert rows["5/10-wt"]["numerics"] == {"fmt": "5/10", "box_rounding": "directed", "tri_test": "wt",
                                            "box_ulps": 2}
     assert "| 5/10-wt | 5/10 | directed | 2 | wt |" in (tmp_path / "table.md").read_text()
+    # directed box rounding is conservative: no hit culled; the images cover the frame
+    assert all(r["primary"]["culled"] == 0 for r in rows.values())
+    assert all(r["image"]["pixels"] == 24 * 16 and 0 <= r["image"]["pixels_differing"] <= 24 * 16
+               for r in rows.values())
+    im = rows["5/10-wt"]["image"]
+    assert (im["psnr_db"] is None) == (im["pixels_differing"] == 0)
     # the front: no run of it is beaten on both wrong answers and work by another run
     front = accuracy.pareto(rep["rows"])["default"]
     assert front and all(not (accuracy.wrong(o) <= accuracy.wrong(r) and accuracy.work(o) < accuracy.work(r))
@@ -140,6 +146,22 @@ def test_accuracy_sweep_writes_its_table(tmp_path, capsys):
 
 def _without_seconds(rows):
     return [{k: v for k, v in r.items() if k != "seconds"} for r in rows]
+
+
+def test_culled_counts_the_truth_hits_a_traversal_did_not_find():
+    """accuracy.culled on a traversal's answer counts none; on an answer of no hits
+    at all it counts every truth hit the configuration's triangle test accepts."""
+    from model import accuracy
+    spec = load_scene(ROOT / "scenes" / "default.toml", 32, 24)
+    truth = Reference(spec.tris).trace(*render.camera_rays64(spec))
+    num = Numerics()
+    scene = bvh.build_scene(spec.tris, num.fmt, spec.leaf_size)
+    rays, _, _ = render.camera_rays(spec, num.fmt)
+    res = traverse("two", scene, rays, num)
+    assert accuracy.culled(scene, rays, res, truth, num) == 0
+    res.hit[:] = False
+    n = accuracy.culled(scene, rays, res, truth, num)
+    assert truth.hit.sum() > 100 and truth.hit.sum() - 3 <= n <= truth.hit.sum()
 
 
 def test_accuracy_sweep_on_a_dask_cluster_equals_the_local_one(tmp_path):
