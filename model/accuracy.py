@@ -121,6 +121,33 @@ def psnr(im: dict) -> str:
     return "equal" if im["psnr_db"] is None else f"{im['psnr_db']:.1f} dB"
 
 
+AIMED = 4096      # edge- and vertex-aimed rays per scene
+
+
+def aimed_rays64(tris, eye, n: int = AIMED, seed: int = 2):
+    """Rays from the eye through n of the vertices and edge midpoints of tris (a
+    fixed sample), unit directions: rays whose answer rests on an edge or a vertex."""
+    aims = through_vertices_and_edges(tris)
+    aims = aims[np.random.default_rng(seed).choice(len(aims), min(n, len(aims)), replace=False)]
+    d = aims - eye
+    keep = np.linalg.norm(d, axis=1) > 0
+    d = d[keep] / np.linalg.norm(d[keep], axis=1, keepdims=True)
+    return np.broadcast_to(eye, d.shape), d
+
+
+def aimed_run(arch: str, scene, eye, num: Numerics, workers: int) -> dict:
+    """The edge- and vertex-aimed rays on the unit's own inputs: aimed at the
+    rounded scene, rounded into the format, and judged against the float64 answer
+    for those same rays on that same scene, so that what differs is the unit's own
+    arithmetic at edges and vertices, not the rounding of its inputs."""
+    ao, ad = aimed_rays64(scene.tris[np.argsort(scene.prim_id)], np.asarray(eye, dtype=np.float64))
+    rays = make_rays(ao, ad, 0.0, np.inf, CLOSEST, num.fmt)
+    truth = Reference(scene.tris, scene.prim_id).trace(rays.org, rays.dir, rays.tmin, rays.tmax)
+    r = traverse(arch, scene, rays, num, workers=workers)
+    c = compare(truth, r.hit, r.t, r.prim)
+    return {k: c[k] for k in ("rays", "truth_hits", "false_misses", "false_hits", "other_prim")}
+
+
 def config_run(name: str, spec, cname: str, num: Numerics, arch: str, workers: int, truth,
                shadow_truth, truth_image=None) -> dict:
     """One scene at one configuration against the truth: a row of the table.
@@ -137,6 +164,7 @@ def config_run(name: str, spec, cname: str, num: Numerics, arch: str, workers: i
            "primary": compare(truth, res.hit, res.t, res.prim) | {"culled": culled(scene, rays, res, truth, num)},
            "work": {"trv_passes_per_ray": res.counters["trv_passes"] / len(rays),
                     "tri_tests_per_ray": res.counters["tri_tests"] / len(rays)}}
+    row["aimed"] = aimed_run(arch, scene, spec.camera.eye, num, workers)
     if truth_image is not None:
         img = render.render(spec, num.fmt, lambda r, kind: res if kind == "primary"
                             else traverse(arch, scene, r, num, workers=workers)).image
@@ -158,6 +186,7 @@ def row_line(row: dict) -> str:
     p, s = row["primary"], row.get("shadow")
     return (f"  {row['config']:<18} primary: {p['false_misses']} false misses, {p['false_hits']} false hits, "
             f"{p['other_prim']} other prim, {p['culled']} culled, t rel p99 {p['t_rel_p99']:.1e}"
+            + (f"; aimed {row['aimed']['false_misses']} false misses" if "aimed" in row else "")
             + (f"; image {psnr(row['image'])}" if "image" in row else "")
             + (f"; shadow: {s['wrongly_occluded']} wrongly occluded, {s['wrongly_lit']} wrongly lit"
                if s else "") + f" ({row['seconds']:.0f} s)")
@@ -298,7 +327,10 @@ def table_md(rep: dict) -> str:
              "in float64 on the unrounded scene; shadow rays from the truth's hits, the same rays in "
              "both. t rel: |t - t_ref| / t_ref over rays both hit. Culled hits: primary rays whose truth "
              "primitive the configuration's own triangle test accepts closer than its answer (the box "
-             "test culled it). Image: the frame shaded from the configuration's rays (its own hits, "
+             "test culled it). Aimed: rays from the eye through a sample of the rounded mesh's vertices "
+             f"and edge midpoints ({AIMED:,} a scene), rounded into the format, against the float64 answer "
+             "for those rays on that rounded scene (the unit's own errors at edges and vertices). "
+             "Image: the frame shaded from the configuration's rays (its own hits, "
              "shadow and reflection rays) against the one shaded from the reference's, 8-bit sRGB. "
              "Work: the model's counters per primary ray. Cycles, clock and area: not in this table "
              "(make sim, make precision).", ""]
@@ -318,19 +350,22 @@ def table_md(rep: dict) -> str:
         lines += [f"## {scene}", "",
                   "| config | format | box rounding | BOX_ULPS | test | false misses | false hits | "
                   "other prim | culled hits | t rel median | t rel p99 | t rel max | shadow wrongly occluded | "
-                  "shadow wrongly lit | image PSNR dB | pixels differing | TRV passes/ray | tri tests/ray |",
-                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+                  "shadow wrongly lit | aimed false misses | aimed false hits | image PSNR | pixels differing | "
+                  "TRV passes/ray | tri tests/ray |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in rep["rows"]:
             if r["scene"] != scene:
                 continue
             n = r["numerics"]
             head = f"| {r['config']} | {n['fmt']} | {n['box_rounding']} | {n['box_ulps']} | {n['tri_test']} |"
             if "error" in r:
-                lines.append(head + f" skipped: {r['error']} |" + " |" * 12)
+                lines.append(head + f" skipped: {r['error']} |" + " |" * 14)
                 continue
             p, s, w, im = r["primary"], r.get("shadow"), r["work"], r.get("image")
             sh = f"{s['wrongly_occluded']} | {s['wrongly_lit']}" if s else "- | -"
             ic = f"{psnr(im)} | {im['pixels_differing']:,}" if im else "- | -"
+            am = r.get("aimed")
+            ic = (f"{am['false_misses']} | {am['false_hits']}" if am else "- | -") + " | " + ic
             lines.append(head + f" {p['false_misses']} | {p['false_hits']} | {p['other_prim']} | {p['culled']} | "
                          f"{p['t_rel_median']:.1e} | {p['t_rel_p99']:.1e} | {p['t_rel_max']:.1e} | {sh} | {ic} | "
                          f"{w['trv_passes_per_ray']:.2f} | {w['tri_tests_per_ray']:.2f} |")

@@ -127,6 +127,9 @@ def test_accuracy_sweep_writes_its_table(tmp_path, capsys):
     assert all(r["primary"]["culled"] == 0 for r in rows.values())
     assert all(r["image"]["pixels"] == 24 * 16 and 0 <= r["image"]["pixels_differing"] <= 24 * 16
                for r in rows.values())
+    # the aimed rays: a fixed sample of vertices and edges, most of them hit
+    assert all(r["aimed"]["rays"] == accuracy.AIMED and r["aimed"]["truth_hits"] > accuracy.AIMED // 4
+               for r in rows.values())
     im = rows["5/10-wt"]["image"]
     assert (im["psnr_db"] is None) == (im["pixels_differing"] == 0)
     # the front: no run of it is beaten on both wrong answers and work by another run
