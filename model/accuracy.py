@@ -20,18 +20,18 @@ the shaded frame's PSNR and differing pixels against the frame shaded from the
 reference) beside the work the model counts (TRV passes and triangle tests per
 primary ray).
 
-The hard case (ROBUSTNESS T1, T2, T8): a closed sphere (48 x 24, vertices in
-FP32, so that its poles close) near the origin, 1000 and 100,000 units from it
-(T8's distance; beyond FP 5/10's range, which the table says), rays from
-random points near its centre through every vertex and every edge's midpoint:
-every ray must hit it (the reference's do); a ray that misses leaks through.  The configurations are
+Every configuration also runs ROBUSTNESS.md's cases (model/robustness.py):
+right, or what was measured; among them the hard case (T1, T2, T8), a closed
+sphere near the origin, 1000 and 100,000 units from it (T8's distance; beyond
+FP 5/10's range, which the table says), rays from near its centre through every
+vertex and edge midpoint, none of which may leak out.  The configurations are
 the FP32 baseline, each factor alone, then combinations.  Cycles, clock and area
 are not here: the RTL's cycles come from make sim, the clock and area of each
 format from make precision; storage that follows the format (packed, quantized
 nodes) is not built yet, so a narrower format moves no memory traffic here.
 
-Each scene's reference is traced here; its runs (a configuration each, and
-the hard case's) are tasks: in this process one after another, each traversal
+Each scene's reference is traced here; its runs (a configuration each) and
+the configurations' ROBUSTNESS cases are tasks: in this process one after another, each traversal
 on --workers processes, or with --scheduler on a dask.distributed cluster whose
 scheduler and workers run apart (`dask scheduler --scheduler-file F`, `dask
 worker --scheduler-file F` on any machine with this project installed), the
@@ -53,11 +53,12 @@ from pathlib import Path
 
 import numpy as np
 
-from . import bvh, fp, procedural, render
+from . import bvh, render
 from .cli import UsageError, parse_res
-from .fp import FP32, Format
+from .fp import Format
 from .geometry import BOX_RNE, WATERTIGHT, Numerics, ray_tri
 from .rays import ANY, CLOSEST, make_rays
+from . import robustness
 from .reference import Reference, compare, through_vertices_and_edges
 from .scene import SHARED_MESHES, SHARED_SCENES, SceneError, load_scene, shared_scene_text
 from .traverse import traverse
@@ -215,40 +216,11 @@ def run_scene(name: str, spec, configs: dict, arch: str, runner, log) -> list[di
     return runner.map(config_run, jobs, lambda row: log(row_line(row)))
 
 
-def closed_sphere(offset: float, seed: int = 1):
-    """The hard case's mesh and rays (float64): a closed sphere at ``offset`` on x,
-    rays from near its centre through every vertex and edge midpoint."""
-    tris = fp.quantize(procedural.sphere((offset + 0.3, -0.2, 0.1), 2.0, 48, 24), FP32)
-    aims = through_vertices_and_edges(tris)
-    org = tris.reshape(-1, 3).mean(axis=0) + np.random.default_rng(seed).uniform(-0.5, 0.5, aims.shape)
-    return tris, org, aims - org
-
-
-def hard_run(name: str, tris, org, dirn, cname: str, num: Numerics, arch: str, workers: int,
-             reference_leaks: int) -> dict:
-    row = {"scene": name, "config": cname, "numerics": _num(num), "rays": len(org),
-           "reference_leaks": reference_leaks}
-    try:
-        scene = bvh.build_scene(tris, num.fmt, 4)
-    except ValueError as e:   # beyond the format's range
-        return row | {"leaks": None, "error": str(e)}
-    res = traverse(arch, scene, make_rays(org, dirn, 0.0, np.inf, CLOSEST, num.fmt), num, workers=workers)
-    return row | {"leaks": int((~res.hit).sum())}
-
-
-def run_hard(configs: dict, arch: str, runner, log) -> list[dict]:
-    rows = []
-    for offset in (0.0, 1e3, 1e5):
-        name = f"closed-sphere-at-{offset:g}"
-        tris, org, dirn = closed_sphere(offset)
-        leaks = int((~Reference(tris).trace(org, dirn).hit).sum())
-        shared = [runner.share(v) for v in (tris, org, dirn)]
-        got = runner.map(hard_run, [(name, *shared, cname, num, arch, runner.workers, leaks)
-                                    for cname, num in configs.items()])
-        rows += got
-        log(f"{name}: {len(org):,} rays; leaks " + ", ".join(
-            f"{r['config']} {'out of range' if r['leaks'] is None else r['leaks']}" for r in got))
-    return rows
+def robustness_run(cname: str, num: Numerics) -> dict:
+    t = time.time()
+    res = robustness.run(num)
+    return {"config": cname, "numerics": _num(num), "cases": res, "wrong": robustness.wrong_cases(res),
+            "seconds": round(time.time() - t, 1)}
 
 
 class LocalRunner:
@@ -276,7 +248,7 @@ class LocalRunner:
 class DaskRunner:
     """The runs as tasks of a dask.distributed cluster (a scheduler and workers
     started apart, for example `dask scheduler --scheduler-file F` and `dask worker
-    --scheduler-file F`): the scene, the truth and the hard case's rays sent to the
+    --scheduler-file F`): the scene and the truth sent to the
     workers once; each traversal in one process (the cluster's workers run side by
     side); rows in the order of the jobs, each reported as it ends."""
     workers = 1
@@ -321,6 +293,21 @@ def _num(num: Numerics) -> dict:
     return d
 
 
+def case_cell(c: dict) -> str:
+    """One ROBUSTNESS case's cell: "right", or the counts that show what is not."""
+    if c["right"]:
+        return "right"
+    if "leaks" in c:
+        return "leaks " + ", ".join(f"{v:,} at {k}" for k, v in c["leaks"].items())
+    if "culled" in c:
+        return f"{c['culled']:,} of {c['hits']:,} hits culled"
+    if "self_hits" in c:
+        return f"{c['self_hits']} of {c['rays']:,} self-hits"
+    if "least_hit_fraction" in c:
+        return f"hits {100 * c['least_hit_fraction']:.1f}%, t err p99 {c['t_err_p99']:.1e}"
+    return "wrong" + "".join(f", {k} {v}" for k, v in c.items() if k != "right")
+
+
 def table_md(rep: dict) -> str:
     lines = [f"# Accuracy against the FP64 reference ({rep['res']}, {rep['arch']})", "",
              "Primary rays rounded into each configuration's format against the same camera rays "
@@ -334,17 +321,27 @@ def table_md(rep: dict) -> str:
              "shadow and reflection rays) against the one shaded from the reference's, 8-bit sRGB. "
              "Work: the model's counters per primary ray. Cycles, clock and area: not in this table "
              "(make sim, make precision).", ""]
-    if rep.get("hard"):
-        scenes = list(dict.fromkeys(r["scene"] for r in rep["hard"]))
+    if rep.get("robustness"):
+        offsets = list(dict.fromkeys(k for r in rep["robustness"] for k in r["cases"]["T1-T2-T8"]["leaks"]))
+        c0 = rep["robustness"][0]["cases"]["T1-T2-T8"]
         lines += ["## The hard case: rays from inside a closed sphere through its vertices and edges", "",
-                  "Rays that leak out (miss), of " + f"{rep['hard'][0]['rays']:,} per sphere; the reference: "
-                  + ", ".join(f"{s} {next(r['reference_leaks'] for r in rep['hard'] if r['scene'] == s)}"
-                              for s in scenes) + ".", "",
-                  "| config | " + " | ".join(scenes) + " |", "|---|" + "---|" * len(scenes)]
-        for c in dict.fromkeys(r["config"] for r in rep["hard"]):
-            cells = [next(r for r in rep["hard"] if r["scene"] == s and r["config"] == c) for s in scenes]
-            lines.append(f"| {c} | " + " | ".join("out of range" if r["leaks"] is None else str(r["leaks"])
-                                                   for r in cells) + " |")
+                  f"Rays that leak out (miss), of {c0['rays'] // max(1, len(c0['leaks'])):,} per sphere "
+                  "(ROBUSTNESS T1, T2, T8; "
+                  "model/robustness.py; the reference lets none out, tests/test_reference.py).", "",
+                  "| config | " + " | ".join(f"sphere at {o}" for o in offsets) + " |",
+                  "|---|" + "---|" * len(offsets)]
+        for r in rep["robustness"]:
+            leaks = r["cases"]["T1-T2-T8"]["leaks"]
+            lines.append(f"| {r['config']} | " + " | ".join(f"{leaks[o]:,}" if o in leaks else "out of range"
+                                                             for o in offsets) + " |")
+        lines.append("")
+    if rep.get("robustness"):
+        cases = list(rep["robustness"][0]["cases"])
+        lines += ["## ROBUSTNESS.md's cases per configuration (model/robustness.py)", "",
+                  "right: the behaviour ROBUSTNESS.md calls right; otherwise what was measured.", "",
+                  "| config | " + " | ".join(cases) + " |", "|---|" + "---|" * len(cases)]
+        for r in rep["robustness"]:
+            lines.append(f"| {r['config']} | " + " | ".join(case_cell(r["cases"][c]) for c in cases) + " |")
         lines.append("")
     for scene in dict.fromkeys(r["scene"] for r in rep["rows"]):
         lines += [f"## {scene}", "",
@@ -470,7 +467,8 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, default=2, help="processes per traversal (in this process's runs)")
     ap.add_argument("--scheduler", default="",
                     help="run on a dask.distributed cluster: its scheduler file or address (tcp://host:port)")
-    ap.add_argument("--no-hard", action="store_true", help="leave out the hard case (the closed sphere)")
+    ap.add_argument("--no-hard", action="store_true",
+                    help="leave out the hard case (the closed sphere) and the ROBUSTNESS cases")
     ap.add_argument("--out", default=str(OUT))
     a = ap.parse_args(argv)
     try:
@@ -511,12 +509,14 @@ def main(argv=None) -> int:
         rows = []
         for stem, spec in scenes:
             rows += run_scene(stem, spec, configs, a.arch, runner, lambda m: print(m, flush=True))
-        hard = [] if a.no_hard else run_hard(configs, a.arch, runner, lambda m: print(m, flush=True))
+        robust = [] if a.no_hard else runner.map(robustness_run, list(configs.items()), lambda r: print(
+            f"robustness {r['config']:<18} " + (f"wrong: {', '.join(r['wrong'])}" if r["wrong"] else "all right")
+            + f" ({r['seconds']:.0f} s)", flush=True))
     finally:
         runner.close()
     rep = {"res": f"{w}x{h}", "arch": a.arch, "seconds": round(time.time() - t0, 1),
            "runner": f"dask {a.scheduler}" if a.scheduler else f"local, {a.workers} processes",
-           "reference": Reference.__doc__, "rows": rows, "hard": hard}
+           "reference": Reference.__doc__, "rows": rows, "robustness": robust}
     out.mkdir(parents=True, exist_ok=True)
     (out / "results.json").write_text(json.dumps(rep, indent=2) + "\n")
     (out / "table.md").write_text(table_md(rep) + "\n")

@@ -137,14 +137,17 @@ def test_accuracy_sweep_writes_its_table(tmp_path, capsys):
     assert front and all(not (accuracy.wrong(o) <= accuracy.wrong(r) and accuracy.work(o) < accuracy.work(r))
                          for r in front for o in rep["rows"])
     assert f"| {front[0]['config']} | {accuracy.wrong(front[0])} |" in (tmp_path / "pareto.md").read_text()
+    # the ROBUSTNESS cases per configuration (tests/test_robustness.py asserts which);
     # the hard case: no ray leaks out of the closed sphere with the watertight test,
-    # nor in the reference; Moller-Trumbore loses rays through edges and vertices
-    hard = {(r["scene"], r["config"]): r for r in rep["hard"]}
-    assert len(hard) == 6 and all(r["reference_leaks"] == 0 for r in hard.values())
-    assert all(hard[s, "5/10-wt"]["leaks"] == 0 for s in ("closed-sphere-at-0", "closed-sphere-at-1000"))
-    assert hard["closed-sphere-at-100000", "5/10-wt"]["leaks"] is None     # beyond 5/10's range
-    assert hard["closed-sphere-at-100000", "fp32"]["leaks"] is not None
-    assert hard["closed-sphere-at-0", "fp32"]["leaks"] > 0
+    # Moller-Trumbore loses rays through edges and vertices
+    rob = {r["config"]: r for r in rep["robustness"]}
+    assert set(rob) == {"fp32", "5/10-wt"}
+    leaks = {c: r["cases"]["T1-T2-T8"]["leaks"] for c, r in rob.items()}
+    assert leaks["5/10-wt"] == {"0": 0, "1000": 0}            # 1e5 is beyond 5/10's range
+    assert set(leaks["fp32"]) == {"0", "1000", "100000"} and leaks["fp32"]["0"] > 0
+    assert "T1-T2-T8" in rob["fp32"]["wrong"] and "T1-T2-T8" not in rob["5/10-wt"]["wrong"]
+    table = (tmp_path / "table.md").read_text()
+    assert "| 5/10-wt | 0 | 0 | out of range |" in table and "## ROBUSTNESS.md's cases" in table
 
 
 def _without_seconds(rows):
@@ -196,7 +199,8 @@ def test_accuracy_sweep_on_a_dask_cluster_equals_the_local_one(tmp_path):
     got, want = (json.loads((tmp_path / d / "results.json").read_text()) for d in ("dask", "local"))
     assert got["runner"].startswith("dask") and want["runner"].startswith("local")
     assert _without_seconds(got["rows"]) == _without_seconds(want["rows"]) and len(got["rows"]) == 2
-    assert got["hard"] == want["hard"] and len(got["hard"]) == 6
+    assert _without_seconds(got["robustness"]) == _without_seconds(want["robustness"])
+    assert len(got["robustness"]) == 2
     assert (tmp_path / "dask" / "pareto.png").stat().st_size > 1000
 
 

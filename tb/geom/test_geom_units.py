@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from model import geometry as G
+from model.robustness import edge_aimed_case
 from model.fp import Format
 from tb.common import sim
 from tb.common.stream import FORMATS, SEED, VECTORS, reset, stream
@@ -341,7 +342,7 @@ async def t10_vectors(dut):
     for test_t10_box_conservative_for_triangle_rtl to compare across units."""
     unit = os.environ["UNIT"]
     fmt = Format(int(os.environ["EXP_W"]), int(os.environ["MAN_W"]))
-    tri, r = V.edge_aimed_case(T10_N, SEED, fmt=fmt)
+    tri, r = edge_aimed_case(T10_N, SEED, fmt=fmt)
     if unit == "tni_ray_aabb1":
         col = {"s_org": V.pack3(r.org, fmt), "s_inv": V.pack3(r.inv, fmt),
                "s_tmin": V.enc(r.tmin, fmt), "s_tmax": V.enc(r.tmax, fmt),

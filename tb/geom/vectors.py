@@ -121,19 +121,3 @@ def tri_expect(fmt, tri, o, d, tmin, tmax, has, anyh, num):
     ok, t, u, v = G.ray_tri(r.org, r.dir, r.k, r.shear, tri[:, 0], tri[:, 1], tri[:, 2], num)
     acc = G.accept(ok, t, r.tmin, r.tmax, has, anyh)
     return r, tri, ok, acc, t, u, v
-
-
-def edge_aimed_case(n, seed, scale_exp=10, offset_exp=14, fmt: Format = fp.FP32):
-    """ROBUSTNESS B6/T10: triangles over 20 binades of scale and offset, rays aimed at
-    a point on an edge or a vertex.  Returns (format-rounded triangles, Rays)."""
-    rng = np.random.default_rng(seed)
-    tri = fp.quantize(rng.uniform(-1, 1, (n, 3, 3)) * np.exp2(rng.integers(-scale_exp, scale_exp, (n, 1, 1)))
-                      + rng.uniform(-1, 1, (n, 1, 3)) * np.exp2(rng.integers(-scale_exp, offset_exp, (n, 1, 1))), fmt)
-    w = rng.dirichlet([1, 1, 1], n)
-    w[np.arange(n), rng.integers(0, 3, n)] = 0
-    w /= w.sum(1, keepdims=True)
-    vs = rng.random(n) < 0.3
-    w[vs] = np.eye(3)[rng.integers(0, 3, vs.sum())]
-    p = np.einsum("nk,nkd->nd", w, tri)
-    o = p + rng.normal(0, 1, (n, 3)) * np.abs(tri).max((1, 2))[:, None] * rng.uniform(0.01, 3, (n, 1))
-    return tri, make_rays(o, p - o, 0.0, np.inf, 0, fmt)
