@@ -248,6 +248,10 @@ def main():
             params = given.get(fmt) or {TOP_PARAM[r["unit"]]: r["best"]["stages"] for r in rows
                                         if r["format"] == f"{fmt[0]}/{fmt[1]}" and r["best"]
                                         and r["unit"] in TOP_PARAM}
+            if not params:
+                print(f"  {TOP_UNIT} {fmt[0]}/{fmt[1]}: no depths (not searched, not in --top-depths); "
+                      "left out", flush=True)
+                continue
             print(f"  {TOP_UNIT} {fmt[0]}/{fmt[1]} {params} ...", flush=True)
             todo.append((fmt, params))
         tops = [None] * len(todo)
