@@ -142,11 +142,14 @@ def watertight_axes(dirn):
     return np.stack([kx, ky, kz], axis=-1), dx, dy, dz
 
 
-def shear_constants(dirn, fmt: Format):
+def shear_constants(dirn, fmt: Format | None):
     """Per-ray constants of the watertight test, computed by the host (like 1/d):
-    the axes (watertight_axes) and S = (dx/dz, dy/dz, 1/dz) rounded into fmt."""
+    the axes (watertight_axes) and S = (dx/dz, dy/dz, 1/dz) rounded into fmt
+    (fmt None: in float64, unrounded)."""
     k, dx, dy, dz = watertight_axes(dirn)
     with np.errstate(all="ignore"):
+        if fmt is None:
+            return k, np.stack([dx / dz, dy / dz, 1.0 / dz], axis=-1)
         sx = fp.div(dx, dz, fmt)
         sy = fp.div(dy, dz, fmt)
         sz = fp.rcp(dz, fmt)

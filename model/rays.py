@@ -8,7 +8,7 @@ import numpy as np
 
 from . import fp, layout
 from .fp import Format
-from .geometry import shear_constants, watertight_axes
+from .geometry import shear_constants
 
 CLOSEST = 0
 ANY = 1  # shadow rays: any hit ends the ray
@@ -48,13 +48,8 @@ def make_rays(org, dirn, tmin=0.0, tmax=np.inf, kind=CLOSEST, fmt: Format | None
     tmax = q(np.broadcast_to(np.asarray(tmax, dtype=np.float64), (n,)).copy())
     kind = np.broadcast_to(np.asarray(kind, dtype=np.int8), (n,)).copy()
     with np.errstate(all="ignore"):
-        if fmt is None:
-            inv = 1.0 / dirn
-            k, dx, dy, dz = watertight_axes(dirn)
-            shear = np.stack([dx / dz, dy / dz, 1.0 / dz], axis=-1)
-        else:
-            inv = fp.rcp(dirn, fmt)
-            k, shear = shear_constants(dirn, fmt)
+        inv = 1.0 / dirn if fmt is None else fp.rcp(dirn, fmt)
+    k, shear = shear_constants(dirn, fmt)
     return Rays(org, dirn, inv, tmin, tmax, kind, k, shear)
 
 
