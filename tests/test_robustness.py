@@ -20,6 +20,7 @@ from model.traverse import traverse
 
 from .conftest import SEED
 
+
 @pytest.mark.parametrize("tri_test", [G.WATERTIGHT, G.MT])
 def test_t10_b6_box_test_conservative_for_the_triangle_test(tri_test):
     """A triangle the IST hits is never culled by its own box (watertight test);
