@@ -40,7 +40,7 @@ from tb.tni.host import RtlConfig  # noqa: E402
 from tb.tni.main import rtl_section  # noqa: E402
 
 
-def one(name: str, res, cfg: RtlConfig, trace: bool, tile: int):
+def one(name: str, res, cfg: RtlConfig, trace: bool, tile: int, progress: bool = True):
     spec = load_scene(ROOT / "scenes" / f"{name}.toml", *res)
     t0 = time.time()
     scene = bvh.build_scene(spec.tris, cfg.fmt, spec.leaf_size)
@@ -51,7 +51,7 @@ def one(name: str, res, cfg: RtlConfig, trace: bool, tile: int):
     # one work directory per configuration: runs of different builds may go in parallel
     tag = hashlib.sha1(cfg.build_id().encode()).hexdigest()[:8]
     _, runs = policy.run_batch(scene, rays, cfg, ROOT / "sim_build" / "bench" / f"rtl-{name}-{tag}",
-                               image=img, trace=trace, progress=True, label="primary",
+                               image=img, trace=trace, progress=progress, label="primary",
                                order=policy.send_order("primary", len(rays), spec, None, tile))
     t2 = time.time()
     sec = rtl_section({"primary": runs}, cfg, 500.0)["total"]
