@@ -57,15 +57,14 @@ def one_run(job):
     t0 = time.time()
     s = rtl_frame.one(scene, res, cfg, False, 8, progress=False)
     return {"scene": scene, "config": label, "mrps": s["mrps"], "utilisation": s["utilisation"],
-            "tightest_bound_mrps": s["tightest_bound_mrps"], "bounds": s["bounds"], "cycles": s["cycles"],
+            "tightest_bound_mrps": s["tightest_bound_mrps"], "tightest_bound": s["tightest_bound"],
+            "bounds": s["bounds"], "cycles": s["cycles"],
             "mismatches": s["mismatches"], "tri_l1_hit_rate": s["tri_l1_hit_rate"],
             "node_l1_hit_rate": s["node_l1_hit_rate"], "seconds": round(time.time() - t0)}
 
 
 def bound_name(r: dict) -> str:
-    b = r["bounds"]
-    return min(("TRV", b["trv_bound_mrps"]), ("IST", b["ist_bound_mrps"]), ("DRAM", b["dram_bound_mrps"]),
-               key=lambda kv: kv[1])[0]
+    return (r["tightest_bound"] or "-").upper()      # tb.tni.main.rtl_section's name of it
 
 
 def main(argv=None) -> int:

@@ -136,36 +136,48 @@ def aimed_rays64(tris, eye, n: int = AIMED, seed: int = 2):
     return np.broadcast_to(eye, d.shape), d
 
 
-def aimed_run(arch: str, scene, eye, num: Numerics, workers: int) -> dict:
-    """The edge- and vertex-aimed rays on the unit's own inputs: aimed at the
-    rounded scene, rounded into the format, and judged against the float64 answer
-    for those same rays on that same scene, so that what differs is the unit's own
-    arithmetic at edges and vertices, not the rounding of its inputs."""
-    ao, ad = aimed_rays64(scene.tris[np.argsort(scene.prim_id)], np.asarray(eye, dtype=np.float64))
-    rays = make_rays(ao, ad, 0.0, np.inf, CLOSEST, num.fmt)
-    truth = Reference(scene.tris, scene.prim_id).trace(rays.org, rays.dir, rays.tmin, rays.tmax)
+def format_inputs(spec, fmt, ref: Reference, truth) -> dict:
+    """What every configuration of one format shares: the scene rounded into it
+    (or why it does not fit), the edge- and vertex-aimed rays and their truth, the
+    shadow rays' truth (None without lights or hits).
+
+    The aimed rays are on the unit's own inputs: aimed at the rounded scene,
+    rounded into the format, and judged against the float64 answer for those same
+    rays on that same scene, so that what differs is the unit's own arithmetic at
+    edges and vertices, not the rounding of its inputs."""
+    try:
+        scene = bvh.build_scene(spec.tris, fmt, spec.leaf_size)
+    except ValueError as e:   # the scene does not fit the format
+        return {"error": str(e)}
+    ao, ad = aimed_rays64(scene.tris[np.argsort(scene.prim_id)], np.asarray(spec.camera.eye, dtype=np.float64))
+    rays = make_rays(ao, ad, 0.0, np.inf, CLOSEST, fmt)
+    aimed_truth = Reference(scene.tris, scene.prim_id).trace(rays.org, rays.dir, rays.tmin, rays.tmax)
+    shadow = ref.trace(*shadow_rays64(spec, truth, fmt)) if spec.lights and truth.hit.any() else None
+    return {"scene": scene, "aimed": (rays, aimed_truth), "shadow_truth": shadow}
+
+
+def aimed_run(arch: str, scene, rays, truth, num: Numerics, workers: int) -> dict:
     r = traverse(arch, scene, rays, num, workers=workers)
     c = compare(truth, r.hit, r.t, r.prim)
     return {k: c[k] for k in ("rays", "truth_hits", "false_misses", "false_hits", "other_prim")}
 
 
 def config_run(name: str, spec, cname: str, num: Numerics, arch: str, workers: int, truth,
-               shadow_truth, truth_image=None) -> dict:
+               inputs: dict, truth_image=None) -> dict:
     """One scene at one configuration against the truth: a row of the table.
-    shadow_truth is the reference's answer for the shadow rays of num.fmt (or None);
-    truth_image the frame render shades from the reference (or None)."""
+    inputs: format_inputs() of num.fmt; truth_image the frame render shades from the
+    reference (or None)."""
     t1 = time.time()
-    try:
-        scene = bvh.build_scene(spec.tris, num.fmt, spec.leaf_size)
-    except ValueError as e:   # the scene does not fit the format
-        return {"scene": name, "config": cname, "numerics": _num(num), "error": str(e)}
+    if "error" in inputs:
+        return {"scene": name, "config": cname, "numerics": _num(num), "error": inputs["error"]}
+    scene, shadow_truth = inputs["scene"], inputs["shadow_truth"]
     rays, _, _ = render.camera_rays(spec, num.fmt)
     res = traverse(arch, scene, rays, num, workers=workers)
     row = {"scene": name, "config": cname, "numerics": _num(num),
            "primary": compare(truth, res.hit, res.t, res.prim) | {"culled": culled(scene, rays, res, truth, num)},
            "work": {"trv_passes_per_ray": res.counters["trv_passes"] / len(rays),
                     "tri_tests_per_ray": res.counters["tri_tests"] / len(rays)}}
-    row["aimed"] = aimed_run(arch, scene, spec.camera.eye, num, workers)
+    row["aimed"] = aimed_run(arch, scene, *inputs["aimed"], num, workers)
     if truth_image is not None:
         img = render.render(spec, num.fmt, lambda r, kind: res if kind == "primary"
                             else traverse(arch, scene, r, num, workers=workers)).image
@@ -198,20 +210,18 @@ def run_scene(name: str, spec, configs: dict, arch: str, runner, log) -> list[di
     t0 = time.time()
     ref = Reference(spec.tris)
     truth = ref.trace(*render.camera_rays64(spec))
-    shadow_truth = {}
-    if spec.lights and truth.hit.any():
-        for num in configs.values():
-            if num.fmt.name not in shadow_truth:
-                org, dirn, tmin, tmax = shadow_rays64(spec, truth, num.fmt)
-                shadow_truth[num.fmt.name] = ref.trace(org, dirn, tmin, tmax)
+    inputs = {}
+    for num in configs.values():
+        if num.fmt not in inputs:
+            inputs[num.fmt] = format_inputs(spec, num.fmt, ref, truth)
     # the truth's frame: every ray render shades (shadows, reflections) in float64
     image = render.render(spec, None, lambda r, kind: truth if kind == "primary"
                           else ref.trace(r.org, r.dir, r.tmin, r.tmax)).image
-    log(f"{name}: {len(spec.tris):,} triangles, {len(truth.hit):,} primary rays, reference "
-        f"{time.time() - t0:.1f} s")
+    log(f"{name}: {len(spec.tris):,} triangles, {len(truth.hit):,} primary rays; reference, the "
+        f"{len(inputs)} formats' scenes and aimed rays {time.time() - t0:.1f} s")
     spec_h, truth_h, image_h = runner.share(spec), runner.share(truth), runner.share(image)
-    jobs = [(name, spec_h, cname, num, arch, runner.workers, truth_h,
-             runner.share(shadow_truth[num.fmt.name]) if num.fmt.name in shadow_truth else None, image_h)
+    inputs_h = {fmt: runner.share(v) for fmt, v in inputs.items()}
+    jobs = [(name, spec_h, cname, num, arch, runner.workers, truth_h, inputs_h[num.fmt], image_h)
             for cname, num in configs.items()]
     return runner.map(config_run, jobs, lambda row: log(row_line(row)))
 
@@ -270,7 +280,9 @@ class DaskRunner:
             raise SystemExit(f"accuracy: --scheduler {where}: cannot reach a dask scheduler ({e})")
 
     def share(self, value):
-        return self.client.scatter(value, broadcast=True)
+        # in a list: scatter sends a dict's values apart under its keys as names,
+        # which two dicts with the same keys would share
+        return self.client.scatter([value], broadcast=True)[0]
 
     def map(self, fn, jobs: list, done=None) -> list:
         from dask.distributed import as_completed

@@ -13,6 +13,8 @@ hold), the default scene's shadow rays for T9.
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from . import bvh, fp, geometry as G, procedural
@@ -213,7 +215,6 @@ def t9_shadow_self_hits(num):
     start on (render's tmin offset must keep them off it)."""
     from . import render
     from .scene import load_scene
-    from pathlib import Path
     spec = load_scene(Path(__file__).resolve().parent.parent / "scenes" / "default.toml", 48, 32)
     s = bvh.build_scene(spec.tris, num.fmt, spec.leaf_size)
     got = {}
