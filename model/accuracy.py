@@ -79,6 +79,12 @@ CONFIGS = {
     "8/15-wt": Numerics(fmt=F815, tri_test=WATERTIGHT),
     "5/10-wt": Numerics(fmt=F510, tri_test=WATERTIGHT),
     "5/10-wt-rne-ulps0": Numerics(fmt=F510, tri_test=WATERTIGHT, box_rounding=BOX_RNE, box_ulps=0),
+    # the box format alone (node boxes and the ray-AABB tests), FP32 triangles
+    "box8/15": Numerics(box_fmt=F815),
+    "box8/15-wt": Numerics(box_fmt=F815, tri_test=WATERTIGHT),
+    "box5/10": Numerics(box_fmt=F510),
+    "box5/10-wt": Numerics(box_fmt=F510, tri_test=WATERTIGHT),
+    "box5/10-ulps0": Numerics(box_fmt=F510, box_ulps=0),
 }
 
 
@@ -136,7 +142,7 @@ def aimed_rays64(tris, eye, n: int = AIMED, seed: int = 2):
     return np.broadcast_to(eye, d.shape), d
 
 
-def format_inputs(spec, fmt, ref: Reference, truth) -> dict:
+def format_inputs(spec, fmt, ref: Reference, truth, box_fmt=None) -> dict:
     """What every configuration of one format shares: the scene rounded into it
     (or why it does not fit), the edge- and vertex-aimed rays and their truth, the
     shadow rays' truth (None without lights or hits).
@@ -146,11 +152,11 @@ def format_inputs(spec, fmt, ref: Reference, truth) -> dict:
     rays on that same scene, so that what differs is the unit's own arithmetic at
     edges and vertices, not the rounding of its inputs."""
     try:
-        scene = bvh.build_scene(spec.tris, fmt, spec.leaf_size)
+        scene = bvh.build_scene(spec.tris, fmt, spec.leaf_size, box_fmt=box_fmt)
     except ValueError as e:   # the scene does not fit the format
         return {"error": str(e)}
     ao, ad = aimed_rays64(scene.tris[np.argsort(scene.prim_id)], np.asarray(spec.camera.eye, dtype=np.float64))
-    rays = make_rays(ao, ad, 0.0, np.inf, CLOSEST, fmt)
+    rays = make_rays(ao, ad, 0.0, np.inf, CLOSEST, fmt, box_fmt)
     aimed_truth = Reference(scene.tris, scene.prim_id).trace(rays.org, rays.dir, rays.tmin, rays.tmax)
     shadow = ref.trace(*shadow_rays64(spec, truth, fmt)) if spec.lights and truth.hit.any() else None
     return {"scene": scene, "aimed": (rays, aimed_truth), "shadow_truth": shadow}
@@ -165,13 +171,13 @@ def aimed_run(arch: str, scene, rays, truth, num: Numerics, workers: int) -> dic
 def config_run(name: str, spec, cname: str, num: Numerics, arch: str, workers: int, truth,
                inputs: dict, truth_image=None) -> dict:
     """One scene at one configuration against the truth: a row of the table.
-    inputs: format_inputs() of num.fmt; truth_image the frame render shades from the
+    inputs: format_inputs() of num's formats; truth_image the frame render shades from the
     reference (or None)."""
     t1 = time.time()
     if "error" in inputs:
         return {"scene": name, "config": cname, "numerics": _num(num), "error": inputs["error"]}
     scene, shadow_truth = inputs["scene"], inputs["shadow_truth"]
-    rays, _, _ = render.camera_rays(spec, num.fmt)
+    rays, _, _ = render.camera_rays(spec, num.fmt, num.box_fmt)
     res = traverse(arch, scene, rays, num, workers=workers)
     row = {"scene": name, "config": cname, "numerics": _num(num),
            "primary": compare(truth, res.hit, res.t, res.prim) | {"culled": culled(scene, rays, res, truth, num)},
@@ -180,11 +186,12 @@ def config_run(name: str, spec, cname: str, num: Numerics, arch: str, workers: i
     row["aimed"] = aimed_run(arch, scene, *inputs["aimed"], num, workers)
     if truth_image is not None:
         img = render.render(spec, num.fmt, lambda r, kind: res if kind == "primary"
-                            else traverse(arch, scene, r, num, workers=workers)).image
+                            else traverse(arch, scene, r, num, workers=workers), num.box_fmt).image
         row["image"] = image_error(img, truth_image)
     if shadow_truth is not None:
         org, dirn, tmin, tmax = shadow_rays64(spec, truth, num.fmt)
-        sr = traverse(arch, scene, make_rays(org, dirn, tmin, tmax, ANY, num.fmt), num, workers=workers)
+        sr = traverse(arch, scene, make_rays(org, dirn, tmin, tmax, ANY, num.fmt, num.box_fmt), num,
+                      workers=workers)
         st = shadow_truth
         row["shadow"] = {"rays": len(st.hit), "occluded": int(st.hit.sum()),
                          "wrongly_occluded": int((sr.hit & ~st.hit).sum()),
@@ -212,8 +219,8 @@ def run_scene(name: str, spec, configs: dict, arch: str, runner, log) -> list[di
     truth = ref.trace(*render.camera_rays64(spec))
     inputs = {}
     for num in configs.values():
-        if num.fmt not in inputs:
-            inputs[num.fmt] = format_inputs(spec, num.fmt, ref, truth)
+        if (num.fmt, num.box_fmt) not in inputs:
+            inputs[num.fmt, num.box_fmt] = format_inputs(spec, num.fmt, ref, truth, num.box_fmt)
     # the truth's frame: every ray render shades (shadows, reflections) in float64
     image = render.render(spec, None, lambda r, kind: truth if kind == "primary"
                           else ref.trace(r.org, r.dir, r.tmin, r.tmax)).image
@@ -221,7 +228,7 @@ def run_scene(name: str, spec, configs: dict, arch: str, runner, log) -> list[di
         f"{len(inputs)} formats' scenes and aimed rays {time.time() - t0:.1f} s")
     spec_h, truth_h, image_h = runner.share(spec), runner.share(truth), runner.share(image)
     inputs_h = {fmt: runner.share(v) for fmt, v in inputs.items()}
-    jobs = [(name, spec_h, cname, num, arch, runner.workers, truth_h, inputs_h[num.fmt], image_h)
+    jobs = [(name, spec_h, cname, num, arch, runner.workers, truth_h, inputs_h[num.fmt, num.box_fmt], image_h)
             for cname, num in configs.items()]
     return runner.map(config_run, jobs, lambda row: log(row_line(row)))
 
@@ -302,6 +309,7 @@ class DaskRunner:
 def _num(num: Numerics) -> dict:
     d = asdict(num)
     d["fmt"] = num.fmt.name
+    d["box_fmt"] = num.bfmt.name
     return d
 
 
@@ -357,16 +365,17 @@ def table_md(rep: dict) -> str:
         lines.append("")
     for scene in dict.fromkeys(r["scene"] for r in rep["rows"]):
         lines += [f"## {scene}", "",
-                  "| config | format | box rounding | BOX_ULPS | test | false misses | false hits | "
+                  "| config | format | box format | box rounding | BOX_ULPS | test | false misses | false hits | "
                   "other prim | culled hits | t rel median | t rel p99 | t rel max | shadow wrongly occluded | "
                   "shadow wrongly lit | aimed false misses | aimed false hits | image PSNR | pixels differing | "
                   "TRV passes/ray | tri tests/ray |",
-                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in rep["rows"]:
             if r["scene"] != scene:
                 continue
             n = r["numerics"]
-            head = f"| {r['config']} | {n['fmt']} | {n['box_rounding']} | {n['box_ulps']} | {n['tri_test']} |"
+            head = (f"| {r['config']} | {n['fmt']} | {n['box_fmt']} | {n['box_rounding']} | {n['box_ulps']} | "
+                    f"{n['tri_test']} |")
             if "error" in r:
                 lines.append(head + f" skipped: {r['error']} |" + " |" * 14)
                 continue

@@ -25,9 +25,10 @@ from . import traverse as T
 
 # each generated include and the parameters its including module must define
 HEADERS = {"tni_bus.vh": ("W",), "tni_bus_tok.vh": ("W", "SW", "ST_W"),
-           "tni_bus_ist.vh": ("W", "TAG_W")}
+           "tni_bus_ist.vh": ("W", "TAG_W"), "tni_bus_ray.vh": ("W", "BW")}
 SYMBOLS = {
     "W": "float bits, EXP_W + MAN_W + 1",
+    "BW": "box-format float bits, BOX_EXP_W + BOX_MAN_W + 1",
     "SW": "slot index bits",
     "ST_W": "step-state bits of the architecture (its S<n> bus)",
     "TAG_W": "job tag bits, {TRV, slot}",
@@ -61,9 +62,14 @@ F = BusField
 RAY = Bus("RAY", "RB", (
     F("id", "32", "ray id"), F("any", "1", "any-hit (shadow) ray"),
     F("k", "6", "watertight axes {kz, ky, kx}"),
-    F("org", "3 * W"), F("dir", "3 * W"), F("inv", "3 * W", "1/dir from the host"),
-    F("tmin", "W"), F("tmax", "W"), F("shear", "3 * W", "watertight shear constants")),
-    "ray, as the host hands it to the unit (FIFO#2)")
+    F("org", "3 * W"), F("dir", "3 * W"), F("inv", "3 * BW", "1/dir from the host, box format"),
+    F("tmin", "W"), F("tmax", "W"), F("shear", "3 * W", "watertight shear constants"),
+    F("borg_min", "3 * BW", "org rounded up into the box format: the min planes' origin"),
+    F("borg_max", "3 * BW", "org rounded down into the box format: the max planes' origin"),
+    F("btmin", "BW", "tmin rounded down, box format"),
+    F("btmax", "BW", "tmax rounded up, box format")),
+    "ray, as the host hands it to the unit (FIFO#2): the triangle format's fields (W bits "
+    "each) and the box format's (BW bits)", "tni_bus_ray.vh")
 
 HIT = Bus("HIT", "HB", (
     F("id", "32"), F("hit", "1"), F("prim", "32", "source primitive id, NULL on a miss"),

@@ -63,12 +63,17 @@ class TwoBVH:
 class Scene:
     """What the T&I unit sees: triangles (in BVH order) and both hierarchies."""
 
-    fmt: Format
+    fmt: Format           # the triangle format
     tris: np.ndarray      # (n, 3, 3) float64 vertices in the format, BVH order
     prim_id: np.ndarray   # original primitive id of every triangle
     classic: ClassicBVH
     two: TwoBVH
     leaf_size: int
+    box_fmt: Format | None = None  # the node boxes' format; None: fmt
+
+    @property
+    def bfmt(self) -> Format:
+        return self.fmt if self.box_fmt is None else self.box_fmt
 
 
 def _segments(starts: np.ndarray, counts: np.ndarray) -> np.ndarray:
@@ -226,52 +231,74 @@ def to_two_bvh(c: ClassicBVH) -> TwoBVH:
 
 
 def build_scene(tris: np.ndarray, fmt: Format = FP32, leaf_size: int = 4, bins: int = 16,
-                prim_id: np.ndarray | None = None) -> Scene:
-    """Quantise the vertices to fmt, build both hierarchies, reorder triangles."""
+                prim_id: np.ndarray | None = None, box_fmt: Format | None = None) -> Scene:
+    """Quantise the vertices to fmt, build both hierarchies, reorder triangles; the
+    node boxes round outward into box_fmt (fmt when None)."""
     tris = np.asarray(tris, dtype=np.float64)
     q = fp.quantize(tris, fmt)
     if not np.all(np.isfinite(q)):
         raise ValueError(f"vertices overflow the {fmt.name} format")
     classic, order = build_classic(q, leaf_size, bins)
-    # boxes were computed from format values, so they are exact; round outward
-    # anyway, the rule any reduced-precision box must follow (ROBUSTNESS B11)
-    classic.bmin = fp.quantize(classic.bmin, fmt, fp.RDN)
-    classic.bmax = fp.quantize(classic.bmax, fmt, fp.RUP)
+    # boxes were computed from triangle-format values, so they are exact in that
+    # format; round outward into the box format, the rule any reduced-precision box
+    # must follow (ROBUSTNESS B11), so every box still contains its triangles
+    bf = fmt if box_fmt is None else box_fmt
+    classic.bmin = fp.quantize(classic.bmin, bf, fp.RDN)
+    classic.bmax = fp.quantize(classic.bmax, bf, fp.RUP)
     two = to_two_bvh(classic)
     pid = np.arange(len(tris)) if prim_id is None else np.asarray(prim_id)
-    return Scene(fmt, q[order], pid[order], classic, two, leaf_size)
+    return Scene(fmt, q[order], pid[order], classic, two, leaf_size,
+                 None if bf == fmt else bf)
 
 
 # ------------------------------------------------------------------ memory image
 
-def _put(words: np.ndarray, rec: layout.Record, name: str, values, fmt: Format):
+def _field_fmt(f: layout.Field, fmt: Format, box_fmt: Format | None) -> Format | None:
+    """The format of a float field (None: an integer field)."""
+    if f.kind == "f":
+        return fmt
+    if f.kind == "b":
+        return fmt if box_fmt is None else box_fmt
+    return None
+
+
+def _put(words: np.ndarray, rec: layout.Record, name: str, values, fmt: Format,
+         box_fmt: Format | None = None):
     f = rec.field(name)
     v = np.asarray(values)
-    bits = fp.encode(v, fmt).astype(np.uint64) if f.kind == "f" else (v.astype(np.int64) & 0xFFFF_FFFF).astype(np.uint64)
+    ff = _field_fmt(f, fmt, box_fmt)
+    bits = fp.encode(v, ff).astype(np.uint64) if ff else (v.astype(np.int64) & 0xFFFF_FFFF).astype(np.uint64)
     mask = np.uint64((1 << f.width) - 1)
     if np.any(bits > mask):
         raise ValueError(f"{rec.name}.{name}: value does not fit {f.width} bits")
     words[:, f.word] |= (bits & mask) << np.uint64(f.lsb)
 
 
-def _get(words: np.ndarray, rec: layout.Record, name: str, fmt: Format):
+def _get(words: np.ndarray, rec: layout.Record, name: str, fmt: Format,
+         box_fmt: Format | None = None):
     f = rec.field(name)
     bits = (words[:, f.word].astype(np.uint64) >> np.uint64(f.lsb)) & np.uint64((1 << f.width) - 1)
-    if f.kind == "f":
-        return fp.decode(bits, fmt)
+    ff = _field_fmt(f, fmt, box_fmt)
+    if ff:
+        return fp.decode(bits, ff)
     return bits.astype(np.int64)
 
 
-def encode_records(rec: layout.Record, n: int, fields: dict, fmt: Format) -> np.ndarray:
+def encode_records(rec: layout.Record, n: int, fields: dict, fmt: Format,
+                   box_fmt: Format | None = None) -> np.ndarray:
+    """Records of ``rec`` from field arrays: kind "f" fields in ``fmt``, kind "b" in
+    ``box_fmt`` (``fmt`` when None)."""
     words = np.zeros((n, rec.words), dtype=np.uint64)
     for name, vals in fields.items():
-        _put(words, rec, name, vals, fmt)
+        _put(words, rec, name, vals, fmt, box_fmt)
     return words.astype(np.uint32)
 
 
-def decode_records(rec: layout.Record, words: np.ndarray, fmt: Format) -> dict:
+def decode_records(rec: layout.Record, words: np.ndarray, fmt: Format,
+                   box_fmt: Format | None = None) -> dict:
     words = np.asarray(words, dtype=np.uint32).reshape(-1, rec.words)
-    return {f.name: _get(words, rec, f.name, fmt) for f in rec.fields if not f.name.startswith("rsvd")}
+    return {f.name: _get(words, rec, f.name, fmt, box_fmt) for f in rec.fields
+            if not f.name.startswith("rsvd")}
 
 
 def _box_fields(prefix: str, lo: np.ndarray, hi: np.ndarray) -> dict:
@@ -300,17 +327,17 @@ def _align(nbytes: int) -> int:
 
 
 def memory_image(s: Scene) -> MemoryImage:
-    fmt = s.fmt
+    fmt, bf = s.fmt, s.bfmt
     t = s.two
     two = encode_records(layout.TWO_NODE, t.n, {
         **_box_fields("lc", t.lmin, t.lmax), **_box_fields("rc", t.rmin, t.rmax),
         "lchild": t.lchild, "rchild": t.rchild, "lprims_num": t.lnum, "rprims_num": t.rnum,
-        "parent": t.parent}, fmt)
+        "parent": t.parent}, fmt, bf)
     c = s.classic
     cpar = np.where(c.parent == NULL, (1 << 24) - 1, c.parent)
     cla = encode_records(layout.CLASSIC_NODE, c.n, {
         **_box_fields("box", c.bmin, c.bmax), "child": c.child, "count": c.count,
-        "parent": cpar}, fmt)
+        "parent": cpar}, fmt, bf)
     tf = {f"v{v}_{ch}": s.tris[:, v, i] for v in range(3) for i, ch in enumerate("xyz")}
     tf["prim_id"] = s.prim_id
     tri = encode_records(layout.TRIANGLE, len(s.tris), tf, fmt)
@@ -325,9 +352,11 @@ def memory_image(s: Scene) -> MemoryImage:
     return MemoryImage(words, two_base, classic_base, tri_base)
 
 
-def decode_image(img: MemoryImage, n_two: int, n_classic: int, n_tri: int, fmt: Format):
+def decode_image(img: MemoryImage, n_two: int, n_classic: int, n_tri: int, fmt: Format,
+                 box_fmt: Format | None = None):
     """Decode the three regions back into (TwoBVH, ClassicBVH, tris, prim_id)."""
-    d = decode_records(layout.TWO_NODE, img.region(img.two_base, layout.TWO_NODE, n_two), fmt)
+    d = decode_records(layout.TWO_NODE, img.region(img.two_base, layout.TWO_NODE, n_two), fmt,
+                       box_fmt)
 
     def box(prefix, d):
         lo = np.stack([d[f"{prefix}_min_{c}"] for c in "xyz"], axis=1)
@@ -339,7 +368,8 @@ def decode_image(img: MemoryImage, n_two: int, n_classic: int, n_tri: int, fmt: 
     two = TwoBVH(lmin, lmax, rmin, rmax, d["lchild"], d["rchild"], d["lprims_num"],
                  d["rprims_num"], d["parent"])
     d = decode_records(layout.CLASSIC_NODE,
-                       img.region(img.classic_base, layout.CLASSIC_NODE, n_classic), fmt)
+                       img.region(img.classic_base, layout.CLASSIC_NODE, n_classic), fmt,
+                       box_fmt)
     bmin, bmax = box("box", d)
     par = np.where(d["parent"] == (1 << 24) - 1, NULL, d["parent"])
     classic = ClassicBVH(bmin, bmax, d["child"], d["count"], par)

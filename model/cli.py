@@ -80,16 +80,18 @@ def run_sim(args) -> dict:
     spec = load_scene(args.scene, w, h)
     try:
         fmt = Format.parse(args.format)
-        num = Numerics(fmt, args.box_rounding, args.tri_test)
+        box_fmt = Format.parse(args.box_format) if args.box_format else None
+        num = Numerics(fmt, args.box_rounding, args.tri_test,
+                       box_fmt=None if box_fmt == fmt else box_fmt)
     except ValueError as e:
         raise UsageError(str(e)) from None
     if args.stack_depth < 1:
         raise UsageError(f"STACK_DEPTH={args.stack_depth}: must be >= 1")
     t1 = time.time()
-    scene = bvh.build_scene(spec.tris, fmt, spec.leaf_size)
+    scene = bvh.build_scene(spec.tris, fmt, spec.leaf_size, box_fmt=num.box_fmt)
     t2 = time.time()
     tracer = _progress_tracer(scene, num, args.arch, args.stack_depth, args.quiet, args.workers)
-    frame = render.render(spec, fmt, tracer)
+    frame = render.render(spec, fmt, tracer, num.box_fmt)
     t3 = time.time()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -100,7 +102,7 @@ def run_sim(args) -> dict:
     cfg = report.UnitConfig(n_trv=args.n_trv, n_ist=args.n_ist)
     rep = report.build_report(
         scene=spec.name, arch=args.arch, resolution=f"{spec.width}x{spec.height}", frame=frame,
-        cfg=cfg, params={"format": fmt.name, "stack_depth": args.stack_depth,
+        cfg=cfg, params={"format": fmt.name, "box_format": num.bfmt.name, "stack_depth": args.stack_depth,
                          "box_rounding": num.box_rounding, "tri_test": num.tri_test,
                          "leaf_size": spec.leaf_size, "triangles": int(len(spec.tris)),
                          "two_bvh_nodes": scene.two.n, "classic_nodes": scene.classic.n},
@@ -120,7 +122,10 @@ def main(argv=None) -> int:
     s.add_argument("--res", default=None, help="WIDTHxHEIGHT (default: the scene's)")
     s.add_argument("--out", default="sim_build/sim")
     s.add_argument("--arch", default="two", choices=sorted(ARCHS))
-    s.add_argument("--format", default="8/23", help="EXP_W/MAN_W")
+    s.add_argument("--format", default="8/23",
+                   help="EXP_W/MAN_W: the triangle format, and the box format unless --box-format")
+    s.add_argument("--box-format", default=None,
+                   help="EXP_W/MAN_W of node boxes and the ray-AABB tests (default: --format)")
     s.add_argument("--stack-depth", type=int, default=8)
     s.add_argument("--box-rounding", default=BOX_DIRECTED, choices=[BOX_DIRECTED, BOX_RNE])
     s.add_argument("--tri-test", default=MT, type=tri_test, metavar="{mt,wt,watertight}",

@@ -22,12 +22,17 @@ BOX_DIRECTED = "directed"  # entry rounded down, exit rounded up (conservative)
 
 @dataclass(frozen=True)
 class Numerics:
-    """Every numerical choice of one build of the T&I unit."""
+    """Every numerical choice of one build of the T&I unit.
+
+    ``fmt`` is the triangle format (vertices, the IST, the ray as the IST sees it,
+    hits); ``box_fmt`` the box format (node boxes, the ray-AABB test, the TRV's
+    stack entries), the same as ``fmt`` when None (FORMAT sets both)."""
 
     fmt: Format = fp.FP32
     box_rounding: str = BOX_DIRECTED
     tri_test: str = MT
     box_ulps: int = 2   # the box interval grows by this many ulps at each end
+    box_fmt: Format | None = None
 
     def __post_init__(self):
         if not 0 <= self.box_ulps <= 255:
@@ -36,6 +41,11 @@ class Numerics:
             raise ValueError(f"box_rounding={self.box_rounding!r}: expected rne or directed")
         if self.tri_test not in (MT, WATERTIGHT):
             raise ValueError(f"tri_test={self.tri_test!r}: expected mt or wt")
+
+    @property
+    def bfmt(self) -> Format:
+        """The box format."""
+        return self.fmt if self.box_fmt is None else self.box_fmt
 
 
 def ray_valid(org, dirn, tmin, tmax) -> np.ndarray:
@@ -50,45 +60,51 @@ def ray_valid(org, dirn, tmin, tmax) -> np.ndarray:
     return ok
 
 
-def slab_planes(org, inv, bmin, bmax, num: Numerics):
+def slab_planes(org, inv, bmin, bmax, num: Numerics, org_max=None):
     """Per-axis entry and exit distances (..., 3) of boxes [bmin, bmax].
+
+    The min planes subtract ``org`` and the max planes ``org_max`` (``org`` when
+    None): a ray whose box-format origin is rounded up for the one and down for
+    the other (make_rays), so that every distance errs outward.
 
     Near/far planes are picked by the sign bit of inv (so -0 -> -inf picks the
     max plane, B3).  With t = (b - o) * inv written as (o - b) * |inv| when inv is
     negative, entry distances round down and exit distances round up under
     directed rounding with one fixed mode per unit.
     """
-    fmt = num.fmt
+    fmt = num.bfmt
     neg = np.signbit(inv)
     ainv = np.abs(inv)
     sgn = np.where(neg, -1.0, 1.0)
-    so = sgn * org                       # exact: a sign flip
+    omax = org if org_max is None else org_max
+    so_near = sgn * np.where(neg, omax, org)   # exact: a sign flip
+    so_far = sgn * np.where(neg, org, omax)
     near_b = sgn * np.where(neg, bmax, bmin)
     far_b = sgn * np.where(neg, bmin, bmax)
     if num.box_rounding == BOX_DIRECTED:
         m_near, m_far = RDN, RUP
     else:
         m_near = m_far = RNE
-    a_near = fp.sub(near_b, so, fmt, m_near)
-    a_far = fp.sub(far_b, so, fmt, m_far)
+    a_near = fp.sub(near_b, so_near, fmt, m_near)
+    a_far = fp.sub(far_b, so_far, fmt, m_far)
     t_near = fp.mul(a_near, ainv, fmt, m_near)
     t_far = fp.mul(a_far, ainv, fmt, m_far)
     return t_near, t_far
 
 
-def ray_box(org, inv, tmin, tmax, bmin, bmax, num: Numerics):
+def ray_box(org, inv, tmin, tmax, bmin, bmax, num: Numerics, org_max=None):
     """Slab test.  Returns (hit, entry).  A NaN plane (0 * inf) does not constrain.
 
     Entry and exit then move box_ulps ulps outward: directed rounding makes the box
     test conservative for the ray (o, 1/inv); the margin covers the difference
     between 1/inv and d that the triangle test sees (ROBUSTNESS B6, T10).
     """
-    tn, tf = slab_planes(org, inv, bmin, bmax, num)
+    tn, tf = slab_planes(org, inv, bmin, bmax, num, org_max)
     entry = fp.max_num(fp.max_num(tn[..., 0], tn[..., 1]), fp.max_num(tn[..., 2], tmin))
     exit_ = fp.min_num(fp.min_num(tf[..., 0], tf[..., 1]), fp.min_num(tf[..., 2], tmax))
     if num.box_ulps:
-        entry = fp.step_ulps(entry, -num.box_ulps, num.fmt)
-        exit_ = fp.step_ulps(exit_, num.box_ulps, num.fmt)
+        entry = fp.step_ulps(entry, -num.box_ulps, num.bfmt)
+        exit_ = fp.step_ulps(exit_, num.box_ulps, num.bfmt)
     return entry <= exit_, entry
 
 

@@ -35,11 +35,12 @@ def tmin_rel(fmt: Format | None) -> float:
     return max(1e-4, 16.0 * fmt.eps) if fmt is not None else 1e-4
 
 
-def camera_rays(spec: SceneSpec, fmt: Format | None) -> tuple[Rays, np.ndarray, np.ndarray]:
-    """Primary rays rounded into the format (make_rays), with their origins and
+def camera_rays(spec: SceneSpec, fmt: Format | None,
+                box_fmt: Format | None = None) -> tuple[Rays, np.ndarray, np.ndarray]:
+    """Primary rays rounded into the formats (make_rays), with their origins and
     directions."""
     o, d = camera_rays64(spec)
-    rays = make_rays(o, d, 0.0, np.inf, CLOSEST, fmt)
+    rays = make_rays(o, d, 0.0, np.inf, CLOSEST, fmt, box_fmt)
     return rays, rays.org, rays.dir
 
 
@@ -87,10 +88,12 @@ def _local_shade(spec: SceneSpec, prim, n, vis_sum):
     return albedo * (0.12 + 0.88 * vis_sum[:, None])
 
 
-def render(spec: SceneSpec, fmt: Format | None, tracer: Tracer) -> Frame:
+def render(spec: SceneSpec, fmt: Format | None, tracer: Tracer,
+           box_fmt: Format | None = None) -> Frame:
     """Generate the rays the scene calls for, trace them with ``tracer``, shade.
-    fmt None: every ray in float64, unrounded (for the FP64 reference)."""
-    rays, o, d = camera_rays(spec, fmt)
+    fmt None: every ray in float64, unrounded (for the FP64 reference); box_fmt
+    the rays' box fields' format (make_rays)."""
+    rays, o, d = camera_rays(spec, fmt, box_fmt)
     npx = len(rays)
     res = tracer(rays, "primary")
     frame = Frame(np.zeros((spec.height, spec.width, 3)), res, rays,
@@ -110,7 +113,7 @@ def render(spec: SceneSpec, fmt: Format | None, tracer: Tracer) -> Frame:
                 ld = lt.position - p
                 dist = np.linalg.norm(ld, axis=1)
                 cosang = np.sum(n * ld, axis=1) / np.where(dist > 0, dist, 1.0)
-                parts.append(make_rays(p, ld, tm, 1.0 - tm, ANY, fmt))
+                parts.append(make_rays(p, ld, tm, 1.0 - tm, ANY, fmt, box_fmt))
                 lam.append(np.clip(cosang, 0.0, None) * lt.intensity)
             srays = Rays.concat(parts)
             sres = tracer(srays, "shadow")
@@ -135,7 +138,7 @@ def render(spec: SceneSpec, fmt: Format | None, tracer: Tracer) -> Frame:
                 break
             rd = cur_d[m] - 2 * np.sum(cur_d[m] * cur_n[m], axis=1, keepdims=True) * cur_n[m]
             rd /= np.linalg.norm(rd, axis=1, keepdims=True)
-            rr = make_rays(cur_p[m], rd, tmin_rel(fmt) * spec.diagonal, np.inf, CLOSEST, fmt)
+            rr = make_rays(cur_p[m], rd, tmin_rel(fmt) * spec.diagonal, np.inf, CLOSEST, fmt, box_fmt)
             rres = tracer(rr, "reflection")
             frame.by_kind.setdefault("reflection", []).append(rres)
             frame.rays_by_kind["reflection"] = frame.rays_by_kind.get("reflection", 0) + len(rr)

@@ -29,12 +29,13 @@ BOX_HI = np.array([[1.0, 1.0, 1.0]])
 
 
 def box_hit(o, d, num: G.Numerics, lo=BOX_LO, hi=BOX_HI, tmin=0.0, tmax=np.inf):
-    r = make_rays(np.array(o, float), np.array(d, float), tmin, tmax, CLOSEST, num.fmt)
-    return G.ray_box(r.org, r.inv, r.tmin, r.tmax, np.broadcast_to(lo, r.org.shape),
-                     np.broadcast_to(hi, r.org.shape), num)
+    r = make_rays(np.array(o, float), np.array(d, float), tmin, tmax, CLOSEST, num.fmt, num.box_fmt)
+    return G.ray_box(r.borg_min, r.inv, r.btmin, r.btmax, np.broadcast_to(lo, r.org.shape),
+                     np.broadcast_to(hi, r.org.shape), num, r.borg_max)
 
 
-def edge_aimed_case(n, seed, scale_exp=10, offset_exp=14, fmt: Format = FP32):
+def edge_aimed_case(n, seed, scale_exp=10, offset_exp=14, fmt: Format = FP32,
+                    box_fmt: Format | None = None):
     """ROBUSTNESS B6/T10: triangles over 20 binades of scale and offset, rays aimed at
     a point on an edge or a vertex.  Returns (format-rounded triangles, Rays)."""
     rng = np.random.default_rng(seed)
@@ -47,7 +48,7 @@ def edge_aimed_case(n, seed, scale_exp=10, offset_exp=14, fmt: Format = FP32):
     w[vs] = np.eye(3)[rng.integers(0, 3, vs.sum())]
     p = np.einsum("nk,nkd->nd", w, tri)
     o = p + rng.normal(0, 1, (n, 3)) * np.abs(tri).max((1, 2))[:, None] * rng.uniform(0.01, 3, (n, 1))
-    return tri, make_rays(o, p - o, 0.0, np.inf, 0, fmt)
+    return tri, make_rays(o, p - o, 0.0, np.inf, 0, fmt, box_fmt)
 
 
 def closed_sphere(offset: float, seed: int = 1):
@@ -70,7 +71,7 @@ def b1_b3_zero_direction(num):
     b1 = h.tolist() == [True, True, False, False] and e[0] == e[1]
     h2, e2 = box_hit([[0, 0.5, -1], [1, 0.5, -1], [0, 0, -1], [1, 1, -1]],
                      [[0, 0, 1], [0, 0, 1], [0, 0, 1], [-0.0, -0.0, 1]], num)
-    r = make_rays(np.array([[0.5, 0.5, -1.0]]), np.array([[-0.0, 0.0, 1.0]]), fmt=num.fmt)
+    r = make_rays(np.array([[0.5, 0.5, -1.0]]), np.array([[-0.0, 0.0, 1.0]]), fmt=num.fmt, box_fmt=num.box_fmt)
     b3 = r.inv[0, 0] == -np.inf and r.inv[0, 1] == np.inf
     return {"right": bool(b1 and h2.all() and np.all(np.isfinite(e2)) and b3)}
 
@@ -91,12 +92,12 @@ def b8_tmin_tmax_boundary(num):
     """A hit at t = 1 exactly: inside [1, 2] and [0, 1], outside when the bound is
     the format's next value beyond 1, both architectures."""
     tris = np.array([[[-1, -1, 1], [3, -1, 1], [-1, 3, 1]]], float)
-    s = bvh.build_scene(tris, num.fmt)
+    s = bvh.build_scene(tris, num.fmt, box_fmt=num.box_fmt)
     up, dn = 1.0 + 2.0 ** -num.fmt.man_w, 1.0 - 2.0 ** -(num.fmt.man_w + 1)
     wrong = 0
     for tmin, tmax, want in [(1.0, 2.0, True), (0.0, 1.0, True), (1.0, 1.0, True), (up, 2.0, False),
                              (0.0, dn, False)]:
-        r = make_rays([[0.25, 0.25, 0.0]], [[0, 0, 1]], tmin, tmax, CLOSEST, num.fmt)
+        r = make_rays([[0.25, 0.25, 0.0]], [[0, 0, 1]], tmin, tmax, CLOSEST, num.fmt, num.box_fmt)
         wrong += sum(traverse(a, s, r, num).hit[0] != want for a in ("two", "single"))
     return {"right": wrong == 0, "wrong": int(wrong)}
 
@@ -104,7 +105,7 @@ def b8_tmin_tmax_boundary(num):
 def b9_nan_inf_rays(num):
     """NaN and Inf in every field, zero direction, tmin > tmax: answered, no hit."""
     tris = np.array([[[-1, -1, 1], [3, -1, 1], [-1, 3, 1]]], float)
-    s = bvh.build_scene(tris, num.fmt)
+    s = bvh.build_scene(tris, num.fmt, box_fmt=num.box_fmt)
     nan, inf = np.nan, np.inf
     o = np.array([[nan, 0, 0], [0, inf, 0], [0, 0, 0], [0, 0, 0], [0, 0, 0], [0, 0, 0], [0, 0, 0]], float)
     d = np.array([[0, 0, 1], [0, 0, 1], [nan, 0, 1], [0, -inf, 1], [0, 0, 0], [0, 0, 1], [0, 0, 1]], float)
@@ -112,7 +113,7 @@ def b9_nan_inf_rays(num):
     tmax = np.array([inf, inf, inf, inf, inf, inf, 1.0])
     bad = 0
     for a in ("two", "single"):
-        res = traverse(a, s, make_rays(o, d, tmin, tmax, CLOSEST, num.fmt), num)
+        res = traverse(a, s, make_rays(o, d, tmin, tmax, CLOSEST, num.fmt, num.box_fmt), num)
         bad += int(res.hit.sum()) + int(len(res.hit) != len(o))
     return {"right": bad == 0, "hits": bad}
 
@@ -120,14 +121,14 @@ def b9_nan_inf_rays(num):
 def b10_subnormals_flushed(num):
     m = num.fmt.min_normal
     q = fp.quantize(np.array([m / 4, -m / 4, m]), num.fmt)
-    r = make_rays([[0.5, 0.5, -1]], [[m / 4, 0, 1]], fmt=num.fmt)
+    r = make_rays([[0.5, 0.5, -1]], [[m / 4, 0, 1]], fmt=num.fmt, box_fmt=num.box_fmt)
     return {"right": bool(q[0] == 0 and q[1] == 0 and np.signbit(q[1]) and q[2] == m
                           and r.dir[0, 0] == 0 and r.inv[0, 0] == np.inf)}
 
 
 def b11_boxes_contain_geometry(num):
     rng = np.random.default_rng(SEED)
-    s = bvh.build_scene(rng.uniform(-2, 2, (300, 3, 3)), num.fmt, 1)
+    s = bvh.build_scene(rng.uniform(-2, 2, (300, 3, 3)), num.fmt, 1, box_fmt=num.box_fmt)
     leaf = np.nonzero(s.classic.count > 0)[0]
     pid = s.classic.child[leaf]
     inside = bool(np.all(s.tris[pid].min(1) >= s.classic.bmin[leaf])
@@ -145,8 +146,8 @@ def t1_t2_t8_closed_mesh(num):
         tris, org, dirn = closed_sphere(offset)
         if not _fits(tris, num.fmt):
             continue
-        s = bvh.build_scene(tris, num.fmt, 4)
-        res = traverse("two", s, make_rays(org, dirn, 0.0, np.inf, CLOSEST, num.fmt), num)
+        s = bvh.build_scene(tris, num.fmt, 4, box_fmt=num.box_fmt)
+        res = traverse("two", s, make_rays(org, dirn, 0.0, np.inf, CLOSEST, num.fmt, num.box_fmt), num)
         leaks[f"{offset:g}"] = int((~res.hit).sum())
         rays += len(org)
     return {"right": sum(leaks.values()) == 0, "leaks": leaks, "rays": rays}
@@ -154,10 +155,10 @@ def t1_t2_t8_closed_mesh(num):
 
 def t3_any_hit_shared_edge(num):
     tris = np.array([[[0, 0, 1], [1, 0, 1], [0, 1, 1]], [[1, 0, 1], [1, 1, 1], [0, 1, 1]]], float)
-    s = bvh.build_scene(tris, num.fmt)
-    r = make_rays([[0.5, 0.5, 0]], [[0, 0, 1]], 0.0, np.inf, ANY, num.fmt)
+    s = bvh.build_scene(tris, num.fmt, box_fmt=num.box_fmt)
+    r = make_rays([[0.5, 0.5, 0]], [[0, 0, 1]], 0.0, np.inf, ANY, num.fmt, num.box_fmt)
     res = traverse("two", s, r, num)
-    rc = make_rays([[0.5, 0.5, 0]], [[0, 0, 1]], fmt=num.fmt)
+    rc = make_rays([[0.5, 0.5, 0]], [[0, 0, 1]], fmt=num.fmt, box_fmt=num.box_fmt)
     a, b = traverse("two", s, rc, num), traverse("single", s, rc, num)
     return {"right": bool(res.hit[0] and res.counters["ist_jobs"] == 1 and a.hit[0]
                           and a.t[0] == b.t[0] == 1.0 and a.prim[0] == b.prim[0])}
@@ -173,10 +174,10 @@ def t5_t6_degenerate_parallel(num):
     ], float)
     o = np.array([[0.5, 0.5, 0], [0.2, 0, 0], [0, 0, 0], [0, 0, 0.5], [0, 0, -3]], float)
     d = np.array([[0, 0, 1], [0, 0, 1], [0, 0, 1], [1, 0, 0], [0, 0, 1]], float)
-    r = make_rays(o, d, fmt=num.fmt)
+    r = make_rays(o, d, fmt=num.fmt, box_fmt=num.box_fmt)
     with np.errstate(all="ignore"):
         ok, t, _, _ = G.ray_tri(r.org, r.dir, r.k, r.shear, v[:, 0], v[:, 1], v[:, 2], num)
-    res = traverse("two", bvh.build_scene(v[:3], num.fmt), r, num)
+    res = traverse("two", bvh.build_scene(v[:3], num.fmt, box_fmt=num.box_fmt), r, num)
     return {"right": bool(not ok.any() and not res.hit.any() and np.all(np.isinf(res.t)))}
 
 
@@ -198,7 +199,7 @@ def t7_slivers(num, n: int = 5000):
         ln = np.linalg.norm(nrm, axis=1, keepdims=True)
         nrm = np.where(ln > 0, nrm / np.where(ln > 0, ln, 1.0), [[0.0, 0.0, 1.0]])   # rounded flat: any side
         o = p + nrm * scale
-        r = make_rays(o, p - o, fmt=num.fmt)
+        r = make_rays(o, p - o, fmt=num.fmt, box_fmt=num.box_fmt)
         with np.errstate(all="ignore"):
             ok, t, _, _ = G.ray_tri(r.org, r.dir, r.k, r.shear, tris[:, 0], tris[:, 1], tris[:, 2], num)
         frac = min(frac, float(ok.mean()))
@@ -216,14 +217,14 @@ def t9_shadow_self_hits(num):
     from . import render
     from .scene import load_scene
     spec = load_scene(Path(__file__).resolve().parent.parent / "scenes" / "default.toml", 48, 32)
-    s = bvh.build_scene(spec.tris, num.fmt, spec.leaf_size)
+    s = bvh.build_scene(spec.tris, num.fmt, spec.leaf_size, box_fmt=num.box_fmt)
     got = {}
 
     def tracer(rays, kind):
         got[kind] = traverse("two", s, rays, num)
         return got[kind]
 
-    render.render(spec, num.fmt, tracer)
+    render.render(spec, num.fmt, tracer, num.box_fmt)
     sh, pr = got["shadow"], got["primary"]
     own = np.tile(pr.prim[pr.hit], len(spec.lights))
     self_hits = int(np.sum(sh.hit & (sh.prim == own)))
@@ -233,11 +234,13 @@ def t9_shadow_self_hits(num):
 def t10_b6_box_conservative(num, n: int = 40000):
     """Triangles the configuration's triangle test hits at an edge or a vertex,
     culled by their own box under the configuration's box test."""
-    tri, r = edge_aimed_case(n, SEED, fmt=num.fmt)
+    tri, r = edge_aimed_case(n, SEED, fmt=num.fmt, box_fmt=num.box_fmt)
     with np.errstate(all="ignore"):
         ok, t, _, _ = G.ray_tri(r.org, r.dir, r.k, r.shear, tri[:, 0], tri[:, 1], tri[:, 2], num)
         hit = ok & (t >= 0)
-        bh, _ = G.ray_box(r.org, r.inv, r.tmin, r.tmax, tri.min(1), tri.max(1), num)
+        # the triangle's own box, rounded outward into the box format as the BVH's are
+        lo, hi = fp.quantize(tri.min(1), num.bfmt, fp.RDN), fp.quantize(tri.max(1), num.bfmt, fp.RUP)
+        bh, _ = G.ray_box(r.borg_min, r.inv, r.btmin, r.btmax, lo, hi, num, r.borg_max)
     culled = int(np.sum(hit & ~bh))
     return {"right": culled == 0, "culled": culled, "hits": int(hit.sum())}
 

@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import fp
 from .bvh import Scene
 from .geometry import Numerics, accept, ray_box, ray_tri, ray_valid
 from .layout import CLASSIC_NODE, NULL, TWO_NODE
@@ -152,6 +153,7 @@ class _Hits:
         n = len(rays)
         self.scene, self.rays, self.num, self.c = scene, rays, num, counters
         self.tmax = rays.tmax.copy()
+        self.btmax = rays.btmax.copy()   # tmax rounded up into the box format
         self.has = np.zeros(n, dtype=bool)
         self.idx = np.full(n, -1, dtype=np.int64)
         self.t = np.full(n, np.inf)
@@ -162,8 +164,8 @@ class _Hits:
 
     def box(self, idx, bmin, bmax):
         r = self.rays
-        hit, entry = ray_box(r.org[idx], r.inv[idx], r.tmin[idx], self.tmax[idx], bmin, bmax,
-                             self.num)
+        hit, entry = ray_box(r.borg_min[idx], r.inv[idx], r.btmin[idx], self.btmax[idx], bmin, bmax,
+                             self.num, r.borg_max[idx])
         return hit & self.valid[idx], entry
 
     def run(self, idx, start, count):
@@ -207,6 +209,8 @@ class _Hits:
         self.v[fi] = v[sel]
         closest = fi[~self.anyhit[fi]]
         self.tmax[closest] = self.t[closest]
+        self.btmax[closest] = (self.t[closest] if self.num.bfmt == self.num.fmt
+                               else fp.quantize(self.t[closest], self.num.bfmt, fp.RUP))
         return found & any_, found
 
     def result(self, counters, trace) -> Result:
@@ -224,7 +228,10 @@ def _setup(scene, rays, num, stack_depth, trace, extra_counters=()):
     """What both traversers start from: numerics, counters, hit state, stack, tracer."""
     if stack_depth < 1:
         raise ValueError(f"stack_depth={stack_depth}: must be >= 1")
-    num = num or Numerics(fmt=scene.fmt)
+    num = num or Numerics(fmt=scene.fmt, box_fmt=scene.box_fmt)
+    if (num.fmt, num.bfmt) != (scene.fmt, scene.bfmt):
+        raise ValueError(f"numerics {num.fmt.name} (box {num.bfmt.name}) do not match the "
+                         f"scene's formats {scene.fmt.name} (box {scene.bfmt.name})")
     n = len(rays)
     c = {k: 0 for k in COMMON_COUNTERS[:2] + list(extra_counters) + COMMON_COUNTERS[2:]}
     c["rays"] = n
@@ -335,7 +342,7 @@ def two_aabb(scene: Scene, rays: Rays, num: Numerics | None = None, stack_depth:
             npop = np.zeros(k, dtype=np.int64)
             if do_pop.any():
                 pi = idx[do_pop]
-                found, pnode, np_ = st.pop(pi, H.tmax[pi])
+                found, pnode, np_ = st.pop(pi, H.btmax[pi])
                 npop[do_pop] = np_
                 c["pops"] += int(found.sum())
                 act[do_pop] |= A_POP
@@ -421,7 +428,7 @@ def single_pipeline(scene: Scene, rays: Rays, num: Numerics | None = None,
 
     def pop_from(pi, at_node):
         """Pop for rays pi that were last in node at_node; sets node/mode/cur/state."""
-        found, pnode, np_ = st.pop(pi, H.tmax[pi])
+        found, pnode, np_ = st.pop(pi, H.btmax[pi])
         c["pops"] += int(found.sum())
         p = parent[at_node]
         bt_go = ~found & st.ovf[pi] & (p != NULL)

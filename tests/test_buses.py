@@ -30,7 +30,7 @@ def test_a_changed_table_makes_the_headers_stale(tmp_path):
 
 @pytest.mark.parametrize("w", [32, 24, 16])
 def test_fields_tile_each_bus(w):
-    sym = dict(W=w, SW=7, ST_W=3, TAG_W=9)
+    sym = dict(W=w, BW=w // 2, SW=7, ST_W=3, TAG_W=9)
     for bus in B.BUSES:
         lay = B.field_layout(bus, **sym)
         pos = 0
@@ -39,7 +39,8 @@ def test_fields_tile_each_bus(w):
             assert off == pos and width > 0, (bus.name, f.name)
             pos += width
         assert pos == B.bits(bus, **sym)
-    assert B.bits(B.RAY, W=32) == 39 + 14 * 32
+    # the triangle format's 11 floats and the box format's 11 (inv, both origins, btmin, btmax)
+    assert B.bits(B.RAY, W=32, BW=16) == 39 + 11 * 32 + 11 * 16
     assert B.bits(B.JOB, W=w) == B.bits(B.JRAY, W=w) + 49
     assert B.field_layout(B.TOKEN, SW=7, ST_W=1)["slot"] == (65, 7)
 

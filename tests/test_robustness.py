@@ -83,6 +83,14 @@ WRONG = {
     "8/15-wt": {"T7", "T9"},
     "5/10-wt": {"T7", "T10-B6"},                # 1/d flushed to 0 and the shear's rounding at 5/10
     "5/10-wt-rne-ulps0": {"T1-T2-T8", "T7", "T10-B6"},
+    # the box format alone, FP32 triangles: its origin rounded both ways keeps the box
+    # test conservative (8/15 loses nothing); 5/10's exponent does not reach 1/d for
+    # |d| > 2^14 (flushed to 0) or values near 2^-14, so edge hits are culled
+    "box8/15": {"T1-T2-T8"},                   # coarser boxes hold even MT's edge hits
+    "box8/15-wt": set(),
+    "box5/10": {"T1-T2-T8", "T10-B6"},
+    "box5/10-wt": {"T10-B6"},
+    "box5/10-ulps0": {"T1-T2-T8", "T10-B6"},
 }
 
 
@@ -95,5 +103,26 @@ def test_robustness_cases_per_configuration(config):
     num = CONFIGS[config]
     if num.tri_test == G.WATERTIGHT and num.box_rounding == G.BOX_DIRECTED:
         assert all(v == 0 for v in res["T1-T2-T8"]["leaks"].values())
-    if num.tri_test == G.MT:
+    if num.tri_test == G.MT and num.bfmt.exp_w >= num.fmt.exp_w:
         assert res["T10-B6"]["culled"] <= 0.005 * res["T10-B6"]["hits"]
+
+
+def test_narrow_box_exponent_culls_through_flushed_inverses():
+    """Why box5/10-wt culls edge hits (T10-B6) that box8/15-wt keeps: nearly all of
+    them are rays whose 1/d on some axis is below 5/10's least normal and flushed to
+    0; the rest meet values near 2^-14 that flush too.  8/15 boxes cull none."""
+    from model import fp
+    out = {}
+    for name in ("box5/10-wt", "box8/15-wt"):
+        num = CONFIGS[name]
+        tri, r = robustness.edge_aimed_case(40000, robustness.SEED, fmt=num.fmt, box_fmt=num.box_fmt)
+        ok, t, _, _ = G.ray_tri(r.org, r.dir, r.k, r.shear, tri[:, 0], tri[:, 1], tri[:, 2], num)
+        lo, hi = fp.quantize(tri.min(1), num.bfmt, fp.RDN), fp.quantize(tri.max(1), num.bfmt, fp.RUP)
+        bh, _ = G.ray_box(r.borg_min, r.inv, r.btmin, r.btmax, lo, hi, num, r.borg_max)
+        culled = ok & (t >= 0) & ~bh
+        flushed = np.any((r.inv == 0) & (r.dir != 0), axis=1)
+        out[name] = (int(culled.sum()), int((culled & flushed).sum()))
+    print(f"\nculled (of them through a flushed 1/d): {out}")
+    assert out["box8/15-wt"] == (0, 0)
+    n, by_flush = out["box5/10-wt"]
+    assert n > 0 and by_flush >= 0.95 * n

@@ -11,6 +11,11 @@ for f in $(find rtl -name '*.v' | sort); do
   top=$(basename "$f" .v)
   sets=("" "-GEXP_W=5 -GMAN_W=10")
   grep -q "parameter ARCH" "$f" && sets+=("-GARCH=1" "-GARCH=1 -GEXP_W=5 -GMAN_W=10")
+  # a box format apart from the triangle format; a conversion each way
+  grep -q "parameter BOX_EXP_W" "$f" && sets+=("-GBOX_EXP_W=5 -GBOX_MAN_W=10"
+                                               "-GARCH=1 -GBOX_EXP_W=8 -GBOX_MAN_W=15")
+  grep -q "parameter OUT_EXP_W" "$f" && sets+=("-GOUT_EXP_W=5 -GOUT_MAN_W=10"
+                                               "-GOUT_EXP_W=8 -GOUT_MAN_W=23")
   # the checks (`TNI_CHECKS, as the benches build them) are linted too
   grep -q "TNI_CHECKS" "$f" && sets+=("-DTNI_CHECKS --assert")
   for params in "${sets[@]}"; do

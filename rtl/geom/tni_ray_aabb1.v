@@ -16,7 +16,8 @@ module tni_ray_aabb1 #(
 ) (
     input  wire                         clk,
     input  wire                         rst,
-    input  wire [3*(EXP_W+MAN_W+1)-1:0] s_org,
+    input  wire [3*(EXP_W+MAN_W+1)-1:0] s_org_min,   // the origin of the min planes
+    input  wire [3*(EXP_W+MAN_W+1)-1:0] s_org_max,   // and of the max planes (tni_ray_box_c)
     input  wire [3*(EXP_W+MAN_W+1)-1:0] s_inv,
     input  wire [EXP_W+MAN_W:0]         s_tmin,
     input  wire [EXP_W+MAN_W:0]         s_tmax,
@@ -46,7 +47,7 @@ wire         h;
 wire [W-1:0] e;
 
 tni_ray_box_c #(.EXP_W(EXP_W), .MAN_W(MAN_W), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS), .CUTS(CUTS)) u_box (
-    .clk(clk), .en(en), .org(s_org), .inv(s_inv), .tmin(s_tmin), .tmax(s_tmax), .bmin(s_bmin), .bmax(s_bmax),
+    .clk(clk), .en(en), .org_min(s_org_min), .org_max(s_org_max), .inv(s_inv), .tmin(s_tmin), .tmax(s_tmax), .bmin(s_bmin), .bmax(s_bmax),
     .hit(h), .entry(e));
 
 tni_pipe #(.WIDTH(USER_W + W + 1), .STAGES(STAGES - LAT), .LAT(LAT)) u_pipe (

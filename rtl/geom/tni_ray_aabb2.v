@@ -17,7 +17,8 @@ module tni_ray_aabb2 #(
 ) (
     input  wire                         clk,
     input  wire                         rst,
-    input  wire [3*(EXP_W+MAN_W+1)-1:0] s_org,
+    input  wire [3*(EXP_W+MAN_W+1)-1:0] s_org_min,   // the origin of the min planes
+    input  wire [3*(EXP_W+MAN_W+1)-1:0] s_org_max,   // and of the max planes (tni_ray_box_c)
     input  wire [3*(EXP_W+MAN_W+1)-1:0] s_inv,
     input  wire [EXP_W+MAN_W:0]         s_tmin,
     input  wire [EXP_W+MAN_W:0]         s_tmax,
@@ -51,10 +52,10 @@ wire         hl, hr;
 wire [W-1:0] el, er;
 
 tni_ray_box_c #(.EXP_W(EXP_W), .MAN_W(MAN_W), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS), .CUTS(CUTS)) u_left (
-    .clk(clk), .en(en), .org(s_org), .inv(s_inv), .tmin(s_tmin), .tmax(s_tmax), .bmin(s_lmin), .bmax(s_lmax),
+    .clk(clk), .en(en), .org_min(s_org_min), .org_max(s_org_max), .inv(s_inv), .tmin(s_tmin), .tmax(s_tmax), .bmin(s_lmin), .bmax(s_lmax),
     .hit(hl), .entry(el));
 tni_ray_box_c #(.EXP_W(EXP_W), .MAN_W(MAN_W), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS), .CUTS(CUTS)) u_right (
-    .clk(clk), .en(en), .org(s_org), .inv(s_inv), .tmin(s_tmin), .tmax(s_tmax), .bmin(s_rmin), .bmax(s_rmax),
+    .clk(clk), .en(en), .org_min(s_org_min), .org_max(s_org_max), .inv(s_inv), .tmin(s_tmin), .tmax(s_tmax), .bmin(s_rmin), .bmax(s_rmax),
     .hit(hr), .entry(er));
 
 tni_pipe #(.WIDTH(USER_W + 2 * W + 2), .STAGES(STAGES - LAT), .LAT(LAT)) u_pipe (

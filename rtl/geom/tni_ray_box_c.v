@@ -3,7 +3,10 @@
 `timescale 1ns / 1ps
 `default_nettype none
 
-// Ray-box slab test (docs/numerics.md "Ray-box").  Near and far
+// Ray-box slab test (docs/numerics.md "Ray-box").  The min planes subtract
+// org_min and the max planes org_max: the same origin in one format; with a box
+// format narrower than the ray's, its origin rounded up and down, so that every
+// plane's distance errs outward (model/rays.py make_rays).  Near and far
 // planes come from the sign bit of inv; t = (s*b - s*o) * |inv| with s = -1 for a
 // negative inv, so the near datapath rounds down and the far one up (DIRECTED)
 // whatever the direction.  A NaN plane (0 * inf) does not constrain (minNum/
@@ -20,7 +23,8 @@ module tni_ray_box_c #(
 ) (
     input  wire                         clk,
     input  wire                         en,       // the pipeline advances
-    input  wire [3*(EXP_W+MAN_W+1)-1:0] org,
+    input  wire [3*(EXP_W+MAN_W+1)-1:0] org_min,  // the origin the min planes subtract
+    input  wire [3*(EXP_W+MAN_W+1)-1:0] org_max,  // the origin the max planes subtract
     input  wire [3*(EXP_W+MAN_W+1)-1:0] inv,
     input  wire [EXP_W+MAN_W:0]         tmin,
     input  wire [EXP_W+MAN_W:0]         tmax,
@@ -59,15 +63,16 @@ wire [W-1:0] t_far  [0:2];
 genvar i;
 generate
 for (i = 0; i < 3; i = i + 1) begin : g_axis
-    wire [W-1:0] o  = org[i*W +: W];
+    wire [W-1:0] o_lo = org_min[i*W +: W];
+    wire [W-1:0] o_hi = org_max[i*W +: W];
     wire [W-1:0] iv = inv[i*W +: W];
     wire [W-1:0] lo = bmin[i*W +: W];
     wire [W-1:0] hi = bmax[i*W +: W];
     wire [W-2:0] ainv_w, ainv_lo, ainv_hi;   // |inv|, its sign bit 0
     wire [W-1:0] d_lo, d_hi, d_lo_c, d_hi_c, p_lo, p_hi, p_lo_c, p_hi_c;
     wire         neg_s;
-    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[0])) u_sub_lo (.clk(clk), .en(en), .a(lo), .b(o), .sub(1'b1), .rm(RM_NEAR), .y(d_lo));
-    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[0])) u_sub_hi (.clk(clk), .en(en), .a(hi), .b(o), .sub(1'b1), .rm(RM_FAR),  .y(d_hi));
+    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[0])) u_sub_lo (.clk(clk), .en(en), .a(lo), .b(o_lo), .sub(1'b1), .rm(RM_NEAR), .y(d_lo));
+    tni_fpc_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .CUT(CUTS[0])) u_sub_hi (.clk(clk), .en(en), .a(hi), .b(o_hi), .sub(1'b1), .rm(RM_FAR),  .y(d_hi));
     tni_preg #(.WIDTH(2 * W), .ON(CUTS[1])) u_c1 (.clk(clk), .en(en), .d({d_lo, d_hi}), .q({d_lo_c, d_hi_c}));
     // |inv| waits L_MUL stages; its last register is one per multiplier (KEEP):
     // one copy would drive the partial products of both (of four in a dual unit)

@@ -62,8 +62,8 @@ localparam integer TNI_TRIANGLE_RSVD2_W = 12;
 localparam integer TNI_TRIANGLE_RSVD3_W = 13;
 localparam integer TNI_TRIANGLE_RSVD4_W = 14;
 localparam integer TNI_TRIANGLE_RSVD5_W = 15;
-// ray as the host hands it to the T&I unit
-localparam integer TNI_RAY_WORDS = 16;
+// ray as the host hands it to the T&I unit: the triangle format's fields and the box format's (the same values when the formats are equal)
+localparam integer TNI_RAY_WORDS = 24;
 localparam integer TNI_RAY_ID_W = 0;
 localparam integer TNI_RAY_KIND_W = 1;  // 0 = closest hit, 1 = any hit (shadow)
 localparam integer TNI_RAY_KIND_LSB = 0;
@@ -91,6 +91,14 @@ localparam integer TNI_RAY_TMAX_W = 12;
 localparam integer TNI_RAY_SHEAR_X_W = 13;  // watertight: dx/dz, dy/dz, 1/dz
 localparam integer TNI_RAY_SHEAR_Y_W = 14;  // watertight: dx/dz, dy/dz, 1/dz
 localparam integer TNI_RAY_SHEAR_Z_W = 15;  // watertight: dx/dz, dy/dz, 1/dz
+localparam integer TNI_RAY_BORG_MIN_X_W = 16;  // org rounded up into the box format: the origin the min planes subtract
+localparam integer TNI_RAY_BORG_MIN_Y_W = 17;
+localparam integer TNI_RAY_BORG_MIN_Z_W = 18;
+localparam integer TNI_RAY_BORG_MAX_X_W = 19;  // org rounded down: the max planes' origin
+localparam integer TNI_RAY_BORG_MAX_Y_W = 20;
+localparam integer TNI_RAY_BORG_MAX_Z_W = 21;
+localparam integer TNI_RAY_BTMIN_W = 22;  // tmin rounded down into the box format
+localparam integer TNI_RAY_BTMAX_W = 23;  // tmax rounded up into the box format
 // hit record returned by the T&I unit
 localparam integer TNI_HIT_WORDS = 8;
 localparam integer TNI_HIT_RAY_ID_W = 0;

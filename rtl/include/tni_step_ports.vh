@@ -17,7 +17,8 @@
     input  wire [TOK_BITS-1:0]   c_tok,
     input  wire                  c_valid,
     output wire                  c_ready,
-    input  wire [3*W-1:0]        c_org,
+    input  wire [3*W-1:0]        c_org_min,   // the origin of the min planes (tni_ray_box_c)
+    input  wire [3*W-1:0]        c_org_max,   // and of the max planes
     input  wire [3*W-1:0]        c_inv,
     input  wire [W-1:0]          c_tmin,
     input  wire [W-1:0]          c_tmax,

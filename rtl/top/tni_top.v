@@ -18,8 +18,10 @@
 // (generated from model/buses.py COUNTERS).
 module tni_top #(
     parameter ARCH        = 0,    // 0 two-AABB, 1 single pipeline
-    parameter EXP_W       = 8,
+    parameter EXP_W       = 8,    // triangle format: vertices, the IST, rays and hits
     parameter MAN_W       = 23,
+    parameter BOX_EXP_W   = EXP_W,   // box format: node boxes, the ray-AABB tests
+    parameter BOX_MAN_W   = MAN_W,
     parameter N_TRV       = 4,    // traversal units
     parameter N_IST       = 1,    // intersection units
     parameter STACK_DEPTH = 8,    // short-stack entries per ray
@@ -64,6 +66,7 @@ module tni_top #(
 );
 
 localparam W     = EXP_W + MAN_W + 1;
+localparam BW    = BOX_EXP_W + BOX_MAN_W + 1;
 localparam SW    = SLOTS > 1 ? $clog2(SLOTS) : 1;
 localparam TI    = N_TRV > 1 ? $clog2(N_TRV) : 1;
 localparam II    = N_IST > 1 ? $clog2(N_IST) : 1;
@@ -73,6 +76,7 @@ localparam NP    = N_TRV + N_IST;    // memory ports
 
 `include "tni_layout.vh"
 `include "tni_bus.vh"
+`include "tni_bus_ray.vh"
 localparam ST_W      = arch_st_w(ARCH);      // the TRV's token state
 localparam NODE_BITS = arch_node_bits(ARCH);  // node record
 `include "tni_bus_tok.vh"
@@ -89,6 +93,9 @@ if (N_IST < 1) begin : g_bad_n_ist
 end
 if (EXP_W < 2 || MAN_W < 1 || EXP_W + MAN_W + 1 > 32) begin : g_bad_format
     tni_top_EXP_W_MAN_W_must_fit_a_32_bit_word u_error ();
+end
+if (BOX_EXP_W < 2 || BOX_MAN_W < 1 || BOX_EXP_W + BOX_MAN_W + 1 > 32) begin : g_bad_box_format
+    tni_top_BOX_EXP_W_BOX_MAN_W_must_fit_a_32_bit_word u_error ();
 end
 if (LINE_RECS < 1 || (LINE_RECS & (LINE_RECS - 1)) != 0) begin : g_bad_line_recs
     tni_top_LINE_RECS_must_be_a_power_of_two u_error ();
@@ -155,7 +162,8 @@ for (g = 0; g < N_TRV; g = g + 1) begin : g_trv
     wire             nreq_bypass, nreq_valid, nreq_ready, nrsp_valid, nrsp_ready;
     wire [NODE_BITS-1:0] nrsp_data;
 
-    tni_trv #(.ARCH(ARCH), .EXP_W(EXP_W), .MAN_W(MAN_W), .STACK_DEPTH(STACK_DEPTH),
+    tni_trv #(.ARCH(ARCH), .EXP_W(EXP_W), .MAN_W(MAN_W), .BOX_EXP_W(BOX_EXP_W),
+              .BOX_MAN_W(BOX_MAN_W), .STACK_DEPTH(STACK_DEPTH),
               .SLOTS(SLOTS), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES),
               .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * g)) u_trv (
         .clk(clk), .rst(rst_q[R_TRV + g]),

@@ -114,7 +114,7 @@ wire [U_W-1:0] d_user;
 tni_ray_aabb1 #(.EXP_W(EXP_W), .MAN_W(MAN_W), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS),
                 .STAGES(BOX_STAGES), .USER_W(U_W)) u_box (
     .clk(clk), .rst(rst),
-    .s_org(c_org), .s_inv(c_inv), .s_tmin(c_tmin), .s_tmax(c_tmax),
+    .s_org_min(c_org_min), .s_org_max(c_org_max), .s_inv(c_inv), .s_tmin(c_tmin), .s_tmax(c_tmax),
     .s_bmin(c_bmin), .s_bmax(c_bmax), .s_user(c_user), .s_valid(c_valid), .s_ready(c_ready),
     .m_hit(h_raw), .m_entry(e), .m_user(d_user), .m_valid(d_valid), .m_ready(d_ready));
 

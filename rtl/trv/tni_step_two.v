@@ -72,7 +72,7 @@ wire [U_W-1:0] d_user;
 tni_ray_aabb2 #(.EXP_W(EXP_W), .MAN_W(MAN_W), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS),
                 .STAGES(BOX_STAGES), .USER_W(U_W)) u_box (
     .clk(clk), .rst(rst),
-    .s_org(c_org), .s_inv(c_inv), .s_tmin(c_tmin), .s_tmax(c_tmax),
+    .s_org_min(c_org_min), .s_org_max(c_org_max), .s_inv(c_inv), .s_tmin(c_tmin), .s_tmax(c_tmax),
     .s_lmin(c_lmin), .s_lmax(c_lmax), .s_rmin(c_rmin), .s_rmax(c_rmax),
     .s_user(c_user), .s_valid(c_valid), .s_ready(c_ready),
     .m_hit_l(hl_raw), .m_hit_r(hr_raw), .m_entry_l(tl), .m_entry_r(tr), .m_user(d_user),

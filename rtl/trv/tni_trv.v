@@ -41,8 +41,10 @@
 //    the stack overflowed before, or finishes the ray.
 module tni_trv #(
     parameter ARCH        = 0,    // ARCH_TWO (0) or ARCH_SINGLE (1), tni_bus.vh
-    parameter EXP_W       = 8,    // exponent bits
-    parameter MAN_W       = 23,   // fraction bits
+    parameter EXP_W       = 8,    // triangle format (the ray as the IST sees it, hits):
+    parameter MAN_W       = 23,   //   exponent and fraction bits
+    parameter BOX_EXP_W   = EXP_W,   // box format (node boxes, the box tests, the stack)
+    parameter BOX_MAN_W   = MAN_W,
     parameter STACK_DEPTH = 8,    // short-stack entries per ray (>= 1)
     parameter SLOTS       = 32,   // rays in flight (power of two)
     parameter DIRECTED    = 1,    // box rounding: 1 directed, 0 RNE
@@ -88,12 +90,14 @@ module tni_trv #(
 );
 
 localparam W   = EXP_W + MAN_W + 1;
+localparam BW  = BOX_EXP_W + BOX_MAN_W + 1;
 localparam SW  = SLOTS > 1 ? $clog2(SLOTS) : 1;
 localparam D   = STACK_DEPTH;
 localparam PW  = $clog2(D + 1);          // stack pointer bits (0..D)
 
 `include "tni_layout.vh"
 `include "tni_bus.vh"
+`include "tni_bus_ray.vh"
 localparam ST_W      = arch_st_w(ARCH);
 localparam NODE_BITS = arch_node_bits(ARCH);
 `include "tni_bus_tok.vh"
@@ -170,7 +174,11 @@ reg            rb_ok    [0:SLOTS-1];
 reg [5:0]      rb_k     [0:SLOTS-1];
 reg [3*W-1:0]  rb_org   [0:SLOTS-1];
 reg [3*W-1:0]  rb_dir   [0:SLOTS-1];
-reg [3*W-1:0]  rb_inv   [0:SLOTS-1];
+reg [3*BW-1:0] rb_inv   [0:SLOTS-1];   // box format: 1/dir, the planes' origins, tmin, tmax
+reg [3*BW-1:0] rb_omin  [0:SLOTS-1];
+reg [3*BW-1:0] rb_omax  [0:SLOTS-1];
+reg [BW-1:0]   rb_btmin [0:SLOTS-1];
+reg [BW-1:0]   rb_btmax [0:SLOTS-1];
 reg [3*W-1:0]  rb_shear [0:SLOTS-1];
 reg [W-1:0]    rb_tmin  [0:SLOTS-1];
 reg [W-1:0]    rb_tmax  [0:SLOTS-1];
@@ -180,7 +188,7 @@ reg [W-1:0]    rb_t     [0:SLOTS-1];
 reg [W-1:0]    rb_u     [0:SLOTS-1];
 reg [W-1:0]    rb_v     [0:SLOTS-1];
 reg [32*D-1:0] rb_sn    [0:SLOTS-1];   // stack nodes, entry 0 the oldest
-reg [W*D-1:0]  rb_se    [0:SLOTS-1];   // stack entry distances
+reg [BW*D-1:0] rb_se    [0:SLOTS-1];   // stack entry distances (box format)
 reg [PW-1:0]   rb_sp    [0:SLOTS-1];
 reg            rb_ovf   [0:SLOTS-1];
 reg [31:0]     rb_cnode [0:SLOTS-1];   // continuation after the IST job
@@ -270,6 +278,18 @@ wire [W-1:0]  a1_t     = r1_res[XB_T +: XB_T_BITS];
 wire [W-1:0]  a1_u     = r1_res[XB_U +: XB_U_BITS];
 wire [W-1:0]  a1_v     = r1_res[XB_V +: XB_V_BITS];
 wire          a1_shd   = (a1_found && a1_any) || a1_cshd;
+// the hit's distance as the box tests' tmax: rounded up into the box format, so
+// that no box the hit's own distance reaches is culled (the same value when the
+// formats are equal)
+wire [BW-1:0] a1_bt;
+generate
+if (BOX_EXP_W == EXP_W && BOX_MAN_W == MAN_W) begin : g_bt_same
+    assign a1_bt = a1_t;
+end else begin : g_bt_cvt
+    tni_fpc_cvt #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OUT_EXP_W(BOX_EXP_W), .OUT_MAN_W(BOX_MAN_W))
+        u_bt (.x(a1_t), .rm(RM_RUP), .y(a1_bt));
+end
+endgenerate
 
 wire hit_qa_ready;                      // A's finished rays (shadow rays done at the IST)
 wire a1_wants_pipe = r1_valid && !a1_shd;
@@ -335,19 +355,19 @@ assign tr_ist = tr_rec(a1_id, K_IST, a1_jfirst, (a1_cnt > 17'd127) ? 8'd127 : a1
 // (u_cin): the ray buffer's read and the L1's data have a cycle of their own.
 // The slot's fields cannot change while its token waits there (only the
 // token's holder writes them).
-localparam C_BITS = NODE_BITS + TOK_BITS + 2 * 3 * W + 2 * W;
+localparam C_BITS = NODE_BITS + TOK_BITS + 3 * 3 * BW + 2 * BW;
 wire [SW-1:0]        r_slot = node_rsp_user[TK_SLOT +: TK_SLOT_BITS];
 wire [NODE_BITS-1:0] c_data;
 wire [TOK_BITS-1:0]  c_tok;
-wire [3*W-1:0]       c_org, c_inv;
-wire [W-1:0]         c_tmin, c_tmax;
+wire [3*BW-1:0]      c_omin, c_omax, c_inv;
+wire [BW-1:0]        c_tmin, c_tmax;
 wire                 c_valid, c_ready;
 tni_skid #(.WIDTH(C_BITS)) u_cin (
     .clk(clk), .rst(rst),
-    .s_data({node_rsp_data, node_rsp_user, rb_org[r_slot], rb_inv[r_slot], rb_tmin[r_slot],
-             rb_tmax[r_slot]}),
+    .s_data({node_rsp_data, node_rsp_user, rb_omin[r_slot], rb_omax[r_slot], rb_inv[r_slot],
+             rb_btmin[r_slot], rb_btmax[r_slot]}),
     .s_valid(node_rsp_valid), .s_ready(node_rsp_ready),
-    .m_data({c_data, c_tok, c_org, c_inv, c_tmin, c_tmax}), .m_valid(c_valid),
+    .m_data({c_data, c_tok, c_omin, c_omax, c_inv, c_tmin, c_tmax}), .m_valid(c_valid),
     .m_ready(c_ready));
 
 wire [TOK_BITS-1:0] d_tok;
@@ -356,7 +376,7 @@ wire [31:0]         s_node, s_cur, s_jfirst, s_push_node, s_pop_par, s_next;
 wire [ST_W-1:0]     s_state, s_bt_state;
 wire [16:0]         s_jcount;
 wire                s_ist, s_shd, s_push, s_pop;
-wire [W-1:0]        s_push_entry;
+wire [BW-1:0]       s_push_entry;
 wire [7:0]          s_act, s_hits;
 wire [2:0]          s_kind;
 wire [N_CNT-1:0]    s_cnt;
@@ -364,13 +384,13 @@ wire [N_CNT-1:0]    s_cnt;
 wire [SW-1:0] d_slot = d_tok[TK_SLOT +: TK_SLOT_BITS];
 
 // every step module has the ports of tni_step_ports.vh
-`define TNI_STEP_PARAMS .EXP_W(EXP_W), .MAN_W(MAN_W), .SLOTS(SLOTS), .DIRECTED(DIRECTED), \
+`define TNI_STEP_PARAMS .EXP_W(BOX_EXP_W), .MAN_W(BOX_MAN_W), .SLOTS(SLOTS), .DIRECTED(DIRECTED), \
                         .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES)
 `define TNI_STEP_PORTS .clk(clk), .rst(rst), .cfg_node_base(cfg_node_base), \
     .a_tok(a0_tok), .a_addr(a_addr), .a_bypass(a_bypass), \
     .new_fire(new_fire), .new_slot(free_slot), \
     .c_data(c_data), .c_tok(c_tok), .c_valid(c_valid), .c_ready(c_ready), \
-    .c_org(c_org), .c_inv(c_inv), .c_tmin(c_tmin), .c_tmax(c_tmax), \
+    .c_org_min(c_omin), .c_org_max(c_omax), .c_inv(c_inv), .c_tmin(c_tmin), .c_tmax(c_tmax), \
     .d_tok(d_tok), .d_valid(d_valid), .d_ready(d_ready), .d_ok(rb_ok[d_slot]), \
     .d_node_n(s_node), .d_state_n(s_state), .d_cur_n(s_cur), \
     .d_ist(s_ist), .d_jfirst(s_jfirst), .d_jcount(s_jcount), .d_shd(s_shd), .d_act(s_act), \
@@ -397,11 +417,11 @@ wire            d_found, d_full;
 wire [31:0]     d_fnode;
 wire [7:0]      d_npop;
 wire [PW-1:0]   d_psp;
-tni_stack_pop #(.EXP_W(EXP_W), .MAN_W(MAN_W), .DEPTH(D)) u_pop (
-    .sn(rb_sn[d_slot]), .se(rb_se[d_slot]), .sp(rb_sp[d_slot]), .tmax(rb_tmax[d_slot]),
+tni_stack_pop #(.EXP_W(BOX_EXP_W), .MAN_W(BOX_MAN_W), .DEPTH(D)) u_pop (
+    .sn(rb_sn[d_slot]), .se(rb_se[d_slot]), .sp(rb_sp[d_slot]), .tmax(rb_btmax[d_slot]),
     .found(d_found), .node(d_fnode), .pop_sp(d_psp), .npop(d_npop), .full(d_full));
 
-localparam E_BITS = TOK_BITS + 7 * 32 + 2 * ST_W + 17 + 7 + W + 3 * 8 + 3 + N_CNT + 2 * PW;
+localparam E_BITS = TOK_BITS + 7 * 32 + 2 * ST_W + 17 + 7 + BW + 3 * 8 + 3 + N_CNT + 2 * PW;
 /* verilator lint_off UNUSEDSIGNAL */   // E reads the token's slot and node
 wire [TOK_BITS-1:0] e_tok;
 /* verilator lint_on UNUSEDSIGNAL */
@@ -409,7 +429,7 @@ wire [31:0]         e_node_s, e_cur_s, e_jfirst, e_push_node, e_pop_par, e_next_
 wire [ST_W-1:0]     e_state_s, e_bt_state;
 wire [16:0]         e_jcount;
 wire                e_ist, e_shd_s, e_push, e_pop, e_found, e_full, e_ovf;
-wire [W-1:0]        e_push_entry;
+wire [BW-1:0]       e_push_entry;
 wire [7:0]          e_act_s, e_hits, e_npop;
 wire [2:0]          e_kind;
 wire [N_CNT-1:0]    e_cnt;
@@ -433,10 +453,10 @@ wire [31:0]   e_node = e_tok[TK_NODE +: TK_NODE_BITS];
 wire          e_fire = e_valid && e_ready;
 
 wire [32*D-1:0] n_sn;
-wire [W*D-1:0]  n_se;
+wire [BW*D-1:0] n_se;
 wire [PW-1:0]   n_sp;
 wire            n_ovf;
-tni_stack_next #(.EXP_W(EXP_W), .MAN_W(MAN_W), .DEPTH(D)) u_stack (
+tni_stack_next #(.EXP_W(BOX_EXP_W), .MAN_W(BOX_MAN_W), .DEPTH(D)) u_stack (
     .sn(rb_sn[e_slot]), .se(rb_se[e_slot]), .sp(e_sp), .ovf(e_ovf),
     .push(e_push), .push_node(e_push_node), .push_entry(e_push_entry), .full(e_full),
     .pop(e_pop), .pop_sp(e_psp), .n_sn(n_sn), .n_se(n_se), .n_sp(n_sp), .n_ovf(n_ovf));
@@ -557,6 +577,10 @@ always @(posedge clk) begin
         rb_shear[free_slot] <= s_ray[RB_SHEAR +: RB_SHEAR_BITS];
         rb_tmin[free_slot]  <= s_ray[RB_TMIN +: RB_TMIN_BITS];
         rb_tmax[free_slot]  <= s_ray[RB_TMAX +: RB_TMAX_BITS];
+        rb_omin[free_slot]  <= s_ray[RB_BORG_MIN +: RB_BORG_MIN_BITS];
+        rb_omax[free_slot]  <= s_ray[RB_BORG_MAX +: RB_BORG_MAX_BITS];
+        rb_btmin[free_slot] <= s_ray[RB_BTMIN +: RB_BTMIN_BITS];
+        rb_btmax[free_slot] <= s_ray[RB_BTMAX +: RB_BTMAX_BITS];
         rb_hit[free_slot]   <= 1'b0;
         rb_prim[free_slot]  <= TNI_NULL;
         rb_t[free_slot]     <= F_INF;
@@ -572,8 +596,10 @@ always @(posedge clk) begin
         rb_t[a1_slot]    <= a1_t;
         rb_u[a1_slot]    <= a1_u;
         rb_v[a1_slot]    <= a1_v;
-        if (!a1_any)
-            rb_tmax[a1_slot] <= a1_t;
+        if (!a1_any) begin
+            rb_tmax[a1_slot]  <= a1_t;
+            rb_btmax[a1_slot] <= a1_bt;
+        end
     end
     if (e_fire) begin
         rb_sn[e_slot]  <= n_sn;

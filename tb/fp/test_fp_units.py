@@ -26,7 +26,12 @@ UNITS = {
     "tni_fp_rcp": ("x",),
     "tni_fp_minmax": ("a", "b"),
     "tni_fp_step": ("x",),
+    "tni_fp_cvt": ("x", "rm"),
 }
+# conversions: input format -> output format (the TRV's triangle -> box tmax, and
+# a widening); the pytest side runs each pair
+CVT_PAIRS = [((8, 23), (8, 15)), ((8, 23), (5, 10)), ((8, 15), (5, 10)), ((5, 10), (8, 23)),
+             ((4, 3), (3, 2))]
 OUTPUTS = {
     "tni_fp_minmax": ["m_min", "m_max", "m_lt", "m_le"],
 }
@@ -82,6 +87,13 @@ def expected(unit: str, fmt: Format, a, b, sub, rm):
         return [enc(fp.rcp(va, fmt))]
     if unit == "tni_fp_step":
         return [enc(fp.step_ulps(va, STEP_K, fmt))]
+    if unit == "tni_fp_cvt":
+        ofmt = Format(int(os.environ["OUT_EXP_W"]), int(os.environ["OUT_MAN_W"]))
+        out = np.empty(len(a), dtype=np.uint64)
+        for mode in range(4):
+            m = rm == mode
+            out[m] = fp.encode(fp.quantize(va[m], ofmt, mode), ofmt).astype(np.uint64)
+        return [out]
     if unit == "tni_fp_minmax":
         return [enc(fp.min_num(va, vb)), enc(fp.max_num(va, vb)),
                 (va < vb).astype(np.uint64), (va <= vb).astype(np.uint64)]
@@ -98,7 +110,11 @@ async def run_vectors(dut):
     exhaustive = os.environ.get("EXHAUSTIVE", "0") == "1"
     rng = np.random.default_rng([SEED, fmt.exp_w, fmt.man_w, len(unit)])
     a, b = operands(fmt, n, rng, exhaustive)
-    if exhaustive:
+    if os.environ.get("EXHAUSTIVE_1D") == "1":     # every pattern of one operand, every mode
+        a = np.tile(np.arange(1 << fmt.width, dtype=np.uint64), 4)
+        b = a
+        rm = np.repeat(np.arange(4, dtype=np.uint64), 1 << fmt.width)
+    elif exhaustive:
         a, b = np.tile(a, 4), np.tile(b, 4)
         rm = np.repeat(np.arange(4, dtype=np.uint64), len(a) // 4)
     else:
@@ -134,27 +150,44 @@ SIMS = [s for s in ("icarus", "verilator") if sim.have(s)]
 N_BY_SIM = VECTORS
 
 
-def _run(simulator, unit, exp_w, man_w, n, stages=2, **env):
+def _run(simulator, unit, exp_w, man_w, n, stages=2, out=None, **env):
     params = {"EXP_W": exp_w, "MAN_W": man_w, "STAGES": stages}
     if unit == "tni_fp_step":
         params["K"] = STEP_K
+    tag = ""
+    if out:
+        params |= {"OUT_EXP_W": out[0], "OUT_MAN_W": out[1]}
+        env |= {"OUT_EXP_W": out[0], "OUT_MAN_W": out[1]}
+        tag = f"-to-{out[0]}-{out[1]}"
     sim.run(sim=simulator, toplevel=unit, modules=sim.rtl_closure(unit),
             test_module="tb.fp.test_fp_units", parameters=params,
-            build_id=f"{unit}-{exp_w}-{man_w}-s{stages}",
+            build_id=f"{unit}-{exp_w}-{man_w}{tag}-s{stages}",
             extra_env={"UNIT": unit, "EXP_W": exp_w, "MAN_W": man_w, "N": n, "SEED": SEED, **env})
 
 
 @pytest.mark.parametrize("simulator", SIMS)
 @pytest.mark.parametrize("fmt", FORMATS, ids=lambda f: f"{f[0]}-{f[1]}")
-@pytest.mark.parametrize("unit", sorted(UNITS))
+@pytest.mark.parametrize("unit", sorted(set(UNITS) - {"tni_fp_cvt"}))
 def test_fp_unit_random(unit, fmt, simulator):
     _run(simulator, unit, *fmt, N_BY_SIM[simulator])
 
 
 @pytest.mark.parametrize("simulator", SIMS)
+@pytest.mark.parametrize("pair", CVT_PAIRS, ids=lambda p: f"{p[0][0]}-{p[0][1]}-to-{p[1][0]}-{p[1][1]}")
+def test_fp_cvt(pair, simulator):
+    """Every rounding mode, random patterns and the corners of the input format
+    (8 bits: every pattern), against model/fp.py's quantize."""
+    (ie, im), out = pair
+    exhaustive = ie + im + 1 <= 8
+    _run(simulator, "tni_fp_cvt", ie, im, 0 if exhaustive else N_BY_SIM[simulator], stages=1,
+         out=out, EXHAUSTIVE_1D=int(exhaustive))
+
+
+@pytest.mark.parametrize("simulator", SIMS)
 @pytest.mark.parametrize("unit", sorted(UNITS))
 def test_fp_unit_full_throughput(unit, simulator):
-    _run(simulator, unit, 8, 23, 2000, stages=3, IDLE=0, STALL=0)
+    _run(simulator, unit, 8, 23, 2000, stages=3, out=(5, 10) if unit == "tni_fp_cvt" else None,
+         IDLE=0, STALL=0)
 
 
 def test_fp_rcp_every_cut():

@@ -53,8 +53,8 @@ async def box_vectors(dut):
     # the second box of the dual unit: the first one's mirror image, shifted
     lo2, hi2 = np.roll(lo, 1, axis=0), np.roll(hi, 1, axis=0)
     _, _, _, hit2, entry2 = V.box_expect(fmt, o, d, tmin, tmax, lo2, hi2, num)
-    col = {"s_org": V.pack3(r.org, fmt), "s_inv": V.pack3(r.inv, fmt),
-           "s_tmin": V.enc(r.tmin, fmt), "s_tmax": V.enc(r.tmax, fmt)}
+    col = {"s_org_min": V.pack3(r.borg_min, fmt), "s_org_max": V.pack3(r.borg_max, fmt),
+           "s_inv": V.pack3(r.inv, fmt), "s_tmin": V.enc(r.tmin, fmt), "s_tmax": V.enc(r.tmax, fmt)}
     if unit == "tni_ray_aabb2":
         col.update({"s_lmin": V.pack3(lo, fmt), "s_lmax": V.pack3(hi, fmt),
                     "s_rmin": V.pack3(lo2, fmt), "s_rmax": V.pack3(hi2, fmt)})
@@ -344,8 +344,8 @@ async def t10_vectors(dut):
     fmt = Format(int(os.environ["EXP_W"]), int(os.environ["MAN_W"]))
     tri, r = edge_aimed_case(T10_N, SEED, fmt=fmt)
     if unit == "tni_ray_aabb1":
-        col = {"s_org": V.pack3(r.org, fmt), "s_inv": V.pack3(r.inv, fmt),
-               "s_tmin": V.enc(r.tmin, fmt), "s_tmax": V.enc(r.tmax, fmt),
+        col = {"s_org_min": V.pack3(r.org, fmt), "s_org_max": V.pack3(r.org, fmt),
+               "s_inv": V.pack3(r.inv, fmt), "s_tmin": V.enc(r.tmin, fmt), "s_tmax": V.enc(r.tmax, fmt),
                "s_bmin": V.pack3(tri.min(1), fmt), "s_bmax": V.pack3(tri.max(1), fmt)}
         outs = ["m_hit"]
     else:

@@ -82,10 +82,16 @@ def box_random(fmt: Format, n: int, rng):
 
 
 def box_expect(fmt, o, d, tmin, tmax, lo, hi, num):
+    """Rays and boxes in fmt and the model's answers.  Every third ray's max planes
+    subtract an origin one ulp below its min planes' (a box format narrower than
+    the ray's rounds the origin both ways, make_rays), so the two origin ports
+    differ."""
     r = make_rays(o, d, tmin, tmax, 0, fmt)
+    apart = np.arange(len(r)) % 3 == 0
+    r.borg_max = np.where(apart[:, None], fp.step_ulps(r.org, -1, fmt), r.org)
     lo = fp.quantize(lo, fmt, fp.RDN)
     hi = fp.quantize(hi, fmt, fp.RUP)
-    hit, entry = G.ray_box(r.org, r.inv, r.tmin, r.tmax, lo, hi, num)
+    hit, entry = G.ray_box(r.borg_min, r.inv, r.tmin, r.tmax, lo, hi, num, r.borg_max)
     return r, lo, hi, hit, entry
 
 

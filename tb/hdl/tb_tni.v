@@ -25,6 +25,8 @@ module tb_tni #(
     parameter ARCH        = 0,        // 0 two-AABB, 1 single pipeline
     parameter EXP_W       = 8,
     parameter MAN_W       = 23,
+    parameter BOX_EXP_W   = EXP_W,
+    parameter BOX_MAN_W   = MAN_W,
     parameter N_TRV       = 4,
     parameter N_IST       = 1,
     parameter STACK_DEPTH = 8,
@@ -68,12 +70,14 @@ module tb_tni #(
     output wire [31:0] rule_errors     // valid/ready rule breaks on tni_top's streams
 );
 
-localparam W = EXP_W + MAN_W + 1;
+localparam W  = EXP_W + MAN_W + 1;
+localparam BW = BOX_EXP_W + BOX_MAN_W + 1;
 localparam LINE_BITS  = 512 * LINE_RECS;
 localparam LINE_WORDS = LINE_BITS / 32;
 
 `include "tni_layout.vh"
 `include "tni_bus.vh"
+`include "tni_bus_ray.vh"
 
 
 // Every input is registered once: Verilator then evaluates no logic of the unit
@@ -146,7 +150,7 @@ wire                 mem_rsp_valid, mem_rsp_ready;
 wire [2*N_TRV*TR_BITS-1:0] tr_data;
 wire [2*N_TRV-1:0]   tr_valid;
 
-tni_top #(.ARCH(ARCH), .EXP_W(EXP_W), .MAN_W(MAN_W), .N_TRV(N_TRV), .N_IST(N_IST), .STACK_DEPTH(STACK_DEPTH),
+tni_top #(.ARCH(ARCH), .EXP_W(EXP_W), .MAN_W(MAN_W), .BOX_EXP_W(BOX_EXP_W), .BOX_MAN_W(BOX_MAN_W), .N_TRV(N_TRV), .N_IST(N_IST), .STACK_DEPTH(STACK_DEPTH),
           .SLOTS(SLOTS), .TRI_TEST(TRI_TEST), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS),
           .BOX_STAGES(BOX_STAGES), .IST_STAGES(IST_STAGES), .L1T_SETS(L1T_SETS), .L1T_WAYS(L1T_WAYS), .L1I_SETS(L1I_SETS), .L1I_WAYS(L1I_WAYS),
           .LINE_RECS(LINE_RECS), .L1_PEND(L1_PEND), .L1_MSHR(L1_MSHR), .STALL_SEED(STALL_SEED)) dut (
@@ -162,9 +166,13 @@ tni_top #(.ARCH(ARCH), .EXP_W(EXP_W), .MAN_W(MAN_W), .N_TRV(N_TRV), .N_IST(N_IST
 reg        running;
 reg [31:0] next_ray;
 wire [31:0] rw = next_ray * TNI_RAY_WORDS;
-function [W-1:0] rf;
+function [W-1:0] rf;          // a triangle-format field
     input [31:0] word;
     rf = word[W-1:0];
+endfunction
+function [BW-1:0] rbf;        // a box-format field
+    input [31:0] word;
+    rbf = word[BW-1:0];
 endfunction
 assign s_ray[RB_ID +: 32]    = rays[rw + TNI_RAY_ID_W];
 assign s_ray[RB_ANY]         = rays[rw + TNI_RAY_KIND_W][TNI_RAY_KIND_LSB];
@@ -173,7 +181,11 @@ assign s_ray[RB_K +: 6]      = {rays[rw + TNI_RAY_KZ_W][TNI_RAY_KZ_LSB +: 2],
                                 rays[rw + TNI_RAY_KX_W][TNI_RAY_KX_LSB +: 2]};
 assign s_ray[RB_ORG +: 3*W]  = {rf(rays[rw + TNI_RAY_ORG_Z_W]), rf(rays[rw + TNI_RAY_ORG_Y_W]), rf(rays[rw + TNI_RAY_ORG_X_W])};
 assign s_ray[RB_DIR +: 3*W]  = {rf(rays[rw + TNI_RAY_DIR_Z_W]), rf(rays[rw + TNI_RAY_DIR_Y_W]), rf(rays[rw + TNI_RAY_DIR_X_W])};
-assign s_ray[RB_INV +: 3*W]  = {rf(rays[rw + TNI_RAY_INV_Z_W]), rf(rays[rw + TNI_RAY_INV_Y_W]), rf(rays[rw + TNI_RAY_INV_X_W])};
+assign s_ray[RB_INV +: 3*BW] = {rbf(rays[rw + TNI_RAY_INV_Z_W]), rbf(rays[rw + TNI_RAY_INV_Y_W]), rbf(rays[rw + TNI_RAY_INV_X_W])};
+assign s_ray[RB_BORG_MIN +: 3*BW] = {rbf(rays[rw + TNI_RAY_BORG_MIN_Z_W]), rbf(rays[rw + TNI_RAY_BORG_MIN_Y_W]), rbf(rays[rw + TNI_RAY_BORG_MIN_X_W])};
+assign s_ray[RB_BORG_MAX +: 3*BW] = {rbf(rays[rw + TNI_RAY_BORG_MAX_Z_W]), rbf(rays[rw + TNI_RAY_BORG_MAX_Y_W]), rbf(rays[rw + TNI_RAY_BORG_MAX_X_W])};
+assign s_ray[RB_BTMIN +: BW] = rbf(rays[rw + TNI_RAY_BTMIN_W]);
+assign s_ray[RB_BTMAX +: BW] = rbf(rays[rw + TNI_RAY_BTMAX_W]);
 assign s_ray[RB_TMIN +: W]   = rf(rays[rw + TNI_RAY_TMIN_W]);
 assign s_ray[RB_TMAX +: W]   = rf(rays[rw + TNI_RAY_TMAX_W]);
 assign s_ray[RB_SHEAR +: 3*W] = {rf(rays[rw + TNI_RAY_SHEAR_Z_W]), rf(rays[rw + TNI_RAY_SHEAR_Y_W]), rf(rays[rw + TNI_RAY_SHEAR_X_W])};

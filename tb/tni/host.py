@@ -43,7 +43,8 @@ class RtlConfig:
     """Parameters of the RTL build and of the bench around it (DESIGN section 6)."""
 
     arch: str = "two"            # two: two-AABB TRV; single: the single-pipeline baseline
-    fmt: Format = field(default_factory=lambda: Format(8, 23))
+    fmt: Format = field(default_factory=lambda: Format(8, 23))   # triangle format
+    box_fmt: Format | None = None   # box format; None: fmt
     n_trv: int = 4
     n_ist: int = 1
     stack_depth: int = 8
@@ -82,7 +83,9 @@ class RtlConfig:
     def parameters(self) -> dict:
         if self.mem_words_log2 is None or self.max_rays_log2 is None:
             raise ValueError("bench memories not sized: use bench_sizes()")
-        return {"ARCH": ARCH_PARAM[self.arch], "EXP_W": self.fmt.exp_w, "MAN_W": self.fmt.man_w, "N_TRV": self.n_trv,
+        bf = self.numerics().bfmt
+        return {"ARCH": ARCH_PARAM[self.arch], "EXP_W": self.fmt.exp_w, "MAN_W": self.fmt.man_w,
+                "BOX_EXP_W": bf.exp_w, "BOX_MAN_W": bf.man_w, "N_TRV": self.n_trv,
                 "N_IST": self.n_ist, "STACK_DEPTH": self.stack_depth, "SLOTS": self.slots,
                 "TRI_TEST": int(self.tri_test == WATERTIGHT),
                 "DIRECTED": int(self.box_rounding == BOX_DIRECTED), "BOX_ULPS": self.box_ulps,
@@ -97,11 +100,14 @@ class RtlConfig:
         """Readable and unique: the main parameters, then a hash of all of them."""
         p = self.parameters()
         digest = hashlib.sha1(repr((sorted(p.items()), self.include)).encode()).hexdigest()[:10]
-        return (f"tni-{self.arch}-{self.fmt.exp_w}-{self.fmt.man_w}-t{self.n_trv}-i{self.n_ist}-"
+        bf = self.numerics().bfmt
+        box = "" if bf == self.fmt else f"-b{bf.exp_w}-{bf.man_w}"
+        return (f"tni-{self.arch}-{self.fmt.exp_w}-{self.fmt.man_w}{box}-t{self.n_trv}-i{self.n_ist}-"
                 f"d{self.stack_depth}-s{self.slots}{'-stall' if self.stall_seed else ''}-{digest}")
 
     def numerics(self) -> Numerics:
-        return Numerics(self.fmt, self.box_rounding, self.tri_test, box_ulps=self.box_ulps)
+        return Numerics(self.fmt, self.box_rounding, self.tri_test, box_ulps=self.box_ulps,
+                        box_fmt=None if self.box_fmt == self.fmt else self.box_fmt)
 
     def check(self):
         def pow2(name, v):
@@ -287,7 +293,7 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
     order = np.asarray(order, dtype=np.int64)
     if len(order) != n or not np.array_equal(np.sort(order), np.arange(n)):
         raise ValueError("order must be a permutation of the rays")
-    write_words(ray_path, encode_rays(rays.subset(order), cfg.fmt, ids=order).ravel())
+    write_words(ray_path, encode_rays(rays.subset(order), cfg.fmt, ids=order, box_fmt=cfg.box_fmt).ravel())
     for p in (hits_path, res_path):
         p.unlink(missing_ok=True)
     if model is not None:

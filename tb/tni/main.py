@@ -158,7 +158,10 @@ def main(argv=None) -> int:
     ap.add_argument("--res", default=None, help="WIDTHxHEIGHT (default: the scene's)")
     ap.add_argument("--out", default="sim_build/sim")
     ap.add_argument("--arch", default="two", help="two (two-AABB TRV) or single (the baseline)")
-    ap.add_argument("--format", default="8/23", help="EXP_W/MAN_W")
+    ap.add_argument("--format", default="8/23",
+                    help="EXP_W/MAN_W: the triangle format, and the box format unless --box-format")
+    ap.add_argument("--box-format", default=None,
+                    help="EXP_W/MAN_W of node boxes and the ray-AABB tests (default: --format)")
     ap.add_argument("--stack-depth", type=int, default=8)
     ap.add_argument("--n-trv", type=int, default=4)
     ap.add_argument("--n-ist", type=int, default=1)
@@ -200,7 +203,9 @@ def run(args) -> int:
     w, h = parse_res(args.res)
     try:
         fmt = Format.parse(args.format)
-        cfg = RtlConfig(arch=args.arch, fmt=fmt, n_trv=args.n_trv, n_ist=args.n_ist,
+        box_fmt = Format.parse(args.box_format) if args.box_format else None
+        cfg = RtlConfig(arch=args.arch, fmt=fmt, box_fmt=None if box_fmt == fmt else box_fmt,
+                        n_trv=args.n_trv, n_ist=args.n_ist,
                         stack_depth=args.stack_depth, slots=args.slots, tri_test=args.tri_test,
                         box_rounding=args.box_rounding, sim=args.sim,
                         box_stages=args.box_stages or sim.rtl_default("BOX_STAGES"),
@@ -224,7 +229,7 @@ def run(args) -> int:
                               f"{_host_memory() / 2**30:.0f} GB")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    scene = bvh.build_scene(spec.tris, fmt, spec.leaf_size)
+    scene = bvh.build_scene(spec.tris, fmt, spec.leaf_size, box_fmt=cfg.box_fmt)
     policy.check_nodes(spec, scene)
     img = bvh.memory_image(scene)
     cfg = policy.frame_sizes(cfg, spec, scene, img)
@@ -233,7 +238,7 @@ def run(args) -> int:
     mem = TreeMemory()
     tracer = policy.FrameTracer(spec, scene, cfg, work, image=img, trace=not args.no_trace,
                                 only=only, workers=args.workers)
-    frame = render.render(spec, fmt, tracer)
+    frame = render.render(spec, fmt, tracer, cfg.box_fmt)
     t2 = time.time()
     render.write_png(out / "image.png", frame.image)
     pr = frame.primary                 # the RTL's hits (the model's for --only without primary)
@@ -243,7 +248,7 @@ def run(args) -> int:
     rep = report.build_report(
         scene=spec.name, arch=args.arch, resolution=f"{spec.width}x{spec.height}", frame=frame,
         cfg=ucfg, backend=f"rtl-{cfg.sim}",
-        params={"format": fmt.name, "stack_depth": cfg.stack_depth, "slots": cfg.slots,
+        params={"format": fmt.name, "box_format": cfg.numerics().bfmt.name, "stack_depth": cfg.stack_depth, "slots": cfg.slots,
                 "box_stages": cfg.box_stages, "ist_stages": cfg.ist_stages,
                 "box_rounding": cfg.box_rounding, "tri_test": cfg.tri_test,
                 "l1_node": f"{cfg.l1t_sets}x{cfg.l1t_ways}x64B", "l1_tri": f"{cfg.l1i_sets}x{cfg.l1i_ways}x64B",

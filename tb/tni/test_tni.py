@@ -136,6 +136,33 @@ def test_watertight_and_5_10(arch, tmp_path):
     check(run_rays(scene, rays, cfg, tmp_path), "5/10 watertight")
 
 
+def box_format_case(arch: str, box: tuple[int, int], tri: tuple[int, int] = (8, 23)):
+    """(scene, rays, RtlConfig): node boxes and the box tests in their own format."""
+    from model.fp import Format
+    cfg = RtlConfig(arch=arch, fmt=Format(*tri), box_fmt=Format(*box), n_trv=2, slots=16)
+    rng = np.random.default_rng([SEED, 14, *box])
+    tris = procedural.random_tris(seed=SEED + 14, n=500, spread=6.0, size=0.7)[0]
+    scene = bvh.build_scene(tris, cfg.fmt, box_fmt=cfg.box_fmt)
+    r = random_rays(rng, 500, spread=7.0)
+    rays = make_rays(r.org, r.dir, r.tmin, r.tmax, r.kind, cfg.fmt, cfg.box_fmt)
+    return scene, rays, cfg
+
+
+@pytest.mark.parametrize("arch", ARCHS)
+@pytest.mark.parametrize("box, tri", [((5, 10), (8, 23)), ((8, 15), (5, 10))],
+                         ids=["box-5-10-tri-8-23", "box-8-15-tri-5-10"])
+def test_box_format_apart(arch, box, tri, tmp_path):
+    """BOX_FORMAT apart from the triangle format: narrower boxes (the hit's t rounded
+    up into the box format as the box tests' tmax) and wider ones, hit for hit and
+    step for step against the model."""
+    scene, rays, cfg = box_format_case(arch, box, tri)
+    assert scene.bfmt != scene.fmt and not np.array_equal(rays.inv, 1.0 / rays.dir)
+    r = run_rays(scene, rays, cfg, tmp_path)
+    check(r, f"box {box} triangles {tri}")
+    # closest hits moved tmax (so the rounded-up box tmax was used), shadow rays ended
+    assert r.result.hit[rays.kind == CLOSEST].sum() > 50 and r.result.hit[rays.kind == ANY].any()
+
+
 @pytest.mark.parametrize("arch", ARCHS)
 def test_bad_rays(arch, tmp_path):
     """NaN and Inf in every field: each such ray takes one pass and misses."""
