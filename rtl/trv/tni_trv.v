@@ -91,6 +91,7 @@ module tni_trv #(
 
 localparam W   = EXP_W + MAN_W + 1;
 localparam BW  = BOX_EXP_W + BOX_MAN_W + 1;
+localparam SAME_FMT = BOX_EXP_W == EXP_W && BOX_MAN_W == MAN_W;   // one format for all
 localparam SW  = SLOTS > 1 ? $clog2(SLOTS) : 1;
 localparam D   = STACK_DEPTH;
 localparam PW  = $clog2(D + 1);          // stack pointer bits (0..D)
@@ -174,11 +175,15 @@ reg            rb_ok    [0:SLOTS-1];
 reg [5:0]      rb_k     [0:SLOTS-1];
 reg [3*W-1:0]  rb_org   [0:SLOTS-1];
 reg [3*W-1:0]  rb_dir   [0:SLOTS-1];
-reg [3*BW-1:0] rb_inv   [0:SLOTS-1];   // box format: 1/dir, the planes' origins, tmin, tmax
+reg [3*BW-1:0] rb_inv   [0:SLOTS-1];   // box format: 1/dir
+// a box format apart from the ray's: the planes' origins, tmin and tmax in it
+// (with one format the box tests read org, tmin and tmax, and these go unused)
+/* verilator lint_off UNUSEDSIGNAL */
 reg [3*BW-1:0] rb_omin  [0:SLOTS-1];
 reg [3*BW-1:0] rb_omax  [0:SLOTS-1];
 reg [BW-1:0]   rb_btmin [0:SLOTS-1];
 reg [BW-1:0]   rb_btmax [0:SLOTS-1];
+/* verilator lint_on UNUSEDSIGNAL */
 reg [3*W-1:0]  rb_shear [0:SLOTS-1];
 reg [W-1:0]    rb_tmin  [0:SLOTS-1];
 reg [W-1:0]    rb_tmax  [0:SLOTS-1];
@@ -283,7 +288,7 @@ wire          a1_shd   = (a1_found && a1_any) || a1_cshd;
 // formats are equal)
 wire [BW-1:0] a1_bt;
 generate
-if (BOX_EXP_W == EXP_W && BOX_MAN_W == MAN_W) begin : g_bt_same
+if (SAME_FMT) begin : g_bt_same
     assign a1_bt = a1_t;
 end else begin : g_bt_cvt
     tni_fpc_cvt #(.EXP_W(EXP_W), .MAN_W(MAN_W), .OUT_EXP_W(BOX_EXP_W), .OUT_MAN_W(BOX_MAN_W))
@@ -355,20 +360,32 @@ assign tr_ist = tr_rec(a1_id, K_IST, a1_jfirst, (a1_cnt > 17'd127) ? 8'd127 : a1
 // (u_cin): the ray buffer's read and the L1's data have a cycle of their own.
 // The slot's fields cannot change while its token waits there (only the
 // token's holder writes them).
-localparam C_BITS = NODE_BITS + TOK_BITS + 3 * 3 * BW + 2 * BW;
+// With one format the box test reads the ray's own origin (for both planes),
+// tmin and tmax; apart, the box-format copies.
+localparam C_BITS = NODE_BITS + TOK_BITS + (SAME_FMT ? 2 : 3) * 3 * BW + 2 * BW;
 wire [SW-1:0]        r_slot = node_rsp_user[TK_SLOT +: TK_SLOT_BITS];
 wire [NODE_BITS-1:0] c_data;
 wire [TOK_BITS-1:0]  c_tok;
 wire [3*BW-1:0]      c_omin, c_omax, c_inv;
 wire [BW-1:0]        c_tmin, c_tmax;
 wire                 c_valid, c_ready;
+wire [C_BITS-1:0]    c_in, c_out;
+generate
+if (SAME_FMT) begin : g_cin_one
+    assign c_in = {node_rsp_data, node_rsp_user, rb_org[r_slot], rb_inv[r_slot], rb_tmin[r_slot],
+                   rb_tmax[r_slot]};
+    assign {c_data, c_tok, c_omin, c_inv, c_tmin, c_tmax} = c_out;
+    assign c_omax = c_omin;
+end else begin : g_cin_apart
+    assign c_in = {node_rsp_data, node_rsp_user, rb_omin[r_slot], rb_omax[r_slot], rb_inv[r_slot],
+                   rb_btmin[r_slot], rb_btmax[r_slot]};
+    assign {c_data, c_tok, c_omin, c_omax, c_inv, c_tmin, c_tmax} = c_out;
+end
+endgenerate
 tni_skid #(.WIDTH(C_BITS)) u_cin (
     .clk(clk), .rst(rst),
-    .s_data({node_rsp_data, node_rsp_user, rb_omin[r_slot], rb_omax[r_slot], rb_inv[r_slot],
-             rb_btmin[r_slot], rb_btmax[r_slot]}),
-    .s_valid(node_rsp_valid), .s_ready(node_rsp_ready),
-    .m_data({c_data, c_tok, c_omin, c_omax, c_inv, c_tmin, c_tmax}), .m_valid(c_valid),
-    .m_ready(c_ready));
+    .s_data(c_in), .s_valid(node_rsp_valid), .s_ready(node_rsp_ready),
+    .m_data(c_out), .m_valid(c_valid), .m_ready(c_ready));
 
 wire [TOK_BITS-1:0] d_tok;
 wire                d_valid, d_ready;
@@ -413,12 +430,21 @@ endgenerate
 // at D beside the step, and both wait in a register stage (u_e) for E, which
 // applies them.  The slot's stack, tmax and flags cannot change between D and
 // E (only this token's E writes them).
+// the pop skips entries beyond the box format's tmax
+wire [BW-1:0]   d_btmax;
+generate
+if (SAME_FMT) begin : g_pop_one
+    assign d_btmax = rb_tmax[d_slot];
+end else begin : g_pop_apart
+    assign d_btmax = rb_btmax[d_slot];
+end
+endgenerate
 wire            d_found, d_full;
 wire [31:0]     d_fnode;
 wire [7:0]      d_npop;
 wire [PW-1:0]   d_psp;
 tni_stack_pop #(.EXP_W(BOX_EXP_W), .MAN_W(BOX_MAN_W), .DEPTH(D)) u_pop (
-    .sn(rb_sn[d_slot]), .se(rb_se[d_slot]), .sp(rb_sp[d_slot]), .tmax(rb_btmax[d_slot]),
+    .sn(rb_sn[d_slot]), .se(rb_se[d_slot]), .sp(rb_sp[d_slot]), .tmax(d_btmax),
     .found(d_found), .node(d_fnode), .pop_sp(d_psp), .npop(d_npop), .full(d_full));
 
 localparam E_BITS = TOK_BITS + 7 * 32 + 2 * ST_W + 17 + 7 + BW + 3 * 8 + 3 + N_CNT + 2 * PW;
@@ -577,10 +603,12 @@ always @(posedge clk) begin
         rb_shear[free_slot] <= s_ray[RB_SHEAR +: RB_SHEAR_BITS];
         rb_tmin[free_slot]  <= s_ray[RB_TMIN +: RB_TMIN_BITS];
         rb_tmax[free_slot]  <= s_ray[RB_TMAX +: RB_TMAX_BITS];
-        rb_omin[free_slot]  <= s_ray[RB_BORG_MIN +: RB_BORG_MIN_BITS];
-        rb_omax[free_slot]  <= s_ray[RB_BORG_MAX +: RB_BORG_MAX_BITS];
-        rb_btmin[free_slot] <= s_ray[RB_BTMIN +: RB_BTMIN_BITS];
-        rb_btmax[free_slot] <= s_ray[RB_BTMAX +: RB_BTMAX_BITS];
+        if (!SAME_FMT) begin
+            rb_omin[free_slot]  <= s_ray[RB_BORG_MIN +: RB_BORG_MIN_BITS];
+            rb_omax[free_slot]  <= s_ray[RB_BORG_MAX +: RB_BORG_MAX_BITS];
+            rb_btmin[free_slot] <= s_ray[RB_BTMIN +: RB_BTMIN_BITS];
+            rb_btmax[free_slot] <= s_ray[RB_BTMAX +: RB_BTMAX_BITS];
+        end
         rb_hit[free_slot]   <= 1'b0;
         rb_prim[free_slot]  <= TNI_NULL;
         rb_t[free_slot]     <= F_INF;
@@ -598,7 +626,7 @@ always @(posedge clk) begin
         rb_v[a1_slot]    <= a1_v;
         if (!a1_any) begin
             rb_tmax[a1_slot]  <= a1_t;
-            rb_btmax[a1_slot] <= a1_bt;
+            if (!SAME_FMT) rb_btmax[a1_slot] <= a1_bt;
         end
     end
     if (e_fire) begin
