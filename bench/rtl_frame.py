@@ -10,11 +10,12 @@ sim_build/bench/rtl_frame.json.  Targets: >= 54 MRPS and >= 80% utilisation
 
     python bench/rtl_frame.py [--scenes forest,car] [--res 1280x720] [--trace]
                               [--n-trv 4] [--slots 32] [--l1-sets 64] [--l1-ways 4]
-                              [--format 8/23] [--tri-test mt] [--box-stages N] [--ist-stages N]
+                              [--format 8/23] [--box-format 8/15] [--tri-test mt]
+                              [--box-stages N] [--ist-stages N]
 
---format, --tri-test and the stage counts build the unit at another precision
-and depth (for example a format at the least depths make precision finds for it);
-rays and scene are rounded into the format as make sim does.
+--format, --box-format, --tri-test and the stage counts build the unit at another
+precision and depth (for example a format at the least depths make precision finds
+for it); rays and scene are rounded into the formats as make sim does.
 """
 from __future__ import annotations
 
@@ -43,10 +44,10 @@ from tb.tni.main import rtl_section  # noqa: E402
 def one(name: str, res, cfg: RtlConfig, trace: bool, tile: int, progress: bool = True):
     spec = load_scene(ROOT / "scenes" / f"{name}.toml", *res)
     t0 = time.time()
-    scene = bvh.build_scene(spec.tris, cfg.fmt, spec.leaf_size)
+    scene = bvh.build_scene(spec.tris, cfg.fmt, spec.leaf_size, box_fmt=cfg.box_fmt)
     img = bvh.memory_image(scene)
     cfg = policy.frame_sizes(cfg, spec, scene, img)
-    rays, _, _ = render.camera_rays(spec, cfg.fmt)
+    rays, _, _ = render.camera_rays(spec, cfg.fmt, cfg.box_fmt)
     t1 = time.time()
     # one work directory per configuration: runs of different builds may go in parallel
     tag = hashlib.sha1(cfg.build_id().encode()).hexdigest()[:8]
@@ -77,7 +78,8 @@ def main():
     ap.add_argument("--l1-mshr", type=int, default=32)
     ap.add_argument("--line-recs", type=int, default=1)
     ap.add_argument("--tile", type=int, default=8, help="ray order: TxT tiles in Morton order (0: scanline)")
-    ap.add_argument("--format", default="8/23", help="EXP_W/MAN_W")
+    ap.add_argument("--format", default="8/23", help="EXP_W/MAN_W (triangles, and boxes unless --box-format)")
+    ap.add_argument("--box-format", default=None, help="EXP_W/MAN_W of the boxes (default: --format)")
     ap.add_argument("--tri-test", default=MT, type=tri_test, metavar="{mt,wt,watertight}")
     ap.add_argument("--box-stages", type=int, default=None, help="ray-AABB pipeline stages (default: the RTL's)")
     ap.add_argument("--ist-stages", type=int, default=None, help="ray-triangle pipeline stages (default: the RTL's)")
@@ -85,7 +87,9 @@ def main():
     a = ap.parse_args()
     res = parse_res(a.res)
     try:
-        cfg = RtlConfig(arch=a.arch, fmt=Format.parse(a.format), n_trv=a.n_trv, n_ist=a.n_ist, slots=a.slots,
+        fmt = Format.parse(a.format)
+        box_fmt = Format.parse(a.box_format) if a.box_format else None
+        cfg = RtlConfig(arch=a.arch, fmt=fmt, box_fmt=None if box_fmt == fmt else box_fmt, n_trv=a.n_trv, n_ist=a.n_ist, slots=a.slots,
                         l1t_sets=a.l1_sets, l1t_ways=a.l1_ways, l1i_sets=a.ist_l1_sets, l1i_ways=a.l1_ways,
                         l1_pend=a.l1_pend, l1_mshr=a.l1_mshr, line_recs=a.line_recs, tri_test=a.tri_test,
                         ist_stages=a.ist_stages)
@@ -97,7 +101,8 @@ def main():
     rows = []
     for name in a.scenes.split(","):
         print(f"{name} {a.res} primary rays through the RTL ({a.sim}, ARCH={cfg.arch}, "
-              f"N_TRV={cfg.n_trv}, FP {cfg.fmt.name}, {cfg.tri_test}, box {cfg.box_stages} / IST "
+              f"N_TRV={cfg.n_trv}, FP {cfg.fmt.name}, box FP {cfg.numerics().bfmt.name}, {cfg.tri_test}, "
+              f"box {cfg.box_stages} / IST "
               f"{cfg.ist_stages} stages)", flush=True)
         cfg.sim = a.sim
         s = one(name, res, cfg, a.trace, a.tile)
@@ -118,7 +123,8 @@ def main():
     meta = {"machine": platform.machine(), "cpus": os.cpu_count(), "python": platform.python_version(),
             "config": {"arch": cfg.arch, "n_trv": cfg.n_trv, "n_ist": cfg.n_ist, "slots": cfg.slots,
                        "stack_depth": cfg.stack_depth, "l1": f"{cfg.l1t_sets}x{cfg.l1t_ways}x64B",
-                       "format": cfg.fmt.name, "tri_test": cfg.tri_test, "box_stages": cfg.box_stages,
+                       "format": cfg.fmt.name, "box_format": cfg.numerics().bfmt.name, "tri_test": cfg.tri_test,
+                       "box_stages": cfg.box_stages,
                        "ist_stages": cfg.ist_stages,
                        "dram_latency": cfg.dram_lat, "dram_bytes_per_cycle": cfg.dram_bytes_per_cycle}}
     for r in rows:

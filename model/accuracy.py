@@ -36,6 +36,9 @@ on --workers processes, or with --scheduler on a dask.distributed cluster whose
 scheduler and workers run apart (`dask scheduler --scheduler-file F`, `dask
 worker --scheduler-file F` on any machine with this project installed), the
 scene and the truth sent to the workers once.  The rows are the same either way.
+Every finished job is kept in OUT/cache (JobCache: keyed by the model's source,
+the scene, the configuration and the architecture), so a rerun only runs the
+jobs that changed; --fresh runs them all.
 
 Writes OUT/results.json, OUT/table.md, OUT/pareto.md (per scene, the
 configurations no other one beats on both wrong answers and work per ray) and
@@ -44,6 +47,7 @@ OUT/pareto.png (the same, plotted), and prints a line per run.
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import math
 import sys
@@ -212,9 +216,58 @@ def row_line(row: dict) -> str:
                if s else "") + f" ({row['seconds']:.0f} s)")
 
 
-def run_scene(name: str, spec, configs: dict, arch: str, runner, log) -> list[dict]:
-    """Every configuration on one scene: the reference here, the runs on the runner."""
+class JobCache:
+    """Finished rows, one file per job (scene x configuration, or a configuration's
+    ROBUSTNESS cases), keyed by what decides the row: the model's source, the
+    scene (its triangles, materials, camera, lights, resolution), the
+    configuration's numerics and the architecture.  A rerun only runs the jobs
+    whose key is new; None: no cache."""
+
+    def __init__(self, folder: Path | None):
+        self.folder = folder
+        src = b"".join(p.read_bytes() for p in sorted(Path(__file__).parent.glob("*.py")))
+        self.model = hashlib.sha1(src).hexdigest()
+
+    @staticmethod
+    def scene_key(spec) -> str:
+        h = hashlib.sha1()
+        for a in (spec.tris, spec.mat):
+            h.update(np.ascontiguousarray(a).tobytes())
+        h.update(repr((spec.materials, spec.camera, spec.lights, spec.width, spec.height,
+                       spec.max_depth, spec.leaf_size)).encode())
+        return h.hexdigest()
+
+    def _path(self, *parts) -> Path:
+        key = hashlib.sha1(json.dumps([self.model, *parts], sort_keys=True).encode()).hexdigest()[:20]
+        return self.folder / f"{key}.json"
+
+    def get(self, *parts):
+        if self.folder is None:
+            return None
+        p = self._path(*parts)
+        return json.loads(p.read_text()) if p.is_file() else None
+
+    def put(self, row: dict, *parts):
+        if self.folder is not None:
+            self.folder.mkdir(parents=True, exist_ok=True)
+            self._path(*parts).write_text(json.dumps(row) + "\n")
+
+
+def run_scene(name: str, spec, configs: dict, arch: str, runner, log,
+              cache: JobCache | None = None) -> list[dict]:
+    """Every configuration on one scene: the reference here, the runs on the
+    runner; the cache's rows where it has them (and no reference if it has all)."""
     t0 = time.time()
+    cache = cache or JobCache(None)
+    skey = cache.scene_key(spec)
+    parts = {c: ("scene", name, skey, c, _num(num), arch) for c, num in configs.items()}
+    have = {c: cache.get(*parts[c]) for c in configs}
+    for c, row in have.items():
+        if row is not None:
+            log(row_line(row) + " (cached)")
+    configs = {c: num for c, num in configs.items() if have[c] is None}
+    if not configs:
+        return [have[c] for c in have]
     ref = Reference(spec.tris)
     truth = ref.trace(*render.camera_rays64(spec))
     inputs = {}
@@ -230,7 +283,12 @@ def run_scene(name: str, spec, configs: dict, arch: str, runner, log) -> list[di
     inputs_h = {fmt: runner.share(v) for fmt, v in inputs.items()}
     jobs = [(name, spec_h, cname, num, arch, runner.workers, truth_h, inputs_h[num.fmt, num.box_fmt], image_h)
             for cname, num in configs.items()]
-    return runner.map(config_run, jobs, lambda row: log(row_line(row)))
+
+    def done(row):
+        cache.put(row, *parts[row["config"]])
+        log(row_line(row))
+    rows = {r["config"]: r for r in runner.map(config_run, jobs, done)}
+    return [have[c] if have[c] is not None else rows[c] for c in have]
 
 
 def robustness_run(cname: str, num: Numerics) -> dict:
@@ -491,6 +549,8 @@ def main(argv=None) -> int:
     ap.add_argument("--no-hard", action="store_true",
                     help="leave out the hard case (the closed sphere) and the ROBUSTNESS cases")
     ap.add_argument("--out", default=str(OUT))
+    ap.add_argument("--fresh", action="store_true",
+                    help="run every job again (the cache in OUT/cache is kept otherwise)")
     a = ap.parse_args(argv)
     try:
         w, h = parse_res(a.res)
@@ -526,13 +586,30 @@ def main(argv=None) -> int:
         except (OSError, SceneError) as e:
             raise SystemExit(f"accuracy: scene {s!r}: {e}")
     runner = DaskRunner(a.scheduler) if a.scheduler else LocalRunner(a.workers)
+    if a.fresh:
+        for p in (out / "cache").glob("*.json"):
+            p.unlink()
+    cache = JobCache(out / "cache")
+
+    def robust_line(r, note=""):
+        print(f"robustness {r['config']:<18} " + (f"wrong: {', '.join(r['wrong'])}" if r["wrong"] else
+              "all right") + f" ({r['seconds']:.0f} s){note}", flush=True)
     try:
         rows = []
         for stem, spec in scenes:
-            rows += run_scene(stem, spec, configs, a.arch, runner, lambda m: print(m, flush=True))
-        robust = [] if a.no_hard else runner.map(robustness_run, list(configs.items()), lambda r: print(
-            f"robustness {r['config']:<18} " + (f"wrong: {', '.join(r['wrong'])}" if r["wrong"] else "all right")
-            + f" ({r['seconds']:.0f} s)", flush=True))
+            rows += run_scene(stem, spec, configs, a.arch, runner, lambda m: print(m, flush=True), cache)
+        robust = []
+        if not a.no_hard:
+            have = {c: cache.get("robustness", _num(num)) for c, num in configs.items()}
+            for r in (r for r in have.values() if r is not None):
+                robust_line(r, " (cached)")
+
+            def done(r):
+                cache.put(r, "robustness", _num(configs[r["config"]]))
+                robust_line(r)
+            new = {r["config"]: r for r in runner.map(
+                robustness_run, [(c, n) for c, n in configs.items() if have[c] is None], done)}
+            robust = [have[c] if have[c] is not None else new[c] for c in configs]
     finally:
         runner.close()
     rep = {"res": f"{w}x{h}", "arch": a.arch, "seconds": round(time.time() - t0, 1),

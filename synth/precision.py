@@ -24,7 +24,8 @@ and IST depths found (area only: yosys's quick hierarchical mapping, the gate
 rows' flow; --time-top runs the full, timed flow instead, about 42 minutes per
 format for the 8/23 unit here; --no-top skips it).  --top-depths FMT=BOX/IST
 gives the T&I unit's BOX_STAGES and IST_STAGES at a format instead of the
-search's (with --units '' the T&I unit alone, at depths found by earlier runs).
+search's (with --units '' the T&I unit alone, at depths found by earlier runs);
+FMT=BOX/IST@BOXFMT also sets its box format apart from FMT (BOX_FORMAT).
 
 Every probe is a run of synth.synth_cached: kept in sim_build/synth/runs and
 reused while the unit's RTL, the flow, the library and the clock are unchanged,
@@ -194,10 +195,12 @@ def parse_format(fs: str, flag: str) -> tuple[int, int]:
 
 
 def parse_top_depths(text: str, fmts: list, formats: str) -> dict:
-    """--top-depths FMT=BOX/IST,...: {(exp, man): the T&I unit's parameters}."""
+    """--top-depths FMT=BOX/IST[@BOXFMT],...: {(exp, man): the T&I unit's parameters};
+    @BOXFMT sets the box format apart from FMT (BOX_EXP_W, BOX_MAN_W)."""
     given = {}
     for item in (i for i in text.split(",") if i):
         fs, _, depths = item.partition("=")
+        depths, _, bfs = depths.partition("@")
         try:
             box, ist = (int(v) for v in depths.split("/"))
         except ValueError:
@@ -208,6 +211,9 @@ def parse_top_depths(text: str, fmts: list, formats: str) -> dict:
         if fmt not in fmts:
             raise SystemExit(f"precision: --top-depths: {fs} is not one of --formats ({formats})")
         given[fmt] = {"BOX_STAGES": box, "IST_STAGES": ist}
+        if bfs:
+            be, bm = parse_format(bfs, "--top-depths")
+            given[fmt] |= {"BOX_EXP_W": be, "BOX_MAN_W": bm}
     return given
 
 
@@ -220,7 +226,8 @@ def main():
     ap.add_argument("--no-top", action="store_true", help="skip the T&I unit")
     ap.add_argument("--time-top", action="store_true", help="time the T&I unit (full flow, slow)")
     ap.add_argument("--top-depths", default="",
-                    help="FMT=BOX/IST,...: the T&I unit's depths at FMT, instead of the search's")
+                    help="FMT=BOX/IST[@BOXFMT],...: the T&I unit's depths at FMT, instead of the "
+                         "search's; @BOXFMT: its box format apart (for example 8/23=5/30@5/10)")
     ap.add_argument("--out", default=str(OUT))
     a, lib = timing.parse_timed(ap)
     units = [u for u in a.units.split(",") if u]

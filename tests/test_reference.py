@@ -148,6 +148,19 @@ def test_accuracy_sweep_writes_its_table(tmp_path, capsys):
     assert "T1-T2-T8" in rob["fp32"]["wrong"] and "T1-T2-T8" not in rob["5/10-wt"]["wrong"]
     table = (tmp_path / "table.md").read_text()
     assert "| 5/10-wt | 0 | 0 | out of range |" in table and "## ROBUSTNESS.md's cases" in table
+    # a rerun takes every row from the cache (no reference, no run), the same rows;
+    # a new configuration runs alone beside them
+    capsys.readouterr()
+    assert accuracy.main(["--scenes", "default", "--res", "24x16", "--configs", "fp32,5/10-wt,box8/15",
+                          "--workers", "1", "--out", str(tmp_path)]) == 0
+    log = capsys.readouterr().out
+    assert log.count("(cached)") == 4 and "reference" in log    # box8/15 needed the reference
+    again = json.loads((tmp_path / "results.json").read_text())
+    assert again["rows"][:2] == rep["rows"] and again["robustness"][:2] == rep["robustness"]
+    assert [r["config"] for r in again["rows"]] == ["fp32", "5/10-wt", "box8/15"]
+    assert accuracy.main(["--scenes", "default", "--res", "24x16", "--configs", "fp32",
+                          "--workers", "1", "--out", str(tmp_path), "--fresh"]) == 0
+    assert "(cached)" not in capsys.readouterr().out
 
 
 def _without_seconds(rows):
