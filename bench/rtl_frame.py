@@ -32,8 +32,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from model import bvh, render  # noqa: E402
-from model.cli import parse_res, tri_test  # noqa: E402
-from model.fp import Format  # noqa: E402
+from model.cli import UsageError, parse_formats, parse_res, tri_test  # noqa: E402
 from model.geometry import MT  # noqa: E402
 from model.scene import load_scene  # noqa: E402
 from tb.tni import policy  # noqa: E402
@@ -87,16 +86,15 @@ def main():
     a = ap.parse_args()
     res = parse_res(a.res)
     try:
-        fmt = Format.parse(a.format)
-        box_fmt = Format.parse(a.box_format) if a.box_format else None
-        cfg = RtlConfig(arch=a.arch, fmt=fmt, box_fmt=None if box_fmt == fmt else box_fmt, n_trv=a.n_trv, n_ist=a.n_ist, slots=a.slots,
+        fmt, box_fmt = parse_formats(a.format, a.box_format)
+        cfg = RtlConfig(arch=a.arch, fmt=fmt, box_fmt=box_fmt, n_trv=a.n_trv, n_ist=a.n_ist, slots=a.slots,
                         l1t_sets=a.l1_sets, l1t_ways=a.l1_ways, l1i_sets=a.ist_l1_sets, l1i_ways=a.l1_ways,
                         l1_pend=a.l1_pend, l1_mshr=a.l1_mshr, line_recs=a.line_recs, tri_test=a.tri_test,
                         ist_stages=a.ist_stages)
         if a.box_stages is not None:
             cfg.box_stages = a.box_stages
         cfg.check()
-    except ValueError as e:
+    except (ValueError, UsageError) as e:
         raise SystemExit(f"rtl_frame: {e}")
     rows = []
     for name in a.scenes.split(","):

@@ -55,6 +55,18 @@ def parse_res(text: str | None):
     return w, h
 
 
+def parse_formats(fmt_text: str, box_text: str | None):
+    """FORMAT and BOX_FORMAT -> (triangle Format, box Format or None when the same)."""
+    out = []
+    for name, text in (("FORMAT", fmt_text), ("BOX_FORMAT", box_text)):
+        try:
+            out.append(Format.parse(text) if text else None)
+        except ValueError as e:
+            raise UsageError(f"{name}={text!r}: {e}") from None
+    fmt, box = out
+    return fmt, None if box == fmt else box
+
+
 def _progress_tracer(scene, num, arch, stack_depth, quiet, workers):
     from tqdm import tqdm
 
@@ -79,10 +91,8 @@ def run_sim(args) -> dict:
     w, h = parse_res(args.res)
     spec = load_scene(args.scene, w, h)
     try:
-        fmt = Format.parse(args.format)
-        box_fmt = Format.parse(args.box_format) if args.box_format else None
-        num = Numerics(fmt, args.box_rounding, args.tri_test,
-                       box_fmt=None if box_fmt == fmt else box_fmt)
+        fmt, box_fmt = parse_formats(args.format, args.box_format)
+        num = Numerics(fmt, args.box_rounding, args.tri_test, box_fmt=box_fmt)
     except ValueError as e:
         raise UsageError(str(e)) from None
     if args.stack_depth < 1:

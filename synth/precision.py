@@ -142,11 +142,14 @@ def table_md(rep: dict) -> str:
     if rep.get("top"):
         lines += ["", f"The T&I unit ({TOP_UNIT}) at those depths "
                   f"({'timed, full flow' if rep['top_timed'] else 'area only, the quick hierarchical mapping'}):", "",
-                  "| format | BOX_STAGES | IST_STAGES | area um2 | NAND2-eq | FFs | storage bits | path ns | Fmax MHz |",
-                  "|---|---|---|---|---|---|---|---|---|"]
+                  "| format | box format | BOX_STAGES | IST_STAGES | area um2 | NAND2-eq | FFs | storage bits | "
+                  "path ns | Fmax MHz |",
+                  "|---|---|---|---|---|---|---|---|---|---|"]
         for t in rep["top"]:
             path = f"{t['min_period_ns']:.3f} | {t['fmax_mhz']:.0f}" if t.get("min_period_ns") else "- | -"
-            lines.append(f"| {t['format']} | {t['params'].get('BOX_STAGES')} | {t['params'].get('IST_STAGES')} | "
+            p = t["params"]
+            box = f"{p['BOX_EXP_W']}/{p['BOX_MAN_W']}" if "BOX_EXP_W" in p else t["format"]
+            lines.append(f"| {t['format']} | {box} | {p.get('BOX_STAGES')} | {p.get('IST_STAGES')} | "
                          f"{t['area_um2']:,.0f} | {t['nand2_eq']:,.0f} | {t['flip_flops']:,} | "
                          f"{t['storage_bits']:,} | {path} |")
     return "\n".join(lines) + "\n"

@@ -93,6 +93,8 @@ def test_cli_bad_input_exit_code_and_single_line(case, tmp_path):
     (["--res", "64by64"], "RES='64by64'"),
     (["--format", "fp32"], "EXP_W/MAN_W"),
     (["--format", "12/20"], "EXP_W=12"),
+    (["--box-format", "5/1x"], "BOX_FORMAT='5/1x'"),
+    (["--box-format", "9/30"], "BOX_FORMAT='9/30': MAN_W=30"),
     (["--stack-depth", "0"], "STACK_DEPTH=0"),
 ])
 def test_cli_bad_parameters(args, expected, tmp_path):

@@ -22,8 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from model import bvh, render, report
-from model.cli import DEFAULT_SCENE, Parser, UsageError, parse_res, tri_test
-from model.fp import Format
+from model.cli import DEFAULT_SCENE, Parser, UsageError, parse_formats, parse_res, tri_test
 from model.geometry import BOX_DIRECTED, BOX_RNE, MT
 from model.layout import TRIANGLE
 from model.scene import SceneError, load_scene
@@ -202,9 +201,8 @@ def run(args) -> int:
     t0 = time.time()
     w, h = parse_res(args.res)
     try:
-        fmt = Format.parse(args.format)
-        box_fmt = Format.parse(args.box_format) if args.box_format else None
-        cfg = RtlConfig(arch=args.arch, fmt=fmt, box_fmt=None if box_fmt == fmt else box_fmt,
+        fmt, box_fmt = parse_formats(args.format, args.box_format)
+        cfg = RtlConfig(arch=args.arch, fmt=fmt, box_fmt=box_fmt,
                         n_trv=args.n_trv, n_ist=args.n_ist,
                         stack_depth=args.stack_depth, slots=args.slots, tri_test=args.tri_test,
                         box_rounding=args.box_rounding, sim=args.sim,
