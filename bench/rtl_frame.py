@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: MIT
-"""RTL performance: 1280x720 primary-ray frames of the procedural forest and car
-scenes through the whole T&I unit under Verilator (issue 4's benchmark).
+"""RTL performance: 1280x720 frames of the procedural forest and car scenes through
+the whole T&I unit under Verilator (issue 4's benchmark): primary rays, and with
+--kinds primary,shadow the shadow rays of the scene's lights as well.
 
 Prints per scene: MRPS at 500 MHz, the TRV / IST / DRAM bounds of the run and the
 utilisation of the tightest, L1 hit rates, DRAM bytes per ray, simulated cycles
@@ -8,7 +9,7 @@ per wall second, and the mismatches against the golden model; writes
 sim_build/bench/rtl_frame.json.  Targets: >= 54 MRPS and >= 80% utilisation
 (default configuration), a 174K-triangle frame in < 10 min of simulation.
 
-    python bench/rtl_frame.py [--scenes forest,car] [--res 1280x720] [--trace]
+    python bench/rtl_frame.py [--scenes forest,car] [--kinds primary] [--res 1280x720] [--trace]
                               [--n-trv 4] [--slots 32] [--l1-sets 64] [--l1-ways 4]
                               [--format 8/23] [--box-format 8/15] [--tri-test mt]
                               [--box-stages N] [--ist-stages N]
@@ -40,29 +41,37 @@ from tb.tni.host import RtlConfig  # noqa: E402
 from tb.tni.main import rtl_section  # noqa: E402
 
 
-def one(name: str, res, cfg: RtlConfig, trace: bool, tile: int, progress: bool = True):
+def one(name: str, res, cfg: RtlConfig, trace: bool, tile: int, progress: bool = True,
+        kind: str = "primary"):
+    """One scene's `kind` rays through the RTL: primary rays in TxT tiles (tile), or
+    the shadow rays of the frame, as make sim sends them (policy.run_kind)."""
     spec = load_scene(ROOT / "scenes" / f"{name}.toml", *res)
     t0 = time.time()
     scene = bvh.build_scene(spec.tris, cfg.fmt, spec.leaf_size, box_fmt=cfg.box_fmt)
     img = bvh.memory_image(scene)
     cfg = policy.frame_sizes(cfg, spec, scene, img)
-    rays, _, _ = render.camera_rays(spec, cfg.fmt, cfg.box_fmt)
     t1 = time.time()
     # one work directory per configuration: runs of different builds may go in parallel
     tag = hashlib.sha1(cfg.build_id().encode()).hexdigest()[:8]
-    _, runs = policy.run_batch(scene, rays, cfg, ROOT / "sim_build" / "bench" / f"rtl-{name}-{tag}",
-                               image=img, trace=trace, progress=progress, label="primary",
-                               order=policy.send_order("primary", len(rays), spec, None, tile))
+    work = ROOT / "sim_build" / "bench" / f"rtl-{name}-{kind}-{tag}"
+    if kind == "primary":
+        rays, _, _ = render.camera_rays(spec, cfg.fmt, cfg.box_fmt)
+        _, runs = policy.run_batch(scene, rays, cfg, work, image=img, trace=trace, progress=progress,
+                                   label="primary",
+                                   order=policy.send_order("primary", len(rays), spec, None, tile))
+    else:
+        runs = policy.run_kind(spec, scene, cfg, work, kind, image=img, trace=trace, progress=progress)
     t2 = time.time()
-    sec = rtl_section({"primary": runs}, cfg, 500.0)["total"]
-    sec.update({"scene": name, "triangles": int(len(spec.tris)), "resolution": f"{spec.width}x{spec.height}",
-                "build_s": t1 - t0, "rtl_run_s": t2 - t1})
+    sec = rtl_section({kind: runs}, cfg, 500.0)["total"]
+    sec.update({"scene": name, "kind": kind, "triangles": int(len(spec.tris)),
+                "resolution": f"{spec.width}x{spec.height}", "build_s": t1 - t0, "rtl_run_s": t2 - t1})
     return sec
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--scenes", default="forest,car")
+    ap.add_argument("--kinds", default="primary", help="primary and/or shadow (comma list)")
     ap.add_argument("--res", default="1280x720")
     ap.add_argument("--trace", action="store_true", help="also check every step trace")
     ap.add_argument("--sim", default="verilator", choices=["verilator", "icarus"])
@@ -96,14 +105,20 @@ def main():
         cfg.check()
     except (ValueError, UsageError) as e:
         raise SystemExit(f"rtl_frame: {e}")
+    kinds = a.kinds.split(",")
+    if not kinds or not set(kinds) <= {"primary", "shadow"}:
+        raise SystemExit(f"rtl_frame: --kinds {a.kinds!r}: expected primary and/or shadow")
     rows = []
-    for name in a.scenes.split(","):
-        print(f"{name} {a.res} primary rays through the RTL ({a.sim}, ARCH={cfg.arch}, "
+    for name, kind in ((n, k) for n in a.scenes.split(",") for k in kinds):
+        print(f"{name} {a.res} {kind} rays through the RTL ({a.sim}, ARCH={cfg.arch}, "
               f"N_TRV={cfg.n_trv}, FP {cfg.fmt.name}, box FP {cfg.numerics().bfmt.name}, {cfg.tri_test}, "
               f"box {cfg.box_stages} / IST "
               f"{cfg.ist_stages} stages)", flush=True)
         cfg.sim = a.sim
-        s = one(name, res, cfg, a.trace, a.tile)
+        try:
+            s = one(name, res, cfg, a.trace, a.tile, kind=kind)
+        except ValueError as e:      # a scene without lights has no shadow rays
+            raise SystemExit(f"rtl_frame: {e}")
         rows.append(s)
         b = s["bounds"]
         print(f"  {s['mrps']:.2f} MRPS at 500 MHz ({s['cycles']} cycles, {s['rays']} rays), "

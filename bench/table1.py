@@ -45,7 +45,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from model import bvh, render  # noqa: E402
+from model import bvh  # noqa: E402
 from model.cli import parse_res  # noqa: E402
 from model.scene import load_scene  # noqa: E402
 from tb.tni import policy  # noqa: E402
@@ -62,10 +62,6 @@ PAPER = {"forest": {"single": 18.57, "two": 54.41}, "car": {"single": 18.02, "tw
 PAPER_SCENE = {"forest": "Fairy Forest", "car": "Ferrari"}
 
 
-class _Stop(Exception):
-    """Raised by the tracer once the kind under test is done."""
-
-
 def run_job(scene_name: str, kind: str, arch: str, res, trace: bool, workers: int) -> dict:
     """One simulation: `kind` rays of the scene through the `arch` build, in the
     order and batches of tb/tni/policy.py (the rays before it: the model's)."""
@@ -77,22 +73,7 @@ def run_job(scene_name: str, kind: str, arch: str, res, trace: bool, workers: in
     cfg = policy.frame_sizes(cfg, spec, scene, img)
     tag = hashlib.sha1(cfg.build_id().encode()).hexdigest()[:8]
     work = OUT / f"table1-{scene_name}-{kind}-{tag}"
-    tracer = policy.FrameTracer(spec, scene, cfg, work, image=img, trace=trace, only={kind},
-                                progress=False, workers=workers, log=None)
-
-    def until_done(rays, k):
-        r = tracer(rays, k)
-        if k == kind:
-            raise _Stop
-        return r
-
-    try:
-        render.render(spec, cfg.fmt, until_done)
-    except _Stop:
-        pass
-    runs = tracer.runs.get(kind)
-    if not runs:
-        raise RuntimeError(f"{scene_name}: the scene has no {kind} rays")
+    runs = policy.run_kind(spec, scene, cfg, work, kind, image=img, trace=trace, workers=workers)
     sec = rtl_section({kind: runs}, cfg, 500.0)["total"]
     sec.pop("first_mismatches", None)
     sec.update({"scene": scene_name, "kind": kind, "arch": arch, "triangles": int(len(spec.tris)),

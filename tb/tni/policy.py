@@ -186,3 +186,31 @@ class FrameTracer:
         if kind == "primary" and self.primary_hit is None:
             self.primary_hit = res.hit
         return res
+
+
+class _KindDone(Exception):
+    """Raised by run_kind's tracer once the kind it simulates is done."""
+
+
+def run_kind(spec: SceneSpec, scene: Scene, cfg: RtlConfig, work: Path, kind: str, *, image,
+             trace: bool, workers: int | None = None, progress: bool = False) -> list:
+    """One ray kind of a frame through the RTL, as make sim would send it (the kinds
+    before it traced by the model alone, to generate it); the frame stops there.
+    Returns its runs (RtlRun)."""
+    from model import render
+    tracer = FrameTracer(spec, scene, cfg, work, image=image, trace=trace, only={kind},
+                         progress=progress, workers=workers, log=None)
+
+    def until_done(rays, k):
+        r = tracer(rays, k)
+        if k == kind:
+            raise _KindDone
+        return r
+
+    try:
+        render.render(spec, cfg.fmt, until_done, cfg.box_fmt)
+    except _KindDone:
+        pass
+    if not tracer.runs.get(kind):
+        raise ValueError(f"{spec.name}: the scene has no {kind} rays")
+    return tracer.runs[kind]
