@@ -49,8 +49,8 @@ def make_rays(org, dirn, tmin=0.0, tmax=np.inf, kind=CLOSEST, fmt: Format | None
     1/d and shear.  The box fields round those values again into ``box_fmt`` (fmt
     when None), each so that the box test's intervals err outward: the origin up
     for the min planes (b - o rounds down) and down for the max planes, tmin down,
-    tmax up; 1/d correctly rounded from the triangle-format d.  fmt None: float64 as given, unrounded (the rays
-    the FP64 reference traces)."""
+    tmax up; 1/d correctly rounded from the triangle-format d.  fmt None: float64
+    as given, unrounded (the rays the FP64 reference traces)."""
     q = (lambda x: x) if fmt is None else (lambda x: fp.quantize(x, fmt))
     org = q(np.asarray(org, dtype=np.float64).reshape(-1, 3))
     dirn = q(np.asarray(dirn, dtype=np.float64).reshape(-1, 3))
