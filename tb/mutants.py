@@ -70,6 +70,14 @@ SIM_MUTANTS = [
     Mutant("trv-new-ray-busy-slot", "tni_trv", "        {have_free, free_slot} <= next_f1;",
            "        {have_free, free_slot} <= next_f0;", "tb/tni/test_tni.py::test_random_scene[t1-d1-s4-two]",
            "after a new ray the next one may be given the same slot"),
+    Mutant("trv-box-tmax-rounded-down", "tni_trv", "u_bt (.x(a1_t), .rm(RM_RUP), .y(a1_bt));",
+           "u_bt (.x(a1_t), .rm(RM_RDN), .y(a1_bt));",
+           "tb/tni/test_tni.py::test_box_tmax_rounds_up_into_the_box_format",
+           "a box format apart: the hit's t rounds down into it as the box tests' tmax, culling a box "
+           "the hit reaches"),
+    Mutant("cvt-no-round-bit", "tni_fpc_cvt", "assign rbit = sig[CUTB-1];", "assign rbit = 1'b0;",
+           "tb/fp/test_fp_units.py::test_fp_cvt[8-23-to-5-10-verilator]",
+           "a format conversion drops its round bit: RNE and the directed modes round wrongly"),
 ]
 
 

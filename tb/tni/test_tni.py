@@ -163,6 +163,34 @@ def test_box_format_apart(arch, box, tri, tmp_path):
     assert r.result.hit[rays.kind == CLOSEST].sum() > 50 and r.result.hit[rays.kind == ANY].any()
 
 
+def test_box_tmax_rounds_up_into_the_box_format(tmp_path):
+    """The hit's t becomes the box tests' and pops' tmax rounded up into the box
+    format: on a grid of squares laid twice in one plane (the second half a square
+    over), a hit leaves a leaf of the other layer whose entry is the hit's own
+    distance, which a tmax rounded down would cull (RNE boxes, BOX_ULPS 0: no
+    margin hides it); step for step against the model, which rounds up."""
+    from model.fp import Format
+    from model.geometry import BOX_RNE
+    cfg = RtlConfig(box_fmt=Format(5, 10), box_rounding=BOX_RNE, box_ulps=0, n_trv=2, slots=16)
+    g = np.arange(16) * 0.25
+    x, y = np.meshgrid(g, g)
+    x, y, z = x.ravel(), y.ravel(), np.full(x.size, 3.3)
+    a = np.stack([x, y, z], 1)
+    b, c, d = a + [0.25, 0, 0], a + [0.25, 0.25, 0], a + [0, 0.25, 0]
+    quads = np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
+    # the second layer half a square over, so that its leaves are not the first's
+    scene = bvh.build_scene(np.concatenate([quads, quads + [0.125, 0.125, 0]]), cfg.fmt, 4,
+                            box_fmt=cfg.box_fmt)
+    rng = np.random.default_rng([SEED, 17])
+    n = 400
+    org = np.stack([rng.uniform(0.3, 3.7, n), rng.uniform(0.3, 3.7, n), rng.uniform(-1, 1, n)], 1)
+    dirn = np.stack([rng.normal(0, 0.05, n), rng.normal(0, 0.05, n), np.ones(n)], 1)
+    rays = make_rays(org, dirn, 0.0, np.inf, CLOSEST, cfg.fmt, cfg.box_fmt)
+    r = run_rays(scene, rays, cfg, tmp_path)
+    check(r, "coplanar layers, 5/10 RNE boxes")
+    assert r.result.hit.mean() > 0.95          # (Moller-Trumbore lets a few through edges)
+
+
 @pytest.mark.parametrize("arch", ARCHS)
 def test_bad_rays(arch, tmp_path):
     """NaN and Inf in every field: each such ray takes one pass and misses."""
