@@ -600,12 +600,12 @@ def main(argv=None) -> int:
             rows += run_scene(stem, spec, configs, a.arch, runner, lambda m: print(m, flush=True), cache)
         robust = []
         if not a.no_hard:
-            have = {c: cache.get("robustness", _num(num)) for c, num in configs.items()}
+            have = {c: cache.get("robustness", c, _num(num)) for c, num in configs.items()}
             for r in (r for r in have.values() if r is not None):
                 robust_line(r, " (cached)")
 
             def done(r):
-                cache.put(r, "robustness", _num(configs[r["config"]]))
+                cache.put(r, "robustness", r["config"], _num(configs[r["config"]]))
                 robust_line(r)
             new = {r["config"]: r for r in runner.map(
                 robustness_run, [(c, n) for c, n in configs.items() if have[c] is None], done)}
