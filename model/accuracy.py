@@ -146,24 +146,31 @@ def aimed_rays64(tris, eye, n: int = AIMED, seed: int = 2):
     return np.broadcast_to(eye, d.shape), d
 
 
-def format_inputs(spec, fmt, ref: Reference, truth, box_fmt=None) -> dict:
-    """What every configuration of one format shares: the scene rounded into it
-    (or why it does not fit), the edge- and vertex-aimed rays and their truth, the
-    shadow rays' truth (None without lights or hits).
+def format_inputs(spec, fmt, ref: Reference, truth, box_fmts=(None,)) -> dict:
+    """What every configuration of one triangle format shares, per box format of
+    box_fmts: the scene rounded into them (or why it does not fit), the edge- and
+    vertex-aimed rays and their truth, the shadow rays' truth (None without lights
+    or hits).  The truths depend on the triangle format alone: traced once.
 
     The aimed rays are on the unit's own inputs: aimed at the rounded scene,
     rounded into the format, and judged against the float64 answer for those same
     rays on that same scene, so that what differs is the unit's own arithmetic at
     edges and vertices, not the rounding of its inputs."""
-    try:
-        scene = bvh.build_scene(spec.tris, fmt, spec.leaf_size, box_fmt=box_fmt)
-    except ValueError as e:   # the scene does not fit the format
-        return {"error": str(e)}
-    ao, ad = aimed_rays64(scene.tris[np.argsort(scene.prim_id)], np.asarray(spec.camera.eye, dtype=np.float64))
-    rays = make_rays(ao, ad, 0.0, np.inf, CLOSEST, fmt, box_fmt)
-    aimed_truth = Reference(scene.tris, scene.prim_id).trace(rays.org, rays.dir, rays.tmin, rays.tmax)
+    out, aims, aimed_truth = {}, None, None
     shadow = ref.trace(*shadow_rays64(spec, truth, fmt)) if spec.lights and truth.hit.any() else None
-    return {"scene": scene, "aimed": (rays, aimed_truth), "shadow_truth": shadow}
+    for box_fmt in box_fmts:
+        try:
+            scene = bvh.build_scene(spec.tris, fmt, spec.leaf_size, box_fmt=box_fmt)
+        except ValueError as e:   # the scene does not fit the format
+            out[box_fmt] = {"error": str(e)}
+            continue
+        if aims is None:          # the vertices are the triangle format's, whatever the boxes
+            aims = aimed_rays64(scene.tris[np.argsort(scene.prim_id)], np.asarray(spec.camera.eye, dtype=np.float64))
+        rays = make_rays(*aims, 0.0, np.inf, CLOSEST, fmt, box_fmt)
+        if aimed_truth is None:
+            aimed_truth = Reference(scene.tris, scene.prim_id).trace(rays.org, rays.dir, rays.tmin, rays.tmax)
+        out[box_fmt] = {"scene": scene, "aimed": (rays, aimed_truth), "shadow_truth": shadow}
+    return out
 
 
 def aimed_run(arch: str, scene, rays, truth, num: Numerics, workers: int) -> dict:
@@ -271,9 +278,10 @@ def run_scene(name: str, spec, configs: dict, arch: str, runner, log,
     ref = Reference(spec.tris)
     truth = ref.trace(*render.camera_rays64(spec))
     inputs = {}
-    for num in configs.values():
-        if (num.fmt, num.box_fmt) not in inputs:
-            inputs[num.fmt, num.box_fmt] = format_inputs(spec, num.fmt, ref, truth, num.box_fmt)
+    for fmt in dict.fromkeys(num.fmt for num in configs.values()):
+        boxes = dict.fromkeys(num.box_fmt for num in configs.values() if num.fmt == fmt)
+        for box_fmt, v in format_inputs(spec, fmt, ref, truth, tuple(boxes)).items():
+            inputs[fmt, box_fmt] = v
     # the truth's frame: every ray render shades (shadows, reflections) in float64
     image = render.render(spec, None, lambda r, kind: truth if kind == "primary"
                           else ref.trace(r.org, r.dir, r.tmin, r.tmax)).image
