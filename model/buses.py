@@ -316,12 +316,18 @@ def _arch_functions() -> list[str]:
     arch_ok check and stops there with its name)."""
     first = next(iter(ARCHS.values()))
 
-    def fn(name, width, doc, value):
-        out = [f"// {doc}", f"function {width} {name};", "    input integer arch;", "    begin",
+    def fn(name, width, doc, value, inputs="arch"):
+        out = [f"// {doc}", f"function {width} {name};", f"    input integer {inputs};", "    begin",
                f"        {name} = {value(first)};"]
         for k, a in ARCHS.items():
             out.append(f"        if (arch == ARCH_{k.upper()}) {name} = {value(a)};")
         return out + ["    end", "endfunction"]
+
+    def node_bits(a):
+        up = a.node.name.upper()
+        if a.node not in layout.PACKED_RECORDS:
+            return f"32 * TNI_{up}_WORDS"
+        return f"tni_rec_bits(pk, TNI_{up}_WORDS, TNI_{up}_PK_FLOATS, TNI_{up}_PK_FIXED, fw)"
 
     def mask(a):
         names = set(CORE_COUNTERS) | set(a.counters)
@@ -333,8 +339,8 @@ def _arch_functions() -> list[str]:
             + ["    end", "endfunction"]
             + fn("arch_st_w", "integer", "token state bits (the architecture's S<n> bus)",
                lambda a: f"{a.state.name}_BITS")
-            + fn("arch_node_bits", "integer", "node record bits",
-                 lambda a: f"32 * TNI_{a.node.name.upper()}_WORDS")
+            + fn("arch_node_bits", "integer", "node record bits, full (pk = 0) or packed "
+                 "(pk = 1) with fw-bit boxes (model/layout.py record_bits)", node_bits, "arch, pk, fw")
             + fn("arch_counters", "[N_CNT-1:0]", "counters a TRV of the architecture keeps",
                  mask))
 

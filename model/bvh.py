@@ -8,7 +8,7 @@ and keeps sibling leaves' primitives contiguous (two-BVH merged leaf lists).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -70,6 +70,7 @@ class Scene:
     two: TwoBVH
     leaf_size: int
     box_fmt: Format | None = None  # the node boxes' format; None: fmt
+    storage: str = "full"          # the memory image's layout (model/layout.py STORAGES)
 
     @property
     def bfmt(self) -> Format:
@@ -230,10 +231,26 @@ def to_two_bvh(c: ClassicBVH) -> TwoBVH:
     )
 
 
+def check_packed(two: TwoBVH, n_tris: int):
+    """A packed two-BVH node's fields hold the scene (model/layout.py TWO_NODE pbits)."""
+    top = (1 << layout.PACKED_INDEX_BITS) - 1      # all ones: NULL
+    count = (1 << layout.PACKED_COUNT_BITS) - 1
+    big = max(int(two.lnum.max(initial=0)), int(two.rnum.max(initial=0)))
+    if two.n >= top or n_tris > top:
+        raise ValueError(f"storage packed: {two.n:,} two-BVH nodes and {n_tris:,} triangles; "
+                         f"its {layout.PACKED_INDEX_BITS}-bit indices hold at most {top - 1:,}")
+    if big > count:
+        raise ValueError(f"storage packed: a leaf of {big} triangles; its "
+                         f"{layout.PACKED_COUNT_BITS}-bit counts hold at most {count} (leaf_size)")
+
+
 def build_scene(tris: np.ndarray, fmt: Format = FP32, leaf_size: int = 4, bins: int = 16,
-                prim_id: np.ndarray | None = None, box_fmt: Format | None = None) -> Scene:
+                prim_id: np.ndarray | None = None, box_fmt: Format | None = None,
+                storage: str = "full") -> Scene:
     """Quantise the vertices to fmt, build both hierarchies, reorder triangles; the
-    node boxes round outward into box_fmt (fmt when None)."""
+    node boxes round outward into box_fmt (fmt when None); storage lays out the
+    memory image (it changes no value)."""
+    layout.check_storage(storage)
     tris = np.asarray(tris, dtype=np.float64)
     q = fp.quantize(tris, fmt)
     if not np.all(np.isfinite(q)):
@@ -246,9 +263,11 @@ def build_scene(tris: np.ndarray, fmt: Format = FP32, leaf_size: int = 4, bins: 
     classic.bmin = fp.quantize(classic.bmin, bf, fp.RDN)
     classic.bmax = fp.quantize(classic.bmax, bf, fp.RUP)
     two = to_two_bvh(classic)
+    if storage == "packed":
+        check_packed(two, len(tris))
     pid = np.arange(len(tris)) if prim_id is None else np.asarray(prim_id)
     return Scene(fmt, q[order], pid[order], classic, two, leaf_size,
-                 None if bf == fmt else bf)
+                 None if bf == fmt else bf, storage)
 
 
 # ------------------------------------------------------------------ memory image
@@ -262,43 +281,77 @@ def _field_fmt(f: layout.Field, fmt: Format, box_fmt: Format | None) -> Format |
     return None
 
 
+def _float_width(rec: layout.Record, fmt: Format, box_fmt: Format | None) -> int:
+    """The width of the record's float fields: one format in a record with a packed
+    form (the others are full in every storage, which ignores the width)."""
+    kinds = {f.kind for f in rec.fields} - {"u"}
+    if len(kinds) != 1:
+        return 32
+    return _field_fmt(layout.Field("", 0, kind=kinds.pop()), fmt, box_fmt).width
+
+
+def record_words(rec: layout.Record, storage: str, fmt: Format,
+                 box_fmt: Format | None = None) -> int:
+    """32-bit words of one record in a storage."""
+    return layout.record_bits(rec, storage, _float_width(rec, fmt, box_fmt)) // 32
+
+
 def _put(words: np.ndarray, rec: layout.Record, name: str, values, fmt: Format,
-         box_fmt: Format | None = None):
+         box_fmt: Format | None, storage: str):
     f = rec.field(name)
+    place = layout.placement(rec, name, storage, _float_width(rec, fmt, box_fmt))
+    if place is None:
+        return
+    pos, width = place
     v = np.asarray(values)
     ff = _field_fmt(f, fmt, box_fmt)
     bits = fp.encode(v, ff).astype(np.uint64) if ff else (v.astype(np.int64) & 0xFFFF_FFFF).astype(np.uint64)
-    mask = np.uint64((1 << f.width) - 1)
-    if np.any(bits > mask):
-        raise ValueError(f"{rec.name}.{name}: value does not fit {f.width} bits")
-    words[:, f.word] |= (bits & mask) << np.uint64(f.lsb)
+    mask = np.uint64((1 << width) - 1)
+    if f.null and width < 32:
+        bits = np.where(bits == NULL, mask, bits)
+    elif np.any(bits > mask):
+        raise ValueError(f"{rec.name}.{name}: value does not fit {width} bits")
+    w, s = divmod(pos, 32)
+    bits = (bits & mask) << np.uint64(s)          # at most 32 + 31 bits
+    words[:, w] |= bits & np.uint64(0xFFFF_FFFF)
+    if s + width > 32:
+        words[:, w + 1] |= bits >> np.uint64(32)
 
 
 def _get(words: np.ndarray, rec: layout.Record, name: str, fmt: Format,
-         box_fmt: Format | None = None):
+         box_fmt: Format | None, storage: str):
     f = rec.field(name)
-    bits = (words[:, f.word].astype(np.uint64) >> np.uint64(f.lsb)) & np.uint64((1 << f.width) - 1)
+    pos, width = layout.placement(rec, name, storage, _float_width(rec, fmt, box_fmt))
+    w, s = divmod(pos, 32)
+    both = words[:, w].astype(np.uint64)
+    if s + width > 32:
+        both |= words[:, w + 1].astype(np.uint64) << np.uint64(32)
+    mask = np.uint64((1 << width) - 1)
+    bits = (both >> np.uint64(s)) & mask
     ff = _field_fmt(f, fmt, box_fmt)
     if ff:
         return fp.decode(bits, ff)
+    if f.null and width < 32:
+        bits = np.where(bits == mask, np.uint64(NULL), bits)
     return bits.astype(np.int64)
 
 
 def encode_records(rec: layout.Record, n: int, fields: dict, fmt: Format,
-                   box_fmt: Format | None = None) -> np.ndarray:
+                   box_fmt: Format | None = None, storage: str = "full") -> np.ndarray:
     """Records of ``rec`` from field arrays: kind "f" fields in ``fmt``, kind "b" in
-    ``box_fmt`` (``fmt`` when None)."""
-    words = np.zeros((n, rec.words), dtype=np.uint64)
+    ``box_fmt`` (``fmt`` when None), laid out in ``storage``."""
+    words = np.zeros((n, record_words(rec, storage, fmt, box_fmt)), dtype=np.uint64)
     for name, vals in fields.items():
-        _put(words, rec, name, vals, fmt, box_fmt)
+        _put(words, rec, name, vals, fmt, box_fmt, storage)
     return words.astype(np.uint32)
 
 
 def decode_records(rec: layout.Record, words: np.ndarray, fmt: Format,
-                   box_fmt: Format | None = None) -> dict:
-    words = np.asarray(words, dtype=np.uint32).reshape(-1, rec.words)
-    return {f.name: _get(words, rec, f.name, fmt, box_fmt) for f in rec.fields
-            if not f.name.startswith("rsvd")}
+                   box_fmt: Format | None = None, storage: str = "full") -> dict:
+    words = np.asarray(words, dtype=np.uint32).reshape(-1, record_words(rec, storage, fmt, box_fmt))
+    return {f.name: _get(words, rec, f.name, fmt, box_fmt, storage) for f in rec.fields
+            if layout.placement(rec, f.name, storage, _float_width(rec, fmt, box_fmt))
+            and not f.name.startswith("rsvd")}
 
 
 def _box_fields(prefix: str, lo: np.ndarray, hi: np.ndarray) -> dict:
@@ -315,10 +368,15 @@ class MemoryImage:
     two_base: int      # byte addresses of the regions (classic: of node 0,
     classic_base: int  # layout.CLASSIC_OFFSET into its region)
     tri_base: int
+    storage: str = "full"
+    rec_words: dict = field(default_factory=dict)   # record name -> words, where not rec.words
+
+    def words_of(self, rec: layout.Record) -> int:
+        return self.rec_words.get(rec.name, rec.words)
 
     def region(self, base: int, rec: layout.Record, n: int) -> np.ndarray:
         w0 = base // 4
-        return self.words[w0:w0 + n * rec.words]
+        return self.words[w0:w0 + n * self.words_of(rec)]
 
 
 def _align(nbytes: int) -> int:
@@ -332,7 +390,7 @@ def memory_image(s: Scene) -> MemoryImage:
     two = encode_records(layout.TWO_NODE, t.n, {
         **_box_fields("lc", t.lmin, t.lmax), **_box_fields("rc", t.rmin, t.rmax),
         "lchild": t.lchild, "rchild": t.rchild, "lprims_num": t.lnum, "rprims_num": t.rnum,
-        "parent": t.parent}, fmt, bf)
+        "parent": t.parent}, fmt, bf, s.storage)
     c = s.classic
     cpar = np.where(c.parent == NULL, (1 << 24) - 1, c.parent)
     cla = encode_records(layout.CLASSIC_NODE, c.n, {
@@ -340,7 +398,7 @@ def memory_image(s: Scene) -> MemoryImage:
         "parent": cpar}, fmt, bf)
     tf = {f"v{v}_{ch}": s.tris[:, v, i] for v in range(3) for i, ch in enumerate("xyz")}
     tf["prim_id"] = s.prim_id
-    tri = encode_records(layout.TRIANGLE, len(s.tris), tf, fmt)
+    tri = encode_records(layout.TRIANGLE, len(s.tris), tf, fmt, storage=s.storage)
     two_base = 0
     classic_base = _align(two.nbytes) + layout.CLASSIC_OFFSET
     tri_base = _align(classic_base + cla.nbytes)
@@ -349,14 +407,15 @@ def memory_image(s: Scene) -> MemoryImage:
     words[two_base // 4: two_base // 4 + two.size] = two.ravel()
     words[classic_base // 4: classic_base // 4 + cla.size] = cla.ravel()
     words[tri_base // 4: tri_base // 4 + tri.size] = tri.ravel()
-    return MemoryImage(words, two_base, classic_base, tri_base)
+    return MemoryImage(words, two_base, classic_base, tri_base, s.storage,
+                       {layout.TWO_NODE.name: two.shape[1], layout.TRIANGLE.name: tri.shape[1]})
 
 
 def decode_image(img: MemoryImage, n_two: int, n_classic: int, n_tri: int, fmt: Format,
                  box_fmt: Format | None = None):
     """Decode the three regions back into (TwoBVH, ClassicBVH, tris, prim_id)."""
     d = decode_records(layout.TWO_NODE, img.region(img.two_base, layout.TWO_NODE, n_two), fmt,
-                       box_fmt)
+                       box_fmt, img.storage)
 
     def box(prefix, d):
         lo = np.stack([d[f"{prefix}_min_{c}"] for c in "xyz"], axis=1)
@@ -373,6 +432,7 @@ def decode_image(img: MemoryImage, n_two: int, n_classic: int, n_tri: int, fmt: 
     bmin, bmax = box("box", d)
     par = np.where(d["parent"] == (1 << 24) - 1, NULL, d["parent"])
     classic = ClassicBVH(bmin, bmax, d["child"], d["count"], par)
-    d = decode_records(layout.TRIANGLE, img.region(img.tri_base, layout.TRIANGLE, n_tri), fmt)
+    d = decode_records(layout.TRIANGLE, img.region(img.tri_base, layout.TRIANGLE, n_tri), fmt,
+                       storage=img.storage)
     tris = np.stack([np.stack([d[f"v{v}_{c}"] for c in "xyz"], axis=1) for v in range(3)], axis=1)
     return two, classic, tris, d["prim_id"]

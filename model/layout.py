@@ -2,11 +2,21 @@
 """Memory layouts shared by the golden model and the RTL: the one definition.
 
 Every record is a sequence of little-endian 32-bit words in one flat memory image.
-Float fields hold a format's bit pattern in the low bits of their word (upper bits
-zero): kind "f" the triangle format's (EXP_W+MAN_W+1 bits), kind "b" the box
-format's (BOX_EXP_W+BOX_MAN_W+1 bits).  ``write_verilog_header`` turns this table into
-``rtl/include/tni_layout.vh``; a test checks that file is current, so the RTL and
-the model cannot drift apart.
+Two storages lay a record out:
+
+* ``full``: every field in its own word (or its bits of a shared word); float
+  fields hold a format's bit pattern in the low bits of their word (upper bits
+  zero): kind "f" the triangle format's (EXP_W+MAN_W+1 bits), kind "b" the box
+  format's (BOX_EXP_W+BOX_MAN_W+1 bits);
+* ``packed`` (the records of PACKED_RECORDS): the same fields back to back, LSB
+  first, floats first at their format's width, then the integer fields at their
+  ``pbits`` (padding dropped); the record takes the least power-of-two number of
+  bytes that holds them, so a narrow format fits more records in a 64-byte line.
+  A field's packed offset is ``k * fw + c`` bits (fw the record's float width).
+
+``write_verilog_header`` turns this table into ``rtl/include/tni_layout.vh`` (and
+the packed records' unpacking into ``tni_layout_unpack.vh``); a test checks both
+are current, so the RTL and the model cannot drift apart.
 """
 from __future__ import annotations
 
@@ -14,6 +24,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 NULL = 0xFFFF_FFFF  # reserved node index: "no node" (the two-BVH root's parent)
+STORAGES = ("full", "packed")
+# packed two-BVH nodes: 16-bit boxes leave 256 - 12 * 16 = 64 bits of a 32-byte node
+# for three indices and two leaf counts: 3 * 19 + 2 * 3 = 63
+PACKED_INDEX_BITS = 19
+PACKED_COUNT_BITS = 3
 
 
 @dataclass(frozen=True)
@@ -24,6 +39,8 @@ class Field:
     width: int = 32
     kind: str = "u"  # "u" unsigned integer, "f" triangle-format float, "b" box-format float
     doc: str = ""
+    pbits: int | None = None   # packed storage: an integer field's bits (None: width; 0: dropped)
+    null: bool = False         # packed storage: all ones stands for NULL
 
 
 @dataclass(frozen=True)
@@ -52,11 +69,16 @@ def _box(prefix: str, word: int) -> list[Field]:
 TWO_NODE = Record(
     "two_node", 16,
     tuple(_box("lc", 0) + _box("rc", 6) + [
-        Field("lchild", 12, doc="two-BVH node index if inner, else first primitive"),
-        Field("rchild", 13, doc="two-BVH node index if inner, else first primitive"),
-        Field("lprims_num", 14, 0, 16, doc="0 = inner, n > 0 = leaf of n primitives"),
-        Field("rprims_num", 14, 16, 16, doc="0 = inner, n > 0 = leaf of n primitives"),
-        Field("parent", 15, doc="two-BVH index of the node pointing here; NULL at the root"),
+        Field("lchild", 12, doc="two-BVH node index if inner, else first primitive",
+              pbits=PACKED_INDEX_BITS),
+        Field("rchild", 13, doc="two-BVH node index if inner, else first primitive",
+              pbits=PACKED_INDEX_BITS),
+        Field("lprims_num", 14, 0, 16, doc="0 = inner, n > 0 = leaf of n primitives",
+              pbits=PACKED_COUNT_BITS),
+        Field("rprims_num", 14, 16, 16, doc="0 = inner, n > 0 = leaf of n primitives",
+              pbits=PACKED_COUNT_BITS),
+        Field("parent", 15, doc="two-BVH index of the node pointing here; NULL at the root",
+              pbits=PACKED_INDEX_BITS, null=True),
     ]),
     "two-BVH node (paper Figure 6): both child boxes of one inner node of the BVH",
 )
@@ -77,7 +99,7 @@ TRIANGLE = Record(
     tuple([Field(f"v{v}_{c}", 3 * v + i, kind="f") for v in range(3) for i, c in enumerate("xyz")]
           + [Field("prim_id", 9, doc="primitive id in the source mesh")]
           + [Field(f"rsvd{i}", 10 + i, doc="padding: one triangle per 64-byte cache record"
-                   if i == 0 else "") for i in range(6)]),
+                   if i == 0 else "", pbits=0) for i in range(6)]),
     "triangle: three vertices (both tests use vertices) and the source primitive id, "
     "padded to 64 bytes so that a triangle is one aligned cache record",
 )
@@ -129,6 +151,71 @@ TRACE = Record(
 )
 
 RECORDS = (TWO_NODE, CLASSIC_NODE, TRIANGLE, RAY, HIT, TRACE)
+# the records with a packed form; the classic node keeps its 32 bytes in either
+# storage (16-bit boxes and its two words need 160 bits: a 32-byte record still)
+PACKED_RECORDS = (TWO_NODE, TRIANGLE)
+
+
+@dataclass(frozen=True)
+class Place:
+    """Where a field lies in a packed record: bit k * fw + c, fw the float width."""
+    field: Field
+    k: int
+    c: int
+    bits: int | None   # an integer field's packed bits; None: a float (fw bits)
+
+
+def packed_places(rec: Record) -> tuple[Place, ...]:
+    if rec not in PACKED_RECORDS:
+        raise ValueError(f"record {rec.name} has no packed form")
+    floats = [f for f in rec.fields if f.kind != "u"]
+    out = [Place(f, i, 0, None) for i, f in enumerate(floats)]
+    c = 0
+    for f in rec.fields:
+        if f.kind == "u" and f.pbits != 0:
+            b = f.width if f.pbits is None else f.pbits
+            out.append(Place(f, len(floats), c, b))
+            c += b
+    return tuple(out)
+
+
+def packed_extent(rec: Record) -> tuple[int, int]:
+    """(float fields, integer bits) of the packed record: it needs floats * fw + bits."""
+    pl = packed_places(rec)
+    return sum(p.bits is None for p in pl), sum(p.bits or 0 for p in pl)
+
+
+def check_storage(storage: str) -> str:
+    if storage not in STORAGES:
+        raise ValueError(f"storage {storage!r}: expected one of {', '.join(STORAGES)}")
+    return storage
+
+
+def record_bits(rec: Record, storage: str, fw: int) -> int:
+    """Bits of a record in a storage, fw its float fields' width: the full record's
+    32 * words, or for packed the least power of two that holds the fields."""
+    if check_storage(storage) == "full" or rec not in PACKED_RECORDS:
+        return 32 * rec.words
+    floats, fixed = packed_extent(rec)
+    bits = 8
+    while bits < floats * fw + fixed:
+        bits *= 2
+    return bits
+
+
+def record_bytes(rec: Record, storage: str, fw: int) -> int:
+    return record_bits(rec, storage, fw) // 8
+
+
+def placement(rec: Record, name: str, storage: str, fw: int) -> tuple[int, int] | None:
+    """(first bit, bits) of a field in a storage; None where packed drops it."""
+    f = rec.field(name)
+    if check_storage(storage) == "full" or rec not in PACKED_RECORDS:
+        return 32 * f.word + f.lsb, f.width
+    for p in packed_places(rec):
+        if p.field is f:
+            return p.k * fw + p.c, fw if p.bits is None else p.bits
+    return None
 # the bench's binary output streams (hits, step traces) begin every run with one
 # record whose words are all MARK, so that a reset mid-frame starts a new stream
 MARK = 0xFFFF_FFFF
@@ -163,13 +250,72 @@ def verilog_header() -> str:
             if f.width != 32:
                 lines.append(f"localparam integer TNI_{up}_{fu}_LSB = {f.lsb};")
                 lines.append(f"localparam integer TNI_{up}_{fu}_BITS = {f.width};")
+    lines.append("// packed storage: a record needs PK_FLOATS * fw + PK_FIXED bits (fw its float width)")
+    for r in PACKED_RECORDS:
+        floats, fixed = packed_extent(r)
+        lines.append(f"localparam integer TNI_{r.name.upper()}_PK_FLOATS = {floats};")
+        lines.append(f"localparam integer TNI_{r.name.upper()}_PK_FIXED = {fixed};")
     lines.append("/* verilator lint_on UNUSEDPARAM */")
+    lines += [
+        "// bits of a record, full (pk = 0: 32 * words) or packed (pk = 1: the least power",
+        "// of two that holds floats * fw + fixed bits); model/layout.py record_bits()",
+        "// (a module including this file may instantiate one that does too)",
+        "/* verilator lint_off VARHIDDEN */",
+        "function integer tni_rec_bits;",
+        "    input integer pk, words, floats, fixed, fw;",
+        "    integer i;",
+        "    begin",
+        "        tni_rec_bits = 8;",
+        "        for (i = 0; i < 16; i = i + 1)",
+        "            if (tni_rec_bits < floats * fw + fixed) tni_rec_bits = 2 * tni_rec_bits;",
+        "        if (pk == 0) tni_rec_bits = 32 * words;",
+        "    end",
+        "endfunction",
+        "/* verilator lint_on VARHIDDEN */"]
+    return "\n".join(lines) + "\n"
+
+
+UNPACK_PATH = HEADER_PATH.parent / "tni_layout_unpack.vh"
+
+
+def verilog_unpack_header() -> str:
+    """Functions from a packed record to the full one (rtl/mem/tni_unpack.v)."""
+    lines = [
+        "// SPDX-License-Identifier: MIT",
+        "// Generated by `python -m model layout` from model/layout.py. Do not edit.",
+        "// A packed record (its bits LSB first, zero above) -> the full record.  Include",
+        "// inside a module that defines W, the record's float width, after tni_layout.vh.",
+    ]
+    for r in PACKED_RECORDS:
+        fn = f"tni_unpack_{r.name}"
+        up = r.name.upper()
+        lines += [f"function [32 * TNI_{up}_WORDS - 1:0] {fn};",
+                  "    /* verilator lint_off UNUSEDSIGNAL */   // the bits above the fields are 0",
+                  f"    input [32 * TNI_{up}_WORDS - 1:0] p;",
+                  "    /* verilator lint_on UNUSEDSIGNAL */", "    begin",
+                  f"        {fn} = {{(32 * TNI_{up}_WORDS){{1'b0}}}};"]
+        for p in packed_places(r):
+            f = p.field
+            dst = f"{fn}[32 * TNI_{up}_{f.name.upper()}_W"
+            src = f"p[{p.k} * W + {p.c} +: " + ("W]" if p.bits is None else f"{p.bits}]")
+            if p.bits is None:
+                lines.append(f"        {dst} +: W] = {src};")
+            elif f.null:
+                if f.width != 32 or f.lsb:
+                    raise ValueError(f"{r.name}.{f.name}: a NULL field must be a whole word")
+                lines.append(f"        {dst} +: 32] = &{src} ? TNI_NULL : "
+                             f"{{{{(32 - {p.bits}){{1'b0}}}}, {src}}};")
+            else:
+                lsb = f" + TNI_{up}_{f.name.upper()}_LSB" if f.width != 32 else ""
+                lines.append(f"        {dst}{lsb} +: {p.bits}] = {src};")
+        lines += ["    end", "endfunction"]
     return "\n".join(lines) + "\n"
 
 
 def write_verilog_header(path: Path = HEADER_PATH) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(verilog_header())
+    (path.parent / UNPACK_PATH.name).write_text(verilog_unpack_header())
     return path
 
 
@@ -190,7 +336,7 @@ def markdown_doc() -> str:
             "The bench writes its hits and step traces as binary `hit` and `trace` records "
             f"(little-endian words); each run's stream begins with one record of `MARK` = 0x{MARK:08x} "
             "words.\n\n"
-            + markdown_table()
+            + markdown_table() + packed_markdown()
             + "\n## Internal buses\n\nGenerated from `model/buses.py` into `rtl/include/tni_bus*.vh`: "
             "fields LSB first, offsets and widths in the RTL's parameters (W float bits, SW slot bits, "
             "ST_W step-state bits, TAG_W job-tag bits).\n\n" + buses.markdown_table())
@@ -200,6 +346,27 @@ def write_docs(path: Path = DOC_PATH) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(markdown_doc())
     return path
+
+
+def packed_markdown() -> str:
+    out = ["## Packed storage\n",
+           "`STORAGE=packed` (tni_top `PACKED`) lays the records below out with their fields back "
+           "to back, LSB first: the floats at their format's width fw, then the integer fields at "
+           "the widths given (padding dropped). A record takes the least power-of-two number of "
+           "bytes that holds it, so that records never straddle a 64-byte line; "
+           "`rtl/mem/tni_unpack.v` turns one back into the full layout "
+           f"(`rtl/include/tni_layout_unpack.vh`, generated). Packed indices are "
+           f"{PACKED_INDEX_BITS} bits (a scene of at most {(1 << PACKED_INDEX_BITS) - 2:,} nodes "
+           f"and triangles; all ones is NULL) and leaf counts {PACKED_COUNT_BITS} bits (leaves of "
+           f"at most {(1 << PACKED_COUNT_BITS) - 1}). The classic node keeps its full layout.\n"]
+    for r in PACKED_RECORDS:
+        sizes = ", ".join(f"{record_bytes(r, 'packed', fw)} B at fw = {fw}" for fw in (32, 24, 16))
+        out.append(f"### {r.name}, packed ({sizes})\n\n| first bit | bits | field |\n|---|---|---|")
+        for p in packed_places(r):
+            first = " + ".join([f"{p.k} fw"] * bool(p.k) + [str(p.c)] * bool(p.c)) or "0"
+            out.append(f"| {first} | {'fw' if p.bits is None else p.bits} | `{p.field.name}` |")
+        out.append("")
+    return "\n".join(out)
 
 
 def markdown_table() -> str:

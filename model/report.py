@@ -5,10 +5,8 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 
-from .layout import TRIANGLE
 from .traverse import Result
 
-TRI_BYTES = TRIANGLE.bytes
 DRAM_BYTES_PER_CYCLE = 16
 
 
@@ -36,7 +34,7 @@ def bounds(c: dict, cfg: UnitConfig, arch: str) -> dict:
     rays = max(c.get("rays", 0), 1)
     passes = c.get("trv_passes", 0) + c.get("lchd_passes", 0) + c.get("rchd_passes", 0) + \
         c.get("post_passes", 0)
-    bytes_ = c.get("node_bytes", 0) + c.get("tri_tests", 0) * TRI_BYTES
+    bytes_ = c.get("node_bytes", 0) + c.get("tri_bytes", 0)
     f = cfg.clock_mhz
 
     def b(per_ray, units):

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import fp
+from . import fp, layout
 from .bvh import Scene
 from .geometry import Numerics, accept, ray_box, ray_tri, ray_valid
 from .layout import CLASSIC_NODE, NULL, TWO_NODE
@@ -221,7 +221,14 @@ class _Hits:
 
 
 COMMON_COUNTERS = ["rays", "trv_passes", "bt_passes", "ist_jobs", "tri_tests", "node_fetches",
-                   "node_bytes", "pushes", "pops", "stack_drops", "rays_overflowed"]
+                   "node_bytes", "tri_bytes", "pushes", "pops", "stack_drops", "rays_overflowed"]
+
+
+def _fetch_bytes(c: dict, scene: Scene, node: layout.Record):
+    """The bytes the fetches read, in the scene's storage (model/layout.py)."""
+    c["node_bytes"] = c["node_fetches"] * layout.record_bytes(node, scene.storage, scene.bfmt.width)
+    c["tri_bytes"] = c["tri_tests"] * layout.record_bytes(layout.TRIANGLE, scene.storage,
+                                                          scene.fmt.width)
 
 
 def _setup(scene, rays, num, stack_depth, trace, extra_counters=()):
@@ -395,7 +402,7 @@ def two_aabb(scene: Scene, rays: Rays, num: Numerics | None = None, stack_depth:
             progress(int(np.count_nonzero(state == S_SHD)))
 
     c["rays_overflowed"] = int(st.ovf.sum())
-    c["node_bytes"] = c["node_fetches"] * TWO_NODE.bytes
+    _fetch_bytes(c, scene, TWO_NODE)
     return H.result(c, tr.result())
 
 
@@ -572,7 +579,7 @@ def single_pipeline(scene: Scene, rays: Rays, num: Numerics | None = None,
             progress(int(np.count_nonzero(state == S_SHD)))
 
     c["rays_overflowed"] = int(st.ovf.sum())
-    c["node_bytes"] = c["node_fetches"] * CLASSIC_NODE.bytes
+    _fetch_bytes(c, scene, CLASSIC_NODE)
     return H.result(c, tr.result())
 
 

@@ -110,6 +110,8 @@ def test_verilog_layout_header_is_current():
     assert layout.HEADER_PATH.exists(), "run `make layout`"
     assert layout.HEADER_PATH.read_text() == layout.verilog_header(), \
         "rtl/include/tni_layout.vh is stale: run `make layout`"
+    assert layout.UNPACK_PATH.read_text() == layout.verilog_unpack_header(), \
+        "rtl/include/tni_layout_unpack.vh is stale: run `make layout`"
     assert layout.DOC_PATH.read_text() == layout.markdown_doc(), "docs/layout.md is stale: run `make layout`"
 
 
@@ -157,3 +159,46 @@ def test_sah_beats_median_quality():
             mid = (lo + hi) // 2
             stack += [(lo, mid), (mid, hi)]
     assert cost < 0.2 * ref
+
+
+@pytest.mark.parametrize("fw", range(8, 33))
+def test_packed_fields_fit_their_record_without_overlap(fw):
+    for r in layout.PACKED_RECORDS:
+        bits, used = layout.record_bits(r, "packed", fw), set()
+        assert bits & (bits - 1) == 0 and bits <= 32 * r.words
+        for f in r.fields:
+            place = layout.placement(r, f.name, "packed", fw)
+            if place is None:
+                assert f.pbits == 0
+                continue
+            span = set(range(place[0], sum(place)))
+            assert not span & used and max(span) < bits, f"{r.name}.{f.name} at fw={fw}"
+            used |= span
+        assert max(used) >= bits // 2, f"{r.name} at fw={fw}: a smaller record would do"
+
+
+@pytest.mark.parametrize("fmt, box, node_b, tri_b", [
+    (FP32, None, 64, 64), (Format(8, 15), Format(5, 10), 32, 32), (FP32, Format(5, 10), 32, 64),
+    (Format(5, 10), Format(8, 15), 64, 32)])
+def test_packed_image_holds_the_same_scene(fmt, box, node_b, tri_b):
+    """A packed memory image decodes to the scene it was written from, with the record
+    sizes docs/layout.md gives; the full one is unchanged."""
+    tris = np.random.default_rng(SEED).uniform(-3, 3, (300, 3, 3))
+    s = bvh.build_scene(tris, fmt, box_fmt=box, storage="packed")
+    img = bvh.memory_image(s)
+    assert 4 * img.words_of(layout.TWO_NODE) == node_b and 4 * img.words_of(layout.TRIANGLE) == tri_b
+    two, classic, t, pid = bvh.decode_image(img, s.two.n, s.classic.n, len(s.tris), s.fmt, s.box_fmt)
+    for a in ("lmin", "lmax", "rmin", "rmax", "lchild", "rchild", "lnum", "rnum", "parent"):
+        assert np.array_equal(getattr(two, a), getattr(s.two, a)), a
+    assert np.array_equal(t, s.tris) and np.array_equal(pid, s.prim_id)
+    assert two.parent[0] == layout.NULL
+    full = bvh.memory_image(bvh.build_scene(tris, fmt, box_fmt=box))
+    assert len(img.words) <= len(full.words) and full.storage == "full"
+
+
+def test_packed_storage_refuses_what_its_fields_cannot_hold():
+    tris = np.random.default_rng(SEED).uniform(-3, 3, (64, 3, 3))
+    with pytest.raises(ValueError, match="leaf of 8 triangles; its 3-bit counts hold at most 7"):
+        bvh.build_scene(np.repeat(tris[:1], 8, axis=0), storage="packed", leaf_size=8)
+    with pytest.raises(ValueError, match="storage 'tight': expected one of full, packed"):
+        bvh.build_scene(tris, storage="tight")

@@ -14,6 +14,11 @@ for f in $(find rtl -name '*.v' | sort); do
   # a box format apart from the triangle format; a conversion each way
   grep -q "parameter BOX_EXP_W" "$f" && sets+=("-GBOX_EXP_W=5 -GBOX_MAN_W=10"
                                                "-GARCH=1 -GBOX_EXP_W=8 -GBOX_MAN_W=15")
+  # packed storage: 16-bit boxes and 24-bit triangles (32-byte records), FP32 (64)
+  grep -q "parameter PACKED" "$f" && sets+=("-GPACKED=1" "-GPACKED=1 -GEXP_W=8 -GMAN_W=15")
+  grep -q "parameter PACKED" "$f" && grep -q "parameter BOX_EXP_W" "$f" \
+    && sets+=("-GPACKED=1 -GEXP_W=8 -GMAN_W=15 -GBOX_EXP_W=5 -GBOX_MAN_W=10"
+              "-GARCH=1 -GPACKED=1 -GEXP_W=8 -GMAN_W=15 -GBOX_EXP_W=5 -GBOX_MAN_W=10")
   grep -q "parameter OUT_EXP_W" "$f" && sets+=("-GOUT_EXP_W=5 -GOUT_MAN_W=10"
                                                "-GOUT_EXP_W=8 -GOUT_MAN_W=23")
   # the checks (`TNI_CHECKS, as the benches build them) are linted too

@@ -129,4 +129,24 @@ localparam integer TNI_TRACE_NPOP_W = 3;  // stack entries removed by a pop
 localparam integer TNI_TRACE_NPOP_LSB = 24;
 localparam integer TNI_TRACE_NPOP_BITS = 8;
 localparam integer TNI_TRACE_CYCLE_W = 4;  // bench cycle of the step (low 32 bits)
+// packed storage: a record needs PK_FLOATS * fw + PK_FIXED bits (fw its float width)
+localparam integer TNI_TWO_NODE_PK_FLOATS = 12;
+localparam integer TNI_TWO_NODE_PK_FIXED = 63;
+localparam integer TNI_TRIANGLE_PK_FLOATS = 9;
+localparam integer TNI_TRIANGLE_PK_FIXED = 32;
 /* verilator lint_on UNUSEDPARAM */
+// bits of a record, full (pk = 0: 32 * words) or packed (pk = 1: the least power
+// of two that holds floats * fw + fixed bits); model/layout.py record_bits()
+// (a module including this file may instantiate one that does too)
+/* verilator lint_off VARHIDDEN */
+function integer tni_rec_bits;
+    input integer pk, words, floats, fixed, fw;
+    integer i;
+    begin
+        tni_rec_bits = 8;
+        for (i = 0; i < 16; i = i + 1)
+            if (tni_rec_bits < floats * fw + fixed) tni_rec_bits = 2 * tni_rec_bits;
+        if (pk == 0) tni_rec_bits = 32 * words;
+    end
+endfunction
+/* verilator lint_on VARHIDDEN */

@@ -5,4 +5,5 @@
     parameter SLOTS      = 32,   // rays in flight (power of two)
     parameter DIRECTED   = 1,    // box rounding: 1 directed, 0 RNE
     parameter BOX_ULPS   = 2,    // box interval widening in ulps
-    parameter BOX_STAGES = `TNI_BOX_STAGES     // ray-AABB pipeline stages
+    parameter BOX_STAGES = `TNI_BOX_STAGES,    // ray-AABB pipeline stages
+    parameter PACKED     = 0     // storage of the node records: 0 full, 1 packed

@@ -22,7 +22,9 @@ module tni_ist #(
     parameter TRI_TEST   = 0,    // 0 Moller-Trumbore, 1 watertight
     parameter IST_STAGES = `TNI_IST_STAGES(TRI_TEST),    // ray-triangle pipeline stages
     parameter TAG_W      = 8,    // job tag bits ({TRV, slot}), returned with the result
-    parameter JOBQ       = 32    // jobs queued and in flight in the unit (power of two)
+    parameter JOBQ       = 32,   // jobs queued and in flight in the unit (power of two)
+    parameter PACKED     = 0     // triangle storage: 0 full, 1 packed (the stride of
+                                 // tri_req_addr; tri_rsp_data is the full record, tni_unpack)
 ) (
     input  wire                        clk,
     input  wire                        rst,
@@ -52,6 +54,8 @@ localparam W = EXP_W + MAN_W + 1;
 `include "tni_bus_ist.vh"
 
 localparam RAYD_W = JRAY_BITS + TAG_W;   // the job's ray, and its tag above
+localparam TRI_BITS = tni_rec_bits(PACKED, TNI_TRIANGLE_WORDS, TNI_TRIANGLE_PK_FLOATS,
+                                   TNI_TRIANGLE_PK_FIXED, W);   // a stored triangle
 localparam [W-1:0] F_INF = {1'b0, {EXP_W{1'b1}}, {MAN_W{1'b0}}};
 
 generate
@@ -104,7 +108,7 @@ assign seq_last = idx == q_count - 1'b1;
 assign jq_pop   = seq_fire && seq_last;
 tni_stage #(.WIDTH(33)) u_req (
     .clk(clk), .rst(rst),
-    .s_data({seq_last, cfg_tri_base + (prim << $clog2(TNI_TRIANGLE_WORDS * 4))}),
+    .s_data({seq_last, cfg_tri_base + (prim << $clog2(TRI_BITS / 8))}),
     .s_valid(jq_valid), .s_ready(seq_ready),
     .m_data({tri_req_user, tri_req_addr}), .m_valid(tri_req_valid), .m_ready(tri_req_ready));
 

@@ -39,6 +39,8 @@ module tni_top #(
     parameter L1_PEND     = 128,  // requests in flight per L1 (power of two)
     parameter L1_MSHR     = 32,   // outstanding misses per L1 (power of two)
     parameter MEM_OUTST   = 256,  // line requests in flight on the memory port
+    parameter PACKED      = 0,    // storage of nodes and triangles: 0 full, 1 packed
+                                  // (fields at their format's width, model/layout.py)
     parameter STALL_SEED  = 0     // verification: random stalls inside (0 = off)
 ) (
     input  wire                          clk,
@@ -78,7 +80,9 @@ localparam NP    = N_TRV + N_IST;    // memory ports
 `include "tni_bus.vh"
 `include "tni_bus_ray.vh"
 localparam ST_W      = arch_st_w(ARCH);      // the TRV's token state
-localparam NODE_BITS = arch_node_bits(ARCH);  // node record
+localparam NODE_BITS = arch_node_bits(ARCH, PACKED, BW);   // node record as stored
+localparam TRI_BITS  = tni_rec_bits(PACKED, TNI_TRIANGLE_WORDS, TNI_TRIANGLE_PK_FLOATS,
+                                    TNI_TRIANGLE_PK_FIXED, W);   // triangle record as stored
 `include "tni_bus_tok.vh"
 
 generate
@@ -96,6 +100,9 @@ if (EXP_W < 2 || MAN_W < 1 || EXP_W + MAN_W + 1 > 32) begin : g_bad_format
 end
 if (BOX_EXP_W < 2 || BOX_MAN_W < 1 || BOX_EXP_W + BOX_MAN_W + 1 > 32) begin : g_bad_box_format
     tni_top_BOX_EXP_W_BOX_MAN_W_must_fit_a_32_bit_word u_error ();
+end
+if (PACKED < 0 || PACKED > 1) begin : g_bad_packed
+    tni_top_PACKED_must_be_0_or_1 u_error ();
 end
 if (LINE_RECS < 1 || (LINE_RECS & (LINE_RECS - 1)) != 0) begin : g_bad_line_recs
     tni_top_LINE_RECS_must_be_a_power_of_two u_error ();
@@ -165,7 +172,7 @@ for (g = 0; g < N_TRV; g = g + 1) begin : g_trv
     tni_trv #(.ARCH(ARCH), .EXP_W(EXP_W), .MAN_W(MAN_W), .BOX_EXP_W(BOX_EXP_W),
               .BOX_MAN_W(BOX_MAN_W), .STACK_DEPTH(STACK_DEPTH),
               .SLOTS(SLOTS), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES),
-              .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * g)) u_trv (
+              .PACKED(PACKED), .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * g)) u_trv (
         .clk(clk), .rst(rst_q[R_TRV + g]),
         .cfg_node_base(ARCH == ARCH_SINGLE ? cfg_classic_base : cfg_two_base),
         .s_ray(s_ray), .s_ray_valid(s_ray_valid && rd_found && rd_pick == g),
@@ -233,10 +240,13 @@ generate
 for (g = 0; g < N_IST; g = g + 1) begin : g_ist
     wire [31:0]  treq_addr;
     wire         treq_user, treq_valid, treq_ready, trsp_user, trsp_valid, trsp_ready;
-    wire [511:0] trsp_data;
+    wire [TRI_BITS-1:0] trsp_rec;    // as stored
+    wire [511:0]        trsp_data;   // full layout
+    tni_unpack #(.REC(1), .PACKED(PACKED), .EXP_W(EXP_W), .MAN_W(MAN_W), .BITS(TRI_BITS))
+        u_unpack (.s_rec(trsp_rec), .m_rec(trsp_data));
 
     tni_ist #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TRI_TEST(TRI_TEST), .IST_STAGES(IST_STAGES),
-              .TAG_W(TAG_W)) u_ist (
+              .TAG_W(TAG_W), .PACKED(PACKED)) u_ist (
         .clk(clk), .rst(rst_q[R_IST + g]), .cfg_tri_base(cfg_tri_base),
         .s_job(job_tagged), .s_job_valid(job_valid && ji_found && ji_pick == g),
         .s_job_ready(ist_job_ready[g]),
@@ -248,13 +258,13 @@ for (g = 0; g < N_IST; g = g + 1) begin : g_ist
         .m_res_ready(|ist_res_ready_to[g*N_TRV +: N_TRV]),
         .cnt_tests(ist_tests[g*32 +: 32]), .cnt_jobs(ist_jobs[g*32 +: 32]));
 
-    tni_l1 #(.REC_BITS(512), .LINE_RECS(LINE_RECS), .SETS(L1I_SETS), .WAYS(L1I_WAYS),
+    tni_l1 #(.REC_BITS(TRI_BITS), .LINE_RECS(LINE_BITS / TRI_BITS), .SETS(L1I_SETS), .WAYS(L1I_WAYS),
              .PEND(L1_PEND), .MSHR(L1_MSHR), .USER_W(1),
              .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * (N_TRV + g) + 5)) u_l1 (
         .clk(clk), .rst(rst_q[R_IL1 + g]),
         .s_addr(treq_addr), .s_user(treq_user), .s_bypass(1'b0), .s_valid(treq_valid),
         .s_ready(treq_ready),
-        .m_data(trsp_data), .m_user(trsp_user), .m_valid(trsp_valid), .m_ready(trsp_ready),
+        .m_data(trsp_rec), .m_user(trsp_user), .m_valid(trsp_valid), .m_ready(trsp_ready),
         .mem_req_addr(l1_req_addr[(N_TRV+g)*32 +: 32]), .mem_req_valid(l1_req_valid[N_TRV+g]),
         .mem_req_ready(l1_req_ready[N_TRV+g]),
         .mem_rsp_data(l1_rsp_data), .mem_rsp_valid(l1_rsp_valid[N_TRV+g]),

@@ -46,24 +46,27 @@ function [ST_W-1:0] state;
 endfunction
 
 // ---------------------------------------------------------------- stage A
-assign a_addr   = cfg_node_base + (a_tok[TK_NODE +: TK_NODE_BITS] << $clog2(TNI_TWO_NODE_WORDS * 4));
+assign a_addr   = cfg_node_base + (a_tok[TK_NODE +: TK_NODE_BITS] << $clog2(NODE_BITS / 8));
 assign a_bypass = 1'b0;
 assign r_bt     = r_state[S2_BT];
 
 // ------------------------------------------------ stage C: dual ray-AABB
-wire [3*W-1:0] c_lmin = {rec_f(c_data, TNI_TWO_NODE_LC_MIN_Z_W), rec_f(c_data, TNI_TWO_NODE_LC_MIN_Y_W), rec_f(c_data, TNI_TWO_NODE_LC_MIN_X_W)};
-wire [3*W-1:0] c_lmax = {rec_f(c_data, TNI_TWO_NODE_LC_MAX_Z_W), rec_f(c_data, TNI_TWO_NODE_LC_MAX_Y_W), rec_f(c_data, TNI_TWO_NODE_LC_MAX_X_W)};
-wire [3*W-1:0] c_rmin = {rec_f(c_data, TNI_TWO_NODE_RC_MIN_Z_W), rec_f(c_data, TNI_TWO_NODE_RC_MIN_Y_W), rec_f(c_data, TNI_TWO_NODE_RC_MIN_X_W)};
-wire [3*W-1:0] c_rmax = {rec_f(c_data, TNI_TWO_NODE_RC_MAX_Z_W), rec_f(c_data, TNI_TWO_NODE_RC_MAX_Y_W), rec_f(c_data, TNI_TWO_NODE_RC_MAX_X_W)};
+wire [511:0] c_node;    // the node in its full layout
+tni_unpack #(.REC(0), .PACKED(PACKED), .EXP_W(EXP_W), .MAN_W(MAN_W), .BITS(NODE_BITS))
+    u_unpack (.s_rec(c_data), .m_rec(c_node));
+wire [3*W-1:0] c_lmin = {rec_f(c_node, TNI_TWO_NODE_LC_MIN_Z_W), rec_f(c_node, TNI_TWO_NODE_LC_MIN_Y_W), rec_f(c_node, TNI_TWO_NODE_LC_MIN_X_W)};
+wire [3*W-1:0] c_lmax = {rec_f(c_node, TNI_TWO_NODE_LC_MAX_Z_W), rec_f(c_node, TNI_TWO_NODE_LC_MAX_Y_W), rec_f(c_node, TNI_TWO_NODE_LC_MAX_X_W)};
+wire [3*W-1:0] c_rmin = {rec_f(c_node, TNI_TWO_NODE_RC_MIN_Z_W), rec_f(c_node, TNI_TWO_NODE_RC_MIN_Y_W), rec_f(c_node, TNI_TWO_NODE_RC_MIN_X_W)};
+wire [3*W-1:0] c_rmax = {rec_f(c_node, TNI_TWO_NODE_RC_MAX_Z_W), rec_f(c_node, TNI_TWO_NODE_RC_MAX_Y_W), rec_f(c_node, TNI_TWO_NODE_RC_MAX_X_W)};
 reg [U_W-1:0] c_user;
 always @* begin
     c_user = {U_W{1'b0}};
     c_user[M2_BITS +: TOK_BITS] = c_tok;
-    c_user[M2_LCH +: M2_LCH_BITS]   = c_data[32 * TNI_TWO_NODE_LCHILD_W +: 32];
-    c_user[M2_RCH +: M2_RCH_BITS]   = c_data[32 * TNI_TWO_NODE_RCHILD_W +: 32];
-    c_user[M2_PAR +: M2_PAR_BITS]   = c_data[32 * TNI_TWO_NODE_PARENT_W +: 32];
-    c_user[M2_LNUM +: M2_LNUM_BITS] = c_data[32 * TNI_TWO_NODE_LPRIMS_NUM_W + TNI_TWO_NODE_LPRIMS_NUM_LSB +: TNI_TWO_NODE_LPRIMS_NUM_BITS];
-    c_user[M2_RNUM +: M2_RNUM_BITS] = c_data[32 * TNI_TWO_NODE_RPRIMS_NUM_W + TNI_TWO_NODE_RPRIMS_NUM_LSB +: TNI_TWO_NODE_RPRIMS_NUM_BITS];
+    c_user[M2_LCH +: M2_LCH_BITS]   = c_node[32 * TNI_TWO_NODE_LCHILD_W +: 32];
+    c_user[M2_RCH +: M2_RCH_BITS]   = c_node[32 * TNI_TWO_NODE_RCHILD_W +: 32];
+    c_user[M2_PAR +: M2_PAR_BITS]   = c_node[32 * TNI_TWO_NODE_PARENT_W +: 32];
+    c_user[M2_LNUM +: M2_LNUM_BITS] = c_node[32 * TNI_TWO_NODE_LPRIMS_NUM_W + TNI_TWO_NODE_LPRIMS_NUM_LSB +: TNI_TWO_NODE_LPRIMS_NUM_BITS];
+    c_user[M2_RNUM +: M2_RNUM_BITS] = c_node[32 * TNI_TWO_NODE_RPRIMS_NUM_W + TNI_TWO_NODE_RPRIMS_NUM_LSB +: TNI_TWO_NODE_RPRIMS_NUM_BITS];
 end
 
 wire           hl_raw, hr_raw;

@@ -27,7 +27,7 @@ from model import buses, bvh, fp
 from model.bvh import Scene
 from model.fp import Format
 from model.geometry import BOX_DIRECTED, MT, WATERTIGHT, Numerics
-from model.layout import NULL
+from model.layout import NULL, STORAGES
 from model.rays import Rays, encode_rays
 from model.traverse import Result
 from tb.common import sim
@@ -45,6 +45,7 @@ class RtlConfig:
     arch: str = "two"            # two: two-AABB TRV; single: the single-pipeline baseline
     fmt: Format = field(default_factory=lambda: Format(8, 23))   # triangle format
     box_fmt: Format | None = None   # box format; None: fmt
+    storage: str = "full"        # nodes' and triangles' layout (model/layout.py STORAGES)
     n_trv: int = 4
     n_ist: int = 1
     stack_depth: int = 8
@@ -93,6 +94,7 @@ class RtlConfig:
                 "L1T_SETS": self.l1t_sets, "L1T_WAYS": self.l1t_ways, "L1I_SETS": self.l1i_sets,
                 "L1I_WAYS": self.l1i_ways, "LINE_RECS": self.line_recs,
                 "L1_PEND": self.l1_pend, "L1_MSHR": self.l1_mshr,
+                "PACKED": int(self.storage == "packed"),
                 "STALL_SEED": self.stall_seed, "MEM_WORDS": 1 << self.mem_words_log2,
                 "MAX_RAYS": 1 << self.max_rays_log2}
 
@@ -102,6 +104,7 @@ class RtlConfig:
         digest = hashlib.sha1(repr((sorted(p.items()), self.include)).encode()).hexdigest()[:10]
         bf = self.numerics().bfmt
         box = "" if bf == self.fmt else f"-b{bf.exp_w}-{bf.man_w}"
+        box += "-packed" if self.storage == "packed" else ""
         return (f"tni-{self.arch}-{self.fmt.exp_w}-{self.fmt.man_w}{box}-t{self.n_trv}-i{self.n_ist}-"
                 f"d{self.stack_depth}-s{self.slots}{'-stall' if self.stall_seed else ''}-{digest}")
 
@@ -115,6 +118,8 @@ class RtlConfig:
                 raise ValueError(f"{name}={v}: must be a power of two >= 1")
         if self.arch not in ARCH_PARAM:
             raise ValueError(f"ARCH={self.arch!r}: expected one of {', '.join(ARCH_PARAM)}")
+        if self.storage not in STORAGES:
+            raise ValueError(f"STORAGE={self.storage!r}: expected one of {', '.join(STORAGES)}")
         if not 1 <= self.n_trv <= 16:
             raise ValueError(f"N_TRV={self.n_trv}: must be 1..16")
         if not 1 <= self.n_ist <= 8:
@@ -279,6 +284,9 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
     work = Path(work).resolve()
     work.mkdir(parents=True, exist_ok=True)
     img = image if image is not None else bvh.memory_image(scene)
+    if img.storage != cfg.storage:
+        raise ValueError(f"the memory image is in {img.storage} storage, the RTL built for "
+                         f"{cfg.storage} (build the scene with storage={cfg.storage!r})")
     cfg = bench_sizes(cfg, len(img.words), n)
     cfg.check()
     if n > 1 << cfg.max_rays_log2:

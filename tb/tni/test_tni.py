@@ -136,13 +136,15 @@ def test_watertight_and_5_10(arch, tmp_path):
     check(run_rays(scene, rays, cfg, tmp_path), "5/10 watertight")
 
 
-def box_format_case(arch: str, box: tuple[int, int], tri: tuple[int, int] = (8, 23)):
+def box_format_case(arch: str, box: tuple[int, int], tri: tuple[int, int] = (8, 23),
+                    storage: str = "full"):
     """(scene, rays, RtlConfig): node boxes and the box tests in their own format."""
     from model.fp import Format
-    cfg = RtlConfig(arch=arch, fmt=Format(*tri), box_fmt=Format(*box), n_trv=2, slots=16)
+    cfg = RtlConfig(arch=arch, fmt=Format(*tri), box_fmt=Format(*box), n_trv=2, slots=16,
+                    storage=storage)
     rng = np.random.default_rng([SEED, 14, *box])
     tris = procedural.random_tris(seed=SEED + 14, n=500, spread=6.0, size=0.7)[0]
-    scene = bvh.build_scene(tris, cfg.fmt, box_fmt=cfg.box_fmt)
+    scene = bvh.build_scene(tris, cfg.fmt, box_fmt=cfg.box_fmt, storage=storage)
     r = random_rays(rng, 500, spread=7.0)
     rays = make_rays(r.org, r.dir, r.tmin, r.tmax, r.kind, cfg.fmt, cfg.box_fmt)
     return scene, rays, cfg
@@ -161,6 +163,32 @@ def test_box_format_apart(arch, box, tri, tmp_path):
     check(r, f"box {box} triangles {tri}")
     # closest hits moved tmax (so the rounded-up box tmax was used), shadow rays ended
     assert r.result.hit[rays.kind == CLOSEST].sum() > 50 and r.result.hit[rays.kind == ANY].any()
+
+
+@pytest.mark.parametrize("arch", ARCHS)
+@pytest.mark.parametrize("box, tri", [((5, 10), (8, 15)), ((8, 23), (8, 23))],
+                         ids=["box-5-10-tri-8-15", "fp32"])
+def test_packed_storage(arch, box, tri, tmp_path):
+    """STORAGE=packed: nodes and triangles at their formats' widths (5/10 boxes: a
+    32-byte two-BVH node, two a line; 8/15 triangles: 32 bytes; FP32: 64-byte records
+    in another order than full's), hit for hit and step for step, and the node and
+    triangle fetches read the packed records (the L1s' hit rates rise)."""
+    from model import layout
+    scene, rays, cfg = box_format_case(arch, box, tri, "packed")
+    img = bvh.memory_image(scene)
+    words = {"two_node": img.words_of(layout.TWO_NODE), "triangle": img.words_of(layout.TRIANGLE)}
+    assert words == ({"two_node": 8, "triangle": 8} if box == (5, 10) else
+                     {"two_node": 16, "triangle": 16})
+    r = run_rays(scene, rays, cfg, tmp_path)
+    check(r, f"packed, box {box} triangles {tri}")
+    if box == (5, 10):
+        full_scene, _, full_cfg = box_format_case(arch, box, tri)
+        full = run_rays(full_scene, rays, full_cfg, tmp_path / "full")
+        check(full, "full")
+        assert np.array_equal(full.result.prim, r.result.prim)
+        print(f"\n{arch}: DRAM bytes full {full.dram_bytes:,} packed {r.dram_bytes:,}; "
+              f"cycles {full.cycles:,} / {r.cycles:,}")
+        assert r.dram_bytes < 0.75 * full.dram_bytes
 
 
 def test_box_tmax_rounds_up_into_the_box_format(tmp_path):
