@@ -27,8 +27,10 @@ FP 5/10's range, which the table says), rays from near its centre through every
 vertex and edge midpoint, none of which may leak out.  The configurations are
 the FP32 baseline, each factor alone, then combinations.  Cycles, clock and area
 are not here: the RTL's cycles come from make sim, the clock and area of each
-format from make precision; storage that follows the format (packed, quantized
-nodes) is not built yet, so a narrower format moves no memory traffic here.
+format from make precision.  Storage changes no answer, so it is not a factor of
+the runs: each row gives the scene's bytes and the bytes its primary rays fetch
+(node fetches and triangle tests times the record sizes) in every storage of
+model/layout.py (full, packed; quantized nodes are not built yet).
 
 Each scene's reference is traced here; its runs (a configuration each) and
 the configurations' ROBUSTNESS cases are tasks: in this process one after another, each traversal
@@ -52,12 +54,12 @@ import json
 import math
 import sys
 import time
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
 
-from . import bvh, render
+from . import bvh, layout, render
 from .cli import UsageError, parse_res
 from .fp import Format
 from .geometry import BOX_RNE, WATERTIGHT, Numerics, ray_tri
@@ -69,7 +71,7 @@ from .traverse import traverse
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "sim_build" / "accuracy"
-F815, F510 = Format(8, 15), Format(5, 10)
+F815, F817, F510, F69 = Format(8, 15), Format(8, 17), Format(5, 10), Format(6, 9)
 BASE = Numerics()
 # name -> configuration: the baseline, each factor alone, then combinations
 CONFIGS = {
@@ -89,7 +91,40 @@ CONFIGS = {
     "box5/10": Numerics(box_fmt=F510),
     "box5/10-wt": Numerics(box_fmt=F510, tri_test=WATERTIGHT),
     "box5/10-ulps0": Numerics(box_fmt=F510, box_ulps=0),
+    # the widest formats whose packed records take 32 bytes: 8/17 triangles (9 x 26
+    # bits and a 19-bit id), 16-bit boxes (12 x 16 bits and 63 bits of indices)
+    "8/17": Numerics(fmt=F817),
+    "8/17-wt": Numerics(fmt=F817, tri_test=WATERTIGHT),
+    "8/17+box5/10": Numerics(fmt=F817, box_fmt=F510),
+    "8/17+box5/10-wt": Numerics(fmt=F817, box_fmt=F510, tri_test=WATERTIGHT),
+    "8/15+box5/10-wt": Numerics(fmt=F815, box_fmt=F510, tri_test=WATERTIGHT),
+    # 16-bit boxes with 5/10's bits split 6/9: 1/d flushes only beyond 2^30, not 2^14
+    "box6/9": Numerics(box_fmt=F69),
+    "8/17+box6/9": Numerics(fmt=F817, box_fmt=F69),
+    "8/17+box6/9-wt": Numerics(fmt=F817, box_fmt=F69, tri_test=WATERTIGHT),
 }
+
+
+def storage_bytes(scene, res, arch: str) -> dict:
+    """Per storage (model/layout.py STORAGES): the scene's bytes (nodes of the
+    architecture and triangles) and what the primary rays fetch per ray (node
+    fetches and triangle tests times the record sizes; no cache), or why the
+    storage cannot hold the scene."""
+    out = {}
+    rays = max(res.counters["rays"], 1)
+    node = layout.TWO_NODE if arch == "two" else layout.CLASSIC_NODE
+    for st in layout.STORAGES:
+        if st == "packed":
+            try:
+                bvh.check_packed(scene.two, len(scene.tris), int(scene.prim_id.max(initial=0)))
+            except ValueError as e:
+                out[st] = {"error": str(e)}
+                continue
+        sb = bvh.scene_bytes(replace(scene, storage=st), arch)
+        fetch = (res.counters["node_fetches"] * layout.record_bytes(node, st, scene.bfmt.width)
+                 + res.counters["tri_tests"] * layout.record_bytes(layout.TRIANGLE, st, scene.fmt.width))
+        out[st] = {"scene_bytes": sb["nodes"] + sb["triangles"], **sb, "fetch_bytes_per_ray": fetch / rays}
+    return out
 
 
 def shadow_rays64(spec, truth, fmt: Format):
@@ -193,7 +228,8 @@ def config_run(name: str, spec, cname: str, num: Numerics, arch: str, workers: i
     row = {"scene": name, "config": cname, "numerics": _num(num),
            "primary": compare(truth, res.hit, res.t, res.prim) | {"culled": culled(scene, rays, res, truth, num)},
            "work": {"trv_passes_per_ray": res.counters["trv_passes"] / len(rays),
-                    "tri_tests_per_ray": res.counters["tri_tests"] / len(rays)}}
+                    "tri_tests_per_ray": res.counters["tri_tests"] / len(rays)},
+           "storage": storage_bytes(scene, res, arch)}
     row["aimed"] = aimed_run(arch, scene, *inputs["aimed"], num, workers)
     if truth_image is not None:
         img = render.render(spec, num.fmt, lambda r, kind: res if kind == "primary"
@@ -434,8 +470,8 @@ def table_md(rep: dict) -> str:
                   "| config | format | box format | box rounding | BOX_ULPS | test | false misses | false hits | "
                   "other prim | culled hits | t rel median | t rel p99 | t rel max | shadow wrongly occluded | "
                   "shadow wrongly lit | aimed false misses | aimed false hits | image PSNR | pixels differing | "
-                  "TRV passes/ray | tri tests/ray |",
-                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+                  "TRV passes/ray | tri tests/ray | scene KiB full / packed | fetch B/ray full / packed |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in rep["rows"]:
             if r["scene"] != scene:
                 continue
@@ -443,7 +479,7 @@ def table_md(rep: dict) -> str:
             head = (f"| {r['config']} | {n['fmt']} | {n['box_fmt']} | {n['box_rounding']} | {n['box_ulps']} | "
                     f"{n['tri_test']} |")
             if "error" in r:
-                lines.append(head + f" skipped: {r['error']} |" + " |" * 14)
+                lines.append(head + f" skipped: {r['error']} |" + " |" * 16)
                 continue
             p, s, w, im = r["primary"], r.get("shadow"), r["work"], r.get("image")
             sh = f"{s['wrongly_occluded']} | {s['wrongly_lit']}" if s else "- | -"
@@ -452,9 +488,20 @@ def table_md(rep: dict) -> str:
             ic = (f"{am['false_misses']} | {am['false_hits']}" if am else "- | -") + " | " + ic
             lines.append(head + f" {p['false_misses']} | {p['false_hits']} | {p['other_prim']} | {p['culled']} | "
                          f"{p['t_rel_median']:.1e} | {p['t_rel_p99']:.1e} | {p['t_rel_max']:.1e} | {sh} | {ic} | "
-                         f"{w['trv_passes_per_ray']:.2f} | {w['tri_tests_per_ray']:.2f} |")
+                         f"{w['trv_passes_per_ray']:.2f} | {w['tri_tests_per_ray']:.2f} | {storage_cells(r)} |")
         lines.append("")
     return "\n".join(lines)
+
+
+def storage_cells(r: dict) -> str:
+    """The table's two storage cells of a row: scene KiB and fetch bytes per ray,
+    full / packed ("-" where a storage cannot hold the scene)."""
+    st = r.get("storage", {})
+
+    def cell(key, f):
+        return " / ".join("-" if "error" in st.get(s, {"error": 1}) else f(st[s][key]) for s in layout.STORAGES)
+    return cell("scene_bytes", lambda v: f"{v / 1024:,.0f}") + " | " + \
+        cell("fetch_bytes_per_ray", lambda v: f"{v:,.0f}")
 
 
 def wrong(r: dict) -> int:

@@ -327,7 +327,9 @@ def _arch_functions() -> list[str]:
         up = a.node.name.upper()
         if a.node not in layout.PACKED_RECORDS:
             return f"32 * TNI_{up}_WORDS"
-        return f"tni_rec_bits(pk, TNI_{up}_WORDS, TNI_{up}_PK_FLOATS, TNI_{up}_PK_FIXED, fw)"
+        if a.node is layout.TWO_NODE:   # its quantized form (qk > 0) is stored packed
+            return f"qk > 0 ? tni_quant_node_bits(1, fw, qk) : tni_two_node_bits(pk, fw)"
+        return f"tni_{a.node.name}_bits(pk, fw)"
 
     def mask(a):
         names = set(CORE_COUNTERS) | set(a.counters)
@@ -340,7 +342,8 @@ def _arch_functions() -> list[str]:
             + fn("arch_st_w", "integer", "token state bits (the architecture's S<n> bus)",
                lambda a: f"{a.state.name}_BITS")
             + fn("arch_node_bits", "integer", "node record bits, full (pk = 0) or packed "
-                 "(pk = 1) with fw-bit boxes (model/layout.py record_bits)", node_bits, "arch, pk, fw")
+                 "(pk = 1) with fw-bit boxes, or quantized to qk-bit counts (qk > 0; "
+                 "model/layout.py record_bits)", node_bits, "arch, pk, fw, qk")
             + fn("arch_counters", "[N_CNT-1:0]", "counters a TRV of the architecture keeps",
                  mask))
 

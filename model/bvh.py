@@ -71,6 +71,11 @@ class Scene:
     leaf_size: int
     box_fmt: Format | None = None  # the node boxes' format; None: fmt
     storage: str = "full"          # the memory image's layout (model/layout.py STORAGES)
+    quant: "QuantNodes | None" = None   # the two-BVH's quantized child boxes (box_quant > 0)
+
+    @property
+    def box_quant(self) -> int:
+        return 0 if self.quant is None else self.quant.bits
 
     @property
     def bfmt(self) -> Format:
@@ -231,14 +236,86 @@ def to_two_bvh(c: ClassicBVH) -> TwoBVH:
     )
 
 
-def check_packed(two: TwoBVH, n_tris: int):
+@dataclass
+class QuantNodes:
+    """Two-BVH nodes with their child boxes on a grid of their own (Ylitie, Karras
+    and Laine 2017, for two children): per node and axis the frame's origin (the
+    node's box min, a box-format value) and a step 2^e (the least power of two,
+    at least the format's least normal, whose 2^bits - 1 steps span the node's box),
+    and per child plane a bits-wide count of steps.  A plane decodes to origin +
+    count * 2^e rounded into the box format, down for the min planes and up for the
+    max planes (tni_fpc_add's RDN and RUP), and every count is chosen so that the
+    decoded child box contains the child's exact one."""
+
+    bits: int
+    org: np.ndarray     # (n, 3) box-format values
+    exp: np.ndarray     # (n, 3) e, as the box format's biased exponent (the step's own)
+    q: np.ndarray       # (n, 12) counts: lc min xyz, lc max xyz, rc min xyz, rc max xyz
+
+
+def _decode_planes(org, e, q, bf: Format) -> tuple[np.ndarray, np.ndarray]:
+    """(min planes, max planes) of (n, 2, 3) counts q[:, :, :3], q[:, :, 3:]."""
+    step = np.ldexp(1.0, e)[:, None, :]           # (n, 1, 3), exact
+    o = org[:, None, :]
+    return (fp.add(o, q[..., :3] * step, bf, fp.RDN), fp.add(o, q[..., 3:] * step, bf, fp.RUP))
+
+
+def quantize_two(two: TwoBVH, bf: Format, bits: int) -> tuple[QuantNodes, TwoBVH]:
+    """The nodes' child boxes quantized to ``bits``-bit counts (QuantNodes), and the
+    two-BVH with the decoded boxes, the ones the box test then uses."""
+    if bf.exp_w > 8:
+        raise ValueError(f"box_quant: the {bf.name} box format's exponent does not fit the 8-bit step field")
+    top = (1 << bits) - 1
+    cmin = np.stack([two.lmin, two.rmin], axis=1)      # (n, 2, 3)
+    cmax = np.stack([two.lmax, two.rmax], axis=1)
+    org, hi = cmin.min(axis=1), cmax.max(axis=1)
+    if not (np.all(np.isfinite(org)) and np.all(np.isfinite(hi))):
+        raise ValueError(f"box_quant: a node's box reaches beyond the {bf.name} format's range")
+    ext = hi - org
+    e = np.where(ext > 0, np.ceil(np.log2(np.where(ext > 0, ext, 1.0) / top)), bf.emin).astype(np.int64)
+    e = np.maximum(e, bf.emin)
+    e = np.where((e > bf.emin) & (top * np.ldexp(1.0, e - 1) >= ext), e - 1, e)
+    e = np.where(top * np.ldexp(1.0, e) < ext, e + 1, e)
+    for _ in range(64):      # a count that does not reach its plane widens the axis's step
+        step = np.ldexp(1.0, e)[:, None, :]
+        qlo = np.clip(np.floor((cmin - org[:, None, :]) / step), 0, top)
+        qhi = np.clip(np.ceil((cmax - org[:, None, :]) / step), 0, top)
+        for _ in range(8):   # the subtraction above may round: step the counts outward
+            lo, hi_d = _decode_planes(org, e, np.concatenate([qlo, qhi], axis=2), bf)
+            bad_lo, bad_hi = (lo > cmin) & (qlo > 0), (hi_d < cmax) & (qhi < top)
+            if not (bad_lo.any() or bad_hi.any()):
+                break
+            qlo, qhi = qlo - bad_lo, qhi + bad_hi
+        short = np.any((hi_d < cmax) | (lo > cmin), axis=1)   # (n, 3)
+        if not short.any():
+            break
+        e = e + short
+    else:
+        raise ValueError("box_quant: no step holds a node's child boxes")
+    if np.any(e + bits - 1 > bf.emax):
+        raise ValueError(f"box_quant: a node's steps overflow the {bf.name} format")
+    q = np.concatenate([qlo, qhi], axis=2).astype(np.int64)   # (n, 2, 6)
+    quant = QuantNodes(bits, org, e + bf.bias, q.reshape(len(q), 12))
+    dec = TwoBVH(lo[:, 0], hi_d[:, 0], lo[:, 1], hi_d[:, 1], two.lchild, two.rchild, two.lnum,
+                 two.rnum, two.parent)
+    return quant, dec
+
+
+def decode_quant(quant: QuantNodes, bf: Format) -> tuple[np.ndarray, ...]:
+    """(lmin, lmax, rmin, rmax) of quantized nodes: what the TRV's decoder computes."""
+    lo, hi = _decode_planes(quant.org, quant.exp - bf.bias, quant.q.reshape(-1, 2, 6), bf)
+    return lo[:, 0], hi[:, 0], lo[:, 1], hi[:, 1]
+
+
+def check_packed(two: TwoBVH, n_tris: int, max_prim_id: int):
     """A packed two-BVH node's fields hold the scene (model/layout.py TWO_NODE pbits)."""
     top = (1 << layout.PACKED_INDEX_BITS) - 1      # all ones: NULL
     count = (1 << layout.PACKED_COUNT_BITS) - 1
     big = max(int(two.lnum.max(initial=0)), int(two.rnum.max(initial=0)))
-    if two.n >= top or n_tris > top:
-        raise ValueError(f"storage packed: {two.n:,} two-BVH nodes and {n_tris:,} triangles; "
-                         f"its {layout.PACKED_INDEX_BITS}-bit indices hold at most {top - 1:,}")
+    if two.n >= top or n_tris > top or max_prim_id >= top:
+        raise ValueError(f"storage packed: {two.n:,} two-BVH nodes, {n_tris:,} triangles, "
+                         f"primitive ids up to {max_prim_id:,}; its {layout.PACKED_INDEX_BITS}-bit "
+                         f"indices hold at most {top - 1:,}")
     if big > count:
         raise ValueError(f"storage packed: a leaf of {big} triangles; its "
                          f"{layout.PACKED_COUNT_BITS}-bit counts hold at most {count} (leaf_size)")
@@ -246,11 +323,15 @@ def check_packed(two: TwoBVH, n_tris: int):
 
 def build_scene(tris: np.ndarray, fmt: Format = FP32, leaf_size: int = 4, bins: int = 16,
                 prim_id: np.ndarray | None = None, box_fmt: Format | None = None,
-                storage: str = "full") -> Scene:
+                storage: str = "full", box_quant: int = 0) -> Scene:
     """Quantise the vertices to fmt, build both hierarchies, reorder triangles; the
-    node boxes round outward into box_fmt (fmt when None); storage lays out the
-    memory image (it changes no value)."""
+    node boxes round outward into box_fmt (fmt when None); box_quant k > 0 puts
+    the two-BVH's child boxes on k-bit grids of their nodes (quantize_two);
+    storage lays out the memory image (it changes no value)."""
     layout.check_storage(storage)
+    if (storage == "quantized") != (box_quant > 0):
+        raise ValueError("storage quantized and box_quant > 0 go together "
+                         f"(storage {storage}, box_quant {box_quant})")
     tris = np.asarray(tris, dtype=np.float64)
     q = fp.quantize(tris, fmt)
     if not np.all(np.isfinite(q)):
@@ -263,11 +344,14 @@ def build_scene(tris: np.ndarray, fmt: Format = FP32, leaf_size: int = 4, bins: 
     classic.bmin = fp.quantize(classic.bmin, bf, fp.RDN)
     classic.bmax = fp.quantize(classic.bmax, bf, fp.RUP)
     two = to_two_bvh(classic)
-    if storage == "packed":
-        check_packed(two, len(tris))
+    quant = None
+    if box_quant:
+        quant, two = quantize_two(two, bf, box_quant)
     pid = np.arange(len(tris)) if prim_id is None else np.asarray(prim_id)
+    if storage != "full":
+        check_packed(two, len(tris), int(pid.max(initial=0)))
     return Scene(fmt, q[order], pid[order], classic, two, leaf_size,
-                 None if bf == fmt else bf, storage)
+                 None if bf == fmt else bf, storage, quant)
 
 
 # ------------------------------------------------------------------ memory image
@@ -284,22 +368,22 @@ def _field_fmt(f: layout.Field, fmt: Format, box_fmt: Format | None) -> Format |
 def _float_width(rec: layout.Record, fmt: Format, box_fmt: Format | None) -> int:
     """The width of the record's float fields: one format in a record with a packed
     form (the others are full in every storage, which ignores the width)."""
-    kinds = {f.kind for f in rec.fields} - {"u"}
+    kinds = {f.kind for f in rec.fields} & {"f", "b"}
     if len(kinds) != 1:
         return 32
     return _field_fmt(layout.Field("", 0, kind=kinds.pop()), fmt, box_fmt).width
 
 
 def record_words(rec: layout.Record, storage: str, fmt: Format,
-                 box_fmt: Format | None = None) -> int:
+                 box_fmt: Format | None = None, qk: int = 0) -> int:
     """32-bit words of one record in a storage."""
-    return layout.record_bits(rec, storage, _float_width(rec, fmt, box_fmt)) // 32
+    return layout.record_bits(rec, storage, _float_width(rec, fmt, box_fmt), qk) // 32
 
 
 def _put(words: np.ndarray, rec: layout.Record, name: str, values, fmt: Format,
-         box_fmt: Format | None, storage: str):
+         box_fmt: Format | None, storage: str, qk: int):
     f = rec.field(name)
-    place = layout.placement(rec, name, storage, _float_width(rec, fmt, box_fmt))
+    place = layout.placement(rec, name, storage, _float_width(rec, fmt, box_fmt), qk)
     if place is None:
         return
     pos, width = place
@@ -319,9 +403,9 @@ def _put(words: np.ndarray, rec: layout.Record, name: str, values, fmt: Format,
 
 
 def _get(words: np.ndarray, rec: layout.Record, name: str, fmt: Format,
-         box_fmt: Format | None, storage: str):
+         box_fmt: Format | None, storage: str, qk: int):
     f = rec.field(name)
-    pos, width = layout.placement(rec, name, storage, _float_width(rec, fmt, box_fmt))
+    pos, width = layout.placement(rec, name, storage, _float_width(rec, fmt, box_fmt), qk)
     w, s = divmod(pos, 32)
     both = words[:, w].astype(np.uint64)
     if s + width > 32:
@@ -337,20 +421,20 @@ def _get(words: np.ndarray, rec: layout.Record, name: str, fmt: Format,
 
 
 def encode_records(rec: layout.Record, n: int, fields: dict, fmt: Format,
-                   box_fmt: Format | None = None, storage: str = "full") -> np.ndarray:
+                   box_fmt: Format | None = None, storage: str = "full", qk: int = 0) -> np.ndarray:
     """Records of ``rec`` from field arrays: kind "f" fields in ``fmt``, kind "b" in
-    ``box_fmt`` (``fmt`` when None), laid out in ``storage``."""
-    words = np.zeros((n, record_words(rec, storage, fmt, box_fmt)), dtype=np.uint64)
+    ``box_fmt`` (``fmt`` when None), laid out in ``storage`` (qk: counts' bits)."""
+    words = np.zeros((n, record_words(rec, storage, fmt, box_fmt, qk)), dtype=np.uint64)
     for name, vals in fields.items():
-        _put(words, rec, name, vals, fmt, box_fmt, storage)
+        _put(words, rec, name, vals, fmt, box_fmt, storage, qk)
     return words.astype(np.uint32)
 
 
 def decode_records(rec: layout.Record, words: np.ndarray, fmt: Format,
-                   box_fmt: Format | None = None, storage: str = "full") -> dict:
-    words = np.asarray(words, dtype=np.uint32).reshape(-1, record_words(rec, storage, fmt, box_fmt))
-    return {f.name: _get(words, rec, f.name, fmt, box_fmt, storage) for f in rec.fields
-            if layout.placement(rec, f.name, storage, _float_width(rec, fmt, box_fmt))
+                   box_fmt: Format | None = None, storage: str = "full", qk: int = 0) -> dict:
+    words = np.asarray(words, dtype=np.uint32).reshape(-1, record_words(rec, storage, fmt, box_fmt, qk))
+    return {f.name: _get(words, rec, f.name, fmt, box_fmt, storage, qk) for f in rec.fields
+            if layout.placement(rec, f.name, storage, _float_width(rec, fmt, box_fmt), qk)
             and not f.name.startswith("rsvd")}
 
 
@@ -370,6 +454,7 @@ class MemoryImage:
     tri_base: int
     storage: str = "full"
     rec_words: dict = field(default_factory=dict)   # record name -> words, where not rec.words
+    box_quant: int = 0                              # quantized nodes' count bits
 
     def words_of(self, rec: layout.Record) -> int:
         return self.rec_words.get(rec.name, rec.words)
@@ -384,13 +469,37 @@ def _align(nbytes: int) -> int:
     return (nbytes + a - 1) // a * a
 
 
+def node_bytes(s: Scene, arch: str = "two") -> int:
+    """Bytes of one node record of the architecture in the scene's storage."""
+    if arch != "two":
+        return layout.CLASSIC_NODE.bytes
+    return layout.record_bytes(layout.node_record(s.storage), s.storage, s.bfmt.width, s.box_quant)
+
+
+def scene_bytes(s: Scene, arch: str = "two") -> dict:
+    """Bytes of the scene the unit reads in its storage: the architecture's nodes and
+    the triangles (records only, before region alignment)."""
+    n = s.two.n if arch == "two" else s.classic.n
+    return {"nodes": n * node_bytes(s, arch),
+            "triangles": len(s.tris) * layout.record_bytes(layout.TRIANGLE, s.storage, s.fmt.width)}
+
+
 def memory_image(s: Scene) -> MemoryImage:
     fmt, bf = s.fmt, s.bfmt
     t = s.two
-    two = encode_records(layout.TWO_NODE, t.n, {
-        **_box_fields("lc", t.lmin, t.lmax), **_box_fields("rc", t.rmin, t.rmax),
-        "lchild": t.lchild, "rchild": t.rchild, "lprims_num": t.lnum, "rprims_num": t.rnum,
-        "parent": t.parent}, fmt, bf, s.storage)
+    links = {"lchild": t.lchild, "rchild": t.rchild, "lprims_num": t.lnum, "rprims_num": t.rnum,
+             "parent": t.parent}
+    if s.quant is None:
+        two = encode_records(layout.TWO_NODE, t.n, {
+            **_box_fields("lc", t.lmin, t.lmax), **_box_fields("rc", t.rmin, t.rmax), **links},
+            fmt, bf, s.storage)
+    else:
+        qn = s.quant
+        names = [f"{c}_{m}_{a}" for c in ("lc", "rc") for m in ("min", "max") for a in "xyz"]
+        two = encode_records(layout.QUANT_NODE, t.n, {
+            **{f"org_{a}": qn.org[:, i] for i, a in enumerate("xyz")},
+            **{f"exp_{a}": qn.exp[:, i] for i, a in enumerate("xyz")},
+            **{n: qn.q[:, i] for i, n in enumerate(names)}, **links}, fmt, bf, s.storage, qn.bits)
     c = s.classic
     cpar = np.where(c.parent == NULL, (1 << 24) - 1, c.parent)
     cla = encode_records(layout.CLASSIC_NODE, c.n, {
@@ -408,22 +517,32 @@ def memory_image(s: Scene) -> MemoryImage:
     words[classic_base // 4: classic_base // 4 + cla.size] = cla.ravel()
     words[tri_base // 4: tri_base // 4 + tri.size] = tri.ravel()
     return MemoryImage(words, two_base, classic_base, tri_base, s.storage,
-                       {layout.TWO_NODE.name: two.shape[1], layout.TRIANGLE.name: tri.shape[1]})
+                       {layout.TWO_NODE.name: two.shape[1], layout.TRIANGLE.name: tri.shape[1]},
+                       s.box_quant)
 
 
 def decode_image(img: MemoryImage, n_two: int, n_classic: int, n_tri: int, fmt: Format,
                  box_fmt: Format | None = None):
-    """Decode the three regions back into (TwoBVH, ClassicBVH, tris, prim_id)."""
-    d = decode_records(layout.TWO_NODE, img.region(img.two_base, layout.TWO_NODE, n_two), fmt,
-                       box_fmt, img.storage)
+    """Decode the three regions back into (TwoBVH, ClassicBVH, tris, prim_id); a
+    quantized node's boxes decoded as the TRV does (decode_quant)."""
+    node = layout.node_record(img.storage)
+    d = decode_records(node, img.region(img.two_base, layout.TWO_NODE, n_two), fmt,
+                       box_fmt, img.storage, img.box_quant)
 
     def box(prefix, d):
         lo = np.stack([d[f"{prefix}_min_{c}"] for c in "xyz"], axis=1)
         hi = np.stack([d[f"{prefix}_max_{c}"] for c in "xyz"], axis=1)
         return lo, hi
 
-    lmin, lmax = box("lc", d)
-    rmin, rmax = box("rc", d)
+    if img.box_quant:
+        names = [f"{c}_{m}_{a}" for c in ("lc", "rc") for m in ("min", "max") for a in "xyz"]
+        qn = QuantNodes(img.box_quant, np.stack([d[f"org_{a}"] for a in "xyz"], axis=1),
+                        np.stack([d[f"exp_{a}"] for a in "xyz"], axis=1),
+                        np.stack([d[n] for n in names], axis=1))
+        lmin, lmax, rmin, rmax = decode_quant(qn, box_fmt or fmt)
+    else:
+        lmin, lmax = box("lc", d)
+        rmin, rmax = box("rc", d)
     two = TwoBVH(lmin, lmax, rmin, rmax, d["lchild"], d["rchild"], d["lprims_num"],
                  d["rprims_num"], d["parent"])
     d = decode_records(layout.CLASSIC_NODE,

@@ -98,7 +98,11 @@ def run_sim(args) -> dict:
     if args.stack_depth < 1:
         raise UsageError(f"STACK_DEPTH={args.stack_depth}: must be >= 1")
     t1 = time.time()
-    scene = bvh.build_scene(spec.tris, fmt, spec.leaf_size, box_fmt=num.box_fmt)
+    try:
+        scene = bvh.build_scene(spec.tris, fmt, spec.leaf_size, box_fmt=num.box_fmt,
+                                storage=args.storage)
+    except ValueError as e:
+        raise UsageError(f"{spec.name}: {e}") from None
     t2 = time.time()
     tracer = _progress_tracer(scene, num, args.arch, args.stack_depth, args.quiet, args.workers)
     frame = render.render(spec, fmt, tracer, num.box_fmt)
@@ -115,7 +119,8 @@ def run_sim(args) -> dict:
         cfg=cfg, params={"format": fmt.name, "box_format": num.bfmt.name, "stack_depth": args.stack_depth,
                          "box_rounding": num.box_rounding, "tri_test": num.tri_test,
                          "leaf_size": spec.leaf_size, "triangles": int(len(spec.tris)),
-                         "two_bvh_nodes": scene.two.n, "classic_nodes": scene.classic.n},
+                         "two_bvh_nodes": scene.two.n, "classic_nodes": scene.classic.n,
+                         "storage": scene.storage, "scene_bytes": bvh.scene_bytes(scene, args.arch)},
         wall_s={"load": t1 - t0, "build": t2 - t1, "trace": t3 - t2, "total": time.time() - t0})
     report.write_report(out / "report.json", rep)
     if not args.quiet:
@@ -136,6 +141,9 @@ def main(argv=None) -> int:
                    help="EXP_W/MAN_W: the triangle format, and the box format unless --box-format")
     s.add_argument("--box-format", default=None,
                    help="EXP_W/MAN_W of node boxes and the ray-AABB tests (default: --format)")
+    s.add_argument("--storage", default="full", choices=layout.STORAGES,
+                   help="nodes and triangles: a 32-bit word per field (full) or each field at "
+                        "its format's width (packed); docs/layout.md")
     s.add_argument("--stack-depth", type=int, default=8)
     s.add_argument("--box-rounding", default=BOX_DIRECTED, choices=[BOX_DIRECTED, BOX_RNE])
     s.add_argument("--tri-test", default=MT, type=tri_test, metavar="{mt,wt,watertight}",

@@ -26,15 +26,22 @@ class Numerics:
 
     ``fmt`` is the triangle format (vertices, the IST, the ray as the IST sees it,
     hits); ``box_fmt`` the box format (node boxes, the ray-AABB test, the TRV's
-    stack entries), the same as ``fmt`` when None (FORMAT sets both)."""
+    stack entries), the same as ``fmt`` when None (FORMAT sets both).  ``box_quant``
+    k > 0 quantizes every two-BVH node's child boxes to k-bit steps of a frame of
+    its own (model/bvh.py quantize_two: rounded outward, decoded into the box
+    format); 0 keeps them as they are."""
 
     fmt: Format = fp.FP32
     box_rounding: str = BOX_DIRECTED
     tri_test: str = MT
     box_ulps: int = 2   # the box interval grows by this many ulps at each end
     box_fmt: Format | None = None
+    box_quant: int = 0
 
     def __post_init__(self):
+        if self.box_quant and not 2 <= self.box_quant <= min(16, self.bfmt.man_w + 1):
+            raise ValueError(f"box_quant={self.box_quant}: must be 0 or 2..{min(16, self.bfmt.man_w + 1)} "
+                             f"(at most the box format's {self.bfmt.man_w + 1} significand bits)")
         if not 0 <= self.box_ulps <= 255:
             raise ValueError(f"box_ulps={self.box_ulps}: must be in 0..255")
         if self.box_rounding not in (BOX_RNE, BOX_DIRECTED):

@@ -24,9 +24,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 NULL = 0xFFFF_FFFF  # reserved node index: "no node" (the two-BVH root's parent)
-STORAGES = ("full", "packed")
+STORAGES = ("full", "packed", "quantized")
 # packed two-BVH nodes: 16-bit boxes leave 256 - 12 * 16 = 64 bits of a 32-byte node
-# for three indices and two leaf counts: 3 * 19 + 2 * 3 = 63
+# for three indices and two leaf counts: 3 * 19 + 2 * 3 = 63; a packed triangle's
+# primitive id takes as many bits, so that 9 floats of up to 26 bits (8/17) fit 32 bytes
 PACKED_INDEX_BITS = 19
 PACKED_COUNT_BITS = 3
 
@@ -37,7 +38,8 @@ class Field:
     word: int      # word offset inside the record
     lsb: int = 0   # first bit inside the word
     width: int = 32
-    kind: str = "u"  # "u" unsigned integer, "f" triangle-format float, "b" box-format float
+    kind: str = "u"  # "u" unsigned integer, "f" triangle-format float, "b" box-format float,
+                     # "q" a quantized count (packed: qk bits)
     doc: str = ""
     pbits: int | None = None   # packed storage: an integer field's bits (None: width; 0: dropped)
     null: bool = False         # packed storage: all ones stands for NULL
@@ -83,6 +85,26 @@ TWO_NODE = Record(
     "two-BVH node (paper Figure 6): both child boxes of one inner node of the BVH",
 )
 
+def _qbox(prefix: str, word: int) -> list[Field]:
+    names = ["min_x", "min_y", "min_z", "max_x", "max_y", "max_z"]
+    return [Field(f"{prefix}_{n}", word + i // 2, 16 * (i % 2), 16, "q") for i, n in enumerate(names)]
+
+
+QUANT_NODE = Record(
+    "quant_node", 16,
+    tuple([Field(f"org_{c}", i, kind="b", doc="the node's box min: the frame's origin"
+                 if i == 0 else "") for i, c in enumerate("xyz")]
+          + [Field(f"exp_{c}", 3, 8 * i, 8, doc="the frame's step 2^e as the box format's biased "
+                   "exponent" if i == 0 else "") for i, c in enumerate("xyz")]
+          + _qbox("lc", 4) + _qbox("rc", 7)
+          + [Field(f.name, f.word - 2, f.lsb, f.width, doc=f.doc, pbits=f.pbits, null=f.null)
+             for f in TWO_NODE.fields if f.kind == "u"]
+          + [Field("rsvd0", 14, pbits=0), Field("rsvd1", 15, pbits=0)]),
+    "two-BVH node with quantized child boxes (storage quantized; model/bvh.py QuantNodes): a "
+    "plane is org + count * 2^e, rounded down (min) or up (max) into the box format; stored "
+    "packed only, with qk-bit counts (BOX_QUANT)",
+)
+
 CLASSIC_NODE = Record(
     "classic_node", 8,
     tuple(_box("box", 0) + [
@@ -97,7 +119,7 @@ CLASSIC_NODE = Record(
 TRIANGLE = Record(
     "triangle", 16,
     tuple([Field(f"v{v}_{c}", 3 * v + i, kind="f") for v in range(3) for i, c in enumerate("xyz")]
-          + [Field("prim_id", 9, doc="primitive id in the source mesh")]
+          + [Field("prim_id", 9, doc="primitive id in the source mesh", pbits=PACKED_INDEX_BITS)]
           + [Field(f"rsvd{i}", 10 + i, doc="padding: one triangle per 64-byte cache record"
                    if i == 0 else "", pbits=0) for i in range(6)]),
     "triangle: three vertices (both tests use vertices) and the source primitive id, "
@@ -150,39 +172,50 @@ TRACE = Record(
     "marks the start of a run",
 )
 
-RECORDS = (TWO_NODE, CLASSIC_NODE, TRIANGLE, RAY, HIT, TRACE)
+RECORDS = (TWO_NODE, QUANT_NODE, CLASSIC_NODE, TRIANGLE, RAY, HIT, TRACE)
 # the records with a packed form; the classic node keeps its 32 bytes in either
 # storage (16-bit boxes and its two words need 160 bits: a 32-byte record still)
-PACKED_RECORDS = (TWO_NODE, TRIANGLE)
+PACKED_RECORDS = (TWO_NODE, QUANT_NODE, TRIANGLE)
 
 
 @dataclass(frozen=True)
 class Place:
-    """Where a field lies in a packed record: bit k * fw + c, fw the float width."""
+    """Where a field lies in a packed record: bit k * fw + m * qk + c, fw the
+    float width, qk the quantized counts' width."""
     field: Field
     k: int
+    m: int
     c: int
-    bits: int | None   # an integer field's packed bits; None: a float (fw bits)
+    bits: int | None   # an integer field's packed bits; None: a float (fw) or a count (qk)
 
 
 def packed_places(rec: Record) -> tuple[Place, ...]:
     if rec not in PACKED_RECORDS:
         raise ValueError(f"record {rec.name} has no packed form")
-    floats = [f for f in rec.fields if f.kind != "u"]
-    out = [Place(f, i, 0, None) for i, f in enumerate(floats)]
+    floats = [f for f in rec.fields if f.kind in "fb"]
+    counts = [f for f in rec.fields if f.kind == "q"]
+    out = [Place(f, i, 0, 0, None) for i, f in enumerate(floats)]
+    out += [Place(f, len(floats), i, 0, None) for i, f in enumerate(counts)]
     c = 0
     for f in rec.fields:
         if f.kind == "u" and f.pbits != 0:
             b = f.width if f.pbits is None else f.pbits
-            out.append(Place(f, len(floats), c, b))
+            out.append(Place(f, len(floats), len(counts), c, b))
             c += b
     return tuple(out)
 
 
-def packed_extent(rec: Record) -> tuple[int, int]:
-    """(float fields, integer bits) of the packed record: it needs floats * fw + bits."""
+def packed_extent(rec: Record) -> tuple[int, int, int]:
+    """(float fields, count fields, integer bits) of the packed record: it needs
+    floats * fw + counts * qk + bits."""
     pl = packed_places(rec)
-    return sum(p.bits is None for p in pl), sum(p.bits or 0 for p in pl)
+    return (sum(p.field.kind in "fb" for p in pl), sum(p.field.kind == "q" for p in pl),
+            sum(p.bits or 0 for p in pl))
+
+
+def node_record(storage: str) -> Record:
+    """The two-BVH node's record in a storage."""
+    return QUANT_NODE if check_storage(storage) == "quantized" else TWO_NODE
 
 
 def check_storage(storage: str) -> str:
@@ -191,30 +224,36 @@ def check_storage(storage: str) -> str:
     return storage
 
 
-def record_bits(rec: Record, storage: str, fw: int) -> int:
-    """Bits of a record in a storage, fw its float fields' width: the full record's
-    32 * words, or for packed the least power of two that holds the fields."""
-    if check_storage(storage) == "full" or rec not in PACKED_RECORDS:
+def _stored_packed(rec: Record, storage: str) -> bool:
+    return check_storage(storage) != "full" and rec in PACKED_RECORDS
+
+
+def record_bits(rec: Record, storage: str, fw: int, qk: int = 0) -> int:
+    """Bits of a record in a storage, fw its float fields' width (qk its counts'):
+    the full record's 32 * words, or packed (and quantized) the least power of two
+    that holds the fields."""
+    if not _stored_packed(rec, storage):
         return 32 * rec.words
-    floats, fixed = packed_extent(rec)
+    floats, counts, fixed = packed_extent(rec)
     bits = 8
-    while bits < floats * fw + fixed:
+    while bits < floats * fw + counts * qk + fixed:
         bits *= 2
     return bits
 
 
-def record_bytes(rec: Record, storage: str, fw: int) -> int:
-    return record_bits(rec, storage, fw) // 8
+def record_bytes(rec: Record, storage: str, fw: int, qk: int = 0) -> int:
+    return record_bits(rec, storage, fw, qk) // 8
 
 
-def placement(rec: Record, name: str, storage: str, fw: int) -> tuple[int, int] | None:
+def placement(rec: Record, name: str, storage: str, fw: int, qk: int = 0) -> tuple[int, int] | None:
     """(first bit, bits) of a field in a storage; None where packed drops it."""
     f = rec.field(name)
-    if check_storage(storage) == "full" or rec not in PACKED_RECORDS:
+    if not _stored_packed(rec, storage):
         return 32 * f.word + f.lsb, f.width
     for p in packed_places(rec):
         if p.field is f:
-            return p.k * fw + p.c, fw if p.bits is None else p.bits
+            width = fw if f.kind in "fb" else qk if f.kind == "q" else p.bits
+            return p.k * fw + p.m * qk + p.c, width
     return None
 # the bench's binary output streams (hits, step traces) begin every run with one
 # record whose words are all MARK, so that a reset mid-frame starts a new stream
@@ -250,28 +289,24 @@ def verilog_header() -> str:
             if f.width != 32:
                 lines.append(f"localparam integer TNI_{up}_{fu}_LSB = {f.lsb};")
                 lines.append(f"localparam integer TNI_{up}_{fu}_BITS = {f.width};")
-    lines.append("// packed storage: a record needs PK_FLOATS * fw + PK_FIXED bits (fw its float width)")
-    for r in PACKED_RECORDS:
-        floats, fixed = packed_extent(r)
-        lines.append(f"localparam integer TNI_{r.name.upper()}_PK_FLOATS = {floats};")
-        lines.append(f"localparam integer TNI_{r.name.upper()}_PK_FIXED = {fixed};")
     lines.append("/* verilator lint_on UNUSEDPARAM */")
-    lines += [
-        "// bits of a record, full (pk = 0: 32 * words) or packed (pk = 1: the least power",
-        "// of two that holds floats * fw + fixed bits); model/layout.py record_bits()",
-        "// (a module including this file may instantiate one that does too)",
-        "/* verilator lint_off VARHIDDEN */",
-        "function integer tni_rec_bits;",
-        "    input integer pk, words, floats, fixed, fw;",
-        "    integer i;",
-        "    begin",
-        "        tni_rec_bits = 8;",
-        "        for (i = 0; i < 16; i = i + 1)",
-        "            if (tni_rec_bits < floats * fw + fixed) tni_rec_bits = 2 * tni_rec_bits;",
-        "        if (pk == 0) tni_rec_bits = 32 * words;",
-        "    end",
-        "endfunction",
-        "/* verilator lint_on VARHIDDEN */"]
+    # (a module including this file may instantiate one that does too)
+    lines += ["/* verilator lint_off VARHIDDEN */",
+              "// the least power of two >= n, at least 8: a packed record's bits",
+              "function integer tni_pow2_bits;", "    input integer n;", "    integer i;", "    begin",
+              "        tni_pow2_bits = 8;", "        for (i = 0; i < 16; i = i + 1)",
+              "            if (tni_pow2_bits < n) tni_pow2_bits = 2 * tni_pow2_bits;", "    end",
+              "endfunction"]
+    for r in PACKED_RECORDS:
+        floats, counts, fixed = packed_extent(r)
+        need = f"{floats} * fw" + (f" + {counts} * qk" if counts else "") + f" + {fixed}"
+        qk = ", qk" if counts else ""
+        lines += [f"// bits of a {r.name} as stored: full (pk = 0) or packed (pk = 1, fw-bit floats"
+                  + (", qk-bit counts" if counts else "") + "); model/layout.py record_bits()",
+                  f"function integer tni_{r.name}_bits;", f"    input integer pk, fw{qk};",
+                  f"    tni_{r.name}_bits = pk == 0 ? 32 * TNI_{r.name.upper()}_WORDS : tni_pow2_bits({need});",
+                  "endfunction"]
+    lines.append("/* verilator lint_on VARHIDDEN */")
     return "\n".join(lines) + "\n"
 
 
@@ -284,7 +319,8 @@ def verilog_unpack_header() -> str:
         "// SPDX-License-Identifier: MIT",
         "// Generated by `python -m model layout` from model/layout.py. Do not edit.",
         "// A packed record (its bits LSB first, zero above) -> the full record.  Include",
-        "// inside a module that defines W, the record's float width, after tni_layout.vh.",
+        "// inside a module that defines W, the record's float width, and QK, its counts'",
+        "// width (quantized nodes), after tni_layout.vh.",
     ]
     for r in PACKED_RECORDS:
         fn = f"tni_unpack_{r.name}"
@@ -297,9 +333,11 @@ def verilog_unpack_header() -> str:
         for p in packed_places(r):
             f = p.field
             dst = f"{fn}[32 * TNI_{up}_{f.name.upper()}_W"
-            src = f"p[{p.k} * W + {p.c} +: " + ("W]" if p.bits is None else f"{p.bits}]")
-            if p.bits is None:
-                lines.append(f"        {dst} +: W] = {src};")
+            width = "W" if f.kind in "fb" else "QK" if f.kind == "q" else str(p.bits)
+            src = f"p[{p.k} * W + " + (f"{p.m} * QK + " if p.m else "") + f"{p.c} +: {width}]"
+            if f.kind in "fbq":
+                lsb = f" + TNI_{up}_{f.name.upper()}_LSB" if f.width != 32 else ""
+                lines.append(f"        {dst}{lsb} +: {width}] = {src};")
             elif f.null:
                 if f.width != 32 or f.lsb:
                     raise ValueError(f"{r.name}.{f.name}: a NULL field must be a whole word")
@@ -360,11 +398,15 @@ def packed_markdown() -> str:
            f"and triangles; all ones is NULL) and leaf counts {PACKED_COUNT_BITS} bits (leaves of "
            f"at most {(1 << PACKED_COUNT_BITS) - 1}). The classic node keeps its full layout.\n"]
     for r in PACKED_RECORDS:
-        sizes = ", ".join(f"{record_bytes(r, 'packed', fw)} B at fw = {fw}" for fw in (32, 24, 16))
+        qk = 8 if r is QUANT_NODE else 0
+        sizes = ", ".join(f"{record_bytes(r, 'packed', fw, qk)} B at fw = {fw}" for fw in (32, 24, 16)) \
+            + (" with qk = 8" if qk else "")
         out.append(f"### {r.name}, packed ({sizes})\n\n| first bit | bits | field |\n|---|---|---|")
         for p in packed_places(r):
-            first = " + ".join([f"{p.k} fw"] * bool(p.k) + [str(p.c)] * bool(p.c)) or "0"
-            out.append(f"| {first} | {'fw' if p.bits is None else p.bits} | `{p.field.name}` |")
+            first = " + ".join([f"{p.k} fw"] * bool(p.k) + [f"{p.m} qk"] * bool(p.m)
+                               + [str(p.c)] * bool(p.c)) or "0"
+            width = "fw" if p.field.kind in "fb" else "qk" if p.field.kind == "q" else p.bits
+            out.append(f"| {first} | {width} | `{p.field.name}` |")
         out.append("")
     return "\n".join(out)
 

@@ -100,6 +100,10 @@ def summary(rep: dict) -> str:
         f"per ray: {bd['passes_per_ray']:.2f} TRV passes (all states), {bd['tri_tests_per_ray']:.2f} "
         f"triangle tests, {bd['fetch_bytes_per_ray']:.0f} bytes fetched (uncached)",
     ]
+    sb = rep["config"].get("scene_bytes")
+    if sb:
+        lines.append(f"scene in {rep['config']['storage']} storage: nodes {sb['nodes'] / 1024:,.0f} KiB, "
+                     f"triangles {sb['triangles'] / 1024:,.0f} KiB")
     b = [f"{k[:-11]} {v:.1f}" for k, v in bd.items() if k.endswith("_bound_mrps") and v]
     lines.append("bounds at %g MHz (MRPS): %s" % (rep["clock_mhz"], ", ".join(b)))
     if rep["mrps"] is not None:

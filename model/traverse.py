@@ -26,9 +26,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import fp, layout
-from .bvh import Scene
+from .bvh import Scene, node_bytes
 from .geometry import Numerics, accept, ray_box, ray_tri, ray_valid
-from .layout import CLASSIC_NODE, NULL, TWO_NODE
+from .layout import NULL
 from .rays import ANY, Rays
 
 # ray states
@@ -224,9 +224,9 @@ COMMON_COUNTERS = ["rays", "trv_passes", "bt_passes", "ist_jobs", "tri_tests", "
                    "node_bytes", "tri_bytes", "pushes", "pops", "stack_drops", "rays_overflowed"]
 
 
-def _fetch_bytes(c: dict, scene: Scene, node: layout.Record):
+def _fetch_bytes(c: dict, scene: Scene, arch: str):
     """The bytes the fetches read, in the scene's storage (model/layout.py)."""
-    c["node_bytes"] = c["node_fetches"] * layout.record_bytes(node, scene.storage, scene.bfmt.width)
+    c["node_bytes"] = c["node_fetches"] * node_bytes(scene, arch)
     c["tri_bytes"] = c["tri_tests"] * layout.record_bytes(layout.TRIANGLE, scene.storage,
                                                           scene.fmt.width)
 
@@ -235,10 +235,11 @@ def _setup(scene, rays, num, stack_depth, trace, extra_counters=()):
     """What both traversers start from: numerics, counters, hit state, stack, tracer."""
     if stack_depth < 1:
         raise ValueError(f"stack_depth={stack_depth}: must be >= 1")
-    num = num or Numerics(fmt=scene.fmt, box_fmt=scene.box_fmt)
-    if (num.fmt, num.bfmt) != (scene.fmt, scene.bfmt):
-        raise ValueError(f"numerics {num.fmt.name} (box {num.bfmt.name}) do not match the "
-                         f"scene's formats {scene.fmt.name} (box {scene.bfmt.name})")
+    num = num or Numerics(fmt=scene.fmt, box_fmt=scene.box_fmt, box_quant=scene.box_quant)
+    if (num.fmt, num.bfmt, num.box_quant) != (scene.fmt, scene.bfmt, scene.box_quant):
+        raise ValueError(f"numerics {num.fmt.name} (box {num.bfmt.name}, box_quant {num.box_quant}) "
+                         f"do not match the scene's {scene.fmt.name} (box {scene.bfmt.name}, "
+                         f"box_quant {scene.box_quant})")
     n = len(rays)
     c = {k: 0 for k in COMMON_COUNTERS[:2] + list(extra_counters) + COMMON_COUNTERS[2:]}
     c["rays"] = n
@@ -402,7 +403,7 @@ def two_aabb(scene: Scene, rays: Rays, num: Numerics | None = None, stack_depth:
             progress(int(np.count_nonzero(state == S_SHD)))
 
     c["rays_overflowed"] = int(st.ovf.sum())
-    _fetch_bytes(c, scene, TWO_NODE)
+    _fetch_bytes(c, scene, "two")
     return H.result(c, tr.result())
 
 
@@ -579,7 +580,7 @@ def single_pipeline(scene: Scene, rays: Rays, num: Numerics | None = None,
             progress(int(np.count_nonzero(state == S_SHD)))
 
     c["rays_overflowed"] = int(st.ovf.sum())
-    _fetch_bytes(c, scene, CLASSIC_NODE)
+    _fetch_bytes(c, scene, "single")
     return H.result(c, tr.result())
 
 

@@ -142,14 +142,15 @@ def table_md(rep: dict) -> str:
     if rep.get("top"):
         lines += ["", f"The T&I unit ({TOP_UNIT}) at those depths "
                   f"({'timed, full flow' if rep['top_timed'] else 'area only, the quick hierarchical mapping'}):", "",
-                  "| format | box format | BOX_STAGES | IST_STAGES | area um2 | NAND2-eq | FFs | storage bits | "
-                  "path ns | Fmax MHz |",
-                  "|---|---|---|---|---|---|---|---|---|---|"]
+                  "| format | box format | storage | BOX_STAGES | IST_STAGES | area um2 | NAND2-eq | FFs | "
+                  "storage bits | path ns | Fmax MHz |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|"]
         for t in rep["top"]:
             path = f"{t['min_period_ns']:.3f} | {t['fmax_mhz']:.0f}" if t.get("min_period_ns") else "- | -"
             p = t["params"]
             box = f"{p['BOX_EXP_W']}/{p['BOX_MAN_W']}" if "BOX_EXP_W" in p else t["format"]
-            lines.append(f"| {t['format']} | {box} | {p.get('BOX_STAGES')} | {p.get('IST_STAGES')} | "
+            lines.append(f"| {t['format']} | {box} | {'packed' if p.get('PACKED') else 'full'} | "
+                         f"{p.get('BOX_STAGES')} | {p.get('IST_STAGES')} | "
                          f"{t['area_um2']:,.0f} | {t['nand2_eq']:,.0f} | {t['flip_flops']:,} | "
                          f"{t['storage_bits']:,} | {path} |")
     return "\n".join(lines) + "\n"
@@ -198,11 +199,15 @@ def parse_format(fs: str, flag: str) -> tuple[int, int]:
 
 
 def parse_top_depths(text: str, fmts: list, formats: str) -> dict:
-    """--top-depths FMT=BOX/IST[@BOXFMT],...: {(exp, man): the T&I unit's parameters};
-    @BOXFMT sets the box format apart from FMT (BOX_EXP_W, BOX_MAN_W)."""
+    """--top-depths FMT=BOX/IST[@BOXFMT][+packed],...: {(exp, man): the T&I unit's
+    parameters}; @BOXFMT sets the box format apart from FMT (BOX_EXP_W, BOX_MAN_W),
+    +packed the packed storage of nodes and triangles (PACKED)."""
     given = {}
     for item in (i for i in text.split(",") if i):
-        fs, _, depths = item.partition("=")
+        body, plus, storage = item.partition("+")
+        if plus and storage != "packed":
+            raise SystemExit(f"precision: --top-depths: {item!r}: after + only 'packed'")
+        fs, _, depths = body.partition("=")
         depths, _, bfs = depths.partition("@")
         try:
             box, ist = (int(v) for v in depths.split("/"))
@@ -217,6 +222,8 @@ def parse_top_depths(text: str, fmts: list, formats: str) -> dict:
         if bfs:
             be, bm = parse_format(bfs, "--top-depths")
             given[fmt] |= {"BOX_EXP_W": be, "BOX_MAN_W": bm}
+        if plus:
+            given[fmt]["PACKED"] = 1
     return given
 
 
@@ -230,7 +237,8 @@ def main():
     ap.add_argument("--time-top", action="store_true", help="time the T&I unit (full flow, slow)")
     ap.add_argument("--top-depths", default="",
                     help="FMT=BOX/IST[@BOXFMT],...: the T&I unit's depths at FMT, instead of the "
-                         "search's; @BOXFMT: its box format apart (for example 8/23=5/30@5/10)")
+                         "search's; @BOXFMT: its box format apart (for example 8/23=5/30@5/10); "
+                         "+packed: packed storage (8/17=7/30@6/9+packed)")
     ap.add_argument("--out", default=str(OUT))
     a, lib = timing.parse_timed(ap)
     units = [u for u in a.units.split(",") if u]

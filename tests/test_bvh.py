@@ -162,12 +162,13 @@ def test_sah_beats_median_quality():
 
 
 @pytest.mark.parametrize("fw", range(8, 33))
-def test_packed_fields_fit_their_record_without_overlap(fw):
+@pytest.mark.parametrize("qk", [2, 6, 8, 10, 16])
+def test_packed_fields_fit_their_record_without_overlap(fw, qk):
     for r in layout.PACKED_RECORDS:
-        bits, used = layout.record_bits(r, "packed", fw), set()
+        bits, used = layout.record_bits(r, "packed", fw, qk), set()
         assert bits & (bits - 1) == 0 and bits <= 32 * r.words
         for f in r.fields:
-            place = layout.placement(r, f.name, "packed", fw)
+            place = layout.placement(r, f.name, "packed", fw, qk)
             if place is None:
                 assert f.pbits == 0
                 continue

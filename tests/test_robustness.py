@@ -91,6 +91,17 @@ WRONG = {
     "box5/10": {"T1-T2-T8", "T10-B6"},
     "box5/10-wt": {"T10-B6"},
     "box5/10-ulps0": {"T1-T2-T8", "T10-B6"},
+    # the formats whose packed records take 32 bytes: 8/17 triangles lose what 8/15
+    # loses (slivers' t error, shadow self-hits); 6/9 boxes reach 1/d where 5/10's
+    # flush, so they cull no edge hit
+    "8/17": {"T1-T2-T8", "T7", "T9", "T10-B6"},
+    "8/17-wt": {"T7", "T9"},
+    "8/17+box5/10": {"T1-T2-T8", "T7", "T9", "T10-B6"},
+    "8/17+box5/10-wt": {"T7", "T9", "T10-B6"},
+    "8/15+box5/10-wt": {"T7", "T9", "T10-B6"},
+    "box6/9": {"T1-T2-T8"},                    # like 8/15 boxes: they hold MT's edge hits
+    "8/17+box6/9": {"T1-T2-T8", "T7", "T9"},
+    "8/17+box6/9-wt": {"T7", "T9"},
 }
 
 
@@ -110,10 +121,11 @@ def test_robustness_cases_per_configuration(config):
 def test_narrow_box_exponent_culls_through_flushed_inverses():
     """Why box5/10-wt culls edge hits (T10-B6) that box8/15-wt keeps: nearly all of
     them are rays whose 1/d on some axis is below 5/10's least normal and flushed to
-    0; the rest meet values near 2^-14 that flush too.  8/15 boxes cull none."""
+    0; the rest meet values near 2^-14 that flush too.  8/15 boxes cull none, nor do
+    6/9 boxes, as narrow as 5/10's but with an exponent that reaches 2^-30."""
     from model import fp
     out = {}
-    for name in ("box5/10-wt", "box8/15-wt"):
+    for name in ("box5/10-wt", "box8/15-wt", "8/17+box6/9-wt"):
         num = CONFIGS[name]
         tri, r = robustness.edge_aimed_case(40000, robustness.SEED, fmt=num.fmt, box_fmt=num.box_fmt)
         ok, t, _, _ = G.ray_tri(r.org, r.dir, r.k, r.shear, tri[:, 0], tri[:, 1], tri[:, 2], num)
@@ -123,6 +135,6 @@ def test_narrow_box_exponent_culls_through_flushed_inverses():
         flushed = np.any((r.inv == 0) & (r.dir != 0), axis=1)
         out[name] = (int(culled.sum()), int((culled & flushed).sum()))
     print(f"\nculled (of them through a flushed 1/d): {out}")
-    assert out["box8/15-wt"] == (0, 0)
+    assert out["box8/15-wt"] == (0, 0) and out["8/17+box6/9-wt"] == (0, 0)
     n, by_flush = out["box5/10-wt"]
     assert n > 0 and by_flush >= 0.95 * n

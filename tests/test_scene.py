@@ -96,10 +96,24 @@ def test_cli_bad_input_exit_code_and_single_line(case, tmp_path):
     (["--box-format", "5/1x"], "BOX_FORMAT='5/1x'"),
     (["--box-format", "9/30"], "BOX_FORMAT='9/30': MAN_W=30"),
     (["--stack-depth", "0"], "STACK_DEPTH=0"),
+    (["--storage", "tight"], "--storage"),
 ])
 def test_cli_bad_parameters(args, expected, tmp_path):
     r = run_cli("sim", "--out", str(tmp_path / "o"), "--quiet", *args)
     assert r.returncode == 2 and expected in r.stderr and "Traceback" not in r.stderr
+
+
+def test_packed_storage_refuses_a_leaf_its_counts_cannot_hold(tmp_path):
+    """8 coincident triangles cannot be split: a leaf of 8, beyond the packed node's
+    3-bit counts; one clear line, nothing written."""
+    write(tmp_path, "m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n" + "f 1 2 3\n" * 8)
+    path = write(tmp_path, "s.toml", '[mesh]\npath = "m.obj"\n[bvh]\nleaf_size = 8\n')
+    out = tmp_path / "out"
+    r = run_cli("sim", "--scene", str(path), "--out", str(out), "--quiet", "--storage", "packed")
+    lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert r.returncode == 2 and len(lines) == 1 and "a leaf of 8 triangles" in lines[0], r.stderr
+    assert not out.exists()
+    assert run_cli("sim", "--scene", str(path), "--out", str(out), "--quiet").returncode == 0
 
 
 def test_obj_relative_indices_and_quads(tmp_path):

@@ -19,6 +19,12 @@ for f in $(find rtl -name '*.v' | sort); do
   grep -q "parameter PACKED" "$f" && grep -q "parameter BOX_EXP_W" "$f" \
     && sets+=("-GPACKED=1 -GEXP_W=8 -GMAN_W=15 -GBOX_EXP_W=5 -GBOX_MAN_W=10"
               "-GARCH=1 -GPACKED=1 -GEXP_W=8 -GMAN_W=15 -GBOX_EXP_W=5 -GBOX_MAN_W=10")
+  # quantized two-BVH nodes (storage quantized): 8-bit counts in 8/15, 6-bit in 5/10
+  grep -q "parameter QUANT" "$f" && grep -q "parameter BOX_EXP_W" "$f" \
+    && sets+=("-GPACKED=1 -GQUANT=8 -GEXP_W=8 -GMAN_W=17 -GBOX_EXP_W=8 -GBOX_MAN_W=15"
+              "-GPACKED=1 -GQUANT=6 -GBOX_EXP_W=5 -GBOX_MAN_W=10")
+  grep -q "parameter QK" "$f" && grep -q "module tni_qbox_dec" "$f" \
+    && sets+=("-GEXP_W=5 -GMAN_W=10 -GQK=11" "-GEXP_W=8 -GMAN_W=15 -GQK=2")
   grep -q "parameter OUT_EXP_W" "$f" && sets+=("-GOUT_EXP_W=5 -GOUT_MAN_W=10"
                                                "-GOUT_EXP_W=8 -GOUT_MAN_W=23")
   # the checks (`TNI_CHECKS, as the benches build them) are linted too

@@ -179,12 +179,12 @@ function integer arch_st_w;
         if (arch == ARCH_SINGLE) arch_st_w = S1_BITS;
     end
 endfunction
-// node record bits, full (pk = 0) or packed (pk = 1) with fw-bit boxes (model/layout.py record_bits)
+// node record bits, full (pk = 0) or packed (pk = 1) with fw-bit boxes, or quantized to qk-bit counts (qk > 0; model/layout.py record_bits)
 function integer arch_node_bits;
-    input integer arch, pk, fw;
+    input integer arch, pk, fw, qk;
     begin
-        arch_node_bits = tni_rec_bits(pk, TNI_TWO_NODE_WORDS, TNI_TWO_NODE_PK_FLOATS, TNI_TWO_NODE_PK_FIXED, fw);
-        if (arch == ARCH_TWO) arch_node_bits = tni_rec_bits(pk, TNI_TWO_NODE_WORDS, TNI_TWO_NODE_PK_FLOATS, TNI_TWO_NODE_PK_FIXED, fw);
+        arch_node_bits = qk > 0 ? tni_quant_node_bits(1, fw, qk) : tni_two_node_bits(pk, fw);
+        if (arch == ARCH_TWO) arch_node_bits = qk > 0 ? tni_quant_node_bits(1, fw, qk) : tni_two_node_bits(pk, fw);
         if (arch == ARCH_SINGLE) arch_node_bits = 32 * TNI_CLASSIC_NODE_WORDS;
     end
 endfunction

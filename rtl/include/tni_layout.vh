@@ -29,6 +29,67 @@ localparam integer TNI_TWO_NODE_RPRIMS_NUM_W = 14;  // 0 = inner, n > 0 = leaf o
 localparam integer TNI_TWO_NODE_RPRIMS_NUM_LSB = 16;
 localparam integer TNI_TWO_NODE_RPRIMS_NUM_BITS = 16;
 localparam integer TNI_TWO_NODE_PARENT_W = 15;  // two-BVH index of the node pointing here; NULL at the root
+// two-BVH node with quantized child boxes (storage quantized; model/bvh.py QuantNodes): a plane is org + count * 2^e, rounded down (min) or up (max) into the box format; stored packed only, with qk-bit counts (BOX_QUANT)
+localparam integer TNI_QUANT_NODE_WORDS = 16;
+localparam integer TNI_QUANT_NODE_ORG_X_W = 0;  // the node's box min: the frame's origin
+localparam integer TNI_QUANT_NODE_ORG_Y_W = 1;
+localparam integer TNI_QUANT_NODE_ORG_Z_W = 2;
+localparam integer TNI_QUANT_NODE_EXP_X_W = 3;  // the frame's step 2^e as the box format's biased exponent
+localparam integer TNI_QUANT_NODE_EXP_X_LSB = 0;
+localparam integer TNI_QUANT_NODE_EXP_X_BITS = 8;
+localparam integer TNI_QUANT_NODE_EXP_Y_W = 3;
+localparam integer TNI_QUANT_NODE_EXP_Y_LSB = 8;
+localparam integer TNI_QUANT_NODE_EXP_Y_BITS = 8;
+localparam integer TNI_QUANT_NODE_EXP_Z_W = 3;
+localparam integer TNI_QUANT_NODE_EXP_Z_LSB = 16;
+localparam integer TNI_QUANT_NODE_EXP_Z_BITS = 8;
+localparam integer TNI_QUANT_NODE_LC_MIN_X_W = 4;
+localparam integer TNI_QUANT_NODE_LC_MIN_X_LSB = 0;
+localparam integer TNI_QUANT_NODE_LC_MIN_X_BITS = 16;
+localparam integer TNI_QUANT_NODE_LC_MIN_Y_W = 4;
+localparam integer TNI_QUANT_NODE_LC_MIN_Y_LSB = 16;
+localparam integer TNI_QUANT_NODE_LC_MIN_Y_BITS = 16;
+localparam integer TNI_QUANT_NODE_LC_MIN_Z_W = 5;
+localparam integer TNI_QUANT_NODE_LC_MIN_Z_LSB = 0;
+localparam integer TNI_QUANT_NODE_LC_MIN_Z_BITS = 16;
+localparam integer TNI_QUANT_NODE_LC_MAX_X_W = 5;
+localparam integer TNI_QUANT_NODE_LC_MAX_X_LSB = 16;
+localparam integer TNI_QUANT_NODE_LC_MAX_X_BITS = 16;
+localparam integer TNI_QUANT_NODE_LC_MAX_Y_W = 6;
+localparam integer TNI_QUANT_NODE_LC_MAX_Y_LSB = 0;
+localparam integer TNI_QUANT_NODE_LC_MAX_Y_BITS = 16;
+localparam integer TNI_QUANT_NODE_LC_MAX_Z_W = 6;
+localparam integer TNI_QUANT_NODE_LC_MAX_Z_LSB = 16;
+localparam integer TNI_QUANT_NODE_LC_MAX_Z_BITS = 16;
+localparam integer TNI_QUANT_NODE_RC_MIN_X_W = 7;
+localparam integer TNI_QUANT_NODE_RC_MIN_X_LSB = 0;
+localparam integer TNI_QUANT_NODE_RC_MIN_X_BITS = 16;
+localparam integer TNI_QUANT_NODE_RC_MIN_Y_W = 7;
+localparam integer TNI_QUANT_NODE_RC_MIN_Y_LSB = 16;
+localparam integer TNI_QUANT_NODE_RC_MIN_Y_BITS = 16;
+localparam integer TNI_QUANT_NODE_RC_MIN_Z_W = 8;
+localparam integer TNI_QUANT_NODE_RC_MIN_Z_LSB = 0;
+localparam integer TNI_QUANT_NODE_RC_MIN_Z_BITS = 16;
+localparam integer TNI_QUANT_NODE_RC_MAX_X_W = 8;
+localparam integer TNI_QUANT_NODE_RC_MAX_X_LSB = 16;
+localparam integer TNI_QUANT_NODE_RC_MAX_X_BITS = 16;
+localparam integer TNI_QUANT_NODE_RC_MAX_Y_W = 9;
+localparam integer TNI_QUANT_NODE_RC_MAX_Y_LSB = 0;
+localparam integer TNI_QUANT_NODE_RC_MAX_Y_BITS = 16;
+localparam integer TNI_QUANT_NODE_RC_MAX_Z_W = 9;
+localparam integer TNI_QUANT_NODE_RC_MAX_Z_LSB = 16;
+localparam integer TNI_QUANT_NODE_RC_MAX_Z_BITS = 16;
+localparam integer TNI_QUANT_NODE_LCHILD_W = 10;  // two-BVH node index if inner, else first primitive
+localparam integer TNI_QUANT_NODE_RCHILD_W = 11;  // two-BVH node index if inner, else first primitive
+localparam integer TNI_QUANT_NODE_LPRIMS_NUM_W = 12;  // 0 = inner, n > 0 = leaf of n primitives
+localparam integer TNI_QUANT_NODE_LPRIMS_NUM_LSB = 0;
+localparam integer TNI_QUANT_NODE_LPRIMS_NUM_BITS = 16;
+localparam integer TNI_QUANT_NODE_RPRIMS_NUM_W = 12;  // 0 = inner, n > 0 = leaf of n primitives
+localparam integer TNI_QUANT_NODE_RPRIMS_NUM_LSB = 16;
+localparam integer TNI_QUANT_NODE_RPRIMS_NUM_BITS = 16;
+localparam integer TNI_QUANT_NODE_PARENT_W = 13;  // two-BVH index of the node pointing here; NULL at the root
+localparam integer TNI_QUANT_NODE_RSVD0_W = 14;
+localparam integer TNI_QUANT_NODE_RSVD1_W = 15;
 // classic BVH node for the single-pipeline baseline; siblings are adjacent, the root alone at 0 and every left child at an odd index (tni_step_single backtracks on that)
 localparam integer TNI_CLASSIC_NODE_WORDS = 8;
 localparam integer TNI_CLASSIC_NODE_BOX_MIN_X_W = 0;
@@ -129,24 +190,31 @@ localparam integer TNI_TRACE_NPOP_W = 3;  // stack entries removed by a pop
 localparam integer TNI_TRACE_NPOP_LSB = 24;
 localparam integer TNI_TRACE_NPOP_BITS = 8;
 localparam integer TNI_TRACE_CYCLE_W = 4;  // bench cycle of the step (low 32 bits)
-// packed storage: a record needs PK_FLOATS * fw + PK_FIXED bits (fw its float width)
-localparam integer TNI_TWO_NODE_PK_FLOATS = 12;
-localparam integer TNI_TWO_NODE_PK_FIXED = 63;
-localparam integer TNI_TRIANGLE_PK_FLOATS = 9;
-localparam integer TNI_TRIANGLE_PK_FIXED = 32;
 /* verilator lint_on UNUSEDPARAM */
-// bits of a record, full (pk = 0: 32 * words) or packed (pk = 1: the least power
-// of two that holds floats * fw + fixed bits); model/layout.py record_bits()
-// (a module including this file may instantiate one that does too)
 /* verilator lint_off VARHIDDEN */
-function integer tni_rec_bits;
-    input integer pk, words, floats, fixed, fw;
+// the least power of two >= n, at least 8: a packed record's bits
+function integer tni_pow2_bits;
+    input integer n;
     integer i;
     begin
-        tni_rec_bits = 8;
+        tni_pow2_bits = 8;
         for (i = 0; i < 16; i = i + 1)
-            if (tni_rec_bits < floats * fw + fixed) tni_rec_bits = 2 * tni_rec_bits;
-        if (pk == 0) tni_rec_bits = 32 * words;
+            if (tni_pow2_bits < n) tni_pow2_bits = 2 * tni_pow2_bits;
     end
+endfunction
+// bits of a two_node as stored: full (pk = 0) or packed (pk = 1, fw-bit floats); model/layout.py record_bits()
+function integer tni_two_node_bits;
+    input integer pk, fw;
+    tni_two_node_bits = pk == 0 ? 32 * TNI_TWO_NODE_WORDS : tni_pow2_bits(12 * fw + 63);
+endfunction
+// bits of a quant_node as stored: full (pk = 0) or packed (pk = 1, fw-bit floats, qk-bit counts); model/layout.py record_bits()
+function integer tni_quant_node_bits;
+    input integer pk, fw, qk;
+    tni_quant_node_bits = pk == 0 ? 32 * TNI_QUANT_NODE_WORDS : tni_pow2_bits(3 * fw + 12 * qk + 87);
+endfunction
+// bits of a triangle as stored: full (pk = 0) or packed (pk = 1, fw-bit floats); model/layout.py record_bits()
+function integer tni_triangle_bits;
+    input integer pk, fw;
+    tni_triangle_bits = pk == 0 ? 32 * TNI_TRIANGLE_WORDS : tni_pow2_bits(9 * fw + 19);
 endfunction
 /* verilator lint_on VARHIDDEN */

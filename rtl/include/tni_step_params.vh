@@ -6,4 +6,5 @@
     parameter DIRECTED   = 1,    // box rounding: 1 directed, 0 RNE
     parameter BOX_ULPS   = 2,    // box interval widening in ulps
     parameter BOX_STAGES = `TNI_BOX_STAGES,    // ray-AABB pipeline stages
-    parameter PACKED     = 0     // storage of the node records: 0 full, 1 packed
+    parameter PACKED     = 0,    // storage of the node records: 0 full, 1 packed
+    parameter QUANT      = 0     // two-BVH nodes: 0 boxes, k > 0 quantized to k-bit counts (packed)

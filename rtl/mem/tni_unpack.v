@@ -7,12 +7,14 @@
 // datapaths read (tni_layout.vh word offsets).  PACKED = 0: the record is full
 // already.  PACKED = 1: its fields lie back to back at their format's width
 // (model/layout.py, docs/layout.md "Packed storage"); unpacking is wiring, and an
-// all-ones compare where a narrow index stands for NULL.
+// all-ones compare where a narrow index stands for NULL.  A quantized node
+// (REC 2) is stored packed only.
 module tni_unpack #(
-    parameter REC    = 0,    // 0 two-BVH node, 1 triangle
+    parameter REC    = 0,    // 0 two-BVH node, 1 triangle, 2 quantized two-BVH node
     parameter PACKED = 0,    // storage: 0 full, 1 packed
     parameter EXP_W  = 8,    // the record's float format
     parameter MAN_W  = 23,
+    parameter QK     = 8,    // a quantized node's count bits
     parameter BITS   = 512   // the record's bits as stored (tni_rec_bits)
 ) (
     input  wire [BITS-1:0] s_rec,
@@ -22,13 +24,13 @@ module tni_unpack #(
 localparam W = EXP_W + MAN_W + 1;
 `include "tni_layout.vh"
 `include "tni_layout_unpack.vh"
-localparam FULL = 32 * (REC == 0 ? TNI_TWO_NODE_WORDS : TNI_TRIANGLE_WORDS);
-localparam NEED = REC == 0 ? tni_rec_bits(PACKED, TNI_TWO_NODE_WORDS, TNI_TWO_NODE_PK_FLOATS, TNI_TWO_NODE_PK_FIXED, W)
-                           : tni_rec_bits(PACKED, TNI_TRIANGLE_WORDS, TNI_TRIANGLE_PK_FLOATS, TNI_TRIANGLE_PK_FIXED, W);
+localparam FULL = 32 * (REC == 0 ? TNI_TWO_NODE_WORDS : REC == 1 ? TNI_TRIANGLE_WORDS : TNI_QUANT_NODE_WORDS);
+localparam NEED = REC == 0 ? tni_two_node_bits(PACKED, W) : REC == 1 ? tni_triangle_bits(PACKED, W)
+                           : tni_quant_node_bits(PACKED, W, QK);
 
 wire [511:0] rec;
 generate
-if (FULL != 512 || BITS != NEED || REC < 0 || REC > 1) begin : g_bad
+if (FULL != 512 || BITS != NEED || REC < 0 || REC > 2 || (REC == 2 && PACKED != 1)) begin : g_bad
     tni_unpack_BITS_must_be_the_records_stored_bits u_error ();
 end
 if (BITS < 512) begin : g_pad
@@ -40,8 +42,10 @@ if (PACKED == 0) begin : g_full
     assign m_rec = rec;
 end else if (REC == 0) begin : g_node
     assign m_rec = tni_unpack_two_node(rec);
-end else begin : g_tri
+end else if (REC == 1) begin : g_tri
     assign m_rec = tni_unpack_triangle(rec);
+end else begin : g_quant
+    assign m_rec = tni_unpack_quant_node(rec);
 end
 endgenerate
 

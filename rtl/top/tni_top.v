@@ -41,6 +41,8 @@ module tni_top #(
     parameter MEM_OUTST   = 256,  // line requests in flight on the memory port
     parameter PACKED      = 0,    // storage of nodes and triangles: 0 full, 1 packed
                                   // (fields at their format's width, model/layout.py)
+    parameter QUANT       = 0,    // two-BVH nodes with child boxes quantized to k-bit
+                                  // counts (k > 0; with PACKED = 1: storage quantized)
     parameter STALL_SEED  = 0     // verification: random stalls inside (0 = off)
 ) (
     input  wire                          clk,
@@ -80,9 +82,8 @@ localparam NP    = N_TRV + N_IST;    // memory ports
 `include "tni_bus.vh"
 `include "tni_bus_ray.vh"
 localparam ST_W      = arch_st_w(ARCH);      // the TRV's token state
-localparam NODE_BITS = arch_node_bits(ARCH, PACKED, BW);   // node record as stored
-localparam TRI_BITS  = tni_rec_bits(PACKED, TNI_TRIANGLE_WORDS, TNI_TRIANGLE_PK_FLOATS,
-                                    TNI_TRIANGLE_PK_FIXED, W);   // triangle record as stored
+localparam NODE_BITS = arch_node_bits(ARCH, PACKED, BW, QUANT);   // node record as stored
+localparam TRI_BITS  = tni_triangle_bits(PACKED, W);             // triangle record as stored
 `include "tni_bus_tok.vh"
 
 generate
@@ -103,6 +104,10 @@ if (BOX_EXP_W < 2 || BOX_MAN_W < 1 || BOX_EXP_W + BOX_MAN_W + 1 > 32) begin : g_
 end
 if (PACKED < 0 || PACKED > 1) begin : g_bad_packed
     tni_top_PACKED_must_be_0_or_1 u_error ();
+end
+if (QUANT != 0 && (PACKED != 1 || ARCH != ARCH_TWO || QUANT < 2 || QUANT > BOX_MAN_W + 1
+                   || BOX_EXP_W > 8)) begin : g_bad_quant
+    tni_top_QUANT_needs_PACKED_ARCH_two_2_to_BOX_MAN_W_plus_1_and_BOX_EXP_W_at_most_8 u_error ();
 end
 if (LINE_RECS < 1 || (LINE_RECS & (LINE_RECS - 1)) != 0) begin : g_bad_line_recs
     tni_top_LINE_RECS_must_be_a_power_of_two u_error ();
@@ -172,7 +177,7 @@ for (g = 0; g < N_TRV; g = g + 1) begin : g_trv
     tni_trv #(.ARCH(ARCH), .EXP_W(EXP_W), .MAN_W(MAN_W), .BOX_EXP_W(BOX_EXP_W),
               .BOX_MAN_W(BOX_MAN_W), .STACK_DEPTH(STACK_DEPTH),
               .SLOTS(SLOTS), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES),
-              .PACKED(PACKED), .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * g)) u_trv (
+              .PACKED(PACKED), .QUANT(QUANT), .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * g)) u_trv (
         .clk(clk), .rst(rst_q[R_TRV + g]),
         .cfg_node_base(ARCH == ARCH_SINGLE ? cfg_classic_base : cfg_two_base),
         .s_ray(s_ray), .s_ray_valid(s_ray_valid && rd_found && rd_pick == g),

@@ -51,23 +51,53 @@ assign a_bypass = 1'b0;
 assign r_bt     = r_state[S2_BT];
 
 // ------------------------------------------------ stage C: dual ray-AABB
-wire [511:0] c_node;    // the node in its full layout
-tni_unpack #(.REC(0), .PACKED(PACKED), .EXP_W(EXP_W), .MAN_W(MAN_W), .BITS(NODE_BITS))
-    u_unpack (.s_rec(c_data), .m_rec(c_node));
-wire [3*W-1:0] c_lmin = {rec_f(c_node, TNI_TWO_NODE_LC_MIN_Z_W), rec_f(c_node, TNI_TWO_NODE_LC_MIN_Y_W), rec_f(c_node, TNI_TWO_NODE_LC_MIN_X_W)};
-wire [3*W-1:0] c_lmax = {rec_f(c_node, TNI_TWO_NODE_LC_MAX_Z_W), rec_f(c_node, TNI_TWO_NODE_LC_MAX_Y_W), rec_f(c_node, TNI_TWO_NODE_LC_MAX_X_W)};
-wire [3*W-1:0] c_rmin = {rec_f(c_node, TNI_TWO_NODE_RC_MIN_Z_W), rec_f(c_node, TNI_TWO_NODE_RC_MIN_Y_W), rec_f(c_node, TNI_TWO_NODE_RC_MIN_X_W)};
-wire [3*W-1:0] c_rmax = {rec_f(c_node, TNI_TWO_NODE_RC_MAX_Z_W), rec_f(c_node, TNI_TWO_NODE_RC_MAX_Y_W), rec_f(c_node, TNI_TWO_NODE_RC_MAX_X_W)};
+// (QUANT: the node's quantized child boxes decoded first, tni_qbox_dec)
+wire [511:0] c_node;    // the node in its full layout (tni_layout.vh two_node or quant_node)
+tni_unpack #(.REC(QUANT > 0 ? 2 : 0), .PACKED(PACKED), .EXP_W(EXP_W), .MAN_W(MAN_W),
+             .QK(QUANT > 0 ? QUANT : 8), .BITS(NODE_BITS)) u_unpack (.s_rec(c_data), .m_rec(c_node));
+localparam LCH_W = QUANT > 0 ? TNI_QUANT_NODE_LCHILD_W : TNI_TWO_NODE_LCHILD_W;
+localparam RCH_W = QUANT > 0 ? TNI_QUANT_NODE_RCHILD_W : TNI_TWO_NODE_RCHILD_W;
+localparam PAR_W = QUANT > 0 ? TNI_QUANT_NODE_PARENT_W : TNI_TWO_NODE_PARENT_W;
+localparam LNUM  = QUANT > 0 ? 32 * TNI_QUANT_NODE_LPRIMS_NUM_W + TNI_QUANT_NODE_LPRIMS_NUM_LSB
+                             : 32 * TNI_TWO_NODE_LPRIMS_NUM_W + TNI_TWO_NODE_LPRIMS_NUM_LSB;
+localparam RNUM  = QUANT > 0 ? 32 * TNI_QUANT_NODE_RPRIMS_NUM_W + TNI_QUANT_NODE_RPRIMS_NUM_LSB
+                             : 32 * TNI_TWO_NODE_RPRIMS_NUM_W + TNI_TWO_NODE_RPRIMS_NUM_LSB;
 reg [U_W-1:0] c_user;
 always @* begin
     c_user = {U_W{1'b0}};
     c_user[M2_BITS +: TOK_BITS] = c_tok;
-    c_user[M2_LCH +: M2_LCH_BITS]   = c_node[32 * TNI_TWO_NODE_LCHILD_W +: 32];
-    c_user[M2_RCH +: M2_RCH_BITS]   = c_node[32 * TNI_TWO_NODE_RCHILD_W +: 32];
-    c_user[M2_PAR +: M2_PAR_BITS]   = c_node[32 * TNI_TWO_NODE_PARENT_W +: 32];
-    c_user[M2_LNUM +: M2_LNUM_BITS] = c_node[32 * TNI_TWO_NODE_LPRIMS_NUM_W + TNI_TWO_NODE_LPRIMS_NUM_LSB +: TNI_TWO_NODE_LPRIMS_NUM_BITS];
-    c_user[M2_RNUM +: M2_RNUM_BITS] = c_node[32 * TNI_TWO_NODE_RPRIMS_NUM_W + TNI_TWO_NODE_RPRIMS_NUM_LSB +: TNI_TWO_NODE_RPRIMS_NUM_BITS];
+    c_user[M2_LCH +: M2_LCH_BITS]   = c_node[32 * LCH_W +: 32];
+    c_user[M2_RCH +: M2_RCH_BITS]   = c_node[32 * RCH_W +: 32];
+    c_user[M2_PAR +: M2_PAR_BITS]   = c_node[32 * PAR_W +: 32];
+    c_user[M2_LNUM +: M2_LNUM_BITS] = c_node[LNUM +: TNI_TWO_NODE_LPRIMS_NUM_BITS];
+    c_user[M2_RNUM +: M2_RNUM_BITS] = c_node[RNUM +: TNI_TWO_NODE_RPRIMS_NUM_BITS];
 end
+
+// what the ray-AABB unit takes: the ray, the boxes, the sideband
+localparam RAY_W = 11 * W;
+wire [RAY_W-1:0] c_ray = {c_org_min, c_org_max, c_inv, c_tmin, c_tmax};
+wire [RAY_W-1:0] b_ray;
+wire [3*W-1:0]   b_lmin, b_lmax, b_rmin, b_rmax;
+wire [U_W-1:0]   b_user;
+wire             b_valid, b_ready;
+generate
+if (QUANT > 0) begin : g_quant
+    tni_qbox_dec #(.EXP_W(EXP_W), .MAN_W(MAN_W), .QK(QUANT), .USER_W(RAY_W + U_W)) u_dec (
+        .clk(clk), .rst(rst), .s_node(c_node), .s_user({c_ray, c_user}), .s_valid(c_valid),
+        .s_ready(c_ready), .m_lmin(b_lmin), .m_lmax(b_lmax), .m_rmin(b_rmin), .m_rmax(b_rmax),
+        .m_user({b_ray, b_user}), .m_valid(b_valid), .m_ready(b_ready));
+end else begin : g_boxes
+    assign b_lmin = {rec_f(c_node, TNI_TWO_NODE_LC_MIN_Z_W), rec_f(c_node, TNI_TWO_NODE_LC_MIN_Y_W), rec_f(c_node, TNI_TWO_NODE_LC_MIN_X_W)};
+    assign b_lmax = {rec_f(c_node, TNI_TWO_NODE_LC_MAX_Z_W), rec_f(c_node, TNI_TWO_NODE_LC_MAX_Y_W), rec_f(c_node, TNI_TWO_NODE_LC_MAX_X_W)};
+    assign b_rmin = {rec_f(c_node, TNI_TWO_NODE_RC_MIN_Z_W), rec_f(c_node, TNI_TWO_NODE_RC_MIN_Y_W), rec_f(c_node, TNI_TWO_NODE_RC_MIN_X_W)};
+    assign b_rmax = {rec_f(c_node, TNI_TWO_NODE_RC_MAX_Z_W), rec_f(c_node, TNI_TWO_NODE_RC_MAX_Y_W), rec_f(c_node, TNI_TWO_NODE_RC_MAX_X_W)};
+    assign {b_ray, b_user, b_valid} = {c_ray, c_user, c_valid};
+    assign c_ready = b_ready;
+end
+endgenerate
+wire [3*W-1:0] b_org_min, b_org_max, b_inv;
+wire [W-1:0]   b_tmin, b_tmax;
+assign {b_org_min, b_org_max, b_inv, b_tmin, b_tmax} = b_ray;
 
 wire           hl_raw, hr_raw;
 wire [W-1:0]   tl, tr;
@@ -75,9 +105,9 @@ wire [U_W-1:0] d_user;
 tni_ray_aabb2 #(.EXP_W(EXP_W), .MAN_W(MAN_W), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS),
                 .STAGES(BOX_STAGES), .USER_W(U_W)) u_box (
     .clk(clk), .rst(rst),
-    .s_org_min(c_org_min), .s_org_max(c_org_max), .s_inv(c_inv), .s_tmin(c_tmin), .s_tmax(c_tmax),
-    .s_lmin(c_lmin), .s_lmax(c_lmax), .s_rmin(c_rmin), .s_rmax(c_rmax),
-    .s_user(c_user), .s_valid(c_valid), .s_ready(c_ready),
+    .s_org_min(b_org_min), .s_org_max(b_org_max), .s_inv(b_inv), .s_tmin(b_tmin), .s_tmax(b_tmax),
+    .s_lmin(b_lmin), .s_lmax(b_lmax), .s_rmin(b_rmin), .s_rmax(b_rmax),
+    .s_user(b_user), .s_valid(b_valid), .s_ready(b_ready),
     .m_hit_l(hl_raw), .m_hit_r(hr_raw), .m_entry_l(tl), .m_entry_r(tr), .m_user(d_user),
     .m_valid(d_valid), .m_ready(d_ready));
 

@@ -51,6 +51,7 @@ module tni_trv #(
     parameter BOX_ULPS    = 2,    // box interval widening in ulps
     parameter BOX_STAGES  = `TNI_BOX_STAGES,    // ray-AABB pipeline stages
     parameter PACKED      = 0,    // node storage: 0 full, 1 packed (model/layout.py)
+    parameter QUANT       = 0,    // two-BVH nodes quantized to k-bit counts (k > 0, packed)
     parameter STALL_SEED  = 0     // verification: random stalls on FIFO#0/#1 (0 = off)
 ) (
     input  wire                        clk,
@@ -101,7 +102,7 @@ localparam PW  = $clog2(D + 1);          // stack pointer bits (0..D)
 `include "tni_bus.vh"
 `include "tni_bus_ray.vh"
 localparam ST_W      = arch_st_w(ARCH);
-localparam NODE_BITS = arch_node_bits(ARCH, PACKED, BW);
+localparam NODE_BITS = arch_node_bits(ARCH, PACKED, BW, QUANT);
 `include "tni_bus_tok.vh"
 
 localparam [W-1:0] F_INF = {1'b0, {EXP_W{1'b1}}, {MAN_W{1'b0}}};
@@ -403,7 +404,8 @@ wire [SW-1:0] d_slot = d_tok[TK_SLOT +: TK_SLOT_BITS];
 
 // every step module has the ports of tni_step_ports.vh
 `define TNI_STEP_PARAMS .EXP_W(BOX_EXP_W), .MAN_W(BOX_MAN_W), .SLOTS(SLOTS), .DIRECTED(DIRECTED), \
-                        .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES), .PACKED(PACKED)
+                        .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES), .PACKED(PACKED), \
+                        .QUANT(QUANT)
 `define TNI_STEP_PORTS .clk(clk), .rst(rst), .cfg_node_base(cfg_node_base), \
     .a_tok(a0_tok), .a_addr(a_addr), .a_bypass(a_bypass), \
     .new_fire(new_fire), .new_slot(free_slot), \

@@ -45,6 +45,7 @@ module tb_tni #(
     parameter L1_MSHR     = 32,
     parameter STALL_SEED  = 0,
     parameter PACKED      = 0,
+    parameter QUANT       = 0,
     parameter MEM_WORDS   = 1 << 22,   // DRAM size in 32-bit words
     parameter MAX_RAYS    = 1 << 16
 ) (
@@ -154,7 +155,7 @@ wire [2*N_TRV-1:0]   tr_valid;
 tni_top #(.ARCH(ARCH), .EXP_W(EXP_W), .MAN_W(MAN_W), .BOX_EXP_W(BOX_EXP_W), .BOX_MAN_W(BOX_MAN_W), .N_TRV(N_TRV), .N_IST(N_IST), .STACK_DEPTH(STACK_DEPTH),
           .SLOTS(SLOTS), .TRI_TEST(TRI_TEST), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS),
           .BOX_STAGES(BOX_STAGES), .IST_STAGES(IST_STAGES), .L1T_SETS(L1T_SETS), .L1T_WAYS(L1T_WAYS), .L1I_SETS(L1I_SETS), .L1I_WAYS(L1I_WAYS),
-          .LINE_RECS(LINE_RECS), .L1_PEND(L1_PEND), .L1_MSHR(L1_MSHR), .STALL_SEED(STALL_SEED), .PACKED(PACKED)) dut (
+          .LINE_RECS(LINE_RECS), .L1_PEND(L1_PEND), .L1_MSHR(L1_MSHR), .STALL_SEED(STALL_SEED), .PACKED(PACKED), .QUANT(QUANT)) dut (
     .clk(clk), .rst(rst), .cfg_two_base(cfg_two_base), .cfg_classic_base(cfg_classic_base),
     .cfg_tri_base(cfg_tri_base),
     .s_ray(s_ray), .s_ray_valid(s_ray_valid), .s_ray_ready(s_ray_ready),

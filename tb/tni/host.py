@@ -46,6 +46,7 @@ class RtlConfig:
     fmt: Format = field(default_factory=lambda: Format(8, 23))   # triangle format
     box_fmt: Format | None = None   # box format; None: fmt
     storage: str = "full"        # nodes' and triangles' layout (model/layout.py STORAGES)
+    box_quant: int = 0           # storage quantized: the child boxes' count bits (BOX_QUANT)
     n_trv: int = 4
     n_ist: int = 1
     stack_depth: int = 8
@@ -94,7 +95,7 @@ class RtlConfig:
                 "L1T_SETS": self.l1t_sets, "L1T_WAYS": self.l1t_ways, "L1I_SETS": self.l1i_sets,
                 "L1I_WAYS": self.l1i_ways, "LINE_RECS": self.line_recs,
                 "L1_PEND": self.l1_pend, "L1_MSHR": self.l1_mshr,
-                "PACKED": int(self.storage == "packed"),
+                "PACKED": int(self.storage != "full"), "QUANT": self.box_quant,
                 "STALL_SEED": self.stall_seed, "MEM_WORDS": 1 << self.mem_words_log2,
                 "MAX_RAYS": 1 << self.max_rays_log2}
 
@@ -104,13 +105,14 @@ class RtlConfig:
         digest = hashlib.sha1(repr((sorted(p.items()), self.include)).encode()).hexdigest()[:10]
         bf = self.numerics().bfmt
         box = "" if bf == self.fmt else f"-b{bf.exp_w}-{bf.man_w}"
-        box += "-packed" if self.storage == "packed" else ""
+        box += {"full": "", "packed": "-packed", "quantized": f"-q{self.box_quant}"}[self.storage]
         return (f"tni-{self.arch}-{self.fmt.exp_w}-{self.fmt.man_w}{box}-t{self.n_trv}-i{self.n_ist}-"
                 f"d{self.stack_depth}-s{self.slots}{'-stall' if self.stall_seed else ''}-{digest}")
 
     def numerics(self) -> Numerics:
         return Numerics(self.fmt, self.box_rounding, self.tri_test, box_ulps=self.box_ulps,
-                        box_fmt=None if self.box_fmt == self.fmt else self.box_fmt)
+                        box_fmt=None if self.box_fmt == self.fmt else self.box_fmt,
+                        box_quant=self.box_quant)
 
     def check(self):
         def pow2(name, v):
@@ -120,6 +122,12 @@ class RtlConfig:
             raise ValueError(f"ARCH={self.arch!r}: expected one of {', '.join(ARCH_PARAM)}")
         if self.storage not in STORAGES:
             raise ValueError(f"STORAGE={self.storage!r}: expected one of {', '.join(STORAGES)}")
+        if (self.storage == "quantized") != (self.box_quant > 0):
+            raise ValueError(f"STORAGE={self.storage} with BOX_QUANT={self.box_quant}: storage "
+                             "quantized takes BOX_QUANT=k > 0, the others none")
+        if self.box_quant and self.arch != "two":
+            raise ValueError("STORAGE=quantized: quantized nodes are two-BVH nodes (ARCH=two)")
+        self.numerics()     # BOX_QUANT's range
         if not 1 <= self.n_trv <= 16:
             raise ValueError(f"N_TRV={self.n_trv}: must be 1..16")
         if not 1 <= self.n_ist <= 8:
@@ -284,9 +292,9 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
     work = Path(work).resolve()
     work.mkdir(parents=True, exist_ok=True)
     img = image if image is not None else bvh.memory_image(scene)
-    if img.storage != cfg.storage:
-        raise ValueError(f"the memory image is in {img.storage} storage, the RTL built for "
-                         f"{cfg.storage} (build the scene with storage={cfg.storage!r})")
+    if (img.storage, img.box_quant) != (cfg.storage, cfg.box_quant):
+        raise ValueError(f"the memory image is in {img.storage} storage (box_quant {img.box_quant}), "
+                         f"the RTL built for {cfg.storage} (box_quant {cfg.box_quant})")
     cfg = bench_sizes(cfg, len(img.words), n)
     cfg.check()
     if n > 1 << cfg.max_rays_log2:

@@ -137,14 +137,15 @@ def test_watertight_and_5_10(arch, tmp_path):
 
 
 def box_format_case(arch: str, box: tuple[int, int], tri: tuple[int, int] = (8, 23),
-                    storage: str = "full"):
+                    storage: str = "full", box_quant: int = 0):
     """(scene, rays, RtlConfig): node boxes and the box tests in their own format."""
     from model.fp import Format
     cfg = RtlConfig(arch=arch, fmt=Format(*tri), box_fmt=Format(*box), n_trv=2, slots=16,
-                    storage=storage)
+                    storage=storage, box_quant=box_quant)
     rng = np.random.default_rng([SEED, 14, *box])
     tris = procedural.random_tris(seed=SEED + 14, n=500, spread=6.0, size=0.7)[0]
-    scene = bvh.build_scene(tris, cfg.fmt, box_fmt=cfg.box_fmt, storage=storage)
+    scene = bvh.build_scene(tris, cfg.fmt, box_fmt=cfg.box_fmt, storage=storage,
+                            box_quant=box_quant)
     r = random_rays(rng, 500, spread=7.0)
     rays = make_rays(r.org, r.dir, r.tmin, r.tmax, r.kind, cfg.fmt, cfg.box_fmt)
     return scene, rays, cfg
@@ -172,23 +173,47 @@ def test_packed_storage(arch, box, tri, tmp_path):
     """STORAGE=packed: nodes and triangles at their formats' widths (5/10 boxes: a
     32-byte two-BVH node, two a line; 8/15 triangles: 32 bytes; FP32: 64-byte records
     in another order than full's), hit for hit and step for step, and the node and
-    triangle fetches read the packed records (the L1s' hit rates rise)."""
+    triangle fetches read the packed records (half the DRAM bytes).  A 2-deep stack
+    overflows, so that rays climb through the narrow parent fields to the root's
+    NULL."""
     from model import layout
     scene, rays, cfg = box_format_case(arch, box, tri, "packed")
+    cfg.stack_depth = 2
     img = bvh.memory_image(scene)
     words = {"two_node": img.words_of(layout.TWO_NODE), "triangle": img.words_of(layout.TRIANGLE)}
     assert words == ({"two_node": 8, "triangle": 8} if box == (5, 10) else
                      {"two_node": 16, "triangle": 16})
     r = run_rays(scene, rays, cfg, tmp_path)
     check(r, f"packed, box {box} triangles {tri}")
+    assert r.counters["stack_drops"] > 0 and r.counters["bt_passes"] > 0
     if box == (5, 10):
         full_scene, _, full_cfg = box_format_case(arch, box, tri)
+        full_cfg.stack_depth = 2
         full = run_rays(full_scene, rays, full_cfg, tmp_path / "full")
         check(full, "full")
         assert np.array_equal(full.result.prim, r.result.prim)
         print(f"\n{arch}: DRAM bytes full {full.dram_bytes:,} packed {r.dram_bytes:,}; "
               f"cycles {full.cycles:,} / {r.cycles:,}")
         assert r.dram_bytes < 0.75 * full.dram_bytes
+
+
+@pytest.mark.parametrize("box, k", [((8, 15), 8), ((5, 10), 6)], ids=["box-8-15-q8", "box-5-10-q6"])
+def test_quantized_nodes(box, k, tmp_path):
+    """STORAGE=quantized: every two-BVH node's child boxes as k-bit counts on a grid
+    of the node's own, 32 bytes a node; the TRV decodes them (tni_qbox_dec) into
+    the box format, rounded outward, bit for bit as the model does, then tests
+    them: every hit and every step against the model, a 2-deep stack climbing
+    through the quantized nodes' parent fields."""
+    from model import layout
+    scene, rays, cfg = box_format_case("two", box, (8, 17), "quantized", k)
+    cfg.stack_depth = 2
+    img = bvh.memory_image(scene)
+    assert img.words_of(layout.TWO_NODE) == 8 and scene.quant.q.max() == (1 << k) - 1
+    plain = bvh.build_scene(scene.tris, scene.fmt, box_fmt=scene.box_fmt, prim_id=scene.prim_id)
+    assert not np.array_equal(plain.two.lmin, scene.two.lmin)     # the grid moved boxes
+    r = run_rays(scene, rays, cfg, tmp_path)
+    check(r, f"quantized k={k}, box {box}")
+    assert r.counters["stack_drops"] > 0 and r.result.hit[rays.kind == CLOSEST].sum() > 50
 
 
 def test_box_tmax_rounds_up_into_the_box_format(tmp_path):
