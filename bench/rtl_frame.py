@@ -12,12 +12,15 @@ sim_build/bench/rtl_frame.json.  Targets: >= 54 MRPS and >= 80% utilisation
     python bench/rtl_frame.py [--scenes forest,car] [--kinds primary] [--res 1280x720] [--trace]
                               [--n-trv 4] [--slots 32] [--l1-sets 64] [--l1-ways 4]
                               [--format 8/23] [--box-format 8/15] [--tri-test mt]
-                              [--storage full|packed] [--box-stages N] [--ist-stages N]
+                              [--storage full|packed|quantized] [--box-quant 8]
+                              [--box-stages N] [--ist-stages N]
 
 --format, --box-format, --tri-test and the stage counts build the unit at another
 precision and depth (for example a format at the least depths make precision finds
 for it); rays and scene are rounded into the formats as make sim does.  --storage
-packed lays nodes and triangles out at their formats' widths (docs/layout.md).
+packed lays nodes and triangles out at their formats' widths (docs/layout.md);
+--storage quantized --box-quant k stores the two-BVH's child boxes as k-bit counts
+(packed triangles beside them).
 """
 from __future__ import annotations
 
@@ -49,7 +52,7 @@ def one(name: str, res, cfg: RtlConfig, trace: bool, tile: int, progress: bool =
     spec = load_scene(ROOT / "scenes" / f"{name}.toml", *res)
     t0 = time.time()
     scene = bvh.build_scene(spec.tris, cfg.fmt, spec.leaf_size, box_fmt=cfg.box_fmt,
-                            storage=cfg.storage)
+                            storage=cfg.storage, box_quant=cfg.box_quant)
     img = bvh.memory_image(scene)
     cfg = policy.frame_sizes(cfg, spec, scene, img)
     t1 = time.time()
@@ -92,7 +95,9 @@ def main():
     ap.add_argument("--format", default="8/23", help="EXP_W/MAN_W (triangles, and boxes unless --box-format)")
     ap.add_argument("--box-format", default=None, help="EXP_W/MAN_W of the boxes (default: --format)")
     ap.add_argument("--tri-test", default=MT, type=tri_test, metavar="{mt,wt,watertight}")
-    ap.add_argument("--storage", default="full", choices=["full", "packed"])
+    ap.add_argument("--storage", default="full", choices=["full", "packed", "quantized"])
+    ap.add_argument("--box-quant", type=int, default=0,
+                    help="storage quantized: the child boxes' count bits (BOX_QUANT)")
     ap.add_argument("--box-stages", type=int, default=None, help="ray-AABB pipeline stages (default: the RTL's)")
     ap.add_argument("--ist-stages", type=int, default=None, help="ray-triangle pipeline stages (default: the RTL's)")
     ap.add_argument("--out", default=str(ROOT / "sim_build" / "bench" / "rtl_frame.json"))
@@ -100,7 +105,8 @@ def main():
     res = parse_res(a.res)
     try:
         fmt, box_fmt = parse_formats(a.format, a.box_format)
-        cfg = RtlConfig(arch=a.arch, fmt=fmt, box_fmt=box_fmt, storage=a.storage, n_trv=a.n_trv, n_ist=a.n_ist, slots=a.slots,
+        cfg = RtlConfig(arch=a.arch, fmt=fmt, box_fmt=box_fmt, storage=a.storage, box_quant=a.box_quant,
+                        n_trv=a.n_trv, n_ist=a.n_ist, slots=a.slots,
                         l1t_sets=a.l1_sets, l1t_ways=a.l1_ways, l1i_sets=a.ist_l1_sets, l1i_ways=a.l1_ways,
                         l1_pend=a.l1_pend, l1_mshr=a.l1_mshr, line_recs=a.line_recs, tri_test=a.tri_test,
                         ist_stages=a.ist_stages)
@@ -116,7 +122,7 @@ def main():
     for name, kind in ((n, k) for n in a.scenes.split(",") for k in kinds):
         print(f"{name} {a.res} {kind} rays through the RTL ({a.sim}, ARCH={cfg.arch}, "
               f"N_TRV={cfg.n_trv}, FP {cfg.fmt.name}, box FP {cfg.numerics().bfmt.name}, {cfg.tri_test}, "
-              f"{cfg.storage} storage, "
+              f"{cfg.storage} storage{f' k={cfg.box_quant}' if cfg.box_quant else ''}, "
               f"box {cfg.box_stages} / IST "
               f"{cfg.ist_stages} stages)", flush=True)
         cfg.sim = a.sim
@@ -142,7 +148,7 @@ def main():
             "config": {"arch": cfg.arch, "n_trv": cfg.n_trv, "n_ist": cfg.n_ist, "slots": cfg.slots,
                        "stack_depth": cfg.stack_depth, "l1": f"{cfg.l1t_sets}x{cfg.l1t_ways}x64B",
                        "format": cfg.fmt.name, "box_format": cfg.numerics().bfmt.name, "tri_test": cfg.tri_test,
-                       "storage": cfg.storage,
+                       "storage": cfg.storage, "box_quant": cfg.box_quant,
                        "box_stages": cfg.box_stages,
                        "ist_stages": cfg.ist_stages,
                        "dram_latency": cfg.dram_lat, "dram_bytes_per_cycle": cfg.dram_bytes_per_cycle}}

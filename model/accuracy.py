@@ -30,7 +30,8 @@ are not here: the RTL's cycles come from make sim, the clock and area of each
 format from make precision.  Storage changes no answer, so it is not a factor of
 the runs: each row gives the scene's bytes and the bytes its primary rays fetch
 (node fetches and triangle tests times the record sizes) in every storage of
-model/layout.py (full, packed; quantized nodes are not built yet).
+model/layout.py (full, packed, and quantized where the configuration's boxes are:
+box_quant, whose decoded boxes change the work and may change answers).
 
 Each scene's reference is traced here; its runs (a configuration each) and
 the configurations' ROBUSTNESS cases are tasks: in this process one after another, each traversal
@@ -102,6 +103,14 @@ CONFIGS = {
     "box6/9": Numerics(box_fmt=F69),
     "8/17+box6/9": Numerics(fmt=F817, box_fmt=F69),
     "8/17+box6/9-wt": Numerics(fmt=F817, box_fmt=F69, tri_test=WATERTIGHT),
+    # quantized nodes (storage quantized): child boxes as k-bit counts of a frame of
+    # the node's own, decoded into the box format; 32 bytes a node at 8/15, k <= 8
+    "box8/15-q8": Numerics(box_fmt=F815, box_quant=8),
+    "box8/15-q6": Numerics(box_fmt=F815, box_quant=6),
+    "box8/15-q10": Numerics(box_fmt=F815, box_quant=10),
+    "8/17+box8/15-q8": Numerics(fmt=F817, box_fmt=F815, box_quant=8),
+    "8/17+box8/15-q8-wt": Numerics(fmt=F817, box_fmt=F815, box_quant=8, tri_test=WATERTIGHT),
+    "8/17+box5/10-q10-wt": Numerics(fmt=F817, box_fmt=F510, box_quant=10, tri_test=WATERTIGHT),
 }
 
 
@@ -112,16 +121,19 @@ def storage_bytes(scene, res, arch: str) -> dict:
     storage cannot hold the scene."""
     out = {}
     rays = max(res.counters["rays"], 1)
-    node = layout.TWO_NODE if arch == "two" else layout.CLASSIC_NODE
     for st in layout.STORAGES:
-        if st == "packed":
+        if st == "quantized" and not scene.box_quant:
+            out[st] = {"error": "the boxes are not quantized (box_quant 0)"}
+            continue
+        if st != "full":
             try:
                 bvh.check_packed(scene.two, len(scene.tris), int(scene.prim_id.max(initial=0)))
             except ValueError as e:
                 out[st] = {"error": str(e)}
                 continue
-        sb = bvh.scene_bytes(replace(scene, storage=st), arch)
-        fetch = (res.counters["node_fetches"] * layout.record_bytes(node, st, scene.bfmt.width)
+        s = replace(scene, storage=st)
+        sb = bvh.scene_bytes(s, arch)
+        fetch = (res.counters["node_fetches"] * bvh.node_bytes(s, arch)
                  + res.counters["tri_tests"] * layout.record_bytes(layout.TRIANGLE, st, scene.fmt.width))
         out[st] = {"scene_bytes": sb["nodes"] + sb["triangles"], **sb, "fetch_bytes_per_ray": fetch / rays}
     return out
@@ -181,9 +193,9 @@ def aimed_rays64(tris, eye, n: int = AIMED, seed: int = 2):
     return np.broadcast_to(eye, d.shape), d
 
 
-def format_inputs(spec, fmt, ref: Reference, truth, box_fmts=(None,)) -> dict:
-    """What every configuration of one triangle format shares, per box format of
-    box_fmts: the scene rounded into them (or why it does not fit), the edge- and
+def format_inputs(spec, fmt, ref: Reference, truth, boxes=((None, 0),)) -> dict:
+    """What every configuration of one triangle format shares, per (box format, box
+    quantization) of boxes: the scene rounded into them (or why it does not fit), the edge- and
     vertex-aimed rays and their truth, the shadow rays' truth (None without lights
     or hits).  The truths depend on the triangle format alone: traced once.
 
@@ -193,18 +205,19 @@ def format_inputs(spec, fmt, ref: Reference, truth, box_fmts=(None,)) -> dict:
     edges and vertices, not the rounding of its inputs."""
     out, aims, aimed_truth = {}, None, None
     shadow = ref.trace(*shadow_rays64(spec, truth, fmt)) if spec.lights and truth.hit.any() else None
-    for box_fmt in box_fmts:
+    for box_fmt, quant in boxes:
         try:
-            scene = bvh.build_scene(spec.tris, fmt, spec.leaf_size, box_fmt=box_fmt)
+            scene = bvh.scene_for(spec.tris, Numerics(fmt, box_fmt=box_fmt, box_quant=quant),
+                                  spec.leaf_size)
         except ValueError as e:   # the scene does not fit the format
-            out[box_fmt] = {"error": str(e)}
+            out[box_fmt, quant] = {"error": str(e)}
             continue
         if aims is None:          # the vertices are the triangle format's, whatever the boxes
             aims = aimed_rays64(scene.tris[np.argsort(scene.prim_id)], np.asarray(spec.camera.eye, dtype=np.float64))
         rays = make_rays(*aims, 0.0, np.inf, CLOSEST, fmt, box_fmt)
         if aimed_truth is None:
             aimed_truth = Reference(scene.tris, scene.prim_id).trace(rays.org, rays.dir, rays.tmin, rays.tmax)
-        out[box_fmt] = {"scene": scene, "aimed": (rays, aimed_truth), "shadow_truth": shadow}
+        out[box_fmt, quant] = {"scene": scene, "aimed": (rays, aimed_truth), "shadow_truth": shadow}
     return out
 
 
@@ -315,9 +328,9 @@ def run_scene(name: str, spec, configs: dict, arch: str, runner, log,
     truth = ref.trace(*render.camera_rays64(spec))
     inputs = {}
     for fmt in dict.fromkeys(num.fmt for num in configs.values()):
-        boxes = dict.fromkeys(num.box_fmt for num in configs.values() if num.fmt == fmt)
-        for box_fmt, v in format_inputs(spec, fmt, ref, truth, tuple(boxes)).items():
-            inputs[fmt, box_fmt] = v
+        boxes = dict.fromkeys((num.box_fmt, num.box_quant) for num in configs.values() if num.fmt == fmt)
+        for (box_fmt, quant), v in format_inputs(spec, fmt, ref, truth, tuple(boxes)).items():
+            inputs[fmt, box_fmt, quant] = v
     # the truth's frame: every ray render shades (shadows, reflections) in float64
     image = render.render(spec, None, lambda r, kind: truth if kind == "primary"
                           else ref.trace(r.org, r.dir, r.tmin, r.tmax)).image
@@ -325,7 +338,8 @@ def run_scene(name: str, spec, configs: dict, arch: str, runner, log,
         f"{len(inputs)} formats' scenes and aimed rays {time.time() - t0:.1f} s")
     spec_h, truth_h, image_h = runner.share(spec), runner.share(truth), runner.share(image)
     inputs_h = {fmt: runner.share(v) for fmt, v in inputs.items()}
-    jobs = [(name, spec_h, cname, num, arch, runner.workers, truth_h, inputs_h[num.fmt, num.box_fmt], image_h)
+    jobs = [(name, spec_h, cname, num, arch, runner.workers, truth_h,
+             inputs_h[num.fmt, num.box_fmt, num.box_quant], image_h)
             for cname, num in configs.items()]
 
     def done(row):
@@ -470,13 +484,15 @@ def table_md(rep: dict) -> str:
                   "| config | format | box format | box rounding | BOX_ULPS | test | false misses | false hits | "
                   "other prim | culled hits | t rel median | t rel p99 | t rel max | shadow wrongly occluded | "
                   "shadow wrongly lit | aimed false misses | aimed false hits | image PSNR | pixels differing | "
-                  "TRV passes/ray | tri tests/ray | scene KiB full / packed | fetch B/ray full / packed |",
+                  "TRV passes/ray | tri tests/ray | scene KiB full / packed / quantized | "
+                  "fetch B/ray full / packed / quantized |",
                   "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in rep["rows"]:
             if r["scene"] != scene:
                 continue
             n = r["numerics"]
-            head = (f"| {r['config']} | {n['fmt']} | {n['box_fmt']} | {n['box_rounding']} | {n['box_ulps']} | "
+            quant = f", q{n['box_quant']}" if n.get("box_quant") else ""
+            head = (f"| {r['config']} | {n['fmt']} | {n['box_fmt']}{quant} | {n['box_rounding']} | {n['box_ulps']} | "
                     f"{n['tri_test']} |")
             if "error" in r:
                 lines.append(head + f" skipped: {r['error']} |" + " |" * 16)
@@ -495,7 +511,7 @@ def table_md(rep: dict) -> str:
 
 def storage_cells(r: dict) -> str:
     """The table's two storage cells of a row: scene KiB and fetch bytes per ray,
-    full / packed ("-" where a storage cannot hold the scene)."""
+    full / packed / quantized ("-" where a storage does not hold the scene)."""
     st = r.get("storage", {})
 
     def cell(key, f):

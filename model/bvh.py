@@ -354,6 +354,15 @@ def build_scene(tris: np.ndarray, fmt: Format = FP32, leaf_size: int = 4, bins: 
                  None if bf == fmt else bf, storage, quant)
 
 
+def scene_for(tris: np.ndarray, num, leaf_size: int = 4, **kw) -> Scene:
+    """build_scene with the formats and box quantization of Numerics ``num`` (its
+    quantized nodes stored quantized, otherwise full unless storage is given)."""
+    storage = kw.pop("storage", "full")
+    storage = "quantized" if num.box_quant else storage
+    return build_scene(tris, num.fmt, leaf_size, box_fmt=num.box_fmt, storage=storage,
+                       box_quant=num.box_quant, **kw)
+
+
 # ------------------------------------------------------------------ memory image
 
 def _field_fmt(f: layout.Field, fmt: Format, box_fmt: Format | None) -> Format | None:

@@ -67,6 +67,30 @@ def parse_formats(fmt_text: str, box_text: str | None):
     return fmt, None if box == fmt else box
 
 
+DEFAULT_BOX_QUANT = 8
+
+
+def parse_storage(storage: str, box_quant: int | None) -> int:
+    """STORAGE and BOX_QUANT -> the child boxes' count bits (0 unless quantized;
+    DEFAULT_BOX_QUANT when quantized and not given)."""
+    if storage != "quantized":
+        if box_quant:
+            raise UsageError(f"BOX_QUANT={box_quant}: quantized counts need STORAGE=quantized "
+                             f"(STORAGE={storage})")
+        return 0
+    return DEFAULT_BOX_QUANT if box_quant is None else box_quant
+
+
+def add_storage_args(ap):
+    """--storage and --box-quant, as make sim and make model-sim pass them."""
+    ap.add_argument("--storage", default="full", choices=layout.STORAGES,
+                    help="nodes and triangles: a 32-bit word per field (full), each field at "
+                         "its format's width (packed), or packed with the two-BVH's child boxes "
+                         "as k-bit counts (quantized); docs/layout.md")
+    ap.add_argument("--box-quant", type=int, default=None, metavar="K",
+                    help=f"storage quantized: the counts' bits (default {DEFAULT_BOX_QUANT})")
+
+
 def _progress_tracer(scene, num, arch, stack_depth, quiet, workers):
     from tqdm import tqdm
 
@@ -92,15 +116,17 @@ def run_sim(args) -> dict:
     spec = load_scene(args.scene, w, h)
     try:
         fmt, box_fmt = parse_formats(args.format, args.box_format)
-        num = Numerics(fmt, args.box_rounding, args.tri_test, box_fmt=box_fmt)
+        num = Numerics(fmt, args.box_rounding, args.tri_test, box_fmt=box_fmt,
+                       box_quant=parse_storage(args.storage, args.box_quant))
     except ValueError as e:
         raise UsageError(str(e)) from None
     if args.stack_depth < 1:
         raise UsageError(f"STACK_DEPTH={args.stack_depth}: must be >= 1")
+    if num.box_quant and args.arch != "two":
+        raise UsageError("STORAGE=quantized: quantized nodes are two-BVH nodes (ARCH=two)")
     t1 = time.time()
     try:
-        scene = bvh.build_scene(spec.tris, fmt, spec.leaf_size, box_fmt=num.box_fmt,
-                                storage=args.storage)
+        scene = bvh.scene_for(spec.tris, num, spec.leaf_size, storage=args.storage)
     except ValueError as e:
         raise UsageError(f"{spec.name}: {e}") from None
     t2 = time.time()
@@ -120,7 +146,8 @@ def run_sim(args) -> dict:
                          "box_rounding": num.box_rounding, "tri_test": num.tri_test,
                          "leaf_size": spec.leaf_size, "triangles": int(len(spec.tris)),
                          "two_bvh_nodes": scene.two.n, "classic_nodes": scene.classic.n,
-                         "storage": scene.storage, "scene_bytes": bvh.scene_bytes(scene, args.arch)},
+                         "storage": scene.storage, "box_quant": scene.box_quant,
+                         "scene_bytes": bvh.scene_bytes(scene, args.arch)},
         wall_s={"load": t1 - t0, "build": t2 - t1, "trace": t3 - t2, "total": time.time() - t0})
     report.write_report(out / "report.json", rep)
     if not args.quiet:
@@ -141,9 +168,7 @@ def main(argv=None) -> int:
                    help="EXP_W/MAN_W: the triangle format, and the box format unless --box-format")
     s.add_argument("--box-format", default=None,
                    help="EXP_W/MAN_W of node boxes and the ray-AABB tests (default: --format)")
-    s.add_argument("--storage", default="full", choices=layout.STORAGES,
-                   help="nodes and triangles: a 32-bit word per field (full) or each field at "
-                        "its format's width (packed); docs/layout.md")
+    add_storage_args(s)
     s.add_argument("--stack-depth", type=int, default=8)
     s.add_argument("--box-rounding", default=BOX_DIRECTED, choices=[BOX_DIRECTED, BOX_RNE])
     s.add_argument("--tri-test", default=MT, type=tri_test, metavar="{mt,wt,watertight}",

@@ -92,7 +92,7 @@ def b8_tmin_tmax_boundary(num):
     """A hit at t = 1 exactly: inside [1, 2] and [0, 1], outside when the bound is
     the format's next value beyond 1, both architectures."""
     tris = np.array([[[-1, -1, 1], [3, -1, 1], [-1, 3, 1]]], float)
-    s = bvh.build_scene(tris, num.fmt, box_fmt=num.box_fmt)
+    s = bvh.scene_for(tris, num)
     up, dn = 1.0 + 2.0 ** -num.fmt.man_w, 1.0 - 2.0 ** -(num.fmt.man_w + 1)
     wrong = 0
     for tmin, tmax, want in [(1.0, 2.0, True), (0.0, 1.0, True), (1.0, 1.0, True), (up, 2.0, False),
@@ -105,7 +105,7 @@ def b8_tmin_tmax_boundary(num):
 def b9_nan_inf_rays(num):
     """NaN and Inf in every field, zero direction, tmin > tmax: answered, no hit."""
     tris = np.array([[[-1, -1, 1], [3, -1, 1], [-1, 3, 1]]], float)
-    s = bvh.build_scene(tris, num.fmt, box_fmt=num.box_fmt)
+    s = bvh.scene_for(tris, num)
     nan, inf = np.nan, np.inf
     o = np.array([[nan, 0, 0], [0, inf, 0], [0, 0, 0], [0, 0, 0], [0, 0, 0], [0, 0, 0], [0, 0, 0]], float)
     d = np.array([[0, 0, 1], [0, 0, 1], [nan, 0, 1], [0, -inf, 1], [0, 0, 0], [0, 0, 1], [0, 0, 1]], float)
@@ -128,7 +128,7 @@ def b10_subnormals_flushed(num):
 
 def b11_boxes_contain_geometry(num):
     rng = np.random.default_rng(SEED)
-    s = bvh.build_scene(rng.uniform(-2, 2, (300, 3, 3)), num.fmt, 1, box_fmt=num.box_fmt)
+    s = bvh.scene_for(rng.uniform(-2, 2, (300, 3, 3)), num, 1)
     leaf = np.nonzero(s.classic.count > 0)[0]
     pid = s.classic.child[leaf]
     inside = bool(np.all(s.tris[pid].min(1) >= s.classic.bmin[leaf])
@@ -140,13 +140,14 @@ def b11_boxes_contain_geometry(num):
 
 def t1_t2_t8_closed_mesh(num):
     """Rays from inside a closed sphere through its vertices and edges, at 0, 1e3
-    and 1e5 from the origin (those the format can hold): leaks."""
+    and 1e5 from the origin (those the format can hold, and with quantized nodes
+    the box format too: a grid needs finite boxes): leaks."""
     leaks, rays = {}, 0
     for offset in (0.0, 1e3, 1e5):
         tris, org, dirn = closed_sphere(offset)
-        if not _fits(tris, num.fmt):
+        if not _fits(tris, num.fmt) or (num.box_quant and not _fits(tris, num.bfmt)):
             continue
-        s = bvh.build_scene(tris, num.fmt, 4, box_fmt=num.box_fmt)
+        s = bvh.scene_for(tris, num, 4)
         res = traverse("two", s, make_rays(org, dirn, 0.0, np.inf, CLOSEST, num.fmt, num.box_fmt), num)
         leaks[f"{offset:g}"] = int((~res.hit).sum())
         rays += len(org)
@@ -155,7 +156,7 @@ def t1_t2_t8_closed_mesh(num):
 
 def t3_any_hit_shared_edge(num):
     tris = np.array([[[0, 0, 1], [1, 0, 1], [0, 1, 1]], [[1, 0, 1], [1, 1, 1], [0, 1, 1]]], float)
-    s = bvh.build_scene(tris, num.fmt, box_fmt=num.box_fmt)
+    s = bvh.scene_for(tris, num)
     r = make_rays([[0.5, 0.5, 0]], [[0, 0, 1]], 0.0, np.inf, ANY, num.fmt, num.box_fmt)
     res = traverse("two", s, r, num)
     rc = make_rays([[0.5, 0.5, 0]], [[0, 0, 1]], fmt=num.fmt, box_fmt=num.box_fmt)
@@ -177,7 +178,7 @@ def t5_t6_degenerate_parallel(num):
     r = make_rays(o, d, fmt=num.fmt, box_fmt=num.box_fmt)
     with np.errstate(all="ignore"):
         ok, t, _, _ = G.ray_tri(r.org, r.dir, r.k, r.shear, v[:, 0], v[:, 1], v[:, 2], num)
-    res = traverse("two", bvh.build_scene(v[:3], num.fmt, box_fmt=num.box_fmt), r, num)
+    res = traverse("two", bvh.scene_for(v[:3], num), r, num)
     return {"right": bool(not ok.any() and not res.hit.any() and np.all(np.isinf(res.t)))}
 
 
@@ -217,7 +218,7 @@ def t9_shadow_self_hits(num):
     from . import render
     from .scene import load_scene
     spec = load_scene(Path(__file__).resolve().parent.parent / "scenes" / "default.toml", 48, 32)
-    s = bvh.build_scene(spec.tris, num.fmt, spec.leaf_size, box_fmt=num.box_fmt)
+    s = bvh.scene_for(spec.tris, num, spec.leaf_size)
     got = {}
 
     def tracer(rays, kind):

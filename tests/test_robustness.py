@@ -102,6 +102,14 @@ WRONG = {
     "box6/9": {"T1-T2-T8"},                    # like 8/15 boxes: they hold MT's edge hits
     "8/17+box6/9": {"T1-T2-T8", "T7", "T9"},
     "8/17+box6/9-wt": {"T7", "T9"},
+    # quantized nodes: a grid under every node's boxes, rounded outward, changes no
+    # case (T10-B6 tests each triangle's own box, no BVH)
+    "box8/15-q8": {"T1-T2-T8"},
+    "box8/15-q6": {"T1-T2-T8"},
+    "box8/15-q10": {"T1-T2-T8"},
+    "8/17+box8/15-q8": {"T1-T2-T8", "T7", "T9"},
+    "8/17+box8/15-q8-wt": {"T7", "T9"},
+    "8/17+box5/10-q10-wt": {"T7", "T9", "T10-B6"},
 }
 
 

@@ -22,9 +22,10 @@ from pathlib import Path
 import numpy as np
 
 from model import bvh, render, report
-from model.cli import DEFAULT_SCENE, Parser, UsageError, parse_formats, parse_res, tri_test
+from model.cli import (DEFAULT_SCENE, Parser, UsageError, add_storage_args, parse_formats,
+                       parse_res, parse_storage, tri_test)
 from model.geometry import BOX_DIRECTED, BOX_RNE, MT
-from model.layout import STORAGES, TRIANGLE
+from model.layout import TRIANGLE
 from model.scene import SceneError, load_scene
 from tb.common import sim
 from tb.tni import policy
@@ -161,9 +162,7 @@ def main(argv=None) -> int:
                     help="EXP_W/MAN_W: the triangle format, and the box format unless --box-format")
     ap.add_argument("--box-format", default=None,
                     help="EXP_W/MAN_W of node boxes and the ray-AABB tests (default: --format)")
-    ap.add_argument("--storage", default="full", choices=STORAGES,
-                    help="nodes and triangles: a 32-bit word per field (full) or each field at "
-                         "its format's width (packed); docs/layout.md")
+    add_storage_args(ap)
     ap.add_argument("--stack-depth", type=int, default=8)
     ap.add_argument("--n-trv", type=int, default=4)
     ap.add_argument("--n-ist", type=int, default=1)
@@ -206,6 +205,7 @@ def run(args) -> int:
     try:
         fmt, box_fmt = parse_formats(args.format, args.box_format)
         cfg = RtlConfig(arch=args.arch, fmt=fmt, box_fmt=box_fmt, storage=args.storage,
+                        box_quant=parse_storage(args.storage, args.box_quant),
                         n_trv=args.n_trv, n_ist=args.n_ist,
                         stack_depth=args.stack_depth, slots=args.slots, tri_test=args.tri_test,
                         box_rounding=args.box_rounding, sim=args.sim,
@@ -229,8 +229,7 @@ def run(args) -> int:
                               f"{need / 2**30:.0f} GB of host memory, this machine has "
                               f"{_host_memory() / 2**30:.0f} GB")
     try:
-        scene = bvh.build_scene(spec.tris, fmt, spec.leaf_size, box_fmt=cfg.box_fmt,
-                                storage=cfg.storage)
+        scene = bvh.scene_for(spec.tris, cfg.numerics(), spec.leaf_size, storage=cfg.storage)
     except ValueError as e:
         raise UsageError(f"{spec.name}: {e}") from None
     out = Path(args.out)
@@ -261,7 +260,8 @@ def run(args) -> int:
                 "dram_jitter": cfg.dram_jit, "stall_pct": args.stall,
                 "leaf_size": spec.leaf_size, "triangles": int(len(spec.tris)),
                 "two_bvh_nodes": scene.two.n, "classic_nodes": scene.classic.n,
-                "storage": cfg.storage, "scene_bytes": bvh.scene_bytes(scene, cfg.arch),
+                "storage": cfg.storage, "box_quant": cfg.box_quant,
+                "scene_bytes": bvh.scene_bytes(scene, cfg.arch),
                 "memory_image_bytes": 4 * len(img.words),
                 "bench_mem_words": 1 << cfg.mem_words_log2, "bench_max_rays": 1 << cfg.max_rays_log2,
                 "rtl_kinds": sorted(tracer.runs)},
