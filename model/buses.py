@@ -323,13 +323,24 @@ def _arch_functions() -> list[str]:
             out.append(f"        if (arch == ARCH_{k.upper()}) {name} = {value(a)};")
         return out + ["    end", "endfunction"]
 
-    def node_bits(a):
-        up = a.node.name.upper()
-        if a.node not in layout.PACKED_RECORDS:
-            return f"32 * TNI_{up}_WORDS"
-        if a.node is layout.TWO_NODE:   # its quantized form (qk > 0) is stored packed
-            return f"qk > 0 ? tni_quant_node_bits(1, fw, qk) : tni_two_node_bits(pk, fw)"
-        return f"tni_{a.node.name}_bits(pk, fw)"
+    def node_bits_fn():
+        """arch_node_bits, standing alone (yosys 0.23 cannot evaluate a constant
+        function that calls another in a port's width: tni_trv's node port)."""
+        def need(a):
+            full = f"32 * TNI_{a.node.name.upper()}_WORDS"
+            if a.node not in layout.PACKED_RECORDS:
+                return full
+            out = f"pk == 0 ? {full} : {layout.packed_need(a.node)}"
+            if a.node is layout.TWO_NODE:   # its quantized form (qk > 0) is stored packed
+                out = f"qk > 0 ? {layout.packed_need(layout.QUANT_NODE)} : {out}"
+            return out
+        return (["// node record bits, full (pk = 0) or packed (pk = 1) with fw-bit boxes, or "
+                 "quantized to", "// qk-bit counts (qk > 0); model/layout.py record_bits()",
+                 "function integer arch_node_bits;", "    input integer arch, pk, fw, qk;",
+                 "    integer i, need;", "    begin", f"        need = {need(first)};"]
+                + [f"        if (arch == ARCH_{k.upper()}) need = {need(a)};" for k, a in ARCHS.items()]
+                + layout.verilog_pow2("arch_node_bits", "need", "need", "0", "        ")[:-1]
+                + ["    end", "endfunction"])
 
     def mask(a):
         names = set(CORE_COUNTERS) | set(a.counters)
@@ -341,9 +352,7 @@ def _arch_functions() -> list[str]:
             + ["    end", "endfunction"]
             + fn("arch_st_w", "integer", "token state bits (the architecture's S<n> bus)",
                lambda a: f"{a.state.name}_BITS")
-            + fn("arch_node_bits", "integer", "node record bits, full (pk = 0) or packed "
-                 "(pk = 1) with fw-bit boxes, or quantized to qk-bit counts (qk > 0; "
-                 "model/layout.py record_bits)", node_bits, "arch, pk, fw, qk")
+            + node_bits_fn()
             + fn("arch_counters", "[N_CNT-1:0]", "counters a TRV of the architecture keeps",
                  mask))
 

@@ -290,24 +290,35 @@ def verilog_header() -> str:
                 lines.append(f"localparam integer TNI_{up}_{fu}_LSB = {f.lsb};")
                 lines.append(f"localparam integer TNI_{up}_{fu}_BITS = {f.width};")
     lines.append("/* verilator lint_on UNUSEDPARAM */")
-    # (a module including this file may instantiate one that does too)
-    lines += ["/* verilator lint_off VARHIDDEN */",
-              "// the least power of two >= n, at least 8: a packed record's bits",
-              "function integer tni_pow2_bits;", "    input integer n;", "    integer i;", "    begin",
-              "        tni_pow2_bits = 8;", "        for (i = 0; i < 16; i = i + 1)",
-              "            if (tni_pow2_bits < n) tni_pow2_bits = 2 * tni_pow2_bits;", "    end",
-              "endfunction"]
+    # (a module including this file may instantiate one that does too); each function
+    # stands alone: yosys 0.23 cannot evaluate a constant function that calls another
+    # in a port's width
+    lines.append("/* verilator lint_off VARHIDDEN */")
     for r in PACKED_RECORDS:
-        floats, counts, fixed = packed_extent(r)
-        need = f"{floats} * fw" + (f" + {counts} * qk" if counts else "") + f" + {fixed}"
-        qk = ", qk" if counts else ""
+        fn = f"tni_{r.name}_bits"
+        qk = ", qk" if packed_extent(r)[1] else ""
         lines += [f"// bits of a {r.name} as stored: full (pk = 0) or packed (pk = 1, fw-bit floats"
-                  + (", qk-bit counts" if counts else "") + "); model/layout.py record_bits()",
-                  f"function integer tni_{r.name}_bits;", f"    input integer pk, fw{qk};",
-                  f"    tni_{r.name}_bits = pk == 0 ? 32 * TNI_{r.name.upper()}_WORDS : tni_pow2_bits({need});",
-                  "endfunction"]
+                  + (", qk-bit counts" if qk else "") + "); model/layout.py record_bits()",
+                  f"function integer {fn};", f"    input integer pk, fw{qk};", "    integer i;", "    begin",
+                  *verilog_pow2(fn, packed_need(r), f"32 * TNI_{r.name.upper()}_WORDS", "pk == 0", "        "),
+                  "    end", "endfunction"]
     lines.append("/* verilator lint_on VARHIDDEN */")
     return "\n".join(lines) + "\n"
+
+
+def packed_need(rec: Record, fw: str = "fw", qk: str = "qk") -> str:
+    """The packed record's bits before rounding to a power of two, as a Verilog
+    expression of the float and count widths."""
+    floats, counts, fixed = packed_extent(rec)
+    return f"{floats} * {fw}" + (f" + {counts} * {qk}" if counts else "") + f" + {fixed}"
+
+
+def verilog_pow2(var: str, need: str, full: str, is_full: str, indent: str) -> list[str]:
+    """Statements setting ``var`` to the least power of two (>= 8) at or above
+    ``need``, or to ``full`` where ``is_full`` (loop variable i)."""
+    return [f"{indent}{var} = 8;", f"{indent}for (i = 0; i < 16; i = i + 1)",
+            f"{indent}    if ({var} < {need}) {var} = 2 * {var};",
+            f"{indent}if ({is_full}) {var} = {full};"]
 
 
 UNPACK_PATH = HEADER_PATH.parent / "tni_layout_unpack.vh"

@@ -149,7 +149,8 @@ def table_md(rep: dict) -> str:
             path = f"{t['min_period_ns']:.3f} | {t['fmax_mhz']:.0f}" if t.get("min_period_ns") else "- | -"
             p = t["params"]
             box = f"{p['BOX_EXP_W']}/{p['BOX_MAN_W']}" if "BOX_EXP_W" in p else t["format"]
-            lines.append(f"| {t['format']} | {box} | {'packed' if p.get('PACKED') else 'full'} | "
+            storage = f"quantized, k = {p['QUANT']}" if p.get("QUANT") else "packed" if p.get("PACKED") else "full"
+            lines.append(f"| {t['format']} | {box} | {storage} | "
                          f"{p.get('BOX_STAGES')} | {p.get('IST_STAGES')} | "
                          f"{t['area_um2']:,.0f} | {t['nand2_eq']:,.0f} | {t['flip_flops']:,} | "
                          f"{t['storage_bits']:,} | {path} |")
@@ -199,14 +200,16 @@ def parse_format(fs: str, flag: str) -> tuple[int, int]:
 
 
 def parse_top_depths(text: str, fmts: list, formats: str) -> dict:
-    """--top-depths FMT=BOX/IST[@BOXFMT][+packed],...: {(exp, man): the T&I unit's
+    """--top-depths FMT=BOX/IST[@BOXFMT][+packed|+qK],...: {(exp, man): the T&I unit's
     parameters}; @BOXFMT sets the box format apart from FMT (BOX_EXP_W, BOX_MAN_W),
-    +packed the packed storage of nodes and triangles (PACKED)."""
+    +packed the packed storage of nodes and triangles (PACKED), +qK quantized nodes
+    with K-bit counts (PACKED, QUANT = K)."""
     given = {}
     for item in (i for i in text.split(",") if i):
         body, plus, storage = item.partition("+")
-        if plus and storage != "packed":
-            raise SystemExit(f"precision: --top-depths: {item!r}: after + only 'packed'")
+        quant = int(storage[1:]) if storage[:1] == "q" and storage[1:].isdigit() else 0
+        if plus and storage != "packed" and not quant:
+            raise SystemExit(f"precision: --top-depths: {item!r}: after + only 'packed' or qK (q8)")
         fs, _, depths = body.partition("=")
         depths, _, bfs = depths.partition("@")
         try:
@@ -224,6 +227,8 @@ def parse_top_depths(text: str, fmts: list, formats: str) -> dict:
             given[fmt] |= {"BOX_EXP_W": be, "BOX_MAN_W": bm}
         if plus:
             given[fmt]["PACKED"] = 1
+        if quant:
+            given[fmt]["QUANT"] = quant
     return given
 
 
@@ -238,7 +243,8 @@ def main():
     ap.add_argument("--top-depths", default="",
                     help="FMT=BOX/IST[@BOXFMT],...: the T&I unit's depths at FMT, instead of the "
                          "search's; @BOXFMT: its box format apart (for example 8/23=5/30@5/10); "
-                         "+packed: packed storage (8/17=7/30@6/9+packed)")
+                         "+packed: packed storage (8/17=7/30@6/9+packed); +qK: quantized nodes "
+                         "(8/17=7/30@8/15+q8)")
     ap.add_argument("--out", default=str(OUT))
     a, lib = timing.parse_timed(ap)
     units = [u for u in a.units.split(",") if u]

@@ -121,8 +121,12 @@ def test_accuracy_sweep_writes_its_table(tmp_path, capsys):
     assert base["primary"]["rays"] == 24 * 16 and base["primary"]["truth_hits"] > 0
     assert base["shadow"]["rays"] == base["primary"]["truth_hits"]      # one light
     assert rows["5/10-wt"]["numerics"] == {"fmt": "5/10", "box_fmt": "5/10", "box_rounding": "directed",
-                                           "tri_test": "wt", "box_ulps": 2}
+                                           "tri_test": "wt", "box_ulps": 2, "box_quant": 0}
     assert "| 5/10-wt | 5/10 | 5/10 | directed | 2 | wt |" in (tmp_path / "table.md").read_text()
+    # every storage's bytes: packed halves 5/10's records, quantized needs quantized boxes
+    st = rows["5/10-wt"]["storage"]
+    assert st["packed"]["scene_bytes"] * 2 == st["full"]["scene_bytes"] and "error" in st["quantized"]
+    assert rows["fp32"]["storage"]["packed"]["scene_bytes"] == rows["fp32"]["storage"]["full"]["scene_bytes"]
     # directed box rounding is conservative: no hit culled; the images cover the frame
     assert all(r["primary"]["culled"] == 0 for r in rows.values())
     assert all(r["image"]["pixels"] == 24 * 16 and 0 <= r["image"]["pixels_differing"] <= 24 * 16

@@ -179,13 +179,18 @@ function integer arch_st_w;
         if (arch == ARCH_SINGLE) arch_st_w = S1_BITS;
     end
 endfunction
-// node record bits, full (pk = 0) or packed (pk = 1) with fw-bit boxes, or quantized to qk-bit counts (qk > 0; model/layout.py record_bits)
+// node record bits, full (pk = 0) or packed (pk = 1) with fw-bit boxes, or quantized to
+// qk-bit counts (qk > 0); model/layout.py record_bits()
 function integer arch_node_bits;
     input integer arch, pk, fw, qk;
+    integer i, need;
     begin
-        arch_node_bits = qk > 0 ? tni_quant_node_bits(1, fw, qk) : tni_two_node_bits(pk, fw);
-        if (arch == ARCH_TWO) arch_node_bits = qk > 0 ? tni_quant_node_bits(1, fw, qk) : tni_two_node_bits(pk, fw);
-        if (arch == ARCH_SINGLE) arch_node_bits = 32 * TNI_CLASSIC_NODE_WORDS;
+        need = qk > 0 ? 3 * fw + 12 * qk + 87 : pk == 0 ? 32 * TNI_TWO_NODE_WORDS : 12 * fw + 63;
+        if (arch == ARCH_TWO) need = qk > 0 ? 3 * fw + 12 * qk + 87 : pk == 0 ? 32 * TNI_TWO_NODE_WORDS : 12 * fw + 63;
+        if (arch == ARCH_SINGLE) need = 32 * TNI_CLASSIC_NODE_WORDS;
+        arch_node_bits = 8;
+        for (i = 0; i < 16; i = i + 1)
+            if (arch_node_bits < need) arch_node_bits = 2 * arch_node_bits;
     end
 endfunction
 // counters a TRV of the architecture keeps

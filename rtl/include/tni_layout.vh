@@ -192,29 +192,37 @@ localparam integer TNI_TRACE_NPOP_BITS = 8;
 localparam integer TNI_TRACE_CYCLE_W = 4;  // bench cycle of the step (low 32 bits)
 /* verilator lint_on UNUSEDPARAM */
 /* verilator lint_off VARHIDDEN */
-// the least power of two >= n, at least 8: a packed record's bits
-function integer tni_pow2_bits;
-    input integer n;
-    integer i;
-    begin
-        tni_pow2_bits = 8;
-        for (i = 0; i < 16; i = i + 1)
-            if (tni_pow2_bits < n) tni_pow2_bits = 2 * tni_pow2_bits;
-    end
-endfunction
 // bits of a two_node as stored: full (pk = 0) or packed (pk = 1, fw-bit floats); model/layout.py record_bits()
 function integer tni_two_node_bits;
     input integer pk, fw;
-    tni_two_node_bits = pk == 0 ? 32 * TNI_TWO_NODE_WORDS : tni_pow2_bits(12 * fw + 63);
+    integer i;
+    begin
+        tni_two_node_bits = 8;
+        for (i = 0; i < 16; i = i + 1)
+            if (tni_two_node_bits < 12 * fw + 63) tni_two_node_bits = 2 * tni_two_node_bits;
+        if (pk == 0) tni_two_node_bits = 32 * TNI_TWO_NODE_WORDS;
+    end
 endfunction
 // bits of a quant_node as stored: full (pk = 0) or packed (pk = 1, fw-bit floats, qk-bit counts); model/layout.py record_bits()
 function integer tni_quant_node_bits;
     input integer pk, fw, qk;
-    tni_quant_node_bits = pk == 0 ? 32 * TNI_QUANT_NODE_WORDS : tni_pow2_bits(3 * fw + 12 * qk + 87);
+    integer i;
+    begin
+        tni_quant_node_bits = 8;
+        for (i = 0; i < 16; i = i + 1)
+            if (tni_quant_node_bits < 3 * fw + 12 * qk + 87) tni_quant_node_bits = 2 * tni_quant_node_bits;
+        if (pk == 0) tni_quant_node_bits = 32 * TNI_QUANT_NODE_WORDS;
+    end
 endfunction
 // bits of a triangle as stored: full (pk = 0) or packed (pk = 1, fw-bit floats); model/layout.py record_bits()
 function integer tni_triangle_bits;
     input integer pk, fw;
-    tni_triangle_bits = pk == 0 ? 32 * TNI_TRIANGLE_WORDS : tni_pow2_bits(9 * fw + 19);
+    integer i;
+    begin
+        tni_triangle_bits = 8;
+        for (i = 0; i < 16; i = i + 1)
+            if (tni_triangle_bits < 9 * fw + 19) tni_triangle_bits = 2 * tni_triangle_bits;
+        if (pk == 0) tni_triangle_bits = 32 * TNI_TRIANGLE_WORDS;
+    end
 endfunction
 /* verilator lint_on VARHIDDEN */

@@ -7,6 +7,8 @@ localparam SW = SLOTS > 1 ? $clog2(SLOTS) : 1;
 `include "tni_layout.vh"
 `include "tni_bus.vh"
 localparam ST_W      = arch_st_w(`TNI_STEP_ARCH);
-localparam NODE_BITS = arch_node_bits(`TNI_STEP_ARCH, PACKED, W, QUANT);
+// (the format's width spelled out: yosys 0.23 does not evaluate this call with W in
+// the ports' widths)
+localparam NODE_BITS = arch_node_bits(`TNI_STEP_ARCH, PACKED, EXP_W + MAN_W + 1, QUANT);
 `include "tni_bus_tok.vh"
 `undef TNI_STEP_ARCH

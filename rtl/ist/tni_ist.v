@@ -54,7 +54,7 @@ localparam W = EXP_W + MAN_W + 1;
 `include "tni_bus_ist.vh"
 
 localparam RAYD_W = JRAY_BITS + TAG_W;   // the job's ray, and its tag above
-localparam TRI_BITS = tni_triangle_bits(PACKED, W);   // a stored triangle
+localparam TRI_BITS = tni_triangle_bits(PACKED, EXP_W + MAN_W + 1);   // a stored triangle (not W: yosys 0.23)
 localparam [W-1:0] F_INF = {1'b0, {EXP_W{1'b1}}, {MAN_W{1'b0}}};
 
 generate

@@ -25,8 +25,9 @@ localparam W = EXP_W + MAN_W + 1;
 `include "tni_layout.vh"
 `include "tni_layout_unpack.vh"
 localparam FULL = 32 * (REC == 0 ? TNI_TWO_NODE_WORDS : REC == 1 ? TNI_TRIANGLE_WORDS : TNI_QUANT_NODE_WORDS);
-localparam NEED = REC == 0 ? tni_two_node_bits(PACKED, W) : REC == 1 ? tni_triangle_bits(PACKED, W)
-                           : tni_quant_node_bits(PACKED, W, QK);
+localparam NEED = REC == 0 ? tni_two_node_bits(PACKED, EXP_W + MAN_W + 1)     // (not W: yosys 0.23)
+                : REC == 1 ? tni_triangle_bits(PACKED, EXP_W + MAN_W + 1)
+                           : tni_quant_node_bits(PACKED, EXP_W + MAN_W + 1, QK);
 
 wire [511:0] rec;
 generate

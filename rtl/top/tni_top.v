@@ -82,8 +82,10 @@ localparam NP    = N_TRV + N_IST;    // memory ports
 `include "tni_bus.vh"
 `include "tni_bus_ray.vh"
 localparam ST_W      = arch_st_w(ARCH);      // the TRV's token state
-localparam NODE_BITS = arch_node_bits(ARCH, PACKED, BW, QUANT);   // node record as stored
-localparam TRI_BITS  = tni_triangle_bits(PACKED, W);             // triangle record as stored
+// (the widths spelled out, not BW and W: yosys 0.23 does not evaluate these calls with
+// a localparam argument where a width depends on them)
+localparam NODE_BITS = arch_node_bits(ARCH, PACKED, BOX_EXP_W + BOX_MAN_W + 1, QUANT);   // node record as stored
+localparam TRI_BITS  = tni_triangle_bits(PACKED, EXP_W + MAN_W + 1);                     // triangle record as stored
 `include "tni_bus_tok.vh"
 
 generate

@@ -102,7 +102,7 @@ localparam PW  = $clog2(D + 1);          // stack pointer bits (0..D)
 `include "tni_bus.vh"
 `include "tni_bus_ray.vh"
 localparam ST_W      = arch_st_w(ARCH);
-localparam NODE_BITS = arch_node_bits(ARCH, PACKED, BW, QUANT);
+localparam NODE_BITS = arch_node_bits(ARCH, PACKED, BOX_EXP_W + BOX_MAN_W + 1, QUANT);   // (not BW: yosys 0.23)
 `include "tni_bus_tok.vh"
 
 localparam [W-1:0] F_INF = {1'b0, {EXP_W{1'b1}}, {MAN_W{1'b0}}};
