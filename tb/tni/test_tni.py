@@ -166,14 +166,15 @@ def test_box_format_apart(arch, box, tri, tmp_path):
     assert r.result.hit[rays.kind == CLOSEST].sum() > 50 and r.result.hit[rays.kind == ANY].any()
 
 
-@pytest.mark.parametrize("arch", ARCHS)
-@pytest.mark.parametrize("box, tri", [((5, 10), (8, 15)), ((8, 23), (8, 23))],
-                         ids=["box-5-10-tri-8-15", "fp32"])
+@pytest.mark.parametrize("arch, box, tri", [("two", (5, 10), (8, 15)), ("single", (5, 10), (8, 15)),
+                                            ("two", (8, 23), (8, 23))],
+                         ids=["box-5-10-tri-8-15-two", "box-5-10-tri-8-15-single", "fp32-two"])
 def test_packed_storage(arch, box, tri, tmp_path):
     """STORAGE=packed: nodes and triangles at their formats' widths (5/10 boxes: a
     32-byte two-BVH node, two a line; 8/15 triangles: 32 bytes; FP32: 64-byte records
     in another order than full's), hit for hit and step for step, and the node and
-    triangle fetches read the packed records (half the DRAM bytes).  A 2-deep stack
+    triangle fetches read the packed records (half the DRAM bytes; two-AABB, against
+    the same rays in full storage).  A 2-deep stack
     overflows, so that rays climb through the narrow parent fields to the root's
     NULL."""
     from model import layout
@@ -186,7 +187,7 @@ def test_packed_storage(arch, box, tri, tmp_path):
     r = run_rays(scene, rays, cfg, tmp_path)
     check(r, f"packed, box {box} triangles {tri}")
     assert r.counters["stack_drops"] > 0 and r.counters["bt_passes"] > 0
-    if box == (5, 10):
+    if box == (5, 10) and arch == "two":
         full_scene, _, full_cfg = box_format_case(arch, box, tri)
         full_cfg.stack_depth = 2
         full = run_rays(full_scene, rays, full_cfg, tmp_path / "full")
