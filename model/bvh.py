@@ -253,6 +253,10 @@ class QuantNodes:
     q: np.ndarray       # (n, 12) counts: lc min xyz, lc max xyz, rc min xyz, rc max xyz
 
 
+# QuantNodes.q's columns: the quantized node's count fields, in their record's order
+QUANT_COUNTS = tuple(f.name for f in layout.QUANT_NODE.fields if f.kind == "q")
+
+
 def _decode_planes(org, e, q, bf: Format) -> tuple[np.ndarray, np.ndarray]:
     """(min planes, max planes) of (n, 2, 3) counts q[:, :, :3], q[:, :, 3:]."""
     step = np.ldexp(1.0, e)[:, None, :]           # (n, 1, 3), exact
@@ -504,11 +508,10 @@ def memory_image(s: Scene) -> MemoryImage:
             fmt, bf, s.storage)
     else:
         qn = s.quant
-        names = [f"{c}_{m}_{a}" for c in ("lc", "rc") for m in ("min", "max") for a in "xyz"]
         two = encode_records(layout.QUANT_NODE, t.n, {
             **{f"org_{a}": qn.org[:, i] for i, a in enumerate("xyz")},
             **{f"exp_{a}": qn.exp[:, i] for i, a in enumerate("xyz")},
-            **{n: qn.q[:, i] for i, n in enumerate(names)}, **links}, fmt, bf, s.storage, qn.bits)
+            **{n: qn.q[:, i] for i, n in enumerate(QUANT_COUNTS)}, **links}, fmt, bf, s.storage, qn.bits)
     c = s.classic
     cpar = np.where(c.parent == NULL, (1 << 24) - 1, c.parent)
     cla = encode_records(layout.CLASSIC_NODE, c.n, {
@@ -544,10 +547,9 @@ def decode_image(img: MemoryImage, n_two: int, n_classic: int, n_tri: int, fmt: 
         return lo, hi
 
     if img.box_quant:
-        names = [f"{c}_{m}_{a}" for c in ("lc", "rc") for m in ("min", "max") for a in "xyz"]
         qn = QuantNodes(img.box_quant, np.stack([d[f"org_{a}"] for a in "xyz"], axis=1),
                         np.stack([d[f"exp_{a}"] for a in "xyz"], axis=1),
-                        np.stack([d[n] for n in names], axis=1))
+                        np.stack([d[n] for n in QUANT_COUNTS], axis=1))
         lmin, lmax, rmin, rmax = decode_quant(qn, box_fmt or fmt)
     else:
         lmin, lmax = box("lc", d)

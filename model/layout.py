@@ -2,7 +2,7 @@
 """Memory layouts shared by the golden model and the RTL: the one definition.
 
 Every record is a sequence of little-endian 32-bit words in one flat memory image.
-Two storages lay a record out:
+Three storages lay a record out:
 
 * ``full``: every field in its own word (or its bits of a shared word); float
   fields hold a format's bit pattern in the low bits of their word (upper bits
@@ -12,7 +12,10 @@ Two storages lay a record out:
   first, floats first at their format's width, then the integer fields at their
   ``pbits`` (padding dropped); the record takes the least power-of-two number of
   bytes that holds them, so a narrow format fits more records in a 64-byte line.
-  A field's packed offset is ``k * fw + c`` bits (fw the record's float width).
+  A field's packed offset is ``k * fw + m * qk + c`` bits (fw the record's float
+  width, qk the width of its quantized counts, kind "q");
+* ``quantized``: packed, with the two-BVH node as QUANT_NODE (child boxes as qk-bit
+  counts on a grid of the node's own, model/bvh.py QuantNodes).
 
 ``write_verilog_header`` turns this table into ``rtl/include/tni_layout.vh`` (and
 the packed records' unpacking into ``tni_layout_unpack.vh``); a test checks both
