@@ -25,53 +25,19 @@ packed lays nodes and triangles out at their formats' widths (docs/layout.md);
 from __future__ import annotations
 
 import argparse
-import hashlib
 import json
 import os
 import platform
 import sys
-import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from model import bvh, render  # noqa: E402
 from model.cli import UsageError, parse_formats, parse_res, tri_test  # noqa: E402
 from model.geometry import MT  # noqa: E402
-from model.scene import load_scene  # noqa: E402
-from tb.tni import policy  # noqa: E402
 from tb.tni.host import RtlConfig  # noqa: E402
-from tb.tni.main import rtl_section  # noqa: E402
-
-
-def one(name: str, res, cfg: RtlConfig, trace: bool, tile: int, progress: bool = True,
-        kind: str = "primary"):
-    """One scene's `kind` rays through the RTL: primary rays in TxT tiles (tile), or
-    the shadow rays of the frame, as make sim sends them (policy.run_kind)."""
-    spec = load_scene(ROOT / "scenes" / f"{name}.toml", *res)
-    t0 = time.time()
-    scene = bvh.build_scene(spec.tris, cfg.fmt, spec.leaf_size, box_fmt=cfg.box_fmt,
-                            storage=cfg.storage, box_quant=cfg.box_quant)
-    img = bvh.memory_image(scene)
-    cfg = policy.frame_sizes(cfg, spec, scene, img)
-    t1 = time.time()
-    # one work directory per configuration: runs of different builds may go in parallel
-    tag = hashlib.sha1(cfg.build_id().encode()).hexdigest()[:8]
-    work = ROOT / "sim_build" / "bench" / f"rtl-{name}-{kind}-{tag}"
-    if kind == "primary":
-        rays, _, _ = render.camera_rays(spec, cfg.fmt, cfg.box_fmt)
-        _, runs = policy.run_batch(scene, rays, cfg, work, image=img, trace=trace, progress=progress,
-                                   label="primary",
-                                   order=policy.send_order("primary", len(rays), spec, None, tile))
-    else:
-        runs = policy.run_kind(spec, scene, cfg, work, kind, image=img, trace=trace, progress=progress)
-    t2 = time.time()
-    sec = rtl_section({kind: runs}, cfg, 500.0)["total"]
-    sec.update({"scene": name, "kind": kind, "triangles": int(len(spec.tris)),
-                "storage": cfg.storage, "scene_bytes": bvh.scene_bytes(scene, cfg.arch),
-                "resolution": f"{spec.width}x{spec.height}", "build_s": t1 - t0, "rtl_run_s": t2 - t1})
-    return sec
+from tb.tni.sweep import frame  # noqa: E402
 
 
 def main():
@@ -127,7 +93,7 @@ def main():
               f"{cfg.ist_stages} stages)", flush=True)
         cfg.sim = a.sim
         try:
-            s = one(name, res, cfg, a.trace, a.tile, kind=kind)
+            s = frame(name, res, cfg, a.trace, a.tile, kind=kind)
         except ValueError as e:      # a scene without lights has no shadow rays
             raise SystemExit(f"rtl_frame: {e}")
         rows.append(s)

@@ -3,7 +3,8 @@
 
     python -m model.accuracy [--scenes forest,car,shared:bunny,shared] [--res 128x72] [--configs a,b]
                              [--arch two] [--workers 2 | --scheduler FILE|tcp://HOST:PORT]
-                             [--out sim_build/accuracy]
+                             [--rtl 1280x720 [--rtl-scenes forest,car] [--rtl-kinds primary,shadow,steps]]
+                             [--area [--lib nangate45]] [--rtl-jobs 2] [--out sim_build/accuracy]
 
 For every scene and numerical configuration (geometry.Numerics: format, box
 rounding, BOX_ULPS, triangle test), the golden model traces
@@ -25,9 +26,18 @@ right, or what was measured; among them the hard case (T1, T2, T8), a closed
 sphere near the origin, 1000 and 100,000 units from it (T8's distance; beyond
 FP 5/10's range, which the table says), rays from near its centre through every
 vertex and edge midpoint, none of which may leak out.  The configurations are
-the FP32 baseline, each factor alone, then combinations.  Cycles, clock and area
-are not here: the RTL's cycles come from make sim, the clock and area of each
-format from make precision.  Storage changes no answer, so it is not a factor of
+the FP32 baseline, each factor alone, then combinations.
+
+The time and area columns (tb/tni/sweep.py), where asked for: --rtl WxH runs
+every configuration's frames of --rtl-scenes through the whole T&I unit under
+Verilator (primary rays, the frame's shadow rays, and "steps": the primary rays
+again with every step checked), at the RTL's default depths, in the storage that
+makes the configuration's scene smallest: MRPS at 500 MHz, the bounds, DRAM bytes,
+L1 hit rates, mismatches, and the wall times of the model alone, the RTL
+checking hits and the RTL checking every step.  --area maps each configuration's
+T&I unit onto --lib (area only, the gate counts' quick flow) and reports a box
+unit, the IST, a TRV and the whole unit.  Clock closure per format is make
+precision's (synth/precision.py).  Storage changes no answer, so it is not a factor of
 the runs: each row gives the scene's bytes and the bytes its primary rays fetch
 (node fetches and triangle tests times the record sizes) in every storage of
 model/layout.py (full, packed, and quantized where the configuration's boxes are:
@@ -369,12 +379,24 @@ class LocalRunner:
     def close(self):
         pass
 
-    def map(self, fn, jobs: list, done=None) -> list:
-        out = []
-        for job in jobs:
-            out.append(fn(*job))
-            if done:
-                done(out[-1])
+    def map(self, fn, jobs: list, done=None, parallel: int = 1) -> list:
+        """fn(*job) for every job, in order; parallel > 1: that many processes
+        at once (jobs that run no traversal of their own, the RTL frames)."""
+        if parallel <= 1 or len(jobs) <= 1:
+            out = []
+            for job in jobs:
+                out.append(fn(*job))
+                if done:
+                    done(out[-1])
+            return out
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+        out: list = [None] * len(jobs)
+        with ProcessPoolExecutor(min(parallel, len(jobs))) as pool:
+            futs = {pool.submit(fn, *job): i for i, job in enumerate(jobs)}
+            for f in as_completed(futs):
+                out[futs[f]] = f.result()
+                if done:
+                    done(out[futs[f]])
         return out
 
 
@@ -407,7 +429,7 @@ class DaskRunner:
         # which two dicts with the same keys would share
         return self.client.scatter([value], broadcast=True)[0]
 
-    def map(self, fn, jobs: list, done=None) -> list:
+    def map(self, fn, jobs: list, done=None, parallel: int = 1) -> list:
         from dask.distributed import as_completed
         futs = [self.client.submit(fn, *job, pure=False) for job in jobs]
         index = {f.key: i for i, f in enumerate(futs)}
@@ -455,8 +477,10 @@ def table_md(rep: dict) -> str:
              "for those rays on that rounded scene (the unit's own errors at edges and vertices). "
              "Image: the frame shaded from the configuration's rays (its own hits, "
              "shadow and reflection rays) against the one shaded from the reference's, 8-bit sRGB. "
-             "Work: the model's counters per primary ray. Cycles, clock and area: not in this table "
-             "(make sim, make precision).", ""]
+             "Work: the model's counters per primary ray. "
+             + ("Time through the RTL and area: the sections at the end." if rep.get("rtl") or rep.get("area")
+                else "Cycles, clock and area: not in this run (--rtl RES, --area; make sim, make precision)."),
+             ""]
     if rep.get("robustness"):
         offsets = list(dict.fromkeys(k for r in rep["robustness"] for k in r["cases"]["T1-T2-T8"]["leaks"]))
         c0 = rep["robustness"][0]["cases"]["T1-T2-T8"]
@@ -506,7 +530,78 @@ def table_md(rep: dict) -> str:
                          f"{p['t_rel_median']:.1e} | {p['t_rel_p99']:.1e} | {p['t_rel_max']:.1e} | {sh} | {ic} | "
                          f"{w['trv_passes_per_ray']:.2f} | {w['tri_tests_per_ray']:.2f} | {storage_cells(r)} |")
         lines.append("")
-    return "\n".join(lines)
+    return "\n".join(lines + rtl_md(rep) + area_md(rep))
+
+
+def rtl_md(rep: dict) -> list[str]:
+    """The RTL frames' section of table.md: per scene and configuration, MRPS of each
+    ray kind, the bound and its use, DRAM bytes, L1 hit rates, mismatches and the
+    wall times."""
+    frames = rep.get("rtl", [])
+    if not frames:
+        return []
+    by = {(f["scene"], f["config"], f["kind"]): f for f in frames}
+    lines = [f"## Time through the RTL ({rep['rtl_res']})", "",
+             "Each frame through the whole T&I unit under Verilator (tb/tni/sweep.py: the bench's default "
+             "build, 4 TRVs and one IST, at the RTL's default depths, in the storage that makes the "
+             "configuration's scene smallest); MRPS at 500 MHz; the DRAM model 16 bytes a cycle after "
+             "50 cycles. Bound: the tightest of the TRV, IST and DRAM bounds and the share of it reached. "
+             "Mismatches: hits (and in the steps frame every step) against the golden model. Wall "
+             "seconds: the model alone on the primary rays (one process), the RTL frame checking hits, "
+             "the RTL frame checking every step; contended when jobs ran side by side.", ""]
+    for scene in dict.fromkeys(f["scene"] for f in frames):
+        lines += [f"### {scene}", "",
+                  "| config | storage | box / IST stages | primary MRPS (bound, use) | shadow MRPS (bound, use) | "
+                  "primary DRAM B/ray | L1 node / tri | mismatches | wall s: model / RTL hits / RTL steps |",
+                  "|---|---|---|---|---|---|---|---|---|"]
+        for c in dict.fromkeys(f["config"] for f in frames if f["scene"] == scene):
+            pr, sh, st = (by.get((scene, c, k)) for k in ("primary", "shadow", "steps"))
+            first = pr or sh or st
+
+            def mr(f):
+                return "-" if f is None else (f"{f['mrps']:.2f} ({f['tightest_bound']} "
+                                              f"{100 * f['utilisation']:.1f}%)")
+            mism = sum(f["mismatches"] for f in (pr, sh, st) if f)
+            l1 = (f"{100 * pr['node_l1_hit_rate']:.2f}% / {100 * pr['tri_l1_hit_rate']:.2f}%"
+                  if pr and pr["node_l1_hit_rate"] is not None else "-")
+            wall = " / ".join("-" if v is None else f"{v:.0f}" if v >= 10 else f"{v:.1f}"
+                              for v in ((pr or {}).get("model_s"), (pr or {}).get("rtl_run_s"),
+                                        (st or {}).get("rtl_run_s")))
+            dram = "-" if pr is None else f"{pr['dram_bytes_per_ray']:.1f}"
+            lines.append(f"| {c} | {first['storage']} | {first['box_stages']} / {first['ist_stages']} | {mr(pr)} | "
+                         f"{mr(sh)} | {dram} | {l1} | {mism} | {wall} |")
+        lines.append("")
+    return lines
+
+
+def area_md(rep: dict) -> list[str]:
+    """The area section of table.md: each configuration's T&I unit and its parts."""
+    rows = rep.get("area", [])
+    if not rows:
+        return []
+    base = next((a for a in rows if a["config"] == "fp32"), None)
+    lines = [f"## Area ({rows[0]['lib']}, mapped for 500 MHz)", "",
+             "The two-AABB T&I unit of each configuration (4 TRVs, one IST, the L1s) at the RTL's default "
+             "depths, in the storage of its RTL frames, mapped by synth/synth.py the quick, area-only way "
+             "(the hierarchy kept, yosys's fast ABC mapping then the library's cells): the gate counts' "
+             "flow, not the timed flow of make timing, whose areas are larger. Parts: one instance each, "
+             "with what it instantiates (the TRV holds its box unit). Storage: the register arrays (ray "
+             "buffers, FIFOs, caches) as bits, apart from the logic."
+             + (" x fp32: the box unit's area over fp32's." if base else ""), "",
+             "| config | format / box format | storage | box unit um2 | IST um2 | TRV um2 | T&I unit um2 | "
+             "logic um2 | FFs | storage bits |" + (" box unit x fp32 |" if base else ""),
+             "|---|---|---|---|---|---|---|---|---|---|" + ("---|" if base else "")]
+    for a in rows:
+        pt = a["parts_um2"]
+        p = a["params"]
+        bf = f"{p['BOX_EXP_W']}/{p['BOX_MAN_W']}" if "BOX_EXP_W" in p else a["format"]
+        st = "quantized k=" + str(p["QUANT"]) if "QUANT" in p else ("packed" if "PACKED" in p else "full")
+        ratio = f" {pt['box unit'] / base['parts_um2']['box unit']:.2f}x |" if base else ""
+        lines.append(f"| {a['config']} | {a['format']} / {bf} | {st} | {pt['box unit']:,.0f} | {pt['IST']:,.0f} | "
+                     f"{pt['TRV']:,.0f} | {a['area_um2']:,.0f} | {a['logic_um2']:,.0f} | {a['flip_flops']:,} | "
+                     f"{a['storage_bits']:,} |{ratio}")
+    lines.append("")
+    return lines
 
 
 def storage_cells(r: dict) -> str:
@@ -533,77 +628,202 @@ def work(r: dict) -> float:
     return r["work"]["trv_passes_per_ray"] + r["work"]["tri_tests_per_ray"]
 
 
-def pareto(rows: list[dict]) -> dict[str, list[dict]]:
-    """Per scene, the runs that no other run of the scene beats on both wrong() and
-    work() (at least as good on both, better on one), fewest wrong answers first."""
+def front(points: list[dict]) -> list[dict]:
+    """The points no other point beats on both "wrong" and "cost" (at least as
+    good on both, better on one; lower is better), fewest wrong answers first."""
+    def key(q):
+        return q["wrong"], q["cost"]
+    return sorted((q for q in points if not any(
+        o["wrong"] <= q["wrong"] and o["cost"] <= q["cost"] and key(o) != key(q) for o in points)), key=key)
+
+
+def work_points(rows: list[dict]) -> dict[str, list[dict]]:
+    """Per scene, every run as a point: its wrong answers and its work per ray."""
     out: dict[str, list[dict]] = {}
-    for scene in dict.fromkeys(r["scene"] for r in rows):
-        rs = [r for r in rows if r["scene"] == scene and "error" not in r]
-        out[scene] = sorted((r for r in rs if not any(
-            wrong(o) <= wrong(r) and work(o) <= work(r) and (wrong(o), work(o)) != (wrong(r), work(r))
-            for o in rs)), key=lambda r: (wrong(r), work(r)))
+    for r in rows:
+        if "error" not in r:
+            out.setdefault(r["scene"], []).append({"config": r["config"], "wrong": wrong(r), "cost": work(r),
+                                                   "x": work(r), "row": r})
     return out
 
 
+def mrps_points(rep: dict) -> dict[str, list[dict]]:
+    """Per scene of the RTL frames, every configuration with a primary frame: its
+    wrong answers (the model's, at the sweep's resolution) and its primary MRPS
+    through the RTL (cost: -MRPS, more is better)."""
+    wrongs = {(r["scene"], r["config"]): wrong(r) for r in rep["rows"] if "error" not in r}
+    out: dict[str, list[dict]] = {}
+    for f in rep.get("rtl", []):
+        if f["kind"] == "primary" and (f["scene"], f["config"]) in wrongs:
+            out.setdefault(f["scene"], []).append({"config": f["config"], "wrong": wrongs[f["scene"], f["config"]],
+                                                   "cost": -f["mrps"], "x": f["mrps"]})
+    return out
+
+
+def area_points(rep: dict) -> list[dict]:
+    """Every configuration whose T&I unit was mapped: its wrong answers over all the
+    scenes and the unit's area (um2)."""
+    total: dict[str, int] = {}
+    for r in rep["rows"]:
+        if "error" not in r:
+            total[r["config"]] = total.get(r["config"], 0) + wrong(r)
+    return [{"config": a["config"], "wrong": total[a["config"]], "cost": a["area_um2"], "x": a["area_um2"]}
+            for a in rep.get("area", []) if a["config"] in total]
+
+
+def pareto(rows: list[dict]) -> dict[str, list[dict]]:
+    """Per scene, the runs that no other run of the scene beats on both wrong() and
+    work() (at least as good on both, better on one), fewest wrong answers first."""
+    return {scene: [q["row"] for q in front(pts)] for scene, pts in work_points(rows).items()}
+
+
 def pareto_md(rep: dict) -> str:
-    lines = [f"# The configurations no other beats on both wrong answers and work ({rep['res']})", "",
+    lines = [f"# The configurations no other beats on both wrong answers and cost ({rep['res']})", "",
              "Wrong answers: primary false misses, false hits and other primitives, shadow rays wrongly "
-             "occluded or lit. Work: TRV passes plus triangle tests per primary ray (the model's "
-             "counters; not cycles, clock or area).", ""]
-    for scene, front in pareto(rep["rows"]).items():
-        lines += [f"## {scene}", "", "| config | wrong answers | work per ray |", "|---|---|---|"]
-        lines += [f"| {r['config']} | {wrong(r)} | {work(r):.2f} |" for r in front]
+             "occluded or lit (the model's, against the FP64 reference). Costs: work (TRV passes plus "
+             "triangle tests per primary ray, the model's counters); where the sweep ran them, MRPS of the "
+             "primary rays through the RTL (more is better) and the T&I unit's area.", ""]
+    sections = [(f"{scene}: work", pts, "work per ray", lambda x: f"{x:.2f}")
+                for scene, pts in work_points(rep["rows"]).items()]
+    sections += [(f"{scene}: MRPS through the RTL ({rep.get('rtl_res')})", pts, "primary MRPS",
+                  lambda x: f"{x:.2f}") for scene, pts in mrps_points(rep).items()]
+    if area_points(rep):
+        sections.append(("all scenes: T&I unit area", area_points(rep), "area um2", lambda x: f"{x:,.0f}"))
+    for title, pts, col, fmt in sections:
+        lines += [f"## {title}", "", f"| config | wrong answers | {col} |", "|---|---|---|"]
+        lines += [f"| {q['config']} | {q['wrong']} | {fmt(q['x'])} |" for q in front(pts)]
         lines.append("")
     return "\n".join(lines)
 
 
-def pareto_png(rep: dict, path: Path, panel=(480, 340)):
-    """A panel per scene: every run as a point, work per ray across and wrong answers
-    up (log scale, 0 at the bottom), the front joined and labelled."""
+def _panel(d, box, title: str, points: list[dict], xlabel: str, fmt):
+    """One panel of pareto.png: every point (x across, wrong answers up, log scale,
+    0 at the bottom) labelled, the front (front()) joined and in blue."""
+    x0, y0, pw, ph = box
+    fr = front(points)
+    xs = [q["x"] for q in points]
+    lo, hi = min(xs), max(xs)
+    hi = hi if hi > lo else lo + 1.0
+    ymax = math.log10(1 + max(q["wrong"] for q in points)) or 1.0
+    L, R, T, B = x0 + 50, x0 + pw - 20, y0 + 24, y0 + ph - 40
+
+    def xy(q):
+        return (L + (R - L) * (q["x"] - lo) / (hi - lo), B - (B - T) * math.log10(1 + q["wrong"]) / ymax)
+    d.rectangle((L, T, R, B), outline="black")
+    d.text((x0 + 8, y0 + 4), title, fill="black")
+    d.text((L, B + 6), fmt(lo), fill="black")
+    d.text((R - 40, B + 6), fmt(hi), fill="black")
+    d.text((L + (R - L) // 2 - 60, B + 20), xlabel, fill="black")
+    d.text((x0 + 4, T), f"{10 ** ymax - 1:.0f}", fill="black")
+    d.text((x0 + 4, B - 10), "0", fill="black")
+    blue, grey = (50, 110, 190), (130, 130, 130)
+    d.line([xy(q) for q in sorted(fr, key=lambda q: q["x"])], fill=blue, width=2)
+    for q in points:
+        x, y = xy(q)
+        d.ellipse((x - 3, y - 3, x + 3, y + 3), fill=blue if any(f is q for f in fr) else grey)
+    spots: dict = {}          # the points at one spot share a label; the front's first
+    for q in sorted(points, key=lambda q: (not any(f is q for f in fr), q["x"])):
+        x, y = xy(q)
+        spots.setdefault((round(x), round(y)), []).append(q)
+    placed: list = []
+    for (x, y), qs in spots.items():
+        ly = y - 14
+        while any(abs(ly - py) < 11 and abs(x - px) < 110 for px, py in placed) and ly > T - 200:
+            ly -= 11          # above the labels already there
+        placed.append((x, ly))
+        on_front = any(f is qs[0] for f in fr)
+        label = ", ".join(q["config"] for q in qs)
+        width = d.textlength(label)
+        lx = x + 5 if x + 5 + width <= x0 + pw - 4 else max(x0 + 4, x - 5 - width)   # left of the point near the edge
+        d.text((lx, ly), label, fill=blue if on_front else grey)
+
+
+def pareto_png(rep: dict, path: Path, panel=(520, 380)):
+    """A panel per scene of wrong answers against work per ray; where the sweep ran
+    them, one per scene against MRPS through the RTL, and one against the T&I
+    unit's area."""
     from PIL import Image, ImageDraw
-    fronts = pareto(rep["rows"])
-    cols = min(2, max(1, len(fronts)))
-    rows_n = (len(fronts) + cols - 1) // cols
+    panels = [(f"{scene}: work", pts, "TRV passes + tri tests per primary ray", lambda x: f"{x:.2f}")
+              for scene, pts in work_points(rep["rows"]).items()]
+    panels += [(f"{scene}: RTL, {rep.get('rtl_res')}", pts, "primary MRPS at 500 MHz (more is better)",
+                lambda x: f"{x:.1f}") for scene, pts in mrps_points(rep).items()]
+    if area_points(rep):
+        panels.append(("all scenes: area", area_points(rep), "T&I unit um2", lambda x: f"{x:,.0f}"))
+    cols = min(2, max(1, len(panels)))
+    rows_n = (len(panels) + cols - 1) // cols
     pw, ph = panel
     im = Image.new("RGB", (pw * cols, ph * rows_n + 24), "white")
     d = ImageDraw.Draw(im)
-    d.text((8, 6), f"Wrong answers against the FP64 reference vs work per ray ({rep['res']}); "
+    d.text((8, 6), f"Wrong answers against the FP64 reference ({rep['res']}) vs cost; "
                    "blue: the front, grey: the rest", fill="black")
-    for k, (scene, front) in enumerate(fronts.items()):
-        x0, y0 = (k % cols) * pw, 24 + (k // cols) * ph
-        rs = [r for r in rep["rows"] if r["scene"] == scene and "error" not in r]
-        wx = [work(r) for r in rs]
-        lo, hi = min(wx), max(wx)
-        hi = hi if hi > lo else lo + 1.0
-        ymax = math.log10(1 + max(wrong(r) for r in rs)) or 1.0
-        L, R, T, B = x0 + 50, x0 + pw - 20, y0 + 24, y0 + ph - 40
-
-        def xy(r):
-            return (L + (R - L) * (work(r) - lo) / (hi - lo), B - (B - T) * math.log10(1 + wrong(r)) / ymax)
-        d.rectangle((L, T, R, B), outline="black")
-        d.text((x0 + 8, y0 + 4), scene, fill="black")
-        d.text((L, B + 6), f"{lo:.2f}", fill="black")
-        d.text((R - 30, B + 6), f"{hi:.2f}", fill="black")
-        d.text((L + (R - L) // 2 - 60, B + 20), "TRV passes + tri tests per ray", fill="black")
-        d.text((x0 + 4, T), f"{10 ** ymax - 1:.0f}", fill="black")
-        d.text((x0 + 4, B - 10), "0", fill="black")
-        blue, grey = (50, 110, 190), (150, 150, 150)
-        d.line([xy(r) for r in sorted(front, key=work)], fill=blue, width=2)
-        for r in rs:
-            x, y = xy(r)
-            d.ellipse((x - 3, y - 3, x + 3, y + 3), fill=blue if any(f is r for f in front) else grey)
-        spots: dict = {}          # the front's runs at one spot share a label
-        for r in sorted(front, key=work):
-            x, y = xy(r)
-            spots.setdefault((round(x), round(y)), []).append(r["config"])
-        placed: list = []
-        for (x, y), names in spots.items():
-            ly = y - 14
-            while any(abs(ly - py) < 12 and abs(x - px) < 150 for px, py in placed):
-                ly -= 12          # above the labels already there
-            placed.append((x, ly))
-            d.text((x + 5, ly), ", ".join(names), fill=blue)
+    for k, (title, pts, xlabel, fmt) in enumerate(panels):
+        _panel(d, ((k % cols) * pw, 24 + (k // cols) * ph, pw, ph), title, pts, xlabel, fmt)
     im.save(path)
+
+
+RTL_KINDS = ("primary", "shadow", "steps")     # tb/tni/sweep.py KINDS (not imported: no RTL needed here)
+
+
+def rtl_line(f: dict) -> str:
+    return (f"  rtl {f['scene']} {f['config']:<18} {f['kind']:<7} {f['mrps']:7.2f} MRPS ({f['tightest_bound']} "
+            f"{100 * f['utilisation']:.1f}%), {f['storage']}, {f['mismatches']} mismatches "
+            f"({f['rtl_run_s']:.0f} s)")
+
+
+def rtl_frames(scenes: list[str], res, kinds: list[str], configs: dict, arch: str, runner,
+               cache: JobCache, parallel: int, run: bool = True) -> list[dict]:
+    """Every configuration's frames through the RTL (tb/tni/sweep.py rtl_job), the
+    cache's where it has them (keyed by the RTL's and the benches' sources too);
+    run False: the cache's alone, the others counted and left out."""
+    from tb.tni import sweep
+    digest = sweep.source_digest()
+    keys = {}
+    for s in scenes:
+        text = hashlib.sha1((ROOT / "scenes" / f"{s}.toml").read_bytes()).hexdigest()
+        for c, num in configs.items():
+            for k in kinds:
+                keys[s, c, k] = ("rtl", s, text, list(res), c, _num(num), arch, k, digest)
+    have = {j: cache.get(*key) for j, key in keys.items()}
+    for f in (f for f in have.values() if f is not None):
+        print(rtl_line(f) + " (cached)", flush=True)
+    jobs = [(s, res, c, configs[c], arch, k) for (s, c, k), f in have.items() if f is None]
+    if jobs and not run:
+        print(f"accuracy: {len(jobs)} of {len(keys)} frames through the RTL not run yet, left out (--cached)",
+              flush=True)
+        return [f for f in have.values() if f is not None]
+    if jobs:
+        print(f"accuracy: {len(jobs)} frames through the RTL at {res[0]}x{res[1]} ({parallel} at a time)",
+              flush=True)
+
+    def done(f):
+        cache.put(f, *keys[f["scene"], f["config"], f["kind"]])
+        print(rtl_line(f), flush=True)
+    new = {(f["scene"], f["config"], f["kind"]): f for f in runner.map(sweep.rtl_job, jobs, done, parallel)}
+    return [have[j] if have[j] is not None else new[j] for j in keys]
+
+
+def area_rows(configs: dict, arch: str, lib: str, runner, parallel: int, run: bool = True) -> list[dict]:
+    """Every configuration's T&I unit mapped (tb/tni/sweep.py area_job; one mapping
+    per distinct build, kept by synth/synth.py); run False: the kept mappings alone."""
+    from tb.tni import sweep
+    builds: dict = {}
+    key = {c: json.dumps(sweep.top_params(num, arch)) for c, num in configs.items()}
+    for c in configs:
+        builds.setdefault(key[c], []).append(c)
+
+    def done(r):
+        print(f"  area {r['config']:<18} {r['area_um2']:,.0f} um2, box unit {r['parts_um2']['box unit']:,.0f}"
+              + (" (kept)" if r["reused"] else f" ({r['seconds']:.0f} s)"), flush=True)
+    jobs = [(cs[0], configs[cs[0]], arch, lib) for cs in builds.values()]
+    if not run:
+        got = {j[0]: sweep.area_job(*j, run=False) for j in jobs}
+        left = [c for c, r in got.items() if r is None]
+        if left:
+            print(f"accuracy: {len(left)} of {len(jobs)} T&I units not mapped yet, left out (--cached)", flush=True)
+    else:
+        print(f"accuracy: {len(jobs)} T&I units to map on {lib} ({parallel} at a time)", flush=True)
+        got = {r["config"]: r for r in runner.map(sweep.area_job, jobs, done, parallel)}
+    return [got[builds[key[c]][0]] | {"config": c} for c in configs if got[builds[key[c]][0]] is not None]
 
 
 def main(argv=None) -> int:
@@ -619,6 +839,18 @@ def main(argv=None) -> int:
                     help="run on a dask.distributed cluster: its scheduler file or address (tcp://host:port)")
     ap.add_argument("--no-hard", action="store_true",
                     help="leave out the hard case (the closed sphere) and the ROBUSTNESS cases")
+    ap.add_argument("--rtl", default="", metavar="WxH",
+                    help="also run frames of every configuration through the RTL at this resolution "
+                         "(Verilator; the time columns), on --rtl-scenes")
+    ap.add_argument("--rtl-scenes", default="forest,car", help="scenes of scenes/ for the RTL frames")
+    ap.add_argument("--rtl-kinds", default="primary,shadow",
+                    help="of primary, shadow, steps (the primary rays with every step checked)")
+    ap.add_argument("--rtl-jobs", type=int, default=2, help="RTL frames and mappings side by side (local runs)")
+    ap.add_argument("--area", action="store_true",
+                    help="also map every configuration's T&I unit (area only; minutes each, kept)")
+    ap.add_argument("--lib", default="nangate45", help="the library of --area (synth/libs.py)")
+    ap.add_argument("--cached", action="store_true",
+                    help="--rtl and --area: report the frames and mappings kept from earlier runs, run none")
     ap.add_argument("--out", default=str(OUT))
     ap.add_argument("--fresh", action="store_true",
                     help="run every job again (the cache in OUT/cache is kept otherwise)")
@@ -633,6 +865,27 @@ def main(argv=None) -> int:
     if a.workers < 1:
         raise SystemExit(f"accuracy: --workers {a.workers} is not a positive count")
     configs = {c: CONFIGS[c] for c in a.configs.split(",")}
+    rtl_res, rtl_scenes, rtl_kinds = None, [], []
+    if a.rtl:
+        try:
+            rtl_res = parse_res(a.rtl)
+        except UsageError as e:
+            raise SystemExit(f"accuracy: --rtl: {e}")
+        rtl_kinds = a.rtl_kinds.split(",")
+        bad = [k for k in rtl_kinds if k not in RTL_KINDS]
+        if bad or not rtl_kinds:
+            raise SystemExit(f"accuracy: --rtl-kinds {a.rtl_kinds!r}: expected some of {', '.join(RTL_KINDS)}")
+        rtl_scenes = a.rtl_scenes.split(",")
+        missing = [s for s in rtl_scenes if not (ROOT / "scenes" / f"{s}.toml").is_file()]
+        if missing:
+            raise SystemExit(f"accuracy: --rtl-scenes: {', '.join(missing)}: not a scene of {ROOT / 'scenes'}")
+    if a.rtl_jobs < 1:
+        raise SystemExit(f"accuracy: --rtl-jobs {a.rtl_jobs} is not a positive count")
+    if a.area:
+        sys.path.insert(0, str(ROOT / "synth"))
+        import libs                                   # synth/libs.py (synth/ is not a package)
+        if a.lib not in libs.LIBS:
+            raise SystemExit(f"accuracy: --lib {a.lib!r}: expected one of {', '.join(libs.LIBS)}")
     out = Path(a.out)
     names = []
     for s in a.scenes.split(","):
@@ -681,11 +934,18 @@ def main(argv=None) -> int:
             new = {r["config"]: r for r in runner.map(
                 robustness_run, [(c, n) for c, n in configs.items() if have[c] is None], done)}
             robust = [have[c] if have[c] is not None else new[c] for c in configs]
+        frames = rtl_frames(rtl_scenes, rtl_res, rtl_kinds, configs, a.arch, runner, cache, a.rtl_jobs,
+                            not a.cached) if rtl_res else []
+        areas = area_rows(configs, a.arch, a.lib, runner, a.rtl_jobs, not a.cached) if a.area else []
     finally:
         runner.close()
     rep = {"res": f"{w}x{h}", "arch": a.arch, "seconds": round(time.time() - t0, 1),
            "runner": f"dask {a.scheduler}" if a.scheduler else f"local, {a.workers} processes",
            "reference": Reference.__doc__, "rows": rows, "robustness": robust}
+    if rtl_res:
+        rep |= {"rtl_res": f"{rtl_res[0]}x{rtl_res[1]}", "rtl": frames}
+    if areas:
+        rep["area"] = areas
     out.mkdir(parents=True, exist_ok=True)
     (out / "results.json").write_text(json.dumps(rep, indent=2) + "\n")
     (out / "table.md").write_text(table_md(rep) + "\n")

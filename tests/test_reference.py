@@ -236,9 +236,15 @@ def test_accuracy_unreachable_scheduler_is_one_clear_error(tmp_path):
     (["--configs", "fp32,fp16"], "unknown fp16"),
     (["--res", "12by4"], "RES='12by4'"),
     (["--scenes", "no-such-scene"], "scene 'no-such-scene'"),
+    (["--rtl", "8x"], "--rtl: "),
+    (["--rtl", "8x8", "--rtl-kinds", "primary,secondary"], "--rtl-kinds 'primary,secondary': expected some of"),
+    (["--rtl", "8x8", "--rtl-scenes", "default,nowhere"], "--rtl-scenes: nowhere: not a scene of"),
+    (["--rtl-jobs", "0"], "--rtl-jobs 0 is not a positive count"),
+    (["--area", "--lib", "tsmc5"], "--lib 'tsmc5': expected one of"),
 ])
 def test_accuracy_bad_input_is_one_clear_error(args, message, tmp_path):
     from model import accuracy
     with pytest.raises(SystemExit) as e:
         accuracy.main(args + ["--out", str(tmp_path)])
-    assert message in str(e.value)
+    assert message in str(e.value) and "\n" not in str(e.value)
+    assert not (tmp_path / "results.json").exists()

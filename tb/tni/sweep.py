@@ -1,0 +1,199 @@
+# SPDX-License-Identifier: MIT
+"""Whole frames through the RTL, and the T&I unit's area, for the benches and the
+accuracy sweep's time and area columns (python -m model.accuracy --rtl RES --area).
+
+* `frame`: one scene's primary or shadow rays through the whole T&I unit under
+  Verilator, as make sim sends them (tb/tni/policy.py), every hit (and with trace
+  every step) checked against the golden model; bench/rtl_frame.py prints it.
+* `rtl_job`: a frame of one numerical configuration (model.geometry.Numerics) at
+  the RTL's default depths, in the storage that makes its scene smallest
+  (`rtl_storage`), with the model alone timed on the same rays beside it.
+* `area_job`: the two-AABB T&I unit of one configuration mapped onto the library
+  the quick, area-only way (synth/synth.py, hierarchy kept), and the areas of its
+  parts: a box unit, the IST, a TRV, the whole unit; flip-flops and storage bits.
+
+Both are cached by their callers: model/accuracy.py keys a frame by
+`source_digest()` (the RTL, the benches and the model), synth/synth.py a mapping
+by its run digest.
+"""
+from __future__ import annotations
+
+import hashlib
+import re
+import sys
+import time
+from pathlib import Path
+
+from model import bvh, layout, render
+from model.geometry import BOX_DIRECTED, WATERTIGHT, Numerics
+from model.scene import load_scene
+from model.traverse import traverse
+from tb.tni import policy
+from tb.tni.host import RtlConfig
+from tb.tni.main import rtl_section
+
+ROOT = Path(__file__).resolve().parents[2]
+KINDS = ("primary", "shadow", "steps")   # steps: the primary rays with every step checked
+SCENES = ("forest", "car")               # the scenes of scenes/ the RTL frames run on
+CLOCK_MHZ = 500.0
+
+
+def frame(name: str, res, cfg: RtlConfig, trace: bool, tile: int = policy.TILE, progress: bool = True,
+          kind: str = "primary", label: str | None = None) -> dict:
+    """One scene's `kind` rays through the RTL: primary rays in TxT tiles (tile), or
+    the shadow rays of the frame, as make sim sends them (policy.run_kind): the run's
+    figures (tb/tni/main.py rtl_section) with the scene's size and the wall times.
+    label (default: kind) names the run's work directory."""
+    spec = load_scene(ROOT / "scenes" / f"{name}.toml", *res)
+    t0 = time.time()
+    scene = bvh.build_scene(spec.tris, cfg.fmt, spec.leaf_size, box_fmt=cfg.box_fmt,
+                            storage=cfg.storage, box_quant=cfg.box_quant)
+    img = bvh.memory_image(scene)
+    cfg = policy.frame_sizes(cfg, spec, scene, img)
+    t1 = time.time()
+    # one work directory per configuration: runs of different builds may go in parallel
+    tag = hashlib.sha1(cfg.build_id().encode()).hexdigest()[:8]
+    work = ROOT / "sim_build" / "bench" / f"rtl-{name}-{label or kind}-{tag}"
+    if kind == "primary":
+        rays, _, _ = render.camera_rays(spec, cfg.fmt, cfg.box_fmt)
+        _, runs = policy.run_batch(scene, rays, cfg, work, image=img, trace=trace, progress=progress,
+                                   label="primary",
+                                   order=policy.send_order("primary", len(rays), spec, None, tile))
+    else:
+        runs = policy.run_kind(spec, scene, cfg, work, kind, image=img, trace=trace, progress=progress)
+    t2 = time.time()
+    sec = rtl_section({kind: runs}, cfg, CLOCK_MHZ)["total"]
+    sec.update({"scene": name, "kind": kind, "triangles": int(len(spec.tris)),
+                "storage": cfg.storage, "scene_bytes": bvh.scene_bytes(scene, cfg.arch),
+                "resolution": f"{spec.width}x{spec.height}", "build_s": t1 - t0, "rtl_run_s": t2 - t1})
+    return sec
+
+
+def rtl_storage(num: Numerics, arch: str) -> str:
+    """The storage an RTL frame of `num` runs in: quantized where its boxes are,
+    otherwise packed where that makes a node or a triangle smaller, otherwise full."""
+    if num.box_quant:
+        return "quantized"
+    node = layout.node_record("full") if arch == "two" else layout.CLASSIC_NODE
+    smaller = any(layout.record_bytes(rec, "packed", fw) < layout.record_bytes(rec, "full", fw)
+                  for rec, fw in ((node, num.bfmt.width), (layout.TRIANGLE, num.fmt.width)))
+    return "packed" if smaller else "full"
+
+
+def rtl_config(num: Numerics, arch: str) -> RtlConfig:
+    """The bench's default build (tb/tni/host.py RtlConfig: depths, L1s, slots)
+    at `num`'s numerics, in rtl_storage(num)."""
+    cfg = RtlConfig(arch=arch, fmt=num.fmt, box_fmt=num.bfmt, tri_test=num.tri_test,
+                    box_rounding=num.box_rounding, box_ulps=num.box_ulps,
+                    storage=rtl_storage(num, arch), box_quant=num.box_quant)
+    cfg.check()
+    return cfg
+
+
+def source_digest() -> str:
+    """What an RTL frame's figures depend on besides its arguments: the RTL and its
+    includes, the bench's code (not its tests) and the golden model's (not the
+    sweep's own report code, model/accuracy.py)."""
+    h = hashlib.sha1()
+    files = sorted((ROOT / "rtl").rglob("*.v")) + sorted((ROOT / "rtl").rglob("*.vh")) \
+        + [p for d in ("tb/common", "tb/tni") for p in sorted((ROOT / d).glob("*.py"))
+           if not p.name.startswith(("test_", "conftest"))] \
+        + [p for p in sorted((ROOT / "model").glob("*.py")) if p.name != "accuracy.py"]
+    for f in files:
+        h.update(str(f.relative_to(ROOT)).encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def rtl_job(name: str, res, cname: str, num: Numerics, arch: str, kind: str) -> dict:
+    """One frame of the sweep: `kind` of KINDS on scene `name` at `num` through the
+    RTL (hits checked; steps: every step as well), and for primary rays the model
+    alone on the same rays, both timed."""
+    cfg = rtl_config(num, arch)
+    sec = frame(name, res, cfg, trace=kind == "steps", progress=False,
+                kind="shadow" if kind == "shadow" else "primary", label=kind)
+    sec.pop("first_mismatches", None)
+    row = {**sec, "scene": name, "config": cname, "kind": kind, "storage": cfg.storage,
+           "box_stages": cfg.box_stages, "ist_stages": cfg.ist_stages}
+    if kind == "primary":
+        spec = load_scene(ROOT / "scenes" / f"{name}.toml", *res)
+        scene = bvh.scene_for(spec.tris, num, spec.leaf_size)
+        rays, _, _ = render.camera_rays(spec, num.fmt, num.box_fmt)
+        t = time.time()
+        traverse(arch, scene, rays, num, workers=1)
+        row["model_s"] = time.time() - t
+    return row
+
+
+# ------------------------------------------------------------------ area
+
+TOP_UNIT = {"two": "tni_top_two", "single": "tni_top_single"}
+# the parts of the T&I unit the sweep reports: name -> the module (its base name)
+PARTS = {"box unit": "tni_ray_aabb2", "IST": "tni_ist", "TRV": "tni_trv"}
+BOX_UNIT = {"two": "tni_ray_aabb2", "single": "tni_ray_aabb1"}
+
+
+def top_params(num: Numerics, arch: str) -> tuple[tuple[int, int], dict]:
+    """The T&I unit's format and the parameters of `num` (and its storage) that
+    differ from tni_top's defaults, for synth/synth.py."""
+    cfg = rtl_config(num, arch)
+    p = {}
+    bf = num.bfmt
+    if bf != num.fmt:
+        p |= {"BOX_EXP_W": bf.exp_w, "BOX_MAN_W": bf.man_w}
+    base = Numerics()
+    for k, v, v0 in (("TRI_TEST", num.tri_test == WATERTIGHT, base.tri_test == WATERTIGHT),
+                     ("DIRECTED", num.box_rounding == BOX_DIRECTED, base.box_rounding == BOX_DIRECTED),
+                     ("BOX_ULPS", num.box_ulps, base.box_ulps)):
+        if v != v0:
+            p[k] = int(v)
+    if cfg.storage != "full":
+        p["PACKED"] = 1
+    if cfg.box_quant:
+        p["QUANT"] = cfg.box_quant
+    return (num.fmt.exp_w, num.fmt.man_w), p
+
+
+def inclusive_areas(stat: str) -> dict[str, float]:
+    """yosys `stat -liberty` of a hierarchical design: each module's area with the
+    modules it instantiates (one instance), by base name (a $paramod's name after
+    its backslash); the first module of a base name where there are several."""
+    own, kids = {}, {}
+    for m in re.finditer(r"^=== (\S+) ===$(.*?)(?=^=== |\Z)", stat, re.M | re.S):
+        name, body = m.group(1), m.group(2)
+        if name == "design":
+            continue
+        a = re.search(r"Chip area for module '\\?(\S+?)':\s+([\d.]+)", body)
+        own[name] = float(a.group(2)) if a else 0.0
+        kids[name] = [(c, int(n)) for c, n in re.findall(r"^\s+(\S+)\s+(\d+)$", body, re.M)]
+
+    def total(name, seen=()):
+        return own[name] + sum(n * total(c, seen + (name,)) for c, n in kids[name] if c in own and c not in seen)
+    out: dict[str, float] = {}
+    for name in own:
+        out.setdefault(name.split("\\")[-1], total(name))
+    return out
+
+
+def area_job(cname: str, num: Numerics, arch: str, lib: str, run: bool = True) -> dict | None:
+    """The T&I unit of `num` mapped the quick, area-only way (hierarchy kept;
+    synth.synth_cached): its area and its parts' (PARTS), um2.  run False: only a
+    mapping kept from an earlier run (None if there is none)."""
+    sys.path.insert(0, str(ROOT / "synth"))
+    import synth                                        # noqa: E402 (synth/ is not a package)
+    fmt, params = top_params(num, arch)
+    unit = TOP_UNIT[arch]
+    if not run:
+        kept = synth.OUT / "runs" / f"{unit}-{synth.run_digest(unit, fmt, None, False, lib, CLOCK_MHZ, False, params)}.json"
+        if not kept.is_file():
+            return None
+    r = synth.synth_cached(unit, fmt, None, False, lib, CLOCK_MHZ, False, params)
+    tag = Path(r["netlist"]).name.removesuffix(".netlist.v")
+    parts = inclusive_areas((synth.OUT / f"{tag}.stat.txt").read_text())
+    return {"config": cname, "unit": unit, "format": r["format"], "params": params, "lib": lib,
+            "flow": "area only: hierarchy kept, yosys's quick mapping (abc -fast)",
+            "area_um2": r["area_um2"], "logic_um2": r["logic_um2"], "flip_flops": r["flip_flops"],
+            "storage_bits": r["storage_bits"], "storage_sram_um2": r["storage_sram_um2"],
+            "parts_um2": {k: round(parts.get(BOX_UNIT[arch] if k == "box unit" else m, 0.0), 1)
+                          for k, m in PARTS.items()},
+            "measured": r.get("measured"), "seconds": r["seconds"], "reused": r["reused"]}
