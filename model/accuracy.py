@@ -82,7 +82,7 @@ from .traverse import traverse
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "sim_build" / "accuracy"
-F815, F817, F510, F69 = Format(8, 15), Format(8, 17), Format(5, 10), Format(6, 9)
+F815, F817, F813, F510, F69 = Format(8, 15), Format(8, 17), Format(8, 13), Format(5, 10), Format(6, 9)
 BASE = Numerics()
 # name -> configuration: the baseline, each factor alone, then combinations
 CONFIGS = {
@@ -121,6 +121,9 @@ CONFIGS = {
     "8/17+box8/15-q8": Numerics(fmt=F817, box_fmt=F815, box_quant=8),
     "8/17+box8/15-q8-wt": Numerics(fmt=F817, box_fmt=F815, box_quant=8, tri_test=WATERTIGHT),
     "8/17+box5/10-q10-wt": Numerics(fmt=F817, box_fmt=F510, box_quant=10, tri_test=WATERTIGHT),
+    # narrower decoded boxes under the same 8-bit grid: a smaller box unit for more tests
+    "box8/13-q8": Numerics(box_fmt=F813, box_quant=8),
+    "8/17+box8/13-q8-wt": Numerics(fmt=F817, box_fmt=F813, box_quant=8, tri_test=WATERTIGHT),
 }
 
 
@@ -282,16 +285,27 @@ def row_line(row: dict) -> str:
                if s else "") + f" ({row['seconds']:.0f} s)")
 
 
+def job_code() -> tuple:
+    """The functions of this module whose results the cache keeps (JobCache)."""
+    return (storage_bytes, shadow_rays64, culled, image_error, aimed_rays64, format_inputs, aimed_run,
+            config_run, run_scene, robustness_run, _num)
+
+
 class JobCache:
     """Finished rows, one file per job (scene x configuration, or a configuration's
     ROBUSTNESS cases), keyed by what decides the row: the model's source, the
     scene (its triangles, materials, camera, lights, resolution), the
     configuration's numerics and the architecture.  A rerun only runs the jobs
-    whose key is new; None: no cache."""
+    whose key is new; None: no cache.  The model's source: every module of the
+    model but this one, and of this one the code the jobs run (JOB_CODE), not
+    its reports or its list of configurations."""
 
     def __init__(self, folder: Path | None):
         self.folder = folder
-        src = b"".join(p.read_bytes() for p in sorted(Path(__file__).parent.glob("*.py")))
+        import inspect
+        src = b"".join(p.read_bytes() for p in sorted(Path(__file__).parent.glob("*.py"))
+                       if p.name != Path(__file__).name)
+        src += "".join(inspect.getsource(f) for f in job_code()).encode() + repr(AIMED).encode()
         self.model = hashlib.sha1(src).hexdigest()
 
     @staticmethod
