@@ -3,8 +3,8 @@
 of the RTL cycle for cycle (a refactor must leave them alone; a pipeline change
 moves them, and this says by how much).
 
-Runs the random scenes of tb/tni/test_tni.py on its four builds in both
-architectures, and its 5/10 watertight scene, every hit and step checked
+Runs the random scenes of tb/tni/test_tni.py on its builds (BUILDS) in both
+architectures, and its 5/10 watertight scene (8/15 boxes), every hit and step checked
 against the model, and prints one line per run.  --json writes the table;
 --compare OLD.json NEW.json prints both side by side and exits 1 if any run
 differs.

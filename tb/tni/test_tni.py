@@ -17,7 +17,7 @@ import pytest
 
 from model import bvh, procedural, render
 from model import traverse as T
-from model.geometry import WATERTIGHT
+from model.geometry import BOX_RNE, WATERTIGHT
 from model.rays import ANY, CLOSEST, Rays, make_rays
 from model.scene import SHARED_MESHES, load_scene, shared_scene_text
 from tb.common import sim
@@ -57,14 +57,16 @@ def check(r, what=""):
 
 
 # (n_trv, stack_depth, slots, stall_seed, pipeline depths): the default build, a
-# 1-deep stack on one TRV with a tiny ray buffer, random stalls inside with a
-# 2-deep stack, and other pipeline depths (a register at every cut of the box
-# test, the short 3-stage IST of the first versions) behind a 16-ray buffer
+# 1-deep stack on one TRV with a tiny ray buffer, and random stalls inside with a
+# 2-deep stack on four TRVs behind 8-ray buffers, at other pipeline depths (a
+# register at every cut of the box test, the short 3-stage IST of the first
+# versions).  (Until 2026-12-18 the stalls, on two TRVs, and the depths, with a
+# 4-deep stack and 16 slots, were two builds; one build each saves a Verilator
+# compile of the T&I unit per architecture in make test.)
 BUILDS = {
     "default": dict(),
     "t1-d1-s4": dict(n_trv=1, stack_depth=1, slots=4),
-    "t2-d2-s8-stall": dict(n_trv=2, stack_depth=2, slots=8, stall_seed=7),
-    "t4-d4-s16-deep": dict(n_trv=4, stack_depth=4, slots=16, box_stages=8, ist_stages=3),
+    "t4-d2-s8-stall-deep": dict(n_trv=4, stack_depth=2, slots=8, stall_seed=7, box_stages=8, ist_stages=3),
 }
 
 
@@ -88,16 +90,9 @@ def random_case(arch: str, build: str):
 
 
 def watertight_case(arch: str):
-    """(scene, rays, RtlConfig) of test_watertight_and_5_10 (also bench/cycle_table.py)."""
-    from model.fp import Format
-    cfg = RtlConfig(arch=arch, fmt=Format(5, 10), tri_test=WATERTIGHT, n_trv=2, slots=16)
-    rng = np.random.default_rng([SEED, 12])
-    tris = procedural.random_tris(seed=SEED, n=400, spread=6.0, size=0.8)[0]
-    scene = bvh.build_scene(tris, cfg.fmt)
-    rays = random_rays(rng, 400, spread=7.0)
-    rays = make_rays(rays.org, rays.dir, rays.tmin, np.where(rays.kind == ANY, 8.0, np.inf),
-                     rays.kind, cfg.fmt)
-    return scene, rays, cfg
+    """(scene, rays, RtlConfig) of the watertight IST at 5/10 (8/15 boxes):
+    test_box_format_apart's, also bench/cycle_table.py's."""
+    return box_format_case(arch, (8, 15), (5, 10), tri_test=WATERTIGHT)
 
 
 @pytest.mark.parametrize("arch", ARCHS)
@@ -129,19 +124,13 @@ def test_icarus_small(arch, tmp_path):
     check(r, "icarus")
 
 
-@pytest.mark.parametrize("arch", ARCHS)
-def test_watertight_and_5_10(arch, tmp_path):
-    """The other IST and a reduced format go through the same top."""
-    scene, rays, cfg = watertight_case(arch)
-    check(run_rays(scene, rays, cfg, tmp_path), "5/10 watertight")
-
-
 def box_format_case(arch: str, box: tuple[int, int], tri: tuple[int, int] = (8, 23),
-                    storage: str = "full", box_quant: int = 0):
-    """(scene, rays, RtlConfig): node boxes and the box tests in their own format."""
+                    storage: str = "full", box_quant: int = 0, **numerics):
+    """(scene, rays, RtlConfig): node boxes and the box tests in their own format;
+    numerics: more RtlConfig fields (tri_test, box_rounding, box_ulps)."""
     from model.fp import Format
     cfg = RtlConfig(arch=arch, fmt=Format(*tri), box_fmt=Format(*box), n_trv=2, slots=16,
-                    storage=storage, box_quant=box_quant)
+                    storage=storage, box_quant=box_quant, **numerics)
     rng = np.random.default_rng([SEED, 14, *box])
     tris = procedural.random_tris(seed=SEED + 14, n=500, spread=6.0, size=0.7)[0]
     scene = bvh.build_scene(tris, cfg.fmt, box_fmt=cfg.box_fmt, storage=storage,
@@ -151,14 +140,26 @@ def box_format_case(arch: str, box: tuple[int, int], tri: tuple[int, int] = (8, 
     return scene, rays, cfg
 
 
+# the two-AABB build of narrow boxes is test_box_tmax_rounds_up_into_the_box_format's
+# (RNE boxes, BOX_ULPS 0), the baseline's keeps directed rounding; the wider boxes
+# go with the other IST (watertight) at 5/10: one Verilator build per case
+BOX_APART = {"box-5-10-tri-8-23": ((5, 10), (8, 23)), "box-8-15-tri-5-10-wt": ((8, 15), (5, 10))}
+
+
+def box_apart_numerics(arch: str, case: str) -> dict:
+    if case.endswith("-wt"):
+        return {"tri_test": WATERTIGHT}
+    return {"box_rounding": BOX_RNE, "box_ulps": 0} if arch == "two" else {}
+
+
 @pytest.mark.parametrize("arch", ARCHS)
-@pytest.mark.parametrize("box, tri", [((5, 10), (8, 23)), ((8, 15), (5, 10))],
-                         ids=["box-5-10-tri-8-23", "box-8-15-tri-5-10"])
-def test_box_format_apart(arch, box, tri, tmp_path):
+@pytest.mark.parametrize("case", list(BOX_APART))
+def test_box_format_apart(arch, case, tmp_path):
     """BOX_FORMAT apart from the triangle format: narrower boxes (the hit's t rounded
-    up into the box format as the box tests' tmax) and wider ones, hit for hit and
-    step for step against the model."""
-    scene, rays, cfg = box_format_case(arch, box, tri)
+    up into the box format as the box tests' tmax), and wider ones with the
+    watertight IST at 5/10, hit for hit and step for step against the model."""
+    box, tri = BOX_APART[case]
+    scene, rays, cfg = box_format_case(arch, box, tri, **box_apart_numerics(arch, case))
     assert scene.bfmt != scene.fmt and not np.array_equal(rays.inv, 1.0 / rays.dir)
     r = run_rays(scene, rays, cfg, tmp_path)
     check(r, f"box {box} triangles {tri}")
@@ -224,8 +225,7 @@ def test_box_tmax_rounds_up_into_the_box_format(tmp_path):
     distance, which a tmax rounded down would cull (RNE boxes, BOX_ULPS 0: no
     margin hides it); step for step against the model, which rounds up."""
     from model.fp import Format
-    from model.geometry import BOX_RNE
-    cfg = RtlConfig(box_fmt=Format(5, 10), box_rounding=BOX_RNE, box_ulps=0, n_trv=2, slots=16)
+    cfg = RtlConfig(box_fmt=Format(5, 10), **box_apart_numerics("two", "box-5-10-tri-8-23"), n_trv=2, slots=16)
     g = np.arange(16) * 0.25
     x, y = np.meshgrid(g, g)
     x, y, z = x.ravel(), y.ravel(), np.full(x.size, 3.3)
