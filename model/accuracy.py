@@ -691,19 +691,28 @@ def pareto(rows: list[dict]) -> dict[str, list[dict]]:
     return {scene: [q["row"] for q in front(pts)] for scene, pts in work_points(rows).items()}
 
 
+def cost_panels(rep: dict) -> list[tuple]:
+    """(title, points, what the cost is, how to print it) for every front of the
+    report: per scene against work; against MRPS through the RTL per scene of its
+    frames; over all scenes against the T&I unit's area."""
+    def f2(x):
+        return f"{x:.2f}"
+    out = [(f"{scene}: work", pts, "TRV passes + tri tests per primary ray", f2)
+           for scene, pts in work_points(rep["rows"]).items()]
+    out += [(f"{scene}: through the RTL at {rep.get('rtl_res')}", pts, "primary MRPS at 500 MHz (more is better)",
+             f2) for scene, pts in mrps_points(rep).items()]
+    if area_points(rep):
+        out.append(("all scenes: area", area_points(rep), "T&I unit um2", lambda x: f"{x:,.0f}"))
+    return out
+
+
 def pareto_md(rep: dict) -> str:
     lines = [f"# The configurations no other beats on both wrong answers and cost ({rep['res']})", "",
              "Wrong answers: primary false misses, false hits and other primitives, shadow rays wrongly "
              "occluded or lit (the model's, against the FP64 reference). Costs: work (TRV passes plus "
              "triangle tests per primary ray, the model's counters); where the sweep ran them, MRPS of the "
              "primary rays through the RTL (more is better) and the T&I unit's area.", ""]
-    sections = [(f"{scene}: work", pts, "work per ray", lambda x: f"{x:.2f}")
-                for scene, pts in work_points(rep["rows"]).items()]
-    sections += [(f"{scene}: MRPS through the RTL ({rep.get('rtl_res')})", pts, "primary MRPS",
-                  lambda x: f"{x:.2f}") for scene, pts in mrps_points(rep).items()]
-    if area_points(rep):
-        sections.append(("all scenes: T&I unit area", area_points(rep), "area um2", lambda x: f"{x:,.0f}"))
-    for title, pts, col, fmt in sections:
+    for title, pts, col, fmt in cost_panels(rep):
         lines += [f"## {title}", "", f"| config | wrong answers | {col} |", "|---|---|---|"]
         lines += [f"| {q['config']} | {q['wrong']} | {fmt(q['x'])} |" for q in front(pts)]
         lines.append("")
@@ -757,12 +766,7 @@ def pareto_png(rep: dict, path: Path, panel=(520, 380)):
     them, one per scene against MRPS through the RTL, and one against the T&I
     unit's area."""
     from PIL import Image, ImageDraw
-    panels = [(f"{scene}: work", pts, "TRV passes + tri tests per primary ray", lambda x: f"{x:.2f}")
-              for scene, pts in work_points(rep["rows"]).items()]
-    panels += [(f"{scene}: RTL, {rep.get('rtl_res')}", pts, "primary MRPS at 500 MHz (more is better)",
-                lambda x: f"{x:.1f}") for scene, pts in mrps_points(rep).items()]
-    if area_points(rep):
-        panels.append(("all scenes: area", area_points(rep), "T&I unit um2", lambda x: f"{x:,.0f}"))
+    panels = cost_panels(rep)
     cols = min(2, max(1, len(panels)))
     rows_n = (len(panels) + cols - 1) // cols
     pw, ph = panel
@@ -800,7 +804,9 @@ def rtl_frames(scenes: list[str], res, kinds: list[str], configs: dict, arch: st
     have = {j: cache.get(*key) for j, key in keys.items()}
     for f in (f for f in have.values() if f is not None):
         print(rtl_line(f) + " (cached)", flush=True)
-    jobs = [(s, res, c, configs[c], arch, k) for (s, c, k), f in have.items() if f is None]
+    # one frame at a time in this process: its progress on stderr
+    progress = parallel == 1 and isinstance(runner, LocalRunner)
+    jobs = [(s, res, c, configs[c], arch, k, progress) for (s, c, k), f in have.items() if f is None]
     if jobs and not run:
         print(f"accuracy: {len(jobs)} of {len(keys)} frames through the RTL not run yet, left out (--cached)",
               flush=True)

@@ -105,12 +105,14 @@ def source_digest() -> str:
     return h.hexdigest()[:16]
 
 
-def rtl_job(name: str, res, cname: str, num: Numerics, arch: str, kind: str) -> dict:
+def rtl_job(name: str, res, cname: str, num: Numerics, arch: str, kind: str, progress: bool = False) -> dict:
     """One frame of the sweep: `kind` of KINDS on scene `name` at `num` through the
     RTL (hits checked; steps: every step as well), and for primary rays the model
-    alone on the same rays, both timed."""
+    alone on the same rays, both timed; progress: the simulation's progress on stderr."""
     cfg = rtl_config(num, arch)
-    sec = frame(name, res, cfg, trace=kind == "steps", progress=False,
+    if progress:
+        print(f"  rtl {name} {cname} {kind}: {res[0]}x{res[1]}, {cfg.storage} storage", file=sys.stderr, flush=True)
+    sec = frame(name, res, cfg, trace=kind == "steps", progress=progress,
                 kind="shadow" if kind == "shadow" else "primary", label=kind)
     sec.pop("first_mismatches", None)
     row = {**sec, "scene": name, "config": cname, "kind": kind, "storage": cfg.storage,

@@ -44,7 +44,7 @@ def test_sweep_runs_every_configuration_through_the_rtl(tmp_path, capsys):
     table = (tmp_path / "table.md").read_text()
     assert "## Time through the RTL (12x8)" in table and "| fp32 | full | 7 / 30 |" in table
     assert "| box8/15-q8 | quantized |" in table
-    assert "MRPS through the RTL (12x8)" in (tmp_path / "pareto.md").read_text()
+    assert "default: through the RTL at 12x8" in (tmp_path / "pareto.md").read_text()
     # a rerun takes every frame from the cache
     capsys.readouterr()
     assert accuracy.main(args) == 0
