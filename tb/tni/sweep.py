@@ -92,16 +92,20 @@ def rtl_config(num: Numerics, arch: str) -> RtlConfig:
 
 def source_digest() -> str:
     """What an RTL frame's figures depend on besides its arguments: the RTL and its
-    includes, the bench's code (not its tests) and the golden model's (not the
-    sweep's own report code, model/accuracy.py)."""
+    includes, the bench's code (not its tests), the golden model's (not the sweep's
+    report code, model/accuracy.py), and of this module the functions that make a
+    frame (FRAME_CODE), not its printing or its area side."""
+    import inspect
     h = hashlib.sha1()
     files = sorted((ROOT / "rtl").rglob("*.v")) + sorted((ROOT / "rtl").rglob("*.vh")) \
         + [p for d in ("tb/common", "tb/tni") for p in sorted((ROOT / d).glob("*.py"))
-           if not p.name.startswith(("test_", "conftest"))] \
+           if not p.name.startswith(("test_", "conftest")) and p != Path(__file__)] \
         + [p for p in sorted((ROOT / "model").glob("*.py")) if p.name != "accuracy.py"]
     for f in files:
         h.update(str(f.relative_to(ROOT)).encode())
         h.update(f.read_bytes())
+    for fn in (frame, rtl_storage, rtl_config):
+        h.update(inspect.getsource(fn).encode())
     return h.hexdigest()[:16]
 
 
@@ -114,7 +118,7 @@ def rtl_job(name: str, res, cname: str, num: Numerics, arch: str, kind: str, pro
         print(f"  rtl {name} {cname} {kind}: {res[0]}x{res[1]}, {cfg.storage} storage", file=sys.stderr, flush=True)
     sec = frame(name, res, cfg, trace=kind == "steps", progress=progress,
                 kind="shadow" if kind == "shadow" else "primary", label=kind)
-    sec.pop("first_mismatches", None)
+    sec["first_mismatches"] = sec["first_mismatches"][:5]
     row = {**sec, "scene": name, "config": cname, "kind": kind, "storage": cfg.storage,
            "box_stages": cfg.box_stages, "ist_stages": cfg.ist_stages}
     if kind == "primary":
