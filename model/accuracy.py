@@ -796,11 +796,11 @@ def rtl_frames(scenes: list[str], res, kinds: list[str], configs: dict, arch: st
     from tb.tni import sweep
     digest = sweep.source_digest()
     keys = {}
-    for s in scenes:
-        text = hashlib.sha1((ROOT / "scenes" / f"{s}.toml").read_bytes()).hexdigest()
-        for c, num in configs.items():
+    texts = {s: hashlib.sha1((ROOT / "scenes" / f"{s}.toml").read_bytes()).hexdigest() for s in scenes}
+    for c, num in configs.items():          # a configuration's frames together: rows complete in order
+        for s in scenes:
             for k in kinds:
-                keys[s, c, k] = ("rtl", s, text, list(res), c, _num(num), arch, k, digest)
+                keys[s, c, k] = ("rtl", s, texts[s], list(res), c, _num(num), arch, k, digest)
     have = {j: cache.get(*key) for j, key in keys.items()}
     for f in (f for f in have.values() if f is not None):
         print(rtl_line(f) + " (cached)", flush=True)
