@@ -124,6 +124,7 @@ CONFIGS = {
     # narrower decoded boxes under the same 8-bit grid: a smaller box unit for more tests
     "box8/13-q8": Numerics(box_fmt=F813, box_quant=8),
     "8/17+box8/13-q8-wt": Numerics(fmt=F817, box_fmt=F813, box_quant=8, tri_test=WATERTIGHT),
+    "8/17+box8/12-q8-wt": Numerics(fmt=F817, box_fmt=Format(8, 12), box_quant=8, tri_test=WATERTIGHT),
 }
 
 
