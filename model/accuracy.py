@@ -599,7 +599,8 @@ def area_md(rep: dict) -> list[str]:
              "The two-AABB T&I unit of each configuration (4 TRVs, one IST, the L1s) at the RTL's default "
              "depths, in the storage of its RTL frames, mapped by synth/synth.py the quick, area-only way "
              "(the hierarchy kept, yosys's fast ABC mapping then the library's cells): the gate counts' "
-             "flow, not the timed flow of make timing, whose areas are larger. Parts: one instance each, "
+             "flow, not the timed flow of make timing and make precision, which maps harder (its areas came "
+             "out about 10% smaller on the two T&I units mapped both ways) and times the paths. Parts: one instance each, "
              "with what it instantiates (the TRV holds its box unit). Storage: the register arrays (ray "
              "buffers, FIFOs, caches) as bits, apart from the logic."
              + (" x fp32: the box unit's area over fp32's." if base else ""), "",
@@ -759,6 +760,8 @@ def _panel(d, box, title: str, points: list[dict], xlabel: str, fmt):
         label = ", ".join(q["config"] for q in qs)
         width = d.textlength(label)
         lx = x + 5 if x + 5 + width <= x0 + pw - 4 else max(x0 + 4, x - 5 - width)   # left of the point near the edge
+        if ly < y - 14:           # lifted above others: a leader line to its point
+            d.line((x, y, lx if lx > x else lx + width, ly + 10), fill=(215, 215, 215))
         d.text((lx, ly), label, fill=blue if on_front else grey)
 
 
