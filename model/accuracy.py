@@ -54,8 +54,13 @@ the scene, the configuration and the architecture), so a rerun only runs the
 jobs that changed; --fresh runs them all.
 
 Writes OUT/results.json, OUT/table.md, OUT/pareto.md (per scene, the
-configurations no other one beats on both wrong answers and work per ray) and
-OUT/pareto.png (the same, plotted), and prints a line per run.
+configurations no other one beats on both wrong answers and work per ray; with
+--rtl on both wrong answers and MRPS through the RTL, with --area over all the
+scenes on both wrong answers and the T&I unit's area) and OUT/pareto.png (the
+same, plotted, every point labelled), and prints a line per run.  The frames and
+mappings of --rtl and --area are kept too (the mappings by synth/synth.py), so
+`make accuracy-full` resumes where it stopped; --cached reports what is kept
+without running the rest.
 """
 from __future__ import annotations
 
