@@ -147,6 +147,7 @@ BOX_APART = {"box-5-10-tri-8-23": ((5, 10), (8, 23)), "box-8-15-tri-5-10-wt": ((
 
 
 def box_apart_numerics(arch: str, case: str) -> dict:
+    """The RtlConfig fields of a BOX_APART case beyond its formats (see above)."""
     if case.endswith("-wt"):
         return {"tri_test": WATERTIGHT}
     return {"box_rounding": BOX_RNE, "box_ulps": 0} if arch == "two" else {}
