@@ -87,7 +87,8 @@ from .traverse import traverse
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "sim_build" / "accuracy"
-F815, F817, F813, F510, F69 = Format(8, 15), Format(8, 17), Format(8, 13), Format(5, 10), Format(6, 9)
+F815, F817, F813, F812 = Format(8, 15), Format(8, 17), Format(8, 13), Format(8, 12)
+F510, F69 = Format(5, 10), Format(6, 9)
 BASE = Numerics()
 # name -> configuration: the baseline, each factor alone, then combinations
 CONFIGS = {
@@ -129,7 +130,7 @@ CONFIGS = {
     # narrower decoded boxes under the same 8-bit grid: a smaller box unit for more tests
     "box8/13-q8": Numerics(box_fmt=F813, box_quant=8),
     "8/17+box8/13-q8-wt": Numerics(fmt=F817, box_fmt=F813, box_quant=8, tri_test=WATERTIGHT),
-    "8/17+box8/12-q8-wt": Numerics(fmt=F817, box_fmt=Format(8, 12), box_quant=8, tri_test=WATERTIGHT),
+    "8/17+box8/12-q8-wt": Numerics(fmt=F817, box_fmt=F812, box_quant=8, tri_test=WATERTIGHT),
 }
 
 
@@ -303,7 +304,7 @@ class JobCache:
     scene (its triangles, materials, camera, lights, resolution), the
     configuration's numerics and the architecture.  A rerun only runs the jobs
     whose key is new; None: no cache.  The model's source: every module of the
-    model but this one, and of this one the code the jobs run (JOB_CODE), not
+    model but this one, and of this one the code the jobs run (job_code()), not
     its reports or its list of configurations."""
 
     def __init__(self, folder: Path | None):
@@ -401,7 +402,7 @@ class LocalRunner:
 
     def map(self, fn, jobs: list, done=None, parallel: int = 1) -> list:
         """fn(*job) for every job, in order; parallel > 1: that many processes
-        at once (jobs that run no traversal of their own, the RTL frames)."""
+        at once (for jobs of one process each: the RTL frames and the mappings)."""
         if parallel <= 1 or len(jobs) <= 1:
             out = []
             for job in jobs:
@@ -614,11 +615,9 @@ def area_md(rep: dict) -> list[str]:
              "|---|---|---|---|---|---|---|---|---|---|" + ("---|" if base else "")]
     for a in rows:
         pt = a["parts_um2"]
-        p = a["params"]
-        bf = f"{p['BOX_EXP_W']}/{p['BOX_MAN_W']}" if "BOX_EXP_W" in p else a["format"]
-        st = "quantized k=" + str(p["QUANT"]) if "QUANT" in p else ("packed" if "PACKED" in p else "full")
         ratio = f" {pt['box unit'] / base['parts_um2']['box unit']:.2f}x |" if base else ""
-        lines.append(f"| {a['config']} | {a['format']} / {bf} | {st} | {pt['box unit']:,.0f} | {pt['IST']:,.0f} | "
+        lines.append(f"| {a['config']} | {a['format']} / {a['box_format']} | {a['storage']} | {pt['box unit']:,.0f} | "
+                     f"{pt['IST']:,.0f} | "
                      f"{pt['TRV']:,.0f} | {a['area_um2']:,.0f} | {a['logic_um2']:,.0f} | {a['flip_flops']:,} | "
                      f"{a['storage_bits']:,} |{ratio}")
     lines.append("")
@@ -788,7 +787,8 @@ def pareto_png(rep: dict, path: Path, panel=(520, 380)):
     im.save(path)
 
 
-RTL_KINDS = ("primary", "shadow", "steps")     # tb/tni/sweep.py KINDS (not imported: no RTL needed here)
+# the RTL frames' kinds (tb/tni/sweep.py rtl_job); steps: the primary rays with every step checked
+RTL_KINDS = ("primary", "shadow", "steps")
 
 
 def rtl_line(f: dict) -> str:

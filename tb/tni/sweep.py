@@ -14,7 +14,7 @@ accuracy sweep's time and area columns (python -m model.accuracy --rtl RES --are
 
 Both are cached by their callers: model/accuracy.py keys a frame by
 `source_digest()` (the RTL, the benches and the model), synth/synth.py a mapping
-by its run digest.
+by its run digest.  The frames' kinds are model/accuracy.py's RTL_KINDS.
 """
 from __future__ import annotations
 
@@ -33,17 +33,16 @@ from tb.tni.host import RtlConfig
 from tb.tni.main import rtl_section
 
 ROOT = Path(__file__).resolve().parents[2]
-KINDS = ("primary", "shadow", "steps")   # steps: the primary rays with every step checked
-SCENES = ("forest", "car")               # the scenes of scenes/ the RTL frames run on
 CLOCK_MHZ = 500.0
 
 
 def frame(name: str, res, cfg: RtlConfig, trace: bool, tile: int = policy.TILE, progress: bool = True,
-          kind: str = "primary", label: str | None = None) -> dict:
+          kind: str = "primary", label: str | None = None, model_time: bool = False) -> dict:
     """One scene's `kind` rays through the RTL: primary rays in TxT tiles (tile), or
     the shadow rays of the frame, as make sim sends them (policy.run_kind): the run's
     figures (tb/tni/main.py rtl_section) with the scene's size and the wall times.
-    label (default: kind) names the run's work directory."""
+    label (default: kind) names the run's work directory; model_time: also the
+    seconds the model alone takes on the same primary rays and scene (model_s)."""
     spec = load_scene(ROOT / "scenes" / f"{name}.toml", *res)
     t0 = time.time()
     scene = bvh.build_scene(spec.tris, cfg.fmt, spec.leaf_size, box_fmt=cfg.box_fmt,
@@ -62,10 +61,15 @@ def frame(name: str, res, cfg: RtlConfig, trace: bool, tile: int = policy.TILE, 
     else:
         runs = policy.run_kind(spec, scene, cfg, work, kind, image=img, trace=trace, progress=progress)
     t2 = time.time()
+    if model_time and kind == "primary":
+        traverse(cfg.arch, scene, rays, cfg.numerics(), cfg.stack_depth, workers=1)
+    t3 = time.time()
     sec = rtl_section({kind: runs}, cfg, CLOCK_MHZ)["total"]
     sec.update({"scene": name, "kind": kind, "triangles": int(len(spec.tris)),
                 "storage": cfg.storage, "scene_bytes": bvh.scene_bytes(scene, cfg.arch),
                 "resolution": f"{spec.width}x{spec.height}", "build_s": t1 - t0, "rtl_run_s": t2 - t1})
+    if model_time and kind == "primary":
+        sec["model_s"] = t3 - t2
     return sec
 
 
@@ -94,7 +98,7 @@ def source_digest() -> str:
     """What an RTL frame's figures depend on besides its arguments: the RTL and its
     includes, the bench's code (not its tests), the golden model's (not the sweep's
     report code, model/accuracy.py), and of this module the functions that make a
-    frame (FRAME_CODE), not its printing or its area side."""
+    frame, not its printing or its area side."""
     import inspect
     h = hashlib.sha1()
     files = sorted((ROOT / "rtl").rglob("*.v")) + sorted((ROOT / "rtl").rglob("*.vh")) \
@@ -110,33 +114,26 @@ def source_digest() -> str:
 
 
 def rtl_job(name: str, res, cname: str, num: Numerics, arch: str, kind: str, progress: bool = False) -> dict:
-    """One frame of the sweep: `kind` of KINDS on scene `name` at `num` through the
-    RTL (hits checked; steps: every step as well), and for primary rays the model
-    alone on the same rays, both timed; progress: the simulation's progress on stderr."""
+    """One frame of the sweep: `kind` (primary, shadow or steps) on scene `name` at
+    `num` through the RTL (hits checked; steps: every step as well), and for primary
+    rays the model alone on the same rays, both timed; progress: the simulation's
+    progress on stderr."""
     cfg = rtl_config(num, arch)
     if progress:
         print(f"  rtl {name} {cname} {kind}: {res[0]}x{res[1]}, {cfg.storage} storage", file=sys.stderr, flush=True)
     sec = frame(name, res, cfg, trace=kind == "steps", progress=progress,
-                kind="shadow" if kind == "shadow" else "primary", label=kind)
+                kind="shadow" if kind == "shadow" else "primary", label=kind, model_time=kind == "primary")
     sec["first_mismatches"] = sec["first_mismatches"][:5]
-    row = {**sec, "scene": name, "config": cname, "kind": kind, "storage": cfg.storage,
-           "box_stages": cfg.box_stages, "ist_stages": cfg.ist_stages}
-    if kind == "primary":
-        spec = load_scene(ROOT / "scenes" / f"{name}.toml", *res)
-        scene = bvh.scene_for(spec.tris, num, spec.leaf_size)
-        rays, _, _ = render.camera_rays(spec, num.fmt, num.box_fmt)
-        t = time.time()
-        traverse(arch, scene, rays, num, workers=1)
-        row["model_s"] = time.time() - t
-    return row
+    return {**sec, "scene": name, "config": cname, "kind": kind, "storage": cfg.storage,
+            "box_stages": cfg.box_stages, "ist_stages": cfg.ist_stages}
 
 
 # ------------------------------------------------------------------ area
 
 TOP_UNIT = {"two": "tni_top_two", "single": "tni_top_single"}
-# the parts of the T&I unit the sweep reports: name -> the module (its base name)
-PARTS = {"box unit": "tni_ray_aabb2", "IST": "tni_ist", "TRV": "tni_trv"}
-BOX_UNIT = {"two": "tni_ray_aabb2", "single": "tni_ray_aabb1"}
+# the parts of the T&I unit the sweep reports, per architecture: name -> the module (its base name)
+PARTS = {arch: {"box unit": box, "IST": "tni_ist", "TRV": "tni_trv"}
+         for arch, box in (("two", "tni_ray_aabb2"), ("single", "tni_ray_aabb1"))}
 
 
 def top_params(num: Numerics, arch: str) -> tuple[tuple[int, int], dict]:
@@ -183,8 +180,9 @@ def inclusive_areas(stat: str) -> dict[str, float]:
 
 def area_job(cname: str, num: Numerics, arch: str, lib: str, run: bool = True) -> dict | None:
     """The T&I unit of `num` mapped the quick, area-only way (hierarchy kept;
-    synth.synth_cached): its area and its parts' (PARTS), um2.  run False: only a
-    mapping kept from an earlier run (None if there is none)."""
+    synth.synth_cached), in the storage of its frames: its area and its parts'
+    (PARTS), um2.  run False: only a mapping kept from an earlier run (None if
+    there is none)."""
     sys.path.insert(0, str(ROOT / "synth"))
     import synth                                        # noqa: E402 (synth/ is not a package)
     fmt, params = top_params(num, arch)
@@ -196,10 +194,11 @@ def area_job(cname: str, num: Numerics, arch: str, lib: str, run: bool = True) -
     r = synth.synth_cached(unit, fmt, None, False, lib, CLOCK_MHZ, False, params)
     tag = Path(r["netlist"]).name.removesuffix(".netlist.v")
     parts = inclusive_areas((synth.OUT / f"{tag}.stat.txt").read_text())
-    return {"config": cname, "unit": unit, "format": r["format"], "params": params, "lib": lib,
+    return {"config": cname, "unit": unit, "format": r["format"], "box_format": num.bfmt.name,
+            "storage": rtl_storage(num, arch) + (f" k={num.box_quant}" if num.box_quant else ""),
+            "params": params, "lib": lib,
             "flow": "area only: hierarchy kept, yosys's quick mapping (abc -fast)",
             "area_um2": r["area_um2"], "logic_um2": r["logic_um2"], "flip_flops": r["flip_flops"],
             "storage_bits": r["storage_bits"], "storage_sram_um2": r["storage_sram_um2"],
-            "parts_um2": {k: round(parts.get(BOX_UNIT[arch] if k == "box unit" else m, 0.0), 1)
-                          for k, m in PARTS.items()},
+            "parts_um2": {k: round(parts.get(m, 0.0), 1) for k, m in PARTS[arch].items()},
             "measured": r.get("measured"), "seconds": r["seconds"], "reused": r["reused"]}

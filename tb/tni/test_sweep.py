@@ -9,6 +9,7 @@ import json
 
 import pytest
 
+from model import accuracy
 from model.fp import Format
 from model.geometry import BOX_RNE, WATERTIGHT, Numerics
 from tb.tni import sweep
@@ -17,14 +18,13 @@ CONFIGS = "fp32,box8/15-q8"
 
 
 def test_sweep_runs_every_configuration_through_the_rtl(tmp_path, capsys):
-    from model import accuracy
     args = ["--scenes", "default", "--res", "12x8", "--configs", CONFIGS, "--no-hard", "--workers", "1",
-            "--rtl", "12x8", "--rtl-scenes", "default", "--rtl-kinds", ",".join(sweep.KINDS),
+            "--rtl", "12x8", "--rtl-scenes", "default", "--rtl-kinds", ",".join(accuracy.RTL_KINDS),
             "--out", str(tmp_path)]
     assert accuracy.main(args) == 0
     rep = json.loads((tmp_path / "results.json").read_text())
     frames = {(f["config"], f["kind"]): f for f in rep["rtl"]}
-    assert set(frames) == {(c, k) for c in CONFIGS.split(",") for k in sweep.KINDS}
+    assert set(frames) == {(c, k) for c in CONFIGS.split(",") for k in accuracy.RTL_KINDS}
     assert all(f["mismatches"] == 0 and f["rays"] > 0 and f["mrps"] > 0 for f in frames.values())
     # the steps frame checks every step of the primary frame's rays, in the same cycles
     for c in CONFIGS.split(","):
@@ -49,7 +49,7 @@ def test_sweep_runs_every_configuration_through_the_rtl(tmp_path, capsys):
     capsys.readouterr()
     assert accuracy.main(args) == 0
     log = capsys.readouterr().out
-    assert "frames through the RTL" not in log and log.count("(cached)") == 2 + 2 * len(sweep.KINDS)
+    assert "frames through the RTL" not in log and log.count("(cached)") == 2 + 2 * len(accuracy.RTL_KINDS)
     # --cached reports what is kept and runs no frame: a new configuration's are left out
     more = [a if a != CONFIGS else CONFIGS + ",8/15" for a in args] + ["--cached"]
     assert accuracy.main(more) == 0
