@@ -324,20 +324,23 @@ class JobCache:
                        spec.max_depth, spec.leaf_size)).encode())
         return h.hexdigest()
 
-    def _path(self, *parts) -> Path:
-        key = hashlib.sha1(json.dumps([self.model, *parts], sort_keys=True).encode()).hexdigest()[:20]
+    def _path(self, parts, model: bool) -> Path:
+        key = hashlib.sha1(json.dumps([self.model, *parts] if model else ["own", *parts],
+                                      sort_keys=True).encode()).hexdigest()[:20]
         return self.folder / f"{key}.json"
 
-    def get(self, *parts):
+    def get(self, *parts, model: bool = True):
+        """The row kept under parts; model False: keyed by the parts alone, which
+        carry their own digest of the source (an RTL frame: sweep.source_digest)."""
         if self.folder is None:
             return None
-        p = self._path(*parts)
+        p = self._path(parts, model)
         return json.loads(p.read_text()) if p.is_file() else None
 
-    def put(self, row: dict, *parts):
+    def put(self, row: dict, *parts, model: bool = True):
         if self.folder is not None:
             self.folder.mkdir(parents=True, exist_ok=True)
-            self._path(*parts).write_text(json.dumps(row) + "\n")
+            self._path(parts, model).write_text(json.dumps(row) + "\n")
 
 
 def run_scene(name: str, spec, configs: dict, arch: str, runner, log,
@@ -810,7 +813,7 @@ def rtl_frames(scenes: list[str], res, kinds: list[str], configs: dict, arch: st
         for s in scenes:
             for k in kinds:
                 keys[s, c, k] = ("rtl", s, texts[s], list(res), c, _num(num), arch, k, digest)
-    have = {j: cache.get(*key) for j, key in keys.items()}
+    have = {j: cache.get(*key, model=False) for j, key in keys.items()}
     for f in (f for f in have.values() if f is not None):
         print(rtl_line(f) + " (cached)", flush=True)
     # one frame at a time in this process: its progress on stderr
@@ -825,7 +828,7 @@ def rtl_frames(scenes: list[str], res, kinds: list[str], configs: dict, arch: st
               flush=True)
 
     def done(f):
-        cache.put(f, *keys[f["scene"], f["config"], f["kind"]])
+        cache.put(f, *keys[f["scene"], f["config"], f["kind"]], model=False)
         print(rtl_line(f), flush=True)
     new = {(f["scene"], f["config"], f["kind"]): f for f in runner.map(sweep.rtl_job, jobs, done, parallel)}
     return [have[j] if have[j] is not None else new[j] for j in keys]

@@ -94,17 +94,27 @@ def rtl_config(num: Numerics, arch: str) -> RtlConfig:
     return cfg
 
 
-def source_digest() -> str:
-    """What an RTL frame's figures depend on besides its arguments: the RTL and its
-    includes, the bench's code (not its tests), the golden model's (not the sweep's
-    report code, model/accuracy.py), and of this module the functions that make a
-    frame, not its printing or its area side."""
-    import inspect
-    h = hashlib.sha1()
-    files = sorted((ROOT / "rtl").rglob("*.v")) + sorted((ROOT / "rtl").rglob("*.vh")) \
+# the model's modules a frame never runs: the sweep's reports, the ROBUSTNESS cases
+# and the FP64 reference (tb/tni/test_sweep.py checks a frame imports none of them)
+NOT_IN_FRAMES = ("accuracy.py", "robustness.py", "reference.py")
+
+
+def frame_sources() -> list[Path]:
+    """The files a frame's figures depend on (source_digest)."""
+    return sorted((ROOT / "rtl").rglob("*.v")) + sorted((ROOT / "rtl").rglob("*.vh")) \
         + [p for d in ("tb/common", "tb/tni") for p in sorted((ROOT / d).glob("*.py"))
            if not p.name.startswith(("test_", "conftest")) and p != Path(__file__)] \
-        + [p for p in sorted((ROOT / "model").glob("*.py")) if p.name != "accuracy.py"]
+        + [p for p in sorted((ROOT / "model").glob("*.py")) if p.name not in NOT_IN_FRAMES]
+
+
+def source_digest() -> str:
+    """What an RTL frame's figures depend on besides its arguments: the RTL and its
+    includes, the bench's code (not its tests), the golden model's (not the modules
+    of NOT_IN_FRAMES), and of this module the functions that make a frame, not its
+    printing, its area side or its ROBUSTNESS side."""
+    import inspect
+    h = hashlib.sha1()
+    files = frame_sources()
     for f in files:
         h.update(str(f.relative_to(ROOT)).encode())
         h.update(f.read_bytes())

@@ -6,6 +6,7 @@ report read into the parts' areas."""
 from __future__ import annotations
 
 import json
+import re
 
 import pytest
 
@@ -109,3 +110,17 @@ def test_inclusive_areas_add_each_module_its_instances():
 """
     got = sweep.inclusive_areas(stat)
     assert got == {"tni_ray_aabb2": 10.5, "tni_trv": 1.0 + 2 * 10.5, "tni_top": 2.0 + 4 * 22.0}
+
+
+def test_no_frame_source_imports_a_module_the_digest_leaves_out():
+    """source_digest leaves out the model's modules of NOT_IN_FRAMES: no file a frame
+    runs may import one of them (or a frame's figures could change unkeyed)."""
+    names = [n.removesuffix(".py") for n in sweep.NOT_IN_FRAMES]
+    pat = re.compile(r"^\s*(?:from\s+(?:model\.|\.)(%s)\b|import\s+model\.(%s)\b|from\s+(?:model|\.)\s+import\s+"
+                     r"[^\n]*\b(%s)\b)" % (("|".join(names),) * 3), re.M)
+    files = sweep.frame_sources()
+    assert any(p.name == "render.py" for p in files) and not any(p.name in sweep.NOT_IN_FRAMES for p in files)
+    bad = [f"{p.name}: {m.group(0).strip()}" for p in files if p.suffix == ".py"
+           for m in pat.finditer(p.read_text())]
+    assert not bad
+    assert pat.search("    from . import render, robustness\n") and pat.search("from model.reference import X\n")
