@@ -48,8 +48,8 @@ help:
 	@echo "make accuracy [ACC_SCENES=forest,car] [ACC_RES=128x72] [ACC_SCHEDULER=FILE|tcp://HOST:PORT]  every numerical"
 	@echo "           configuration against the FP64 reference: hit, primitive and t errors, shadow errors, work per ray;"
 	@echo "           on a dask cluster with ACC_SCHEDULER -> sim_build/accuracy/ (table.md, pareto.md, pareto.png);"
-	@echo "           [ACC_CONFIGS=a,b] [ACC_RTL=WxH [ACC_RTL_KINDS=primary,shadow,steps]] frames through the RTL, [ACC_AREA=1] area"
-	@echo "make accuracy-full  the same with ACC_RTL=1280x720 ACC_AREA=1: the time and area columns (hours; resumes)"
+	@echo "           [ACC_CONFIGS=a,b] [ACC_RTL=WxH [ACC_RTL_KINDS=primary,shadow,steps]] frames through the RTL, [ACC_RTL_ROBUST=1] ROBUSTNESS through the RTL, [ACC_AREA=1] area"
+	@echo "make accuracy-full  the same with ACC_RTL=1280x720 ACC_RTL_ROBUST=1 ACC_AREA=1: time, RTL ROBUSTNESS, area (hours; resumes)"
 	@echo "make layout  regenerate rtl/include/tni_layout.vh, tni_bus*.vh and docs/layout.md from model/layout.py, model/buses.py"
 	@echo "make clean"
 
@@ -126,12 +126,12 @@ ACC_RTL_KINDS ?= primary,shadow
 accuracy: setup
 	$(WITH_SIMS) $(PY) -m model.accuracy --scenes $(ACC_SCENES) --res $(ACC_RES) $(if $(ACC_SCHEDULER),--scheduler $(ACC_SCHEDULER)) \
 	  $(if $(ACC_CONFIGS),--configs $(ACC_CONFIGS)) $(if $(ACC_RTL),--rtl $(ACC_RTL) --rtl-kinds $(ACC_RTL_KINDS)) \
-	  $(if $(ACC_AREA),--area --lib $(LIB))
+	  $(if $(ACC_RTL_ROBUST),--rtl-robust) $(if $(ACC_AREA),--area --lib $(LIB))
 
-# the whole study: every configuration's frames through the RTL at 1280x720 and its T&I unit mapped
+# the whole study: every configuration's frames and ROBUSTNESS cases through the RTL at 1280x720 and its T&I unit mapped
 # (hours on two cores; every finished job is kept, so a rerun goes on where the last one stopped)
 accuracy-full:
-	$(MAKE) accuracy ACC_RTL=1280x720 ACC_AREA=1
+	$(MAKE) accuracy ACC_RTL=1280x720 ACC_RTL_ROBUST=1 ACC_AREA=1
 
 layout: setup
 	$(PY) -m model layout

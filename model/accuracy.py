@@ -34,7 +34,9 @@ Verilator (primary rays, the frame's shadow rays, and "steps": the primary rays
 again with every step checked), at the RTL's default depths, in the storage that
 makes the configuration's scene smallest: MRPS at 500 MHz, the bounds, DRAM bytes,
 L1 hit rates, mismatches, and the wall times of the model alone, the RTL
-checking hits and the RTL checking every step.  --area maps each configuration's
+checking hits and the RTL checking every step.  --rtl-robust traces the ROBUSTNESS
+cases that run through a scene (model/robustness.py SCENE_CASES) through each
+configuration's RTL, every hit and step checked.  --area maps each configuration's
 T&I unit onto --lib (area only, the gate counts' quick flow) and reports a box
 unit, the IST, a TRV and the whole unit.  Clock closure per format is make
 precision's (synth/precision.py).  Storage changes no answer, so it is not a factor of
@@ -554,7 +556,33 @@ def table_md(rep: dict) -> str:
                          f"{p['t_rel_median']:.1e} | {p['t_rel_p99']:.1e} | {p['t_rel_max']:.1e} | {sh} | {ic} | "
                          f"{w['trv_passes_per_ray']:.2f} | {w['tri_tests_per_ray']:.2f} | {storage_cells(r)} |")
         lines.append("")
-    return "\n".join(lines + rtl_md(rep) + area_md(rep))
+    return "\n".join(lines + robust_rtl_md(rep) + rtl_md(rep) + area_md(rep))
+
+
+def robust_rtl_md(rep: dict) -> list[str]:
+    """The section of table.md on ROBUSTNESS.md's scene cases through each
+    configuration's RTL, beside what the model measured for them."""
+    runs = rep.get("rtl_robustness", [])
+    if not runs:
+        return []
+    model = {r["config"]: r["cases"] for r in rep.get("robustness", [])}
+    cases = list(runs[0]["cases"])
+    lines = ["## ROBUSTNESS.md's scene cases through the RTL (tb/tni/sweep.py robust_job)", "",
+             f"Each configuration's T&I unit (the build its frames run on, architecture {runs[0]['arch']}) "
+             "traces the cases' rays through their scenes, every hit and step checked against the model; "
+             "a ray not answered exactly once counts as a mismatch.  right: the behaviour ROBUSTNESS.md "
+             "calls right; otherwise what the RTL's answers show.  As the model: the same cases right "
+             "and wrong as the model's run of them (the section above).", "",
+             "| config | storage | runs | rays | mismatches | " + " | ".join(cases) + " | as the model |",
+             "|---|---|---|---|---|" + "---|" * len(cases) + "---|"]
+    for r in runs:
+        m = model.get(r["config"])
+        same = "-" if m is None else ("yes" if all(m[c]["right"] == r["cases"][c]["right"] for c in cases)
+                                      else "no: " + ", ".join(c for c in cases
+                                                              if m[c]["right"] != r["cases"][c]["right"]))
+        lines.append(f"| {r['config']} | {r['storage']} | {r['runs']} | {r['rays']:,} | {r['mismatches']} | "
+                     + " | ".join(case_cell(r["cases"][c]) for c in cases) + f" | {same} |")
+    return lines + [""]
 
 
 def rtl_md(rep: dict) -> list[str]:
@@ -834,6 +862,38 @@ def rtl_frames(scenes: list[str], res, kinds: list[str], configs: dict, arch: st
     return [have[j] if have[j] is not None else new[j] for j in keys]
 
 
+def rtl_robustness(configs: dict, arch: str, runner, cache: JobCache, parallel: int,
+                   run: bool = True) -> list[dict]:
+    """Every configuration's ROBUSTNESS scene cases through its RTL (tb/tni/sweep.py
+    robust_job), the cache's where it has them (keyed by the frames' sources and the
+    cases'); run False: the cache's alone."""
+    from tb.tni import sweep
+    digest = (sweep.source_digest(), sweep.robust_digest())
+    keys = {c: ("rtl-robust", c, _num(num), arch, *digest) for c, num in configs.items()}
+    have = {c: cache.get(*k, model=False) for c, k in keys.items()}
+
+    def line(r, note=""):
+        print(f"  rtl robustness {r['config']:<18} " + (f"wrong: {', '.join(r['wrong'])}" if r["wrong"] else
+              "all right") + f", {r['rays']:,} rays, {r['mismatches']} mismatches ({r['seconds']:.0f} s){note}",
+              flush=True)
+    for r in (r for r in have.values() if r is not None):
+        line(r, " (cached)")
+    jobs = [(c, configs[c], arch) for c, r in have.items() if r is None]
+    if jobs and not run:
+        print(f"accuracy: {len(jobs)} of {len(keys)} configurations' ROBUSTNESS cases not run through the RTL "
+              "yet, left out (--cached)", flush=True)
+        return [r for r in have.values() if r is not None]
+    if jobs:
+        print(f"accuracy: {len(jobs)} configurations' ROBUSTNESS cases through the RTL ({parallel} at a time)",
+              flush=True)
+
+    def done(r):
+        cache.put(r, *keys[r["config"]], model=False)
+        line(r)
+    new = {r["config"]: r for r in runner.map(sweep.robust_job, jobs, done, parallel)}
+    return [have[c] if have[c] is not None else new[c] for c in configs if c in new or have[c] is not None]
+
+
 def area_rows(configs: dict, arch: str, lib: str, runner, parallel: int, run: bool = True) -> list[dict]:
     """Every configuration's T&I unit mapped (tb/tni/sweep.py area_job; one mapping
     per distinct build, kept by synth/synth.py); run False: the kept mappings alone."""
@@ -878,11 +938,14 @@ def main(argv=None) -> int:
     ap.add_argument("--rtl-kinds", default="primary,shadow",
                     help="of primary, shadow, steps (the primary rays with every step checked)")
     ap.add_argument("--rtl-jobs", type=int, default=2, help="RTL frames and mappings side by side (local runs)")
+    ap.add_argument("--rtl-robust", action="store_true",
+                    help="also run every configuration's ROBUSTNESS scene cases through its RTL "
+                         "(under a minute each once its build is kept)")
     ap.add_argument("--area", action="store_true",
                     help="also map every configuration's T&I unit (area only; minutes each, kept)")
     ap.add_argument("--lib", default="nangate45", help="the library of --area (synth/libs.py)")
     ap.add_argument("--cached", action="store_true",
-                    help="--rtl and --area: report the frames and mappings kept from earlier runs, run none")
+                    help="--rtl, --rtl-robust and --area: report what is kept from earlier runs, run none")
     ap.add_argument("--out", default=str(OUT))
     ap.add_argument("--fresh", action="store_true",
                     help="run every job again (the cache in OUT/cache is kept otherwise)")
@@ -968,6 +1031,8 @@ def main(argv=None) -> int:
             robust = [have[c] if have[c] is not None else new[c] for c in configs]
         frames = rtl_frames(rtl_scenes, rtl_res, rtl_kinds, configs, a.arch, runner, cache, a.rtl_jobs,
                             not a.cached) if rtl_res else []
+        robust_rtl = rtl_robustness(configs, a.arch, runner, cache, a.rtl_jobs, not a.cached) \
+            if a.rtl_robust else []
         areas = area_rows(configs, a.arch, a.lib, runner, a.rtl_jobs, not a.cached) if a.area else []
     finally:
         runner.close()
@@ -976,6 +1041,8 @@ def main(argv=None) -> int:
            "reference": Reference.__doc__, "rows": rows, "robustness": robust}
     if rtl_res:
         rep |= {"rtl_res": f"{rtl_res[0]}x{rtl_res[1]}", "rtl": frames}
+    if robust_rtl:
+        rep["rtl_robustness"] = robust_rtl
     if areas:
         rep["area"] = areas
     out.mkdir(parents=True, exist_ok=True)

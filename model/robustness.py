@@ -21,9 +21,10 @@ from . import bvh, fp, geometry as G, procedural
 from .fp import FP32, Format
 from .rays import ANY, CLOSEST, make_rays
 from .reference import through_vertices_and_edges
-from .traverse import traverse
+from .traverse import ARCHS, traverse
 
 SEED = 20240612
+ALL_ARCHS = tuple(ARCHS)
 BOX_LO = np.array([[0.0, 0.0, 0.0]])
 BOX_HI = np.array([[1.0, 1.0, 1.0]])
 
@@ -61,6 +62,11 @@ def closed_sphere(offset: float, seed: int = 1):
     return tris, org, aims - org
 
 
+def model_trace(arch: str, scene: bvh.Scene, rays, num: G.Numerics):
+    """The scene cases' default tracer: the golden model's traversal."""
+    return traverse(arch, scene, rays, num)
+
+
 def _fits(x, fmt: Format) -> bool:
     return float(np.max(np.abs(x))) < fmt.max_finite / 4
 
@@ -88,21 +94,21 @@ def b7_inside_behind(num):
     return {"right": bool(h.tolist() == [True, False] and e[0] <= 0.25)}
 
 
-def b8_tmin_tmax_boundary(num):
+def b8_tmin_tmax_boundary(num, trace=model_trace, archs=ALL_ARCHS):
     """A hit at t = 1 exactly: inside [1, 2] and [0, 1], outside when the bound is
-    the format's next value beyond 1, both architectures."""
+    the format's next value beyond 1, each architecture."""
     tris = np.array([[[-1, -1, 1], [3, -1, 1], [-1, 3, 1]]], float)
     s = bvh.scene_for(tris, num)
     up, dn = 1.0 + 2.0 ** -num.fmt.man_w, 1.0 - 2.0 ** -(num.fmt.man_w + 1)
-    wrong = 0
-    for tmin, tmax, want in [(1.0, 2.0, True), (0.0, 1.0, True), (1.0, 1.0, True), (up, 2.0, False),
-                             (0.0, dn, False)]:
-        r = make_rays([[0.25, 0.25, 0.0]], [[0, 0, 1]], tmin, tmax, CLOSEST, num.fmt, num.box_fmt)
-        wrong += sum(traverse(a, s, r, num).hit[0] != want for a in ("two", "single"))
+    tmin, tmax, want = np.array([(1.0, 2.0, True), (0.0, 1.0, True), (1.0, 1.0, True), (up, 2.0, False),
+                                 (0.0, dn, False)]).T
+    r = make_rays(np.tile([[0.25, 0.25, 0.0]], (5, 1)), np.tile([[0.0, 0, 1]], (5, 1)), tmin, tmax, CLOSEST,
+                  num.fmt, num.box_fmt)
+    wrong = sum(int(np.sum(trace(a, s, r, num).hit != want.astype(bool))) for a in archs)
     return {"right": wrong == 0, "wrong": int(wrong)}
 
 
-def b9_nan_inf_rays(num):
+def b9_nan_inf_rays(num, trace=model_trace, archs=ALL_ARCHS):
     """NaN and Inf in every field, zero direction, tmin > tmax: answered, no hit."""
     tris = np.array([[[-1, -1, 1], [3, -1, 1], [-1, 3, 1]]], float)
     s = bvh.scene_for(tris, num)
@@ -112,8 +118,8 @@ def b9_nan_inf_rays(num):
     tmin = np.array([0, 0, 0, 0, 0, nan, 2.0])
     tmax = np.array([inf, inf, inf, inf, inf, inf, 1.0])
     bad = 0
-    for a in ("two", "single"):
-        res = traverse(a, s, make_rays(o, d, tmin, tmax, CLOSEST, num.fmt, num.box_fmt), num)
+    for a in archs:
+        res = trace(a, s, make_rays(o, d, tmin, tmax, CLOSEST, num.fmt, num.box_fmt), num)
         bad += int(res.hit.sum()) + int(len(res.hit) != len(o))
     return {"right": bad == 0, "hits": bad}
 
@@ -138,7 +144,7 @@ def b11_boxes_contain_geometry(num):
     return {"right": inside and not h.any()}
 
 
-def t1_t2_t8_closed_mesh(num):
+def t1_t2_t8_closed_mesh(num, trace=model_trace):
     """Rays from inside a closed sphere through its vertices and edges, at 0, 1e3
     and 1e5 from the origin (those the format can hold, and with quantized nodes
     the box format too: a grid needs finite boxes): leaks."""
@@ -148,24 +154,29 @@ def t1_t2_t8_closed_mesh(num):
         if not _fits(tris, num.fmt) or (num.box_quant and not _fits(tris, num.bfmt)):
             continue
         s = bvh.scene_for(tris, num, 4)
-        res = traverse("two", s, make_rays(org, dirn, 0.0, np.inf, CLOSEST, num.fmt, num.box_fmt), num)
+        res = trace("two", s, make_rays(org, dirn, 0.0, np.inf, CLOSEST, num.fmt, num.box_fmt), num)
         leaks[f"{offset:g}"] = int((~res.hit).sum())
         rays += len(org)
     return {"right": sum(leaks.values()) == 0, "leaks": leaks, "rays": rays}
 
 
-def t3_any_hit_shared_edge(num):
+def t3_any_hit_shared_edge(num, trace=model_trace, archs=ALL_ARCHS):
+    """A ray at the edge two triangles share: an any-hit ray takes one IST job; a
+    closest-hit one gets the same t and triangle on each architecture."""
     tris = np.array([[[0, 0, 1], [1, 0, 1], [0, 1, 1]], [[1, 0, 1], [1, 1, 1], [0, 1, 1]]], float)
     s = bvh.scene_for(tris, num)
     r = make_rays([[0.5, 0.5, 0]], [[0, 0, 1]], 0.0, np.inf, ANY, num.fmt, num.box_fmt)
-    res = traverse("two", s, r, num)
+    res = trace("two", s, r, num)
     rc = make_rays([[0.5, 0.5, 0]], [[0, 0, 1]], fmt=num.fmt, box_fmt=num.box_fmt)
-    a, b = traverse("two", s, rc, num), traverse("single", s, rc, num)
-    return {"right": bool(res.hit[0] and res.counters["ist_jobs"] == 1 and a.hit[0]
-                          and a.t[0] == b.t[0] == 1.0 and a.prim[0] == b.prim[0])}
+    closest = [trace(a, s, rc, num) for a in archs]
+    return {"right": bool(res.hit[0] and res.counters["ist_jobs"] == 1 and all(c.hit[0] for c in closest)
+                          and all(c.t[0] == 1.0 and c.prim[0] == closest[0].prim[0] for c in closest))}
 
 
-def t5_t6_degenerate_parallel(num):
+def t5_t6_degenerate_parallel(num, trace=model_trace):
+    """Degenerate triangles, and a ray parallel to a triangle or in its plane: never
+    a hit, by the triangle test alone (on the model) and through a scene of the five
+    (each moved 10 apart on y, its ray with it)."""
     v = np.array([
         [[0, 0, 1], [1, 1, 1], [2, 2, 1]],      # collinear
         [[0, 0, 1], [0, 0, 1], [1, 0, 1]],      # repeated vertex
@@ -175,10 +186,14 @@ def t5_t6_degenerate_parallel(num):
     ], float)
     o = np.array([[0.5, 0.5, 0], [0.2, 0, 0], [0, 0, 0], [0, 0, 0.5], [0, 0, -3]], float)
     d = np.array([[0, 0, 1], [0, 0, 1], [0, 0, 1], [1, 0, 0], [0, 0, 1]], float)
-    r = make_rays(o, d, fmt=num.fmt, box_fmt=num.box_fmt)
-    with np.errstate(all="ignore"):
-        ok, t, _, _ = G.ray_tri(r.org, r.dir, r.k, r.shear, v[:, 0], v[:, 1], v[:, 2], num)
-    res = traverse("two", bvh.scene_for(v[:3], num), r, num)
+    ok = np.zeros(len(v), bool)
+    if trace is model_trace:     # the triangle test alone: the model's arithmetic
+        r = make_rays(o, d, fmt=num.fmt, box_fmt=num.box_fmt)
+        with np.errstate(all="ignore"):
+            ok, _, _, _ = G.ray_tri(r.org, r.dir, r.k, r.shear, v[:, 0], v[:, 1], v[:, 2], num)
+    apart = np.array([0.0, 10.0, 0.0]) * np.arange(len(v))[:, None]
+    res = trace("two", bvh.scene_for(v + apart[:, None], num),
+                make_rays(o + apart, d, fmt=num.fmt, box_fmt=num.box_fmt), num)
     return {"right": bool(not ok.any() and not res.hit.any() and np.all(np.isinf(res.t)))}
 
 
@@ -212,7 +227,7 @@ def t7_slivers(num, n: int = 5000):
             "t_err_p99": err, "t_err_bound": bound, "scales": scales}
 
 
-def t9_shadow_self_hits(num):
+def t9_shadow_self_hits(num, trace=model_trace):
     """Shadow rays of the default scene's primary hits that hit the triangle they
     start on (render's tmin offset must keep them off it)."""
     from . import render
@@ -222,7 +237,7 @@ def t9_shadow_self_hits(num):
     got = {}
 
     def tracer(rays, kind):
-        got[kind] = traverse("two", s, rays, num)
+        got[kind] = trace("two", s, rays, num)
         return got[kind]
 
     render.render(spec, num.fmt, tracer, num.box_fmt)
@@ -255,11 +270,24 @@ CASES = {
 }
 
 
-def run(num: G.Numerics) -> dict:
-    """Every case at one configuration: {case: {"right": bool, measures...}}."""
+# the cases that trace rays through a scene, which a tracer may run through the RTL
+# (tb/tni/sweep.py robust_job); the others test the box and triangle arithmetic alone
+SCENE_CASES = ("B8", "B9", "T1-T2-T8", "T3", "T5-T6", "T9")
+ARCH_CASES = ("B8", "B9", "T3")      # the scene cases that run each architecture
+
+
+def run(num: G.Numerics, trace=None, archs=ALL_ARCHS) -> dict:
+    """Every case at one configuration: {case: {"right": bool, measures...}}.
+    trace(arch, scene, rays, num) -> Result: run the scene cases alone, through it
+    (default: every case, on the model); archs: the architectures of ARCH_CASES."""
     out = {}
     for name, fn in CASES.items():
-        r = fn(num)
+        if trace is None:
+            r = fn(num)
+        elif name in SCENE_CASES:
+            r = fn(num, trace, archs) if name in ARCH_CASES else fn(num, trace)
+        else:
+            continue
         out[name] = r | {"right": bool(r["right"])}
     return out
 

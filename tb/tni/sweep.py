@@ -22,6 +22,7 @@ import hashlib
 import re
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 from model import bvh, layout, render
@@ -136,6 +137,54 @@ def rtl_job(name: str, res, cname: str, num: Numerics, arch: str, kind: str, pro
     sec["first_mismatches"] = sec["first_mismatches"][:5]
     return {**sec, "scene": name, "config": cname, "kind": kind, "storage": cfg.storage,
             "box_stages": cfg.box_stages, "ist_stages": cfg.ist_stages}
+
+
+# ------------------------------------------------------------------ ROBUSTNESS
+
+class RtlTrace:
+    """model/robustness.py's tracer through the RTL: each call one batch of rays
+    through the T&I unit of `num` (rtl_config: the build its frames run on), every
+    hit and step checked against the model.  runs: the RtlRuns, in call order."""
+
+    def __init__(self, work: Path):
+        self.work, self.runs = work, []
+
+    def __call__(self, arch: str, scene: bvh.Scene, rays, num: Numerics):
+        cfg = rtl_config(num, arch)
+        if scene.storage != cfg.storage:        # the layout alone: it changes no value
+            bvh.check_packed(scene.two, len(scene.tris), int(scene.prim_id.max(initial=0)))
+            scene = replace(scene, storage=cfg.storage)
+        res, runs = policy.run_batch(scene, rays, cfg, self.work, image=bvh.memory_image(scene),
+                                     label=f"{arch}{len(self.runs)}", trace=True)
+        self.runs += runs
+        return res
+
+
+def robust_job(cname: str, num: Numerics, arch: str) -> dict:
+    """ROBUSTNESS.md's scene cases (model/robustness.py SCENE_CASES) of one
+    configuration through its RTL (architecture `arch`, the sweep's): what each
+    case measures there, and the runs' rays and mismatches (hits, steps, the
+    valid/ready rule; a ray not answered exactly once is a hit mismatch)."""
+    from model import robustness
+    t0 = time.time()
+    tag = hashlib.sha1(repr((cname, arch)).encode()).hexdigest()[:8]
+    tr = RtlTrace(ROOT / "sim_build" / "bench" / f"robust-{tag}")
+    cases = robustness.run(num, trace=tr, archs=(arch,))
+    return {"config": cname, "arch": arch, "cases": cases, "wrong": robustness.wrong_cases(cases),
+            "runs": len(tr.runs), "rays": sum(r.rays for r in tr.runs),
+            "mismatches": sum(r.mismatches for r in tr.runs),   # hits, steps, valid/ready rule
+            "first_mismatches": [m for r in tr.runs for m in r.first_mismatches][:5],
+            "storage": rtl_storage(num, arch), "seconds": time.time() - t0}
+
+
+def robust_digest() -> str:
+    """What a robust_job's result depends on besides the frames' sources
+    (source_digest): the cases, and this module's code that runs them."""
+    import inspect
+    h = hashlib.sha1((ROOT / "model" / "robustness.py").read_bytes())
+    for fn in (RtlTrace, robust_job):
+        h.update(inspect.getsource(fn).encode())
+    return h.hexdigest()[:16]
 
 
 # ------------------------------------------------------------------ area

@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: MIT
 """The accuracy sweep's time and area columns (tb/tni/sweep.py): frames of two
-configurations through the RTL on a tiny scene, every hit and step checked; the
+configurations through the RTL on a tiny scene, every hit and step checked, and
+their ROBUSTNESS scene cases through it; the
 parameters each configuration's T&I unit is mapped with; a hierarchical area
 report read into the parts' areas."""
 from __future__ import annotations
@@ -10,7 +11,7 @@ import re
 
 import pytest
 
-from model import accuracy
+from model import accuracy, robustness
 from model.fp import Format
 from model.geometry import BOX_RNE, WATERTIGHT, Numerics
 from tb.tni import sweep
@@ -57,6 +58,30 @@ def test_sweep_runs_every_configuration_through_the_rtl(tmp_path, capsys):
     assert "3 of 9 frames through the RTL not run yet, left out" in capsys.readouterr().out
     rep = json.loads((tmp_path / "results.json").read_text())
     assert len(rep["rtl"]) == 6 and len(rep["rows"]) == 3
+
+
+def test_robustness_cases_run_through_each_configurations_rtl(tmp_path):
+    """--rtl-robust: the ROBUSTNESS scene cases of two configurations through their
+    RTL, every hit and step checked: what the RTL's answers show is what the model
+    measured (the MT configurations' leaks from the closed sphere, to the ray)."""
+    args = ["--scenes", "default", "--res", "12x8", "--configs", CONFIGS, "--workers", "1", "--rtl-robust",
+            "--out", str(tmp_path)]
+    assert accuracy.main(args) == 0
+    rep = json.loads((tmp_path / "results.json").read_text())
+    model = {r["config"]: r["cases"] for r in rep["robustness"]}
+    runs = {r["config"]: r for r in rep["rtl_robustness"]}
+    assert set(runs) == set(CONFIGS.split(","))
+    for c, r in runs.items():
+        assert r["mismatches"] == 0 and r["runs"] >= len(robustness.SCENE_CASES) and r["rays"] > 10000
+        assert set(r["cases"]) == set(robustness.SCENE_CASES)
+        assert {k for k, v in r["cases"].items() if not v["right"]} == \
+            {k for k in robustness.SCENE_CASES if not model[c][k]["right"]} == {"T1-T2-T8"}
+        assert r["cases"]["T1-T2-T8"]["leaks"] == model[c]["T1-T2-T8"]["leaks"]
+        assert sum(r["cases"]["T1-T2-T8"]["leaks"].values()) > 0
+    assert runs["box8/15-q8"]["storage"] == "quantized"
+    table = (tmp_path / "table.md").read_text()
+    assert "## ROBUSTNESS.md's scene cases through the RTL" in table
+    assert sum(line.endswith("| yes |") for line in table.splitlines()) == 2
 
 
 @pytest.mark.parametrize("num, params", [
