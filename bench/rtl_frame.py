@@ -13,7 +13,7 @@ sim_build/bench/rtl_frame.json.  Targets: >= 54 MRPS and >= 80% utilisation
                               [--n-trv 4] [--slots 32] [--l1-sets 64] [--l1-ways 4]
                               [--format 8/23] [--box-format 8/15] [--tri-test mt]
                               [--storage full|packed|quantized] [--box-quant 8]
-                              [--box-stages N] [--ist-stages N]
+                              [--box-stages N] [--ist-stages N] [--dram fixed|lpddr3]
 
 --format, --box-format, --tri-test and the stage counts build the unit at another
 precision and depth (for example a format at the least depths make precision finds
@@ -36,6 +36,7 @@ sys.path.insert(0, str(ROOT))
 
 from model.cli import UsageError, parse_formats, parse_res, tri_test  # noqa: E402
 from model.geometry import MT  # noqa: E402
+from tb.tni import dram  # noqa: E402
 from tb.tni.host import RtlConfig  # noqa: E402
 from tb.tni.sweep import frame  # noqa: E402
 
@@ -66,6 +67,8 @@ def main():
                     help="storage quantized: the child boxes' count bits (BOX_QUANT)")
     ap.add_argument("--box-stages", type=int, default=None, help="ray-AABB pipeline stages (default: the RTL's)")
     ap.add_argument("--ist-stages", type=int, default=None, help="ray-triangle pipeline stages (default: the RTL's)")
+    ap.add_argument("--dram", default="fixed", choices=list(dram.MODELS),
+                    help="the DRAM model: fixed (16 B/cycle, 50 cycles) or lpddr3 (tb/tni/dram.py)")
     ap.add_argument("--out", default=str(ROOT / "sim_build" / "bench" / "rtl_frame.json"))
     a = ap.parse_args()
     res = parse_res(a.res)
@@ -75,7 +78,7 @@ def main():
                         n_trv=a.n_trv, n_ist=a.n_ist, slots=a.slots,
                         l1t_sets=a.l1_sets, l1t_ways=a.l1_ways, l1i_sets=a.ist_l1_sets, l1i_ways=a.l1_ways,
                         l1_pend=a.l1_pend, l1_mshr=a.l1_mshr, line_recs=a.line_recs, tri_test=a.tri_test,
-                        ist_stages=a.ist_stages)
+                        ist_stages=a.ist_stages, dram=a.dram)
         if a.box_stages is not None:
             cfg.box_stages = a.box_stages
         cfg.check()
@@ -90,7 +93,7 @@ def main():
               f"N_TRV={cfg.n_trv}, FP {cfg.fmt.name}, box FP {cfg.numerics().bfmt.name}, {cfg.tri_test}, "
               f"{cfg.storage} storage{f' k={cfg.box_quant}' if cfg.box_quant else ''}, "
               f"box {cfg.box_stages} / IST "
-              f"{cfg.ist_stages} stages)", flush=True)
+              f"{cfg.ist_stages} stages, DRAM {dram.describe(dram.preset(cfg.dram), cfg)})", flush=True)
         cfg.sim = a.sim
         try:
             s = frame(name, res, cfg, a.trace, a.tile, kind=kind)
@@ -106,6 +109,8 @@ def main():
         print(f"  per ray {s['passes_per_ray']:.2f} passes, {s['tri_tests_per_ray']:.2f} tri tests, "
               f"{s['dram_bytes_per_ray']:.1f} DRAM bytes; L1 hit node {100 * s['node_l1_hit_rate']:.2f}% "
               f"tri {100 * s['tri_l1_hit_rate']:.2f}%")
+        print(f"  DRAM {s['dram_bytes_per_cycle']:.2f} of {s['dram_peak_bytes_per_cycle']:g} B/cycle used"
+              + (f", row hits {100 * s['dram_row_hit_rate']:.1f}%" if s["dram_row_hit_rate"] is not None else ""))
         print(f"  simulation {s['sim_wall_s']:.0f} s, {s['cycles_per_wall_s'] / 1e3:.0f}K cycles/s; "
               f"whole run (model beside it) {s['rtl_run_s']:.0f} s", flush=True)
     out = Path(a.out)
@@ -117,7 +122,7 @@ def main():
                        "storage": cfg.storage, "box_quant": cfg.box_quant,
                        "box_stages": cfg.box_stages,
                        "ist_stages": cfg.ist_stages,
-                       "dram_latency": cfg.dram_lat, "dram_bytes_per_cycle": cfg.dram_bytes_per_cycle}}
+                       "dram": dram.describe(dram.preset(cfg.dram), cfg)}}
     for r in rows:
         r.pop("first_mismatches", None)
     out.write_text(json.dumps({"meta": meta, "scenes": rows}, indent=2, default=float) + "\n")

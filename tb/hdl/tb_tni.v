@@ -17,10 +17,11 @@
 // Inputs set by cocotb before `start`: n_rays, cfg bases, DRAM latency,
 // cycles per line, jitter, stall percentages, seed.
 //
-// DRAM: a request is accepted while fewer than 512 are in flight; line k of a
-// burst occupies the data bus for `dram_cpl` cycles (bandwidth) and arrives
-// `dram_lat` cycles after its bus slot, plus a random jitter of up to
-// `dram_jit` cycles; responses stay in request order.
+// DRAM: tb_dram.v, up to 512 requests in flight, responses in request order.
+// The fixed model (the default): line k of a burst occupies the data bus for
+// `dram_cpl` cycles (bandwidth) and arrives `dram_lat` cycles after its bus slot,
+// plus a random jitter of up to `dram_jit` cycles.  Plusargs +dram_model=1 and
+// the +dram_* timings (tb/tni/dram.py) select the LPDDR-class model instead.
 module tb_tni #(
     parameter ARCH        = 0,        // 0 two-AABB, 1 single pipeline
     parameter EXP_W       = 8,
@@ -67,7 +68,12 @@ module tb_tni #(
     output reg  [63:0] cycle,
     output reg  [63:0] first_cycle,
     output reg  [63:0] last_cycle,
-    output reg  [63:0] dram_lines,
+    output wire [63:0] dram_lines,
+    output wire [63:0] dram_row_hits,
+    output wire [63:0] dram_row_misses,
+    output wire [63:0] dram_row_empties,
+    output wire [63:0] dram_bus_ps,
+    output wire [63:0] dram_refresh_waits,
     output wire [N_CNT*32-1:0] counters,
     output wire [31:0] rule_errors     // valid/ready rule breaks on tni_top's streams
 );
@@ -202,15 +208,13 @@ function [31:0] xs32;
         xs32 = y ^ (y << 5);
     end
 endfunction
-reg [31:0] rng_src, rng_sink, rng_dram;
+reg [31:0] rng_src, rng_sink;
 always @(posedge clk) begin
     rng_src  <= xs32(rng_src);
     rng_sink <= xs32(rng_sink);
-    rng_dram <= xs32(rng_dram);
     if (rst) begin
         rng_src  <= seed ^ 32'h1234_5679;
         rng_sink <= seed ^ 32'h9E37_79B9;
-        rng_dram <= seed ^ 32'h7F4A_7C15;
     end
 end
 wire src_stall  = (rng_src % 100) < src_stall_pct;
@@ -347,50 +351,34 @@ always @(posedge clk)
             end
 
 // ---------------------------------------------------------------- DRAM
-localparam QD = 512;
-reg [63:0] q_ready [0:QD-1];
-reg [9:0]  q_wr, q_rd;
-reg [63:0] bus_free;     // first cycle the data bus is free
-reg [63:0] last_ready;
-wire [9:0] q_used = q_wr - q_rd;
-assign mem_req_ready = q_used < QD;
-assign mem_rsp_valid = (q_used != 0) && (cycle >= q_ready[q_rd[8:0]]);
+// its timing is tb_dram's; the line is read when the request is queued (the
+// memory does not change during a run).  Reading `mem` in an `always @*` instead
+// makes Icarus build an event on every one of its words: the 1,136-cycle
+// `make sim SIM=icarus RES=4x2 N_TRV=1` took 506 s that way and takes 8 s this way.
+wire       dram_full, dram_head;
+wire [8:0] dram_wr, dram_rd;
+tb_dram #(.LINE_BYTES(LINE_BITS / 8)) u_dram (
+    .clk(clk), .rst(rst), .cycle(cycle),
+    .req_fire(mem_req_valid && mem_req_ready), .req_addr(mem_req_addr),
+    .rsp_fire(mem_rsp_valid && mem_rsp_ready),
+    .lat(dram_lat), .lat_cpl(dram_cpl), .jit(dram_jit), .seed(seed),
+    .full(dram_full), .head_ready(dram_head), .wr_idx(dram_wr), .rd_idx(dram_rd),
+    .lines(dram_lines), .row_hits(dram_row_hits), .row_misses(dram_row_misses),
+    .row_empties(dram_row_empties), .bus_ps(dram_bus_ps), .refresh_waits(dram_refresh_waits));
+assign mem_req_ready = !dram_full;
+assign mem_rsp_valid = dram_head;
 
-reg [63:0] slot_t, ready_t;
-wire [31:0] jit = (dram_jit == 32'd0) ? 32'd0 : rng_dram % (dram_jit + 32'd1);
-// A request's line is read when it is queued (the memory does not change during
-// a run).  Reading `mem` in an `always @*` instead makes Icarus build an event
-// on every one of its words: the 1,136-cycle `make sim SIM=icarus RES=4x2 N_TRV=1`
-// took 506 s that way and takes 8 s this way.
-reg [LINE_BITS-1:0] q_data [0:QD-1];
+reg [LINE_BITS-1:0] q_data [0:511];
 reg [LINE_BITS-1:0] req_line;
-assign mem_rsp_data = q_data[q_rd[8:0]];
+assign mem_rsp_data = q_data[dram_rd];
 integer mw;
 
-always @(posedge clk) begin
+always @(posedge clk)
     if (mem_req_valid && mem_req_ready) begin
         for (mw = 0; mw < LINE_WORDS; mw = mw + 1)
             req_line[mw*32 +: 32] = mem[(mem_req_addr >> 2) + mw];
-        q_data[q_wr[8:0]] <= req_line;
-        slot_t  = (bus_free > cycle) ? bus_free : cycle;
-        ready_t = slot_t + dram_cpl + dram_lat + {32'd0, jit};
-        if (ready_t < last_ready) ready_t = last_ready;
-        q_ready[q_wr[8:0]] <= ready_t;
-        q_wr       <= q_wr + 1;
-        bus_free   <= slot_t + dram_cpl;
-        last_ready <= ready_t;
-        dram_lines <= dram_lines + 1;
+        q_data[dram_wr] <= req_line;
     end
-    if (mem_rsp_valid && mem_rsp_ready)
-        q_rd <= q_rd + 1;
-    if (rst) begin
-        q_wr       <= 0;
-        q_rd       <= 0;
-        bus_free   <= 0;
-        last_ready <= 0;
-        dram_lines <= 0;
-    end
-end
 
 endmodule
 

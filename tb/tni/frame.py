@@ -18,6 +18,7 @@ from cocotb.clock import Clock
 from cocotb.triggers import ClockCycles, First, RisingEdge, Timer
 
 from model.buses import COUNTER_NAMES as COUNTERS   # tni_top's counters port, in order
+from tb.tni.dram import STATS as DRAM_STATS         # tb_dram's counters (tb_tni's dram_<name> ports)
 PERIOD_NS = 2  # 500 MHz
 
 
@@ -93,6 +94,7 @@ async def frame(dut):
         "resets": resets,
         "wall_s": wall,
         "counters": {k: (cnt >> (32 * i)) & 0xFFFFFFFF for i, k in enumerate(COUNTERS)},
+        "dram": {k: int(getattr(dut, f"dram_{k}").value) for k in DRAM_STATS},
     }
     with open(run["result"], "w") as fh:
         json.dump(out, fh)

@@ -31,7 +31,7 @@ from model.layout import NULL, STORAGES
 from model.rays import Rays, encode_rays
 from model.traverse import Result
 from tb.common import sim
-from tb.tni import check
+from tb.tni import check, dram
 
 ROOT = Path(__file__).resolve().parents[2]
 LINE_BYTES = 64
@@ -74,6 +74,7 @@ class RtlConfig:
     dram_lat: int = 50           # cycles (100 ns at 500 MHz)
     dram_bytes_per_cycle: int = 16
     dram_jit: int = 0
+    dram: str = "fixed"          # the DRAM model: fixed (dram_lat, dram_bytes_per_cycle) or a preset of tb/tni/dram.py
     src_stall_pct: int = 0
     sink_stall_pct: int = 0
     seed: int = 1
@@ -143,6 +144,7 @@ class RtlConfig:
             raise ValueError(f"SLOTS={self.slots}: must be >= 2")
         if self.sim not in ("verilator", "icarus"):
             raise ValueError(f"SIM={self.sim!r}: expected verilator or icarus")
+        dram.preset(self.dram)
         if (LINE_BYTES * self.line_recs) % self.dram_bytes_per_cycle:
             raise ValueError(f"dram_bytes_per_cycle={self.dram_bytes_per_cycle}: must divide "
                              f"the {LINE_BYTES * self.line_recs}-byte line")
@@ -206,6 +208,7 @@ class RtlRun:
     trace_records: int = 0                  # step records compared
     max_open_chunks: int = 0                # model chunks held at once by the checker
     files: dict = field(default_factory=dict)   # bench files of the run (image, rays, hits): bytes
+    dram: dict = field(default_factory=dict)    # the DRAM model's counters (tb/tni/dram.py STATS)
 
     @property
     def mismatches(self) -> int:
@@ -327,6 +330,9 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
            "progress": str(prog_path) if progress else "", "reset_at": reset_at or 0,
            "poll_cycles": 20000 if cfg.sim == "verilator" else 2000}
     plus = [f"+mem={mem_path}", f"+rays={ray_path}", f"+hits={hits_path}"]
+    if cfg.dram != "fixed":
+        from tb.tni.frame import PERIOD_NS    # the unit's clock (frame.py imports cocotb: only here)
+        plus += dram.plusargs(dram.preset(cfg.dram), round(1000 * PERIOD_NS), LINE_BYTES * cfg.line_recs)
     # TNI_DEBUG=1: a cycle profile of TRV 0 and the IST at the end; =events: also
     # every ray in, memory request and response, and hit out
     if os.environ.get("TNI_DEBUG") in ("1", "events"):
@@ -342,7 +348,7 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
                 checker = check.TraceChecker(models)
                 reader = check.PipeReader(trace_path, checker, block_records)
                 plus.append(f"+trace={trace_path}")
-            sim.run(sim=cfg.sim, toplevel="tb_tni", modules=["tb_tni", "tni_rule_check", *sim.all_rtl_modules()],
+            sim.run(sim=cfg.sim, toplevel="tb_tni", modules=["tb_tni", "tb_dram", "tni_rule_check", *sim.all_rtl_modules()],
                     test_module="tb.tni.frame", parameters=cfg.parameters(),
                     build_id=cfg.build_id(), extra_env={"TNI_RUN": json.dumps(run)},
                     plusargs=plus, quiet=not VERBOSE, public=False, test_dir=work,
@@ -381,4 +387,4 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
                   rule_errors=out["rule_errors"],
                   resets=out["resets"], model_steps=models.steps if trace else None,
                   bad_rays=np.union1d(hbad, tbad), trace_records=checker.records if checker else 0,
-                  max_open_chunks=models.max_open, files=files)
+                  max_open_chunks=models.max_open, files=files, dram=out["dram"])

@@ -28,7 +28,7 @@ from model.geometry import BOX_DIRECTED, BOX_RNE, MT
 from model.layout import TRIANGLE
 from model.scene import SceneError, load_scene
 from tb.common import sim
-from tb.tni import policy
+from tb.tni import dram, policy
 from tb.tni.host import MEM_WORDS_LOG2_MAX, BenchLimitError, RtlConfig
 
 
@@ -48,7 +48,8 @@ def rtl_section(runs: dict, cfg: RtlConfig, clock_mhz: float) -> dict:
         for r in rs:
             for k, v in r.counters.items():
                 c[k] = c.get(k, 0) + v
-        dram = sum(r.dram_bytes for r in rs)
+        dram_b = sum(r.dram_bytes for r in rs)
+        rows = {k: sum(r.dram.get(k, 0) for r in rs) for k in ("row_hits", "row_misses", "row_empties")}
         sim_s = sum(r.sim_s for r in rs)
         mrps = rays / (cycles / clock_mhz) if cycles else 0.0
         per = max(rays, 1)
@@ -58,10 +59,11 @@ def rtl_section(runs: dict, cfg: RtlConfig, clock_mhz: float) -> dict:
         # every pass through the TRV pipeline (single pipeline: all four states)
         passes = sum(c.get(k, 0) for k in PASS_COUNTERS) / per
         tests = c.get("tri_tests", 0) / per
-        dram_pr = dram / per
+        dram_pr = dram_b / per
+        peak = dram.peak_bytes_per_cycle(cfg, clock_mhz)
         b = {"trv_bound_mrps": cfg.n_trv * clock_mhz / passes if passes else None,
              "ist_bound_mrps": cfg.n_ist * clock_mhz / tests if tests else None,
-             "dram_bound_mrps": cfg.dram_bytes_per_cycle * clock_mhz / dram_pr if dram_pr else None}
+             "dram_bound_mrps": peak * clock_mhz / dram_pr if dram_pr else None}
         tight = min(v for v in b.values() if v) if any(b.values()) else None
         return {
             "rays": rays, "cycles": cycles, "mrps": mrps,
@@ -73,7 +75,10 @@ def rtl_section(runs: dict, cfg: RtlConfig, clock_mhz: float) -> dict:
             "counters": c,
             "node_l1_hit_rate": rate("node_l1_hits", "node_l1_misses"),
             "tri_l1_hit_rate": rate("tri_l1_hits", "tri_l1_misses"),
-            "dram_bytes": dram, "dram_bytes_per_ray": dram_pr,
+            "dram_bytes": dram_b, "dram_bytes_per_ray": dram_pr,
+            "dram_bytes_per_cycle": dram_b / cycles if cycles else None, "dram_peak_bytes_per_cycle": peak,
+            "dram_row_hit_rate": rows["row_hits"] / sum(rows.values()) if sum(rows.values()) else None,
+            "dram_rows": rows,
             "passes_per_ray": passes, "tri_tests_per_ray": tests,
             "bounds": b, "tightest_bound_mrps": tight,
             "tightest_bound": min((k for k in b if b[k]), key=lambda k: b[k])[:-11] if tight else None,
@@ -177,7 +182,9 @@ def main(argv=None) -> int:
                     help="triangle test: Moller-Trumbore (mt) or watertight (wt)")
     ap.add_argument("--sim", default=os.environ.get("SIM", "verilator"),
                     choices=["verilator", "icarus"])
-    ap.add_argument("--dram-latency", type=int, default=50, help="cycles")
+    ap.add_argument("--dram", default="fixed", choices=list(dram.MODELS),
+                    help="the DRAM model: fixed (--dram-latency, 16 B/cycle) or lpddr3 (tb/tni/dram.py)")
+    ap.add_argument("--dram-latency", type=int, default=50, help="cycles (the fixed model)")
     ap.add_argument("--dram-jitter", type=int, default=0, help="extra random latency, cycles")
     ap.add_argument("--stall", type=int, default=0, help="%% random stalls at the ray source and hit sink")
     ap.add_argument("--no-trace", action="store_true",
@@ -211,7 +218,7 @@ def run(args) -> int:
                         box_rounding=args.box_rounding, sim=args.sim,
                         box_stages=args.box_stages or sim.rtl_default("BOX_STAGES"),
                         ist_stages=args.ist_stages or None, dram_lat=args.dram_latency,
-                        dram_jit=args.dram_jitter, src_stall_pct=args.stall,
+                        dram_jit=args.dram_jitter, dram=args.dram, src_stall_pct=args.stall,
                         sink_stall_pct=args.stall)
         cfg.check()
     except ValueError as e:
@@ -257,7 +264,8 @@ def run(args) -> int:
                 "box_rounding": cfg.box_rounding, "tri_test": cfg.tri_test,
                 "l1_node": f"{cfg.l1t_sets}x{cfg.l1t_ways}x64B", "l1_tri": f"{cfg.l1i_sets}x{cfg.l1i_ways}x64B",
                 "dram_latency": cfg.dram_lat, "dram_bytes_per_cycle": cfg.dram_bytes_per_cycle,
-                "dram_jitter": cfg.dram_jit, "stall_pct": args.stall,
+                "dram_jitter": cfg.dram_jit, "dram": dram.describe(dram.preset(cfg.dram), cfg),
+                "stall_pct": args.stall,
                 "leaf_size": spec.leaf_size, "triangles": int(len(spec.tris)),
                 "two_bvh_nodes": scene.two.n, "classic_nodes": scene.classic.n,
                 "storage": cfg.storage, "box_quant": cfg.box_quant,
@@ -280,7 +288,8 @@ def run(args) -> int:
 MODEL_KEYS = ("counters", "passes_by_state", "bounds", "tightest_bound_mrps", "per_kind")
 RTL_KEYS = ("cycles", "mrps", "mismatches", "hit_mismatches", "trace_mismatches", "trace_checked",
             "trace_records", "counters", "node_l1_hit_rate", "tri_l1_hit_rate", "dram_bytes",
-            "dram_bytes_per_ray", "passes_per_ray", "tri_tests_per_ray", "bounds",
+            "dram_bytes_per_ray", "dram_bytes_per_cycle", "dram_peak_bytes_per_cycle", "dram_row_hit_rate",
+            "dram_rows", "passes_per_ray", "tri_tests_per_ray", "bounds",
             "tightest_bound_mrps", "tightest_bound", "utilisation", "sim_wall_s",
             "cycles_per_wall_s", "first_mismatches")
 
@@ -315,6 +324,9 @@ def summary(rep: dict) -> str:
         f"checked)",
         f"RTL bounds (MRPS): {bounds(rep['bounds'])}; utilisation "
         f"{100 * (rep['utilisation'] or 0):.1f}% of {rep['tightest_bound'] or '-'}",
+        f"DRAM {rep['config']['dram']}: {rep['dram_bytes_per_cycle'] or 0:.2f} of "
+        f"{rep['dram_peak_bytes_per_cycle']:g} B/cycle used"
+        + (f", row hits {100 * rep['dram_row_hit_rate']:.1f}%" if rep["dram_row_hit_rate"] is not None else ""),
     ]
     for kind, b in rep["per_kind"].items():
         nl, tl = b["node_l1_hit_rate"], b["tri_l1_hit_rate"]

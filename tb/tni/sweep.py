@@ -101,8 +101,10 @@ NOT_IN_FRAMES = ("accuracy.py", "robustness.py", "reference.py")
 
 
 def frame_sources() -> list[Path]:
-    """The files a frame's figures depend on (source_digest)."""
+    """The files a frame's figures depend on (source_digest): the RTL, the bench's
+    Verilog (its DRAM model among it) and Python, the model."""
     return sorted((ROOT / "rtl").rglob("*.v")) + sorted((ROOT / "rtl").rglob("*.vh")) \
+        + sorted((ROOT / "tb" / "hdl").glob("*.v")) \
         + [p for d in ("tb/common", "tb/tni") for p in sorted((ROOT / d).glob("*.py"))
            if not p.name.startswith(("test_", "conftest")) and p != Path(__file__)] \
         + [p for p in sorted((ROOT / "model").glob("*.py")) if p.name not in NOT_IN_FRAMES]
@@ -110,7 +112,7 @@ def frame_sources() -> list[Path]:
 
 def source_digest() -> str:
     """What an RTL frame's figures depend on besides its arguments: the RTL and its
-    includes, the bench's code (not its tests), the golden model's (not the modules
+    includes, the bench's code (not its tests; its Verilog too), the golden model's (not the modules
     of NOT_IN_FRAMES), and of this module the functions that make a frame, not its
     printing, its area side or its ROBUSTNESS side."""
     import inspect

@@ -48,7 +48,7 @@ MAKE_A = dict(SCENE="scenes/default.toml", RES="12x8", ARCH="single", FORMAT="5/
 MAIN_B = ["--res", "8x8", "--arch", "single", "--format", "5/10", "--n-trv", "2", "--slots", "16",
           "--tri-test", "wt", "--no-trace", "--only", "primary"]
 MAKE_C = dict(SIM="icarus", RES="4x2", N_TRV=1, STACK_DEPTH=2, SIM_ARGS="--slots 4",
-              STORAGE="quantized", BOX_QUANT=6)
+              STORAGE="quantized", BOX_QUANT=6, DRAM="lpddr3")
 
 
 def test_every_documented_option_is_run():
@@ -99,6 +99,9 @@ def test_make_sim_icarus(tmp_path):
     rep = json.loads((c / "report.json").read_text())
     assert rep["backend"] == "rtl-icarus" and rep["mismatches"] == 0 and rep["trace_checked"]
     assert rep["config"]["storage"] == "quantized" and rep["config"]["box_quant"] == 6
+    # the LPDDR3 model: every line the unit read was a row hit, miss or empty
+    assert rep["config"]["dram"].startswith("lpddr3:") and rep["dram_rows"]["row_empties"] > 0
+    assert sum(rep["dram_rows"].values()) * 64 == rep["dram_bytes"]
 
 
 def test_make_model_sim(tmp_path):
