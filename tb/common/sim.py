@@ -20,6 +20,7 @@ ROOT = Path(__file__).resolve().parents[2]
 # TNI_RTL: another copy of rtl/ (tb/mutants.py plants a bug in one), built apart
 # under TNI_SIM_BUILD
 RTL = Path(os.environ.get("TNI_RTL", ROOT / "rtl"))
+PERIOD_NS = 2    # the clock of every bench: 500 MHz, the unit's target
 TB_HDL = ROOT / "tb" / "hdl"
 BUILD = Path(os.environ.get("TNI_SIM_BUILD", ROOT / "sim_build" / "tb"))
 WAVES_LIST = BUILD / "waves.txt"

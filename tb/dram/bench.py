@@ -12,7 +12,7 @@ from cocotb.clock import Clock
 from cocotb.triggers import ClockCycles, RisingEdge
 
 from tb.tni.dram import STATS
-from tb.tni.frame import PERIOD_NS
+from tb.common.sim import PERIOD_NS
 
 
 @cocotb.test()

@@ -109,6 +109,7 @@ PRESETS = {"lpddr3": Lpddr()}
 # tb_dram.v's counters (and tb_tni's dram_<name> ports): the LPDDR model's row
 # hits, misses and empties, its data buses' busy picoseconds, requests a refresh delayed
 STATS = ("row_hits", "row_misses", "row_empties", "bus_ps", "refresh_waits")
+ROWS = STATS[:3]      # every line request is one of these
 MODELS = ("fixed", *PRESETS)
 
 
@@ -221,7 +222,6 @@ def run_requests(addr: np.ndarray, wait: np.ndarray, mem: Lpddr | None, work, *,
     from pathlib import Path
     import json
     from tb.common import sim
-    from tb.tni.frame import PERIOD_NS
     n = len(addr)
     if n == 0:
         raise ValueError("no requests")
@@ -238,12 +238,12 @@ def run_requests(addr: np.ndarray, wait: np.ndarray, mem: Lpddr | None, work, *,
             test_module="tb.dram.bench", parameters={"MAX_REQS": 1 << log2}, build_id=f"dram-bench-{log2}",
             extra_env={"TNI_DRAM_RUN": json.dumps(run)}, test_dir=work,
             plusargs=[f"+reqs={work / 'reqs.bin'}", f"+acc={work / 'acc.bin'}", f"+rsp={work / 'rsp.bin'}",
-                      *plusargs(mem, round(1000 * PERIOD_NS))])
+                      *plusargs(mem, round(1000 * sim.PERIOD_NS))])
     res = work / "result.json"
     if not res.exists():
         raise RuntimeError(f"the DRAM bench wrote no result; see {work / 'sim.log'}")
     acc, rsp = (np.fromfile(work / f, dtype="<u8").astype(np.int64) for f in ("acc.bin", "rsp.bin"))
     if len(acc) != n or len(rsp) != n:
         raise AssertionError(f"DRAM bench: {len(acc)} requests accepted and {len(rsp)} answered of {n}")
-    return {"accept": acc, "response": rsp, "unit_ps": round(1000 * PERIOD_NS),
+    return {"accept": acc, "response": rsp, "unit_ps": round(1000 * sim.PERIOD_NS),
             **json.loads(res.read_text())}

@@ -18,8 +18,8 @@ from cocotb.clock import Clock
 from cocotb.triggers import ClockCycles, First, RisingEdge, Timer
 
 from model.buses import COUNTER_NAMES as COUNTERS   # tni_top's counters port, in order
+from tb.common.sim import PERIOD_NS                  # 500 MHz
 from tb.tni.dram import STATS as DRAM_STATS         # tb_dram's counters (tb_tni's dram_<name> ports)
-PERIOD_NS = 2  # 500 MHz
 
 
 async def _reset(dut, cycles=8):

@@ -331,8 +331,7 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
            "poll_cycles": 20000 if cfg.sim == "verilator" else 2000}
     plus = [f"+mem={mem_path}", f"+rays={ray_path}", f"+hits={hits_path}"]
     if cfg.dram != "fixed":
-        from tb.tni.frame import PERIOD_NS    # the unit's clock (frame.py imports cocotb: only here)
-        plus += dram.plusargs(dram.preset(cfg.dram), round(1000 * PERIOD_NS), LINE_BYTES * cfg.line_recs)
+        plus += dram.plusargs(dram.preset(cfg.dram), round(1000 * sim.PERIOD_NS), LINE_BYTES * cfg.line_recs)
     # TNI_DEBUG=1: a cycle profile of TRV 0 and the IST at the end; =events: also
     # every ray in, memory request and response, and hit out
     if os.environ.get("TNI_DEBUG") in ("1", "events"):

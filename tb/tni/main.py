@@ -49,7 +49,7 @@ def rtl_section(runs: dict, cfg: RtlConfig, clock_mhz: float) -> dict:
             for k, v in r.counters.items():
                 c[k] = c.get(k, 0) + v
         dram_b = sum(r.dram_bytes for r in rs)
-        rows = {k: sum(r.dram.get(k, 0) for r in rs) for k in ("row_hits", "row_misses", "row_empties")}
+        rows = {k: sum(r.dram.get(k, 0) for r in rs) for k in dram.ROWS}
         sim_s = sum(r.sim_s for r in rs)
         mrps = rays / (cycles / clock_mhz) if cycles else 0.0
         per = max(rays, 1)
