@@ -4,9 +4,9 @@
 `default_nettype none
 
 // Behavioural DRAM timing for the benches (not synthesised): when each accepted
-// line request's data is ready, in request order, up to QD in flight.  The
+// line request's data is ready, in request order.  The
 // data itself is the bench's (it reads its memory at the request and queues the
-// line at wr_idx; the response is the line at rd_idx).
+// line at wr_idx; the response is the line at rd_idx).  512 requests in flight.
 //
 // Two models, chosen per run by the plusarg +dram_model (tb/tni/dram.py writes
 // every plusarg of a run; the definitions and the LPDDR3 preset live there):
@@ -32,7 +32,6 @@
 // refresh's closing included), the data buses' busy picoseconds, requests a
 // refresh moved.
 module tb_dram #(
-    parameter QD         = 512,      // requests in flight
     parameter LINE_BYTES = 64
 ) (
     input  wire        clk,
@@ -45,7 +44,7 @@ module tb_dram #(
     input  wire [31:0] lat_cpl,      // fixed model: bus cycles per line
     input  wire [31:0] jit,          // fixed model: jitter bound, cycles
     input  wire [31:0] seed,
-    output wire        full,         // QD requests in flight: accept none
+    output wire        full,         // 512 requests in flight: accept none
     output wire        head_ready,   // the oldest request's data is ready
     output wire [8:0]  wr_idx,       // where the request accepted now queues its line
     output wire [8:0]  rd_idx,       // the head's line
@@ -57,6 +56,7 @@ module tb_dram #(
     output reg  [63:0] refresh_waits
 );
 
+localparam QD = 512;             // requests in flight (wr_idx and rd_idx are 9 bits)
 localparam MAX_CH = 8, MAX_BANKS = 16, MAX_B = MAX_CH * MAX_BANKS;
 localparam [63:0] LB = LINE_BYTES;
 
@@ -128,7 +128,7 @@ reg [31:0] b_row   [0:MAX_B-1];
 reg [63:0] b_act   [0:MAX_B-1];  // its row's ACT
 reg [63:0] b_cas   [0:MAX_B-1];  // the earliest next READ (row hit)
 reg [63:0] b_pre   [0:MAX_B-1];  // the earliest PRE
-reg [63:0] b_ref   [0:MAX_B-1];  // refreshes it has seen
+reg [63:0] b_ref   [0:MAX_B-1];  // the refresh interval of its last READ
 reg [63:0] c_bus   [0:MAX_CH-1]; // data bus free from
 reg [63:0] c_faw0  [0:MAX_CH-1]; // the channel's last four ACTs, oldest first
 reg [63:0] c_faw1  [0:MAX_CH-1];
