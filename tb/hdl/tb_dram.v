@@ -4,9 +4,9 @@
 `default_nettype none
 
 // Behavioural DRAM timing for the benches (not synthesised): when each accepted
-// line request's data is ready, in request order.  The
+// line request's data is ready, in request order, 512 requests in flight.  The
 // data itself is the bench's (it reads its memory at the request and queues the
-// line at wr_idx; the response is the line at rd_idx).  512 requests in flight.
+// line at wr_idx; the response is the line at rd_idx).
 //
 // Two models, chosen per run by the plusarg +dram_model (tb/tni/dram.py writes
 // every plusarg of a run; the definitions and the LPDDR3 preset live there):
