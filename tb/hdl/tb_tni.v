@@ -48,12 +48,20 @@ module tb_tni #(
     parameter PACKED      = 0,
     parameter QUANT       = 0,
     parameter MEM_WORDS   = 1 << 22,   // DRAM size in 32-bit words
-    parameter MAX_RAYS    = 1 << 16
+    parameter MAX_RAYS    = 1 << 16,
+    parameter N_CORE      = 0,         // 0: the T&I unit alone (tni_top); N: tni_sys, N cores and an L2
+    parameter L2_BANKS    = 2,
+    parameter L2_SETS     = 512,
+    parameter L2_WAYS     = 8,
+    parameter L2_PEND     = 256,
+    parameter L2_MSHR     = 64
 ) (
     input  wire        clk,
     input  wire        rst_in,
     input  wire        start_in,
     input  wire [31:0] n_rays_in,
+    input  wire [NC*32-1:0] core_first_in,   // ray source c: rays core_first .. + core_count - 1
+    input  wire [NC*32-1:0] core_count_in,
     input  wire [31:0] cfg_two_base_in,
     input  wire [31:0] cfg_classic_base_in,
     input  wire [31:0] cfg_tri_base_in,
@@ -75,6 +83,8 @@ module tb_tni #(
     output wire [63:0] dram_bus_ps,
     output wire [63:0] dram_refresh_waits,
     output wire [N_CNT*32-1:0] counters,
+    output wire [31:0] l2_hits,
+    output wire [31:0] l2_misses,
     output wire [31:0] rule_errors     // valid/ready rule breaks on tni_top's streams
 );
 
@@ -82,6 +92,7 @@ localparam W  = EXP_W + MAN_W + 1;
 localparam BW = BOX_EXP_W + BOX_MAN_W + 1;
 localparam LINE_BITS  = 512 * LINE_RECS;
 localparam LINE_WORDS = LINE_BITS / 32;
+localparam NC = N_CORE > 0 ? N_CORE : 1;      // ray sources: one per core
 
 `include "tni_layout.vh"
 `include "tni_bus.vh"
@@ -92,11 +103,14 @@ localparam LINE_WORDS = LINE_BITS / 32;
 // when cocotb touches an input (clk excepted), which doubles the simulation speed.
 reg        rst, start;
 reg [31:0] n_rays, cfg_two_base, cfg_classic_base, cfg_tri_base, dram_lat, dram_cpl, dram_jit;
+reg [NC*32-1:0] core_first, core_count;
 reg [31:0] src_stall_pct, sink_stall_pct, seed;
 always @(posedge clk) begin
     rst            <= rst_in;
     start          <= start_in;
     n_rays         <= n_rays_in;
+    core_first     <= core_first_in;
+    core_count     <= core_count_in;
     cfg_two_base   <= cfg_two_base_in;
     cfg_classic_base <= cfg_classic_base_in;
     cfg_tri_base   <= cfg_tri_base_in;
@@ -145,9 +159,10 @@ function [31:0] zx;          // a float field in the low bits of its word
 endfunction
 
 // ------------------------------------------------------------- the unit
-wire [RAY_BITS-1:0]  s_ray;
-reg                  s_ray_valid;
-wire                 s_ray_ready;
+wire [NC*RAY_BITS-1:0] s_ray;
+wire [NC-1:0]        s_ray_valid;
+reg                  running;
+wire [NC-1:0]        s_ray_ready;
 wire [HIT_BITS-1:0]  m_hit;
 wire                 m_hit_valid;
 reg                  m_hit_ready;
@@ -155,9 +170,11 @@ wire [31:0]          mem_req_addr;
 wire                 mem_req_valid, mem_req_ready;
 wire [LINE_BITS-1:0] mem_rsp_data;
 wire                 mem_rsp_valid, mem_rsp_ready;
-wire [2*N_TRV*TR_BITS-1:0] tr_data;
-wire [2*N_TRV-1:0]   tr_valid;
+wire [NC*2*N_TRV*TR_BITS-1:0] tr_data;
+wire [NC*2*N_TRV-1:0] tr_valid;
 
+generate
+if (N_CORE == 0) begin : g_unit
 tni_top #(.ARCH(ARCH), .EXP_W(EXP_W), .MAN_W(MAN_W), .BOX_EXP_W(BOX_EXP_W), .BOX_MAN_W(BOX_MAN_W), .N_TRV(N_TRV), .N_IST(N_IST), .STACK_DEPTH(STACK_DEPTH),
           .SLOTS(SLOTS), .TRI_TEST(TRI_TEST), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS),
           .BOX_STAGES(BOX_STAGES), .IST_STAGES(IST_STAGES), .L1T_SETS(L1T_SETS), .L1T_WAYS(L1T_WAYS), .L1I_SETS(L1I_SETS), .L1I_WAYS(L1I_WAYS),
@@ -169,34 +186,25 @@ tni_top #(.ARCH(ARCH), .EXP_W(EXP_W), .MAN_W(MAN_W), .BOX_EXP_W(BOX_EXP_W), .BOX
     .mem_req_addr(mem_req_addr), .mem_req_valid(mem_req_valid), .mem_req_ready(mem_req_ready),
     .mem_rsp_data(mem_rsp_data), .mem_rsp_valid(mem_rsp_valid), .mem_rsp_ready(mem_rsp_ready),
     .tr_data(tr_data), .tr_valid(tr_valid), .counters(counters));
-
-// ----------------------------------------------------------- ray source
-reg        running;
-reg [31:0] next_ray;
-wire [31:0] rw = next_ray * TNI_RAY_WORDS;
-function [W-1:0] rf;          // a triangle-format field
-    input [31:0] word;
-    rf = word[W-1:0];
-endfunction
-function [BW-1:0] rbf;        // a box-format field
-    input [31:0] word;
-    rbf = word[BW-1:0];
-endfunction
-assign s_ray[RB_ID +: 32]    = rays[rw + TNI_RAY_ID_W];
-assign s_ray[RB_ANY]         = rays[rw + TNI_RAY_KIND_W][TNI_RAY_KIND_LSB];
-assign s_ray[RB_K +: 6]      = {rays[rw + TNI_RAY_KZ_W][TNI_RAY_KZ_LSB +: 2],
-                                rays[rw + TNI_RAY_KY_W][TNI_RAY_KY_LSB +: 2],
-                                rays[rw + TNI_RAY_KX_W][TNI_RAY_KX_LSB +: 2]};
-assign s_ray[RB_ORG +: 3*W]  = {rf(rays[rw + TNI_RAY_ORG_Z_W]), rf(rays[rw + TNI_RAY_ORG_Y_W]), rf(rays[rw + TNI_RAY_ORG_X_W])};
-assign s_ray[RB_DIR +: 3*W]  = {rf(rays[rw + TNI_RAY_DIR_Z_W]), rf(rays[rw + TNI_RAY_DIR_Y_W]), rf(rays[rw + TNI_RAY_DIR_X_W])};
-assign s_ray[RB_INV +: 3*BW] = {rbf(rays[rw + TNI_RAY_INV_Z_W]), rbf(rays[rw + TNI_RAY_INV_Y_W]), rbf(rays[rw + TNI_RAY_INV_X_W])};
-assign s_ray[RB_BORG_MIN +: 3*BW] = {rbf(rays[rw + TNI_RAY_BORG_MIN_Z_W]), rbf(rays[rw + TNI_RAY_BORG_MIN_Y_W]), rbf(rays[rw + TNI_RAY_BORG_MIN_X_W])};
-assign s_ray[RB_BORG_MAX +: 3*BW] = {rbf(rays[rw + TNI_RAY_BORG_MAX_Z_W]), rbf(rays[rw + TNI_RAY_BORG_MAX_Y_W]), rbf(rays[rw + TNI_RAY_BORG_MAX_X_W])};
-assign s_ray[RB_BTMIN +: BW] = rbf(rays[rw + TNI_RAY_BTMIN_W]);
-assign s_ray[RB_BTMAX +: BW] = rbf(rays[rw + TNI_RAY_BTMAX_W]);
-assign s_ray[RB_TMIN +: W]   = rf(rays[rw + TNI_RAY_TMIN_W]);
-assign s_ray[RB_TMAX +: W]   = rf(rays[rw + TNI_RAY_TMAX_W]);
-assign s_ray[RB_SHEAR +: 3*W] = {rf(rays[rw + TNI_RAY_SHEAR_Z_W]), rf(rays[rw + TNI_RAY_SHEAR_Y_W]), rf(rays[rw + TNI_RAY_SHEAR_X_W])};
+assign l2_hits   = 32'd0;
+assign l2_misses = 32'd0;
+end else begin : g_sys
+tni_sys #(.N_CORE(N_CORE), .ARCH(ARCH), .EXP_W(EXP_W), .MAN_W(MAN_W), .BOX_EXP_W(BOX_EXP_W), .BOX_MAN_W(BOX_MAN_W),
+          .N_TRV(N_TRV), .N_IST(N_IST), .STACK_DEPTH(STACK_DEPTH), .SLOTS(SLOTS), .TRI_TEST(TRI_TEST),
+          .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES), .IST_STAGES(IST_STAGES),
+          .L1T_SETS(L1T_SETS), .L1T_WAYS(L1T_WAYS), .L1I_SETS(L1I_SETS), .L1I_WAYS(L1I_WAYS),
+          .LINE_RECS(LINE_RECS), .L1_PEND(L1_PEND), .L1_MSHR(L1_MSHR), .PACKED(PACKED), .QUANT(QUANT),
+          .L2_BANKS(L2_BANKS), .L2_SETS(L2_SETS), .L2_WAYS(L2_WAYS), .L2_PEND(L2_PEND), .L2_MSHR(L2_MSHR),
+          .STALL_SEED(STALL_SEED)) dut (
+    .clk(clk), .rst(rst), .cfg_two_base(cfg_two_base), .cfg_classic_base(cfg_classic_base),
+    .cfg_tri_base(cfg_tri_base),
+    .s_ray(s_ray), .s_ray_valid(s_ray_valid), .s_ray_ready(s_ray_ready),
+    .m_hit(m_hit), .m_hit_valid(m_hit_valid), .m_hit_ready(m_hit_ready),
+    .mem_req_addr(mem_req_addr), .mem_req_valid(mem_req_valid), .mem_req_ready(mem_req_ready),
+    .mem_rsp_data(mem_rsp_data), .mem_rsp_valid(mem_rsp_valid), .mem_rsp_ready(mem_rsp_ready),
+    .tr_data(tr_data), .tr_valid(tr_valid), .counters(counters), .l2_hits(l2_hits), .l2_misses(l2_misses));
+end
+endgenerate
 
 // xorshift32 generators, one per random decision, stepped every cycle
 function [31:0] xs32;
@@ -220,25 +228,74 @@ end
 wire src_stall  = (rng_src % 100) < src_stall_pct;
 wire sink_stall = (rng_sink % 100) < sink_stall_pct;
 
+// ----------------------------------------------------------- ray sources
+// one per core, each sending its rays (core_first .. + core_count) in order
+function [W-1:0] rf;          // a triangle-format field
+    input [31:0] word;
+    rf = word[W-1:0];
+endfunction
+function [BW-1:0] rbf;        // a box-format field
+    input [31:0] word;
+    rbf = word[BW-1:0];
+endfunction
+genvar gc;
+generate
+for (gc = 0; gc < NC; gc = gc + 1) begin : g_src
+reg  [31:0] sent;               // rays sent
+reg         valid;
+wire [31:0] rw = (core_first[gc*32 +: 32] + sent) * TNI_RAY_WORDS;
+wire [RAY_BITS-1:0] r;
+assign r[RB_ID +: 32]    = rays[rw + TNI_RAY_ID_W];
+assign r[RB_ANY]         = rays[rw + TNI_RAY_KIND_W][TNI_RAY_KIND_LSB];
+assign r[RB_K +: 6]      = {rays[rw + TNI_RAY_KZ_W][TNI_RAY_KZ_LSB +: 2],
+                            rays[rw + TNI_RAY_KY_W][TNI_RAY_KY_LSB +: 2],
+                            rays[rw + TNI_RAY_KX_W][TNI_RAY_KX_LSB +: 2]};
+assign r[RB_ORG +: 3*W]  = {rf(rays[rw + TNI_RAY_ORG_Z_W]), rf(rays[rw + TNI_RAY_ORG_Y_W]), rf(rays[rw + TNI_RAY_ORG_X_W])};
+assign r[RB_DIR +: 3*W]  = {rf(rays[rw + TNI_RAY_DIR_Z_W]), rf(rays[rw + TNI_RAY_DIR_Y_W]), rf(rays[rw + TNI_RAY_DIR_X_W])};
+assign r[RB_INV +: 3*BW] = {rbf(rays[rw + TNI_RAY_INV_Z_W]), rbf(rays[rw + TNI_RAY_INV_Y_W]), rbf(rays[rw + TNI_RAY_INV_X_W])};
+assign r[RB_BORG_MIN +: 3*BW] = {rbf(rays[rw + TNI_RAY_BORG_MIN_Z_W]), rbf(rays[rw + TNI_RAY_BORG_MIN_Y_W]), rbf(rays[rw + TNI_RAY_BORG_MIN_X_W])};
+assign r[RB_BORG_MAX +: 3*BW] = {rbf(rays[rw + TNI_RAY_BORG_MAX_Z_W]), rbf(rays[rw + TNI_RAY_BORG_MAX_Y_W]), rbf(rays[rw + TNI_RAY_BORG_MAX_X_W])};
+assign r[RB_BTMIN +: BW] = rbf(rays[rw + TNI_RAY_BTMIN_W]);
+assign r[RB_BTMAX +: BW] = rbf(rays[rw + TNI_RAY_BTMAX_W]);
+assign r[RB_TMIN +: W]   = rf(rays[rw + TNI_RAY_TMIN_W]);
+assign r[RB_TMAX +: W]   = rf(rays[rw + TNI_RAY_TMAX_W]);
+assign r[RB_SHEAR +: 3*W] = {rf(rays[rw + TNI_RAY_SHEAR_Z_W]), rf(rays[rw + TNI_RAY_SHEAR_Y_W]), rf(rays[rw + TNI_RAY_SHEAR_X_W])};
+assign s_ray[gc*RAY_BITS +: RAY_BITS] = r;
+assign s_ray_valid[gc] = valid;
+
+// a ray once offered stays offered until taken
+wire [31:0] cnt = core_count[gc*32 +: 32];
+always @(posedge clk) begin
+    if (start && !running && !done) begin
+        sent  <= 0;
+        valid <= 1'b0;
+    end
+    if (running) begin
+        if (valid && s_ray_ready[gc]) begin
+            sent  <= sent + 1;
+            valid <= (sent + 1 < cnt) && !src_stall;
+        end else if (!valid) begin
+            valid <= (sent < cnt) && !src_stall;
+        end
+    end
+    if (rst) begin
+        valid <= 1'b0;
+        sent  <= 0;
+    end
+end
+end
+endgenerate
+
+
 always @(posedge clk) begin
     cycle <= cycle + 1;
     if (start && !running && !done) begin
         running     <= 1'b1;
-        next_ray    <= 0;
-        s_ray_valid <= 1'b0;
         if (fd_hits != 0) $fwrite(fd_hits, "%u", {TNI_HIT_WORDS{TNI_MARK}});
         if (fd_trace != 0) $fwrite(fd_trace, "%u", {TNI_TRACE_WORDS{TNI_MARK}});
     end
-    if (running) begin
-        // a ray once offered stays offered until taken
-        if (s_ray_valid && s_ray_ready) begin
-            if (first_cycle == 64'hFFFF_FFFF_FFFF_FFFF) first_cycle <= cycle;
-            next_ray <= next_ray + 1;
-            s_ray_valid <= (next_ray + 1 < n_rays) && !src_stall;
-        end else if (!s_ray_valid) begin
-            s_ray_valid <= (next_ray < n_rays) && !src_stall;
-        end
-    end
+    if (running && |(s_ray_valid & s_ray_ready) && first_cycle == 64'hFFFF_FFFF_FFFF_FFFF)
+        first_cycle <= cycle;
     // hit sink
     m_hit_ready <= !sink_stall;
     if (m_hit_valid && m_hit_ready) begin
@@ -264,10 +321,8 @@ always @(posedge clk) begin
     if (rst) begin
         running     <= 1'b0;
         done        <= 1'b0;
-        s_ray_valid <= 1'b0;
         m_hit_ready <= 1'b0;
         hits_done   <= 0;
-        next_ray    <= 0;
         cycle       <= 0;
         first_cycle <= 64'hFFFF_FFFF_FFFF_FFFF;
         last_cycle  <= 0;
@@ -276,9 +331,21 @@ end
 
 // ------------------------------- the valid/ready rule on every stream of tni_top
 // its outputs (m_hit, mem_req) and, to keep the bench honest, its inputs
-wire [31:0] re_ray, re_hit, re_req, re_rsp;
-tni_rule_check #(.WIDTH(RAY_BITS), .NAME("s_ray")) u_rule_ray (
-    .clk(clk), .rst(rst), .data(s_ray), .valid(s_ray_valid), .ready(s_ray_ready), .errors(re_ray));
+wire [31:0] re_hit, re_req, re_rsp;
+wire [NC*32-1:0] re_rays;
+generate
+for (gc = 0; gc < NC; gc = gc + 1) begin : g_rule_ray
+    tni_rule_check #(.WIDTH(RAY_BITS), .NAME("s_ray")) u_rule_ray (
+        .clk(clk), .rst(rst), .data(s_ray[gc*RAY_BITS +: RAY_BITS]), .valid(s_ray_valid[gc]),
+        .ready(s_ray_ready[gc]), .errors(re_rays[gc*32 +: 32]));
+end
+endgenerate
+reg [31:0] re_ray;
+integer ri;
+always @* begin
+    re_ray = 32'd0;
+    for (ri = 0; ri < NC; ri = ri + 1) re_ray = re_ray + re_rays[ri*32 +: 32];
+end
 tni_rule_check #(.WIDTH(HIT_BITS), .NAME("m_hit")) u_rule_hit (
     .clk(clk), .rst(rst), .data(m_hit), .valid(m_hit_valid), .ready(m_hit_ready), .errors(re_hit));
 tni_rule_check #(.WIDTH(32), .NAME("mem_req")) u_rule_req (
@@ -291,32 +358,36 @@ assign rule_errors = re_ray + re_hit + re_req + re_rsp;
 
 // ------------------------------------------ +debug: profile; +debug_events: every event
 reg debug, debug_events;
+integer di;
 initial begin
     debug        = $test$plusargs("debug");
     debug_events = $test$plusargs("debug_events");
 end
 always @(posedge clk)
     if (debug_events && !rst) begin
-        if (s_ray_valid && s_ray_ready) $display("%0d: ray %0d in", cycle, s_ray[RB_ID +: 32]);
+        for (di = 0; di < NC; di = di + 1)
+            if (s_ray_valid[di] && s_ray_ready[di]) $display("%0d: ray %0d in", cycle, s_ray[di*RAY_BITS + RB_ID +: 32]);
         if (mem_req_valid && mem_req_ready) $display("%0d: mem req %h", cycle, mem_req_addr);
         if (mem_rsp_valid && mem_rsp_ready) $display("%0d: mem rsp", cycle);
         if (m_hit_valid && m_hit_ready) $display("%0d: hit ray %0d", cycle, m_hit[HB_ID +: 32]);
     end
 
-// +debug: where TRV 0 and the IST spend their cycles (printed when done)
+// +debug: where TRV 0 and the IST spend their cycles (printed when done; the unit alone)
+generate
+if (N_CORE == 0) begin : g_profile
 reg [63:0] p_a_idle, p_a_block, p_d_valid, p_d_stall, p_busy_slots, p_l1_out, p_ist_dp, p_ist_seq_block, p_ist_jq_empty, p_l1_pend;
 always @(posedge clk) begin
     if (running && debug) begin
-        p_a_idle  <= p_a_idle  + {63'd0, !dut.g_trv[0].u_trv.node_req_valid};
-        p_a_block <= p_a_block + {63'd0, dut.g_trv[0].u_trv.node_req_valid && !dut.g_trv[0].u_trv.node_req_ready};
-        p_d_valid <= p_d_valid + {63'd0, dut.g_trv[0].u_trv.d_valid};
-        p_d_stall <= p_d_stall + {63'd0, dut.g_trv[0].u_trv.d_valid && !dut.g_trv[0].u_trv.d_ready};
-        p_busy_slots <= p_busy_slots + $countones(dut.g_trv[0].u_trv.busy);
-        p_l1_out  <= p_l1_out + {63'd0, dut.g_trv[0].u_trv.node_rsp_valid};
-        p_l1_pend <= p_l1_pend + dut.g_trv[0].u_l1.q_count;
-        p_ist_dp  <= p_ist_dp + {63'd0, dut.g_ist[0].u_ist.dp_fire};
-        p_ist_seq_block <= p_ist_seq_block + {63'd0, dut.g_ist[0].u_ist.tri_req_valid && !dut.g_ist[0].u_ist.tri_req_ready};
-        p_ist_jq_empty  <= p_ist_jq_empty + {63'd0, !dut.g_ist[0].u_ist.jq_valid};
+        p_a_idle  <= p_a_idle  + {63'd0, !g_unit.dut.g_trv[0].u_trv.node_req_valid};
+        p_a_block <= p_a_block + {63'd0, g_unit.dut.g_trv[0].u_trv.node_req_valid && !g_unit.dut.g_trv[0].u_trv.node_req_ready};
+        p_d_valid <= p_d_valid + {63'd0, g_unit.dut.g_trv[0].u_trv.d_valid};
+        p_d_stall <= p_d_stall + {63'd0, g_unit.dut.g_trv[0].u_trv.d_valid && !g_unit.dut.g_trv[0].u_trv.d_ready};
+        p_busy_slots <= p_busy_slots + $countones(g_unit.dut.g_trv[0].u_trv.busy);
+        p_l1_out  <= p_l1_out + {63'd0, g_unit.dut.g_trv[0].u_trv.node_rsp_valid};
+        p_l1_pend <= p_l1_pend + g_unit.dut.g_trv[0].u_l1.q_count;
+        p_ist_dp  <= p_ist_dp + {63'd0, g_unit.dut.g_ist[0].u_ist.dp_fire};
+        p_ist_seq_block <= p_ist_seq_block + {63'd0, g_unit.dut.g_ist[0].u_ist.tri_req_valid && !g_unit.dut.g_ist[0].u_ist.tri_req_ready};
+        p_ist_jq_empty  <= p_ist_jq_empty + {63'd0, !g_unit.dut.g_ist[0].u_ist.jq_valid};
     end
     if (rst) begin
         p_a_idle <= 0; p_a_block <= 0; p_d_valid <= 0; p_d_stall <= 0; p_busy_slots <= 0;
@@ -327,12 +398,14 @@ always @(posedge clk) begin
                  cycle - first_cycle, p_a_idle, p_a_block, p_d_valid, p_d_stall, p_busy_slots / (cycle - first_cycle),
                  p_l1_out, p_l1_pend / (cycle - first_cycle), p_ist_dp, p_ist_seq_block, p_ist_jq_empty);
 end
+end
+endgenerate
 
 // ---------------------------------------------------------- step traces
 integer ti;
 always @(posedge clk)
     if (fd_trace != 0 && !rst)
-        for (ti = 0; ti < 2 * N_TRV; ti = ti + 1)
+        for (ti = 0; ti < 2 * N_TRV * NC; ti = ti + 1)
             if (tr_valid[ti]) begin
                 tr_rec = 0;
                 tr_rec[32*TNI_TRACE_RAY_W +: 32]  = tr_data[ti*TR_BITS + TB_RAY +: 32];

@@ -37,6 +37,8 @@ async def frame(dut):
     for name in ("n_rays", "cfg_two_base", "cfg_classic_base", "cfg_tri_base", "dram_lat",
                  "dram_cpl", "dram_jit", "src_stall_pct", "sink_stall_pct", "seed"):
         getattr(dut, name + "_in").value = int(run[name])
+    for name in ("core_first", "core_count"):      # a 32-bit word per ray source, source 0 lowest
+        getattr(dut, name + "_in").value = sum(int(v) << (32 * i) for i, v in enumerate(run[name]))
     n = int(run["n_rays"])
     poll = int(run.get("poll_cycles", 20000))
     # deadlocks are caught by the stuck check below; this only bounds a runaway run
@@ -95,6 +97,7 @@ async def frame(dut):
         "wall_s": wall,
         "counters": {k: (cnt >> (32 * i)) & 0xFFFFFFFF for i, k in enumerate(COUNTERS)},
         "dram": {k: int(getattr(dut, f"dram_{k}").value) for k in DRAM_STATS},
+        "l2": {"hits": int(dut.l2_hits.value), "misses": int(dut.l2_misses.value)},
     }
     with open(run["result"], "w") as fh:
         json.dump(out, fh)

@@ -47,6 +47,12 @@ class RtlConfig:
     box_fmt: Format | None = None   # box format; None: fmt
     storage: str = "full"        # nodes' and triangles' layout (model/layout.py STORAGES)
     box_quant: int = 0           # storage quantized: the child boxes' count bits (BOX_QUANT)
+    cores: int = 0               # 0: the T&I unit alone (tni_top); N: tni_sys, N units and a shared L2
+    l2_banks: int = 2            # the shared L2 (cores > 0): banks x sets x ways x 64-byte lines
+    l2_sets: int = 512
+    l2_ways: int = 8
+    l2_pend: int = 256           # requests in flight per bank
+    l2_mshr: int = 64            # outstanding misses per bank
     n_trv: int = 4
     n_ist: int = 1
     stack_depth: int = 8
@@ -98,7 +104,9 @@ class RtlConfig:
                 "L1_PEND": self.l1_pend, "L1_MSHR": self.l1_mshr,
                 "PACKED": int(self.storage != "full"), "QUANT": self.box_quant,
                 "STALL_SEED": self.stall_seed, "MEM_WORDS": 1 << self.mem_words_log2,
-                "MAX_RAYS": 1 << self.max_rays_log2}
+                "MAX_RAYS": 1 << self.max_rays_log2, "N_CORE": self.cores, "L2_BANKS": self.l2_banks,
+                "L2_SETS": self.l2_sets, "L2_WAYS": self.l2_ways, "L2_PEND": self.l2_pend,
+                "L2_MSHR": self.l2_mshr}
 
     def build_id(self) -> str:
         """Readable and unique: the main parameters, then a hash of all of them."""
@@ -107,6 +115,7 @@ class RtlConfig:
         bf = self.numerics().bfmt
         box = "" if bf == self.fmt else f"-b{bf.exp_w}-{bf.man_w}"
         box += {"full": "", "packed": "-packed", "quantized": f"-q{self.box_quant}"}[self.storage]
+        box += f"-c{self.cores}" if self.cores else ""
         return (f"tni-{self.arch}-{self.fmt.exp_w}-{self.fmt.man_w}{box}-t{self.n_trv}-i{self.n_ist}-"
                 f"d{self.stack_depth}-s{self.slots}{'-stall' if self.stall_seed else ''}-{digest}")
 
@@ -129,6 +138,10 @@ class RtlConfig:
         if self.box_quant and self.arch != "two":
             raise ValueError("STORAGE=quantized: quantized nodes are two-BVH nodes (ARCH=two)")
         self.numerics()     # BOX_QUANT's range
+        if not 0 <= self.cores <= 16:
+            raise ValueError(f"CORES={self.cores}: must be 0 (the unit alone) .. 16")
+        for n in ("l2_banks", "l2_sets", "l2_ways", "l2_pend", "l2_mshr"):
+            pow2(n.upper(), getattr(self, n))
         if not 1 <= self.n_trv <= 16:
             raise ValueError(f"N_TRV={self.n_trv}: must be 1..16")
         if not 1 <= self.n_ist <= 8:
@@ -209,6 +222,7 @@ class RtlRun:
     max_open_chunks: int = 0                # model chunks held at once by the checker
     files: dict = field(default_factory=dict)   # bench files of the run (image, rays, hits): bytes
     dram: dict = field(default_factory=dict)    # the DRAM model's counters (tb/tni/dram.py STATS)
+    l2: dict = field(default_factory=dict)      # the shared L2's hits and misses (a system build)
 
     @property
     def mismatches(self) -> int:
@@ -312,7 +326,13 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
     order = np.asarray(order, dtype=np.int64)
     if len(order) != n or not np.array_equal(np.sort(order), np.arange(n)):
         raise ValueError("order must be a permutation of the rays")
-    write_words(ray_path, encode_rays(rays.subset(order), cfg.fmt, ids=order, box_fmt=cfg.box_fmt).ravel())
+    # the ray memory holds each core's rays together, in send order (one block for the unit alone)
+    from tb.tni.policy import core_of
+    core = core_of(n, cfg.cores)
+    by_core = [order[core == c] for c in range(max(1, cfg.cores))]
+    stored = np.concatenate(by_core)
+    write_words(ray_path, encode_rays(rays.subset(stored), cfg.fmt, ids=stored, box_fmt=cfg.box_fmt).ravel())
+    counts = [len(b) for b in by_core]
     for p in (hits_path, res_path):
         p.unlink(missing_ok=True)
     if model is not None:
@@ -321,7 +341,8 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
         models = check.ModelChunks(n, order, trace=trace, chunk=chunk_rays,
                                    job=(cfg.arch, scene, rays, cfg.numerics(), cfg.stack_depth))
     models.start()               # forks the model process: before any pipe is open
-    run = {"n_rays": n, "cfg_two_base": img.two_base, "cfg_classic_base": img.classic_base,
+    run = {"n_rays": n, "core_first": np.cumsum([0] + counts[:-1]).tolist(), "core_count": counts,
+           "cfg_two_base": img.two_base, "cfg_classic_base": img.classic_base,
            "cfg_tri_base": img.tri_base,
            "dram_lat": cfg.dram_lat,
            "dram_cpl": LINE_BYTES * cfg.line_recs // cfg.dram_bytes_per_cycle,
@@ -386,4 +407,4 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
                   rule_errors=out["rule_errors"],
                   resets=out["resets"], model_steps=models.steps if trace else None,
                   bad_rays=np.union1d(hbad, tbad), trace_records=checker.records if checker else 0,
-                  max_open_chunks=models.max_open, files=files, dram=out["dram"])
+                  max_open_chunks=models.max_open, files=files, dram=out["dram"], l2=out["l2"])

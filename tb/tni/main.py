@@ -50,6 +50,7 @@ def rtl_section(runs: dict, cfg: RtlConfig, clock_mhz: float) -> dict:
                 c[k] = c.get(k, 0) + v
         dram_b = sum(r.dram_bytes for r in rs)
         rows = {k: sum(r.dram.get(k, 0) for r in rs) for k in dram.ROWS}
+        l2 = {k: sum(r.l2.get(k, 0) for r in rs) for k in ("hits", "misses")}
         sim_s = sum(r.sim_s for r in rs)
         mrps = rays / (cycles / clock_mhz) if cycles else 0.0
         per = max(rays, 1)
@@ -61,8 +62,9 @@ def rtl_section(runs: dict, cfg: RtlConfig, clock_mhz: float) -> dict:
         tests = c.get("tri_tests", 0) / per
         dram_pr = dram_b / per
         peak = dram.peak_bytes_per_cycle(cfg, clock_mhz)
-        b = {"trv_bound_mrps": cfg.n_trv * clock_mhz / passes if passes else None,
-             "ist_bound_mrps": cfg.n_ist * clock_mhz / tests if tests else None,
+        units = max(1, cfg.cores)           # a system's cores each bring their TRVs and ISTs
+        b = {"trv_bound_mrps": units * cfg.n_trv * clock_mhz / passes if passes else None,
+             "ist_bound_mrps": units * cfg.n_ist * clock_mhz / tests if tests else None,
              "dram_bound_mrps": peak * clock_mhz / dram_pr if dram_pr else None}
         tight = min(v for v in b.values() if v) if any(b.values()) else None
         return {
@@ -79,6 +81,7 @@ def rtl_section(runs: dict, cfg: RtlConfig, clock_mhz: float) -> dict:
             "dram_bytes_per_cycle": dram_b / cycles if cycles else None, "dram_peak_bytes_per_cycle": peak,
             "dram_row_hit_rate": rows["row_hits"] / sum(rows.values()) if sum(rows.values()) else None,
             "dram_rows": rows,
+            "l2_hit_rate": l2["hits"] / (l2["hits"] + l2["misses"]) if l2["hits"] + l2["misses"] else None,
             "passes_per_ray": passes, "tri_tests_per_ray": tests,
             "bounds": b, "tightest_bound_mrps": tight,
             "tightest_bound": min((k for k in b if b[k]), key=lambda k: b[k])[:-11] if tight else None,
@@ -169,6 +172,8 @@ def main(argv=None) -> int:
                     help="EXP_W/MAN_W of node boxes and the ray-AABB tests (default: --format)")
     add_storage_args(ap)
     ap.add_argument("--stack-depth", type=int, default=8)
+    ap.add_argument("--cores", type=int, default=0,
+                    help="0: the T&I unit alone; N: a system of N units sharing an L2 (tni_sys)")
     ap.add_argument("--n-trv", type=int, default=4)
     ap.add_argument("--n-ist", type=int, default=1)
     ap.add_argument("--slots", type=int, default=128, help="rays in flight per TRV")
@@ -213,7 +218,7 @@ def run(args) -> int:
         fmt, box_fmt = parse_formats(args.format, args.box_format)
         cfg = RtlConfig(arch=args.arch, fmt=fmt, box_fmt=box_fmt, storage=args.storage,
                         box_quant=parse_storage(args.storage, args.box_quant),
-                        n_trv=args.n_trv, n_ist=args.n_ist,
+                        cores=args.cores, n_trv=args.n_trv, n_ist=args.n_ist,
                         stack_depth=args.stack_depth, slots=args.slots, tri_test=args.tri_test,
                         box_rounding=args.box_rounding, sim=args.sim,
                         box_stages=args.box_stages or sim.rtl_default("BOX_STAGES"),
@@ -265,6 +270,8 @@ def run(args) -> int:
                 "l1_node": f"{cfg.l1t_sets}x{cfg.l1t_ways}x64B", "l1_tri": f"{cfg.l1i_sets}x{cfg.l1i_ways}x64B",
                 "dram_latency": cfg.dram_lat, "dram_bytes_per_cycle": cfg.dram_bytes_per_cycle,
                 "dram_jitter": cfg.dram_jit, "dram": dram.describe(dram.preset(cfg.dram), cfg),
+                "cores": cfg.cores,
+                "l2": f"{cfg.l2_banks}x{cfg.l2_sets}x{cfg.l2_ways}x64B" if cfg.cores else None,
                 "stall_pct": args.stall,
                 "leaf_size": spec.leaf_size, "triangles": int(len(spec.tris)),
                 "two_bvh_nodes": scene.two.n, "classic_nodes": scene.classic.n,
@@ -289,7 +296,7 @@ MODEL_KEYS = ("counters", "passes_by_state", "bounds", "tightest_bound_mrps", "p
 RTL_KEYS = ("cycles", "mrps", "mismatches", "hit_mismatches", "trace_mismatches", "trace_checked",
             "trace_records", "counters", "node_l1_hit_rate", "tri_l1_hit_rate", "dram_bytes",
             "dram_bytes_per_ray", "dram_bytes_per_cycle", "dram_peak_bytes_per_cycle", "dram_row_hit_rate",
-            "dram_rows", "passes_per_ray", "tri_tests_per_ray", "bounds",
+            "dram_rows", "l2_hit_rate", "passes_per_ray", "tri_tests_per_ray", "bounds",
             "tightest_bound_mrps", "tightest_bound", "utilisation", "sim_wall_s",
             "cycles_per_wall_s", "first_mismatches")
 
@@ -326,7 +333,8 @@ def summary(rep: dict) -> str:
         f"{100 * (rep['utilisation'] or 0):.1f}% of {rep['tightest_bound'] or '-'}",
         f"DRAM {rep['config']['dram']}: {rep['dram_bytes_per_cycle'] or 0:.2f} of "
         f"{rep['dram_peak_bytes_per_cycle']:g} B/cycle used"
-        + (f", row hits {100 * rep['dram_row_hit_rate']:.1f}%" if rep["dram_row_hit_rate"] is not None else ""),
+        + (f", row hits {100 * rep['dram_row_hit_rate']:.1f}%" if rep["dram_row_hit_rate"] is not None else "")
+        + (f"; L2 hits {100 * rep['l2_hit_rate']:.1f}%" if rep["l2_hit_rate"] is not None else ""),
     ]
     for kind, b in rep["per_kind"].items():
         nl, tl = b["node_l1_hit_rate"], b["tri_l1_hit_rate"]

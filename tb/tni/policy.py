@@ -12,6 +12,9 @@ sim`, the benches and the tests share.
   order.
 * Sizes: the bench's DRAM model and ray memory follow the scene and the largest
   batch (`frame_sizes`, checked before any ray is traced); the RTL addresses 4 GiB.
+* Cores: a system of several T&I units (tni_sys) gets the send order dealt out in
+  blocks of one tile's rays (64), block k to core k mod N (`core_of`): primary
+  rays tile by tile, shadow rays by the tiles of the hits they follow.
 """
 from __future__ import annotations
 
@@ -30,6 +33,12 @@ from tb.tni.host import (MAX_RAYS_LOG2_MAX, BenchLimitError, RtlConfig, RtlRun, 
                          run_rays)
 
 TILE = 8
+
+
+def core_of(n: int, cores: int, block: int = TILE * TILE) -> np.ndarray:
+    """The core each of n rays in send order goes to: consecutive blocks of
+    `block` rays dealt round robin."""
+    return (np.arange(n) // block) % max(1, cores)
 CLASSIC_NODES_MAX = (1 << 24) - 1   # the classic node's 24-bit parent field (all ones: root)
 
 

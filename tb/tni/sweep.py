@@ -39,12 +39,15 @@ CLOCK_MHZ = 500.0
 
 def frame(name: str, res, cfg: RtlConfig, trace: bool, tile: int = policy.TILE, progress: bool = True,
           kind: str = "primary", label: str | None = None, model_time: bool = False) -> dict:
-    """One scene's `kind` rays through the RTL: primary rays in TxT tiles (tile), or
-    the shadow rays of the frame, as make sim sends them (policy.run_kind): the run's
-    figures (tb/tni/main.py rtl_section) with the scene's size and the wall times.
+    """One scene's `kind` rays through the RTL (name: a scene of scenes/, or a scene
+    file's path): primary rays in TxT tiles (tile), or the shadow rays of the
+    frame, as make sim sends them (policy.run_kind): the run's figures
+    (tb/tni/main.py rtl_section) with the scene's size and the wall times.
     label (default: kind) names the run's work directory; model_time: also the
     seconds the model alone takes on the same primary rays and scene (model_s)."""
-    spec = load_scene(ROOT / "scenes" / f"{name}.toml", *res)
+    path = Path(name) if name.endswith(".toml") else ROOT / "scenes" / f"{name}.toml"
+    spec = load_scene(path, *res)
+    name = path.stem
     t0 = time.time()
     scene = bvh.build_scene(spec.tris, cfg.fmt, spec.leaf_size, box_fmt=cfg.box_fmt,
                             storage=cfg.storage, box_quant=cfg.box_quant)

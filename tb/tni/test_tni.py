@@ -21,6 +21,7 @@ from model.geometry import BOX_RNE, WATERTIGHT
 from model.rays import ANY, CLOSEST, Rays, make_rays
 from model.scene import SHARED_MESHES, load_scene, shared_scene_text
 from tb.common import sim
+from tb.tni import policy
 from tb.tni.check import compare, read_hits
 from tb.tni.host import RtlConfig, run_rays
 from tb.tni.policy import shadow_order, tile_order
@@ -246,9 +247,9 @@ def test_box_tmax_rounds_up_into_the_box_format(tmp_path):
     assert r.result.hit.mean() > 0.95          # (Moller-Trumbore lets a few through edges)
 
 
-@pytest.mark.parametrize("arch", ARCHS)
-def test_bad_rays(arch, tmp_path):
-    """NaN and Inf in every field: each such ray takes one pass and misses."""
+def bad_rays_case():
+    """(scene, rays) of test_bad_rays: 64 good rays, then 64 with NaN or Inf in
+    some field, a zero direction, or tmin > tmax."""
     rng = np.random.default_rng([SEED, 13])
     scene = random_scene(SEED + 13, n=300)
     good = random_rays(rng, 64)
@@ -273,7 +274,13 @@ def test_bad_rays(arch, tmp_path):
             tmax[i] = np.nan
         else:
             tmin[i], tmax[i] = 5.0, 1.0
-    rays = Rays.concat([good, make_rays(o, d, tmin, tmax, CLOSEST)])
+    return scene, Rays.concat([good, make_rays(o, d, tmin, tmax, CLOSEST)])
+
+
+@pytest.mark.parametrize("arch", ARCHS)
+def test_bad_rays(arch, tmp_path):
+    """NaN and Inf in every field: each such ray takes one pass and misses."""
+    scene, rays = bad_rays_case()
     r = run_rays(scene, rays, RtlConfig(arch=arch), tmp_path)
     check(r, "bad rays")
     assert not r.result.hit[64:].any()
@@ -291,6 +298,43 @@ def test_reset_mid_frame(arch, tmp_path):
     check(r, "after reset")
     assert r.resets == 1
     assert r.cycles > 0
+
+
+# tni_sys (issue 15): two T&I units of two TRVs sharing a small L2 (two banks of
+# 64 sets: it misses often), random stalls inside
+SYSTEM = dict(cores=2, n_trv=2, slots=16, l2_sets=64, stall_seed=11)
+
+
+def test_system_of_two_cores(tmp_path):
+    """Two cores and their shared L2, the rays dealt out by tiles (policy.core_of):
+    a random scene with stalls at the ray sources and the hit sink and DRAM jitter;
+    a reset in the middle of a frame, on the LPDDR3 model; NaN/Inf rays.  Every hit
+    and step as the model's, every ray once, the cores' summed counters as the
+    model's; the L2 both hits and misses."""
+    scene, rays, _ = random_case("two", "default")
+    cfg = RtlConfig(**SYSTEM, src_stall_pct=30, sink_stall_pct=30, dram_jit=40)
+    r = run_rays(scene, rays, cfg, tmp_path / "stalls")
+    check(r, "two cores, stalls")
+    for k in SHARED_COUNTERS["two"]:
+        assert r.counters[k] == r.model.counters[k], k
+    assert r.l2["hits"] > 0 and r.l2["misses"] > 0
+    assert r.l2["misses"] == r.dram_bytes // 64         # the L2 alone reads the memory
+    r = run_rays(scene, rays, RtlConfig(**SYSTEM, dram="lpddr3"), tmp_path / "reset", reset_at=1500)
+    check(r, "two cores, after a reset")
+    assert r.resets == 1 and sum(r.dram[k] for k in ("row_hits", "row_misses", "row_empties")) > 0
+    scene, rays = bad_rays_case()
+    r = run_rays(scene, rays, RtlConfig(**SYSTEM), tmp_path / "bad")
+    check(r, "two cores, bad rays")
+    assert not r.result.hit[64:].any() and (r.model_steps[64:] == 1).all()
+
+
+def test_rays_are_dealt_to_the_cores_by_tiles():
+    """policy.core_of: blocks of one tile's 64 rays in turn; every core gets its
+    share, and the unit alone (0 cores) gets them all."""
+    c = policy.core_of(1000, 4)
+    assert c[:64].tolist() == [0] * 64 and c[64:128].tolist() == [1] * 64 and c[256] == 0
+    assert np.bincount(c).tolist() == [256, 256, 256, 232]
+    assert not policy.core_of(100, 0).any()
 
 
 def test_bus_table_reordered(tmp_path):

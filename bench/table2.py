@@ -1,0 +1,181 @@
+# SPDX-License-Identifier: MIT
+"""The paper's Table 2 measured (issue 15): the T&I system of N cores (tni_sys:
+N T&I units of 4 TRVs and 1 IST, 500 MHz, sharing an L2 in front of one memory
+port) at 1280x720, every hit checked against the golden model.
+
+For each scene and ray kind and each core count: total and per-core MRPS, the
+scaling over one core, the L2's hit rate, the DRAM bandwidth used against the
+memory's peak, the row-buffer hit rate, and the bound that limits the point
+(the cores' TRV and IST bounds, the memory's peak); the unit alone (no L2) on the
+same memory as a reference row.  Prints a line per run and a table; writes
+sim_build/bench/table2.json, table2.md and table2.png (MRPS against cores and
+against the DRAM bandwidth used).
+
+    python bench/table2.py [--scenes forest,shared:sponza] [--kinds primary,shadow]
+                           [--cores 1,2,4,8] [--res 1280x720] [--dram lpddr3|fixed]
+                           [--l2-banks 2] [--l2-sets 512] [--l2-ways 8]
+
+Scenes: names in scenes/, or shared:NAME for a mesh of ../shared/scenes (one light).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from model.cli import UsageError, parse_res  # noqa: E402
+from model.scene import SHARED_SCENES, SceneError, shared_scene_text  # noqa: E402
+from tb.tni import dram  # noqa: E402
+from tb.tni.host import RtlConfig  # noqa: E402
+from tb.tni.sweep import CLOCK_MHZ, frame  # noqa: E402
+
+OUT = ROOT / "sim_build" / "bench"
+
+
+def scene_path(name: str, res) -> str:
+    """A scene of scenes/ by name, or a shared mesh's scene file written here."""
+    if not name.startswith("shared:"):
+        if not (ROOT / "scenes" / f"{name}.toml").is_file():
+            raise SystemExit(f"table2: scene {name!r}: not a scene of {ROOT / 'scenes'}")
+        return name
+    mesh = name[len("shared:"):]
+    if not SHARED_SCENES.is_dir():
+        raise SystemExit(f"table2: scene {name!r}: the shared scenes folder {SHARED_SCENES} is absent")
+    try:
+        text = shared_scene_text(mesh, *res, 1)
+    except SceneError as e:
+        raise SystemExit(f"table2: scene {name!r}: {e}")
+    path = OUT / "table2-scenes" / f"{mesh}.toml"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text)
+    return str(path)
+
+
+def row_of(scene: str, kind: str, cores: int, s: dict, base: dict | None) -> dict:
+    return {"scene": scene, "kind": kind, "cores": cores, "rays": s["rays"], "cycles": s["cycles"],
+            "mrps": s["mrps"], "mrps_per_core": s["mrps"] / max(1, cores),
+            "scaling": s["mrps"] / base["mrps"] if base else None,
+            "l2_hit_rate": s["l2_hit_rate"], "dram_bytes_per_ray": s["dram_bytes_per_ray"],
+            "dram_gb_per_s": s["dram_bytes_per_cycle"] * CLOCK_MHZ / 1000,
+            "dram_peak_gb_per_s": s["dram_peak_bytes_per_cycle"] * CLOCK_MHZ / 1000,
+            "dram_row_hit_rate": s["dram_row_hit_rate"], "bounds": s["bounds"],
+            "tightest_bound": s["tightest_bound"], "utilisation": s["utilisation"],
+            "mismatches": s["mismatches"], "sim_wall_s": s["sim_wall_s"], "rtl_run_s": s["rtl_run_s"]}
+
+
+def line(r: dict) -> str:
+    def pct(v):
+        return "-" if v is None else f"{100 * v:.1f}%"
+    scaling = "-" if r["scaling"] is None else f"{r['scaling']:.2f}x"
+    return (f"| {r['scene']} | {r['kind']} | {r['cores'] or 'unit alone'} | {r['mrps']:.2f} | "
+            f"{r['mrps_per_core']:.2f} | {scaling} | {pct(r['l2_hit_rate'])} | "
+            f"{r['dram_gb_per_s']:.2f} of {r['dram_peak_gb_per_s']:g} | {pct(r['dram_row_hit_rate'])} | "
+            f"{r['tightest_bound']} {pct(r['utilisation'])} | {r['mismatches']} |")
+
+
+def plot(rows: list[dict], path: Path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+    for key in dict.fromkeys((r["scene"], r["kind"]) for r in rows):
+        pts = sorted((r for r in rows if (r["scene"], r["kind"]) == key and r["cores"]), key=lambda r: r["cores"])
+        if not pts:
+            continue
+        label = f"{key[0]} {key[1]}"
+        a.plot([r["cores"] for r in pts], [r["mrps"] for r in pts], "o-", label=label)
+        b.plot([r["dram_gb_per_s"] for r in pts], [r["mrps"] for r in pts], "o-", label=label)
+        for r in pts:
+            b.annotate(f"{r['cores']}", (r["dram_gb_per_s"], r["mrps"]), textcoords="offset points",
+                       xytext=(4, 4), fontsize=8)
+    a.set_xlabel("cores")
+    a.set_ylabel("MRPS (500 MHz)")
+    a.set_title("MRPS against cores")
+    b.set_xlabel("DRAM bandwidth used, GB/s")
+    b.set_title("MRPS against DRAM bandwidth (points: cores)")
+    if rows:
+        b.axvline(rows[0]["dram_peak_gb_per_s"], color="grey", ls="--", lw=1)
+    for ax in (a, b):
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="bench/table2.py")
+    ap.add_argument("--scenes", default="forest")
+    ap.add_argument("--kinds", default="primary", help="primary and/or shadow")
+    ap.add_argument("--cores", default="1,2,4", help="core counts (comma list)")
+    ap.add_argument("--res", default="1280x720")
+    ap.add_argument("--dram", default="lpddr3", choices=list(dram.MODELS))
+    ap.add_argument("--l2-banks", type=int, default=2)
+    ap.add_argument("--l2-sets", type=int, default=512)
+    ap.add_argument("--l2-ways", type=int, default=8)
+    ap.add_argument("--no-unit", action="store_true", help="leave out the unit-alone reference row")
+    ap.add_argument("--out", default=str(OUT / "table2.json"))
+    a = ap.parse_args(argv)
+    try:
+        res = parse_res(a.res)
+        cores = [int(c) for c in a.cores.split(",")]
+    except (UsageError, ValueError) as e:
+        raise SystemExit(f"table2: --res/--cores: {e}")
+    kinds = a.kinds.split(",")
+    if not kinds or not set(kinds) <= {"primary", "shadow"}:
+        raise SystemExit(f"table2: --kinds {a.kinds!r}: expected primary and/or shadow")
+    counts = ([] if a.no_unit else [0]) + cores
+    cfgs = {}
+    for c in counts:
+        cfg = RtlConfig(cores=c, dram=a.dram, l2_banks=a.l2_banks, l2_sets=a.l2_sets, l2_ways=a.l2_ways)
+        try:
+            cfg.check()
+        except ValueError as e:
+            raise SystemExit(f"table2: {e}")
+        cfgs[c] = cfg
+    scenes = {s: scene_path(s, res) for s in a.scenes.split(",")}
+    t0 = time.time()
+    rows = []
+    mem = dram.describe(dram.preset(a.dram), cfgs[counts[0]])
+    print(f"table2: {len(scenes) * len(kinds) * len(counts)} runs at {a.res}, DRAM {mem}, "
+          f"L2 {a.l2_banks} banks x {a.l2_sets} sets x {a.l2_ways} ways x 64 B", flush=True)
+    for s, path in scenes.items():
+        for k in kinds:
+            base = None
+            for c in counts:
+                print(f"  {s} {k}: {c or 'the unit alone'}{' cores' if c else ''} ...", file=sys.stderr, flush=True)
+                try:
+                    f = frame(path, res, cfgs[c], trace=False, kind=k, label=f"{k}-c{c}")
+                except ValueError as e:       # a scene without lights has no shadow rays
+                    raise SystemExit(f"table2: {s}: {e}")
+                r = row_of(s, k, c, f, base)
+                if c == 1:
+                    base = r
+                    r["scaling"] = 1.0
+                rows.append(r)
+                print(line(r), flush=True)
+    head = ["| scene | rays | cores | MRPS | per core | over 1 core | L2 hits | DRAM GB/s used of peak | "
+            "DRAM row hits | bound, use | mismatches |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    md = [f"# Table 2 measured: the T&I system at {a.res} (500 MHz)", "",
+          f"Memory: {mem}. Shared L2: {a.l2_banks} banks x {a.l2_sets} sets x {a.l2_ways} ways x 64 B "
+          f"({a.l2_banks * a.l2_sets * a.l2_ways * 64 // 1024} KiB). Each core: 4 TRVs, 1 IST, the bench's "
+          "default L1s. Every hit checked against the golden model.", "", *head, *map(line, rows), ""]
+    out = Path(a.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps({"res": a.res, "dram": mem, "rows": rows, "seconds": round(time.time() - t0)},
+                              indent=2, default=float) + "\n")
+    out.with_suffix(".md").write_text("\n".join(md) + "\n")
+    plot(rows, out.with_suffix(".png"))
+    print("\n".join(head))
+    print("\n".join(map(line, rows)))
+    print(f"wrote {out}, {out.with_suffix('.md')}, {out.with_suffix('.png')} ({time.time() - t0:.0f} s)")
+    return 1 if any(r["mismatches"] for r in rows) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
