@@ -56,16 +56,24 @@ def scene_path(name: str, res) -> str:
     return str(path)
 
 
-def row_of(scene: str, kind: str, cores: int, s: dict, base: dict | None) -> dict:
+def row_of(scene: str, kind: str, cores: int, s: dict) -> dict:
     return {"scene": scene, "kind": kind, "cores": cores, "rays": s["rays"], "cycles": s["cycles"],
             "mrps": s["mrps"], "mrps_per_core": s["mrps"] / max(1, cores),
-            "scaling": s["mrps"] / base["mrps"] if base else None,
+            "scaling": None,       # set once the scene's 1-core row is in (scale)
             "l2_hit_rate": s["l2_hit_rate"], "dram_bytes_per_ray": s["dram_bytes_per_ray"],
             "dram_gb_per_s": s["dram_bytes_per_cycle"] * CLOCK_MHZ / 1000,
             "dram_peak_gb_per_s": s["dram_peak_bytes_per_cycle"] * CLOCK_MHZ / 1000,
             "dram_row_hit_rate": s["dram_row_hit_rate"], "bounds": s["bounds"],
             "tightest_bound": s["tightest_bound"], "utilisation": s["utilisation"],
             "mismatches": s["mismatches"], "sim_wall_s": s["sim_wall_s"], "rtl_run_s": s["rtl_run_s"]}
+
+
+def scale(rows: list[dict]):
+    """Each row's MRPS over its scene and kind's 1-core system's (where that ran)."""
+    one = {(r["scene"], r["kind"]): r["mrps"] for r in rows if r["cores"] == 1}
+    for r in rows:
+        base = one.get((r["scene"], r["kind"]))
+        r["scaling"] = r["mrps"] / base if base and r["cores"] else None
 
 
 def line(r: dict) -> str:
@@ -146,19 +154,15 @@ def main(argv=None) -> int:
           f"L2 {a.l2_banks} banks x {a.l2_sets} sets x {a.l2_ways} ways x 64 B", flush=True)
     for s, path in scenes.items():
         for k in kinds:
-            base = None
             for c in counts:
                 print(f"  {s} {k}: {c or 'the unit alone'}{' cores' if c else ''} ...", file=sys.stderr, flush=True)
                 try:
                     f = frame(path, res, cfgs[c], trace=False, kind=k, label=f"{k}-c{c}")
                 except ValueError as e:       # a scene without lights has no shadow rays
                     raise SystemExit(f"table2: {s}: {e}")
-                r = row_of(s, k, c, f, base)
-                if c == 1:
-                    base = r
-                    r["scaling"] = 1.0
-                rows.append(r)
-                print(line(r), flush=True)
+                rows.append(row_of(s, k, c, f))
+                scale(rows)
+                print(line(rows[-1]), flush=True)
     head = ["| scene | rays | cores | MRPS | per core | over 1 core | L2 hits | DRAM GB/s used of peak | "
             "DRAM row hits | bound, use | mismatches |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     md = [f"# Table 2 measured: the T&I system at {a.res} (500 MHz)", "",
