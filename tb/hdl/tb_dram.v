@@ -43,7 +43,7 @@ module tb_dram #(
     input  wire [31:0] lat,          // fixed model: cycles
     input  wire [31:0] lat_cpl,      // fixed model: bus cycles per line
     input  wire [31:0] jit,          // fixed model: jitter bound, cycles
-    input  wire [31:0] seed,
+    input  wire [31:0] rnd,          // fixed model: a random word, a new one every cycle
     output wire        full,         // 512 requests in flight: accept none
     output wire        head_ready,   // the oldest request's data is ready
     output wire [8:0]  wr_idx,       // where the request accepted now queues its line
@@ -110,17 +110,7 @@ reg [63:0] last_ready;
 
 // the fixed model's state
 reg [63:0] bus_free;
-reg [31:0] rng;
-function [31:0] xs32;
-    input [31:0] x;
-    reg   [31:0] y;
-    begin
-        y = x ^ (x << 13);
-        y = y ^ (y >> 17);
-        xs32 = y ^ (y << 5);
-    end
-endfunction
-wire [31:0] jitter = (jit == 32'd0) ? 32'd0 : rng % (jit + 32'd1);
+wire [31:0] jitter = (jit == 32'd0) ? 32'd0 : rnd % (jit + 32'd1);
 
 // the lpddr model's state: per bank (channel * banks + bank) and per channel
 reg        b_open  [0:MAX_B-1];
@@ -172,7 +162,6 @@ endtask
 reg        in_win;
 
 always @(posedge clk) begin
-    rng <= xs32(rng);
     if (req_fire) begin
         if (model == 1) begin
             line = {32'd0, req_addr} / LB;
@@ -241,7 +230,6 @@ always @(posedge clk) begin
         row_empties   <= 0;
         bus_ps        <= 0;
         refresh_waits <= 0;
-        rng           <= seed ^ 32'h7F4A_7C15;
         for (i = 0; i < MAX_B; i = i + 1) begin
             b_open[i] = 1'b0;
             b_row[i]  = 0;

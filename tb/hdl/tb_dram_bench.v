@@ -65,7 +65,7 @@ wire        rsp_fire = head;
 
 tb_dram u_dram (
     .clk(clk), .rst(rst), .cycle(cycle), .req_fire(req_fire), .req_addr(reqs[2*next]),
-    .rsp_fire(rsp_fire), .lat(dram_lat), .lat_cpl(dram_cpl), .jit(32'd0), .seed(32'd1),
+    .rsp_fire(rsp_fire), .lat(dram_lat), .lat_cpl(dram_cpl), .jit(32'd0), .rnd(32'd0),
     .full(full), .head_ready(head), .wr_idx(wr_idx), .rd_idx(rd_idx),
     .lines(dram_lines), .row_hits(dram_row_hits), .row_misses(dram_row_misses),
     .row_empties(dram_row_empties), .bus_ps(dram_bus_ps), .refresh_waits(dram_refresh_waits));

@@ -216,13 +216,15 @@ function [31:0] xs32;
         xs32 = y ^ (y << 5);
     end
 endfunction
-reg [31:0] rng_src, rng_sink;
+reg [31:0] rng_src, rng_sink, rng_dram;
 always @(posedge clk) begin
     rng_src  <= xs32(rng_src);
     rng_sink <= xs32(rng_sink);
+    rng_dram <= xs32(rng_dram);
     if (rst) begin
         rng_src  <= seed ^ 32'h1234_5679;
         rng_sink <= seed ^ 32'h9E37_79B9;
+        rng_dram <= seed ^ 32'h7F4A_7C15;
     end
 end
 wire src_stall  = (rng_src % 100) < src_stall_pct;
@@ -434,7 +436,7 @@ tb_dram #(.LINE_BYTES(LINE_BITS / 8)) u_dram (
     .clk(clk), .rst(rst), .cycle(cycle),
     .req_fire(mem_req_valid && mem_req_ready), .req_addr(mem_req_addr),
     .rsp_fire(mem_rsp_valid && mem_rsp_ready),
-    .lat(dram_lat), .lat_cpl(dram_cpl), .jit(dram_jit), .seed(seed),
+    .lat(dram_lat), .lat_cpl(dram_cpl), .jit(dram_jit), .rnd(rng_dram),
     .full(dram_full), .head_ready(dram_head), .wr_idx(dram_wr), .rd_idx(dram_rd),
     .lines(dram_lines), .row_hits(dram_row_hits), .row_misses(dram_row_misses),
     .row_empties(dram_row_empties), .bus_ps(dram_bus_ps), .refresh_waits(dram_refresh_waits));
