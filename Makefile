@@ -41,7 +41,7 @@ help:
 	@echo "make bench-dram  the DRAM models on their own bench: LPDDR3's peak bandwidth, idle latencies, streaming"
 	@echo "           against random lines, refresh; the fixed model beside it -> sim_build/bench/dram.md"
 	@echo "make bench-table2 [T2_SCENES=forest,shared:sponza] [T2_CORES=1,2,4,8] [T2_KINDS=primary,shadow]  the T&I"
-	@echo "           system of N cores and a shared L2 at 1280x720 on LPDDR3: MRPS, scaling, L2, DRAM -> sim_build/bench/table2.md"
+	@echo "           system of N cores and a shared L2 at 1280x720 on LPDDR3: MRPS, scaling, L2, DRAM, area, MRPS/mm2 -> sim_build/bench/table2.md"
 	@echo "make lint  verilator --lint-only -Wall over rtl/"
 	@echo "make synth [LIB=nangate45|sky130hd] [SYNTH_FORMATS=8/23,5/10] [STAGES=n] [CLOCK_MHZ=500]"
 	@echo "           area (um2, NAND2-eq), flip-flops, storage bits and critical paths -> sim_build/synth/report.json"

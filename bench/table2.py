@@ -9,11 +9,15 @@ memory's peak, the row-buffer hit rate, and the bound that limits the point
 (the cores' TRV and IST bounds, the memory's peak); the unit alone (no L2) on the
 same memory as a reference row.  Prints a line per run and a table; writes
 sim_build/bench/table2.json, table2.md and table2.png (MRPS against cores and
-against the DRAM bandwidth used).
+against the DRAM bandwidth used).  Then (unless --no-area) the area: the
+four-core system (synth/synth.py unit tni_sys_4) and one T&I unit mapped onto
+the library the area-only way, storage bits as an SRAM estimate with the L2's
+shown apart, carried to the paper's 28 nm by the square of the node ratio, and
+the four-core MRPS per mm2 beside the paper's Table 2.
 
     python bench/table2.py [--scenes forest,shared:sponza] [--kinds primary,shadow]
                            [--cores 1,2,4,8] [--res 1280x720] [--dram lpddr3|fixed]
-                           [--l2-banks 2] [--l2-sets 512] [--l2-ways 8]
+                           [--l2-banks 2] [--l2-sets 512] [--l2-ways 8] [--no-area] [--lib nangate45]
 
 Scenes: names in scenes/, or shared:NAME for a mesh of ../shared/scenes (one light).
 """
@@ -35,6 +39,9 @@ from tb.tni.host import RtlConfig  # noqa: E402
 from tb.tni.sweep import CLOCK_MHZ, frame  # noqa: E402
 
 OUT = ROOT / "sim_build" / "bench"
+# the paper's Table 2: four T&I units at 500 MHz in 28 nm, 6.82 mm2 of T&I area
+PAPER = {"node_nm": 28, "ti_mm2": 6.82, "cores": 4, "mrps": {"forest": 217.6, "conference": 297.6}}
+SYS_UNIT, CORE_UNIT = "tni_sys_4", "tni_top_two"     # synth/synth.py UNITS
 
 
 def scene_path(name: str, res) -> str:
@@ -86,6 +93,61 @@ def line(r: dict) -> str:
             f"{r['tightest_bound']} {pct(r['utilisation'])} | {r['mismatches']} |")
 
 
+def area(lib: str) -> dict:
+    """The four-core system and one T&I unit on `lib`, mapped the area-only way
+    (synth.synth_cached keeps each mapping while its inputs are unchanged):
+    logic, flip-flops, storage bits and their SRAM estimate, the L2's bits, mm2
+    at the library's node and carried to the paper's by (PAPER node / node)^2."""
+    sys.path.insert(0, str(ROOT / "synth"))
+    import libs
+    import synth
+    L = libs.get(lib)
+    rows = {}
+    for u in (CORE_UNIT, SYS_UNIT):
+        print(f"  mapping {u} on {lib} (area only; minutes) ...", file=sys.stderr, flush=True)
+        r = synth.synth_cached(u, (8, 23), None, False, lib, synth.CLOCK_MHZ, False)
+        dump = (synth.OUT / (Path(r["netlist"]).name.removesuffix(".netlist.v") + ".mem.txt")).read_text()
+        mods = {ln.split(None, 1)[1].lstrip("\\") for ln in dump.splitlines() if ln.startswith("module ")}
+        l2_bits = sum(synth.memory_bits(dump, m) for m in mods if synth.module_base(m) == "tni_l2")
+        sram_um2 = r["storage_bits"] * L.bitcell_um2 * (1 + L.sram_overhead)
+        mm2 = (r["logic_um2"] + r["ff_um2"] + sram_um2) / 1e6
+        k = (PAPER["node_nm"] / L.node_nm) ** 2
+        rows[u] = {"unit": u, "logic_um2": r["logic_um2"], "ff_um2": r["ff_um2"], "flip_flops": r["flip_flops"],
+                   "nand2_eq": r["nand2_eq"], "storage_bits": r["storage_bits"], "l2_bits": l2_bits,
+                   "storage_sram_um2": round(sram_um2, 1),
+                   "l2_sram_um2": round(l2_bits * L.bitcell_um2 * (1 + L.sram_overhead), 1),
+                   "mm2": round(mm2, 3), "mm2_at_paper_node": round(mm2 * k, 3), "measured": r.get("measured")}
+    return {"lib": lib, "corner": L.corner, "node_nm": L.node_nm, "paper_node_nm": PAPER["node_nm"],
+            "scaling": f"area x ({PAPER['node_nm']}/{L.node_nm})^2 = x{(PAPER['node_nm'] / L.node_nm) ** 2:.3f}",
+            "sram_model": f"{L.bitcell_um2} um2 a bit x {1 + L.sram_overhead:g} ({L.bitcell_source})",
+            "flow": "yosys area-only mapping (hierarchy kept, abc -fast), no timing", "rows": rows}
+
+
+def area_lines(ar: dict, rows: list[dict]) -> list[str]:
+    """The area table, and MRPS per mm2 of the four-core rows beside the paper's."""
+    u, s = ar["rows"][CORE_UNIT], ar["rows"][SYS_UNIT]
+    n = ar["paper_node_nm"]
+    out = [f"Area on {ar['lib']} ({ar['corner']}; {ar['flow']}); storage as SRAM, {ar['sram_model']}; "
+           f"carried to {n} nm by {ar['scaling']}.", "",
+           f"| block | logic + FF mm2 | storage bits | of them L2 | storage (SRAM) mm2 | total mm2 | at {n} nm |",
+           "|---|---|---|---|---|---|---|"]
+    for name, r in (("one T&I unit", u), ("4-core system", s)):
+        out.append(f"| {name} | {(r['logic_um2'] + r['ff_um2']) / 1e6:.3f} | {r['storage_bits']:,} | "
+                   f"{r['l2_bits']:,} | {r['storage_sram_um2'] / 1e6:.3f} | {r['mm2']:.3f} | "
+                   f"{r['mm2_at_paper_node']:.3f} |")
+    no_l2 = s["mm2_at_paper_node"] - s["l2_sram_um2"] / 1e6 * (n / ar["node_nm"]) ** 2
+    out.append(f"| paper, four T&I units | | | | | | {PAPER['ti_mm2']} |")
+    out += ["", f"| scene | rays | MRPS (4 cores) | MRPS/mm2 at {n} nm | without the L2's SRAM | paper |",
+            "|---|---|---|---|---|---|"]
+    for r in rows:
+        if r["cores"] == PAPER["cores"]:
+            p = PAPER["mrps"].get(r["scene"])
+            paper = f"{p / PAPER['ti_mm2']:.1f} ({p} / {PAPER['ti_mm2']})" if p and r["kind"] == "primary" else "-"
+            out.append(f"| {r['scene']} | {r['kind']} | {r['mrps']:.2f} | "
+                       f"{r['mrps'] / s['mm2_at_paper_node']:.1f} | {r['mrps'] / no_l2:.1f} | {paper} |")
+    return out
+
+
 def plot(rows: list[dict], path: Path):
     import matplotlib
     matplotlib.use("Agg")
@@ -127,6 +189,8 @@ def main(argv=None) -> int:
     ap.add_argument("--l2-sets", type=int, default=512)
     ap.add_argument("--l2-ways", type=int, default=8)
     ap.add_argument("--no-unit", action="store_true", help="leave out the unit-alone reference row")
+    ap.add_argument("--no-area", action="store_true", help="leave out the area and MRPS per mm2")
+    ap.add_argument("--lib", default="nangate45", help="the library of the area (synth/libs.py)")
     ap.add_argument("--out", default=str(OUT / "table2.json"))
     a = ap.parse_args(argv)
     try:
@@ -169,14 +233,19 @@ def main(argv=None) -> int:
           f"Memory: {mem}. Shared L2: {a.l2_banks} banks x {a.l2_sets} sets x {a.l2_ways} ways x 64 B "
           f"({a.l2_banks * a.l2_sets * a.l2_ways * 64 // 1024} KiB). Each core: 4 TRVs, 1 IST, the bench's "
           "default L1s. Every hit checked against the golden model.", "", *head, *map(line, rows), ""]
+    ar = None if a.no_area else area(a.lib)
+    if ar:
+        md += [*area_lines(ar, rows), ""]
     out = Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({"res": a.res, "dram": mem, "rows": rows, "seconds": round(time.time() - t0)},
-                              indent=2, default=float) + "\n")
+    out.write_text(json.dumps({"res": a.res, "dram": mem, "rows": rows, "area": ar,
+                               "seconds": round(time.time() - t0)}, indent=2, default=float) + "\n")
     out.with_suffix(".md").write_text("\n".join(md) + "\n")
     plot(rows, out.with_suffix(".png"))
     print("\n".join(head))
     print("\n".join(map(line, rows)))
+    if ar:
+        print("\n".join(area_lines(ar, rows)))
     print(f"wrote {out}, {out.with_suffix('.md')}, {out.with_suffix('.png')} ({time.time() - t0:.0f} s)")
     return 1 if any(r["mismatches"] for r in rows) else 0
 

@@ -39,6 +39,7 @@ class Lib:
     bitcell_um2: float
     bitcell_source: str
     sram_overhead: float = 0.5
+    node_nm: int = 0     # the process node, for carrying an area to another node
 
 
 LIBS = {
@@ -47,13 +48,13 @@ LIBS = {
         "NAND2_X1", "INV_X1", "BUF_X1", ("A", "Z"), ("LOGIC0_X1", "Z", "LOGIC1_X1", "Z"),
         "DFF_X1", "5K_hvratio_1_1",
         0.346, "45 nm 6T cell of Mistry et al., IEDM 2007 (Intel 45 nm HKMG); "
-               "FreePDK45 has no SRAM cell"),
+               "FreePDK45 has no SRAM cell", node_nm=45),
     "sky130hd": Lib(
         "sky130hd", "sky130hd_tt.lib.gz", "SKY130 sky130_fd_sc_hd tt, 1.80 V, 25 C",
         "sky130_fd_sc_hd__nand2_1", "sky130_fd_sc_hd__inv_1", "sky130_fd_sc_hd__buf_1",
         ("A", "X"), ("sky130_fd_sc_hd__conb_1", "LO", "sky130_fd_sc_hd__conb_1", "HI"),
         "sky130_fd_sc_hd__dfxtp_1", "Small",
-        2.0, "an assumed round figure for a 130 nm 6T cell, not a checked one"),
+        2.0, "an assumed round figure for a 130 nm 6T cell, not a checked one", node_nm=130),
 }
 DEFAULT = "nangate45"
 

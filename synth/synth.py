@@ -91,6 +91,8 @@ UNITS = {
     "tni_trv_single": ("tni_trv", {"ARCH": 1, "SLOTS": 128}),
     "tni_top_two": ("tni_top", {"ARCH": 0}),
     "tni_top_single": ("tni_top", {"ARCH": 1}),
+    # the system of issue 15: four default units and the shared L2 (tni_sys defaults)
+    "tni_sys_4": ("tni_sys", {"N_CORE": 4}),
 }
 # the T&I unit's other blocks as tni_top instantiates them by default (the
 # node L1's user bits are the two-AABB token, tni_bus_tok.vh: 64 + S2_BITS + 7)
@@ -103,14 +105,16 @@ UNITS.update({
     "tni_ist_wt": ("tni_ist", {"TRI_TEST": 1, "TAG_W": 9}),
 })
 WHOLE = {"tni_trv_two", "tni_trv_single", "tni_top_two", "tni_top_single", "tni_l1_node", "tni_l1_tri",
-         "tni_ist_mt", "tni_ist_wt"}
+         "tni_ist_mt", "tni_ist_wt", "tni_sys_4"}
 # in whole units, these modules keep their hierarchy (each distinct one mapped
 # once); everything inside them, datapaths included, is flattened into them
 # the datapaths too: each is mapped as a module of its own, as its datapath unit
 # is, so that ABC's delay-driven mapping sees it alone rather than inside a
 # TRV's control logic (flattened into the TRV, the box test's first stage came
-# out at 2.148 ns; the box unit mapped alone meets 2 ns)
-KEEP_HIERARCHY = ("tni_trv", "tni_ist", "tni_l1", "tni_ray_aabb2", "tni_ray_aabb1", "tni_ist_dp")
+# out at 2.148 ns; the box unit mapped alone meets 2 ns).  In the system
+# (tni_sys) its units and the L2 are kept too: the N identical units map once
+KEEP_HIERARCHY = ("tni_top", "tni_l2", "tni_trv", "tni_ist", "tni_l1", "tni_ray_aabb2", "tni_ray_aabb1",
+                  "tni_ist_dp")
 # the combinational cores the pipelined units are built of: their delays say
 # where a pipeline needs its registers
 CORES = ["tni_fpc_add", "tni_fpc_mul", "tni_fpc_rcp", "tni_fpc_sel", "tni_fpc_le", "tni_fpc_step",
@@ -167,6 +171,13 @@ def memory_bits(dump: str, top: str) -> int:
     if top not in mods:
         raise SystemExit(f"synth: no module {top} in the memory dump")
     return bits(top)
+
+
+def module_base(name: str) -> str:
+    """The module a yosys module name derives from: m for m, $paramod$<hash>\\m
+    and $paramod\\m\\P=..."""
+    name = name.lstrip("\\")
+    return name.split("\\")[1] if name.startswith("$paramod") else name
 
 
 def flow_tag() -> str:

@@ -22,19 +22,25 @@ BAD = [
     ({"EXP_W": 9, "MAN_W": 23}, "EXP_W_MAN_W_must_fit_a_32_bit_word"),
     ({"L1T_SETS": 48}, "L1T_SETS_and_L1I_SETS_must_be_powers_of_two"),
 ]
+# the system (tni_sys, its L2): small cores, so that the bad parameter is the only error
+SMALL = {"N_TRV": 1, "SLOTS": 8}
+BAD_SYS = [
+    ({"N_CORE": 0, **SMALL}, "tni_sys_N_CORE_must_be_at_least_1"),
+    ({"N_CORE": 1, "L2_BANKS": 3, **SMALL}, "tni_l2_BANKS_must_be_a_power_of_two"),
+]
 SOURCES = [str(p) for p in sim.rtl_sources(*sim.all_rtl_modules())]
 
 
-def verilator(params: dict) -> subprocess.CompletedProcess:
+def verilator(params: dict, top: str = TOP) -> subprocess.CompletedProcess:
     sim.have("verilator")
     return subprocess.run(["verilator", "--lint-only", "-Wno-fatal", f"-I{RTL / 'include'}",
-                           "--top-module", TOP, *(f"-G{k}={v}" for k, v in params.items()),
+                           "--top-module", top, *(f"-G{k}={v}" for k, v in params.items()),
                            *SOURCES], capture_output=True, text=True, timeout=300)
 
 
-def icarus(params: dict, tmp_path) -> subprocess.CompletedProcess:
+def icarus(params: dict, tmp_path, top: str = TOP) -> subprocess.CompletedProcess:
     return subprocess.run(["iverilog", "-g2005", "-o", str(tmp_path / "t.vvp"), f"-I{RTL / 'include'}",
-                           "-s", TOP, *(f"-P{TOP}.{k}={v}" for k, v in params.items()), *SOURCES],
+                           "-s", top, *(f"-P{top}.{k}={v}" for k, v in params.items()), *SOURCES],
                           capture_output=True, text=True, timeout=300)
 
 
@@ -44,6 +50,10 @@ def test_verilator_stops_on_bad_parameters():
     for params, rule in BAD:
         p = verilator(params)
         assert p.returncode != 0 and rule in p.stdout + p.stderr, (params, p.stderr[-2000:])
+    assert verilator({"N_CORE": 2, **SMALL}, "tni_sys").returncode == 0, "a small system must elaborate"
+    for params, rule in BAD_SYS:
+        p = verilator(params, "tni_sys")
+        assert p.returncode != 0 and rule in p.stdout + p.stderr, (params, p.stderr[-2000:])
 
 
 @pytest.mark.skipif(not shutil.which("iverilog"), reason="icarus not available")
@@ -51,4 +61,8 @@ def test_icarus_stops_on_bad_parameters(tmp_path):
     assert icarus({}, tmp_path).returncode == 0, "the defaults must elaborate"
     for params, rule in BAD:
         p = icarus(params, tmp_path)
+        assert p.returncode != 0 and rule in p.stdout + p.stderr, (params, p.stderr[-2000:])
+    assert icarus({"N_CORE": 2, **SMALL}, tmp_path, "tni_sys").returncode == 0, "a small system must elaborate"
+    for params, rule in BAD_SYS:
+        p = icarus(params, tmp_path, "tni_sys")
         assert p.returncode != 0 and rule in p.stdout + p.stderr, (params, p.stderr[-2000:])
