@@ -221,6 +221,14 @@ def top_params(num: Numerics, arch: str) -> tuple[tuple[int, int], dict]:
     return (num.fmt.exp_w, num.fmt.man_w), p
 
 
+def synth_flow():
+    """synth/synth.py, the mapping flow (synth/ is not a package)."""
+    if str(ROOT / "synth") not in sys.path:
+        sys.path.insert(0, str(ROOT / "synth"))
+    import synth
+    return synth
+
+
 def inclusive_areas(stat: str) -> dict[str, float]:
     """yosys `stat -liberty` of a hierarchical design: each module's area with the
     modules it instantiates (one instance), by base name (a $paramod's name after
@@ -238,7 +246,7 @@ def inclusive_areas(stat: str) -> dict[str, float]:
         return own[name] + sum(n * total(c, seen + (name,)) for c, n in kids[name] if c in own and c not in seen)
     out: dict[str, float] = {}
     for name in own:
-        out.setdefault(name.split("\\")[-1], total(name))
+        out.setdefault(synth_flow().module_base(name), total(name))
     return out
 
 
@@ -247,8 +255,7 @@ def area_job(cname: str, num: Numerics, arch: str, lib: str, run: bool = True) -
     synth.synth_cached), in the storage of its frames: its area and its parts'
     (PARTS), um2.  run False: only a mapping kept from an earlier run (None if
     there is none)."""
-    sys.path.insert(0, str(ROOT / "synth"))
-    import synth                                        # noqa: E402 (synth/ is not a package)
+    synth = synth_flow()
     fmt, params = top_params(num, arch)
     unit = TOP_UNIT[arch]
     if not run:

@@ -118,10 +118,18 @@ def test_inclusive_areas_add_each_module_its_instances():
 
    Chip area for module '$paramod$cd\\tni_trv': 1.0
 
+=== $paramod\\tni_ist\\TAG_W=9 ===
+
+   Number of cells:                 1
+     INV_X1                          1
+
+   Chip area for module '$paramod\\tni_ist\\TAG_W=9': 3.0
+
 === tni_top ===
 
-   Number of cells:                 5
+   Number of cells:                 6
      $paramod$cd\\tni_trv            4
+     $paramod\\tni_ist\\TAG_W=9     1
      BUF_X1                          1
 
    Chip area for module '\\tni_top': 2.0
@@ -134,7 +142,8 @@ def test_inclusive_areas_add_each_module_its_instances():
    Chip area for top module '\\tni_top': 90.0
 """
     got = sweep.inclusive_areas(stat)
-    assert got == {"tni_ray_aabb2": 10.5, "tni_trv": 1.0 + 2 * 10.5, "tni_top": 2.0 + 4 * 22.0}
+    assert got == {"tni_ray_aabb2": 10.5, "tni_trv": 1.0 + 2 * 10.5, "tni_ist": 3.0,
+                   "tni_top": 2.0 + 4 * 22.0 + 3.0}
 
 
 def test_no_frame_source_imports_a_module_the_digest_leaves_out():
