@@ -148,34 +148,49 @@ def area_lines(ar: dict, rows: list[dict]) -> list[str]:
     return out
 
 
-def plot(rows: list[dict], path: Path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
-    for key in dict.fromkeys((r["scene"], r["kind"]) for r in rows):
-        pts = sorted((r for r in rows if (r["scene"], r["kind"]) == key and r["cores"]), key=lambda r: r["cores"])
-        if not pts:
-            continue
-        label = f"{key[0]} {key[1]}"
-        a.plot([r["cores"] for r in pts], [r["mrps"] for r in pts], "o-", label=label)
-        b.plot([r["dram_gb_per_s"] for r in pts], [r["mrps"] for r in pts], "o-", label=label)
-        for r in pts:
-            b.annotate(f"{r['cores']}", (r["dram_gb_per_s"], r["mrps"]), textcoords="offset points",
-                       xytext=(4, 4), fontsize=8)
-    a.set_xlabel("cores")
-    a.set_ylabel("MRPS (500 MHz)")
-    a.set_title("MRPS against cores")
-    b.set_xlabel("DRAM bandwidth used, GB/s")
-    b.set_title("MRPS against DRAM bandwidth (points: cores)")
-    if rows:
-        b.axvline(rows[0]["dram_peak_gb_per_s"], color="grey", ls="--", lw=1)
-    for ax in (a, b):
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+def plot(rows: list[dict], path: Path, panel=(480, 340)):
+    """table2.png: MRPS against cores, and against the DRAM bandwidth used (the
+    peak a dashed line), a line per scene and ray kind, each point its cores."""
+    from PIL import Image, ImageDraw
+    series = {}
+    for r in rows:
+        if r["cores"]:
+            series.setdefault(f"{r['scene']} {r['kind']}", []).append(r)
+    im = Image.new("RGB", (2 * panel[0], panel[1] + 24), "white")
+    d = ImageDraw.Draw(im)
+    d.text((8, 6), "The T&I system at 500 MHz: MRPS against cores (left) and DRAM GB/s used (right)",
+           fill="black")
+    colours = [(50, 110, 190), (200, 90, 40), (60, 150, 80), (150, 80, 160)]
+    peak = rows[0]["dram_peak_gb_per_s"] if rows else 1.0
+    ymax = max((r["mrps"] for r in rows), default=1.0) * 1.1
+    for k, (xkey, xmax, xlabel) in enumerate((("cores", max((r["cores"] for r in rows), default=1) + 1, "cores"),
+                                               ("dram_gb_per_s", peak * 1.05, "DRAM GB/s used"))):
+        x0, y0, (pw, ph) = k * panel[0], 24, panel
+        L, R, T, B = x0 + 50, x0 + pw - 20, y0 + 10, y0 + ph - 40
+
+        def xy(r):
+            return L + (R - L) * r[xkey] / xmax, B - (B - T) * r["mrps"] / ymax
+        d.rectangle((L, T, R, B), outline="black")
+        d.text((L, B + 6), "0", fill="black")
+        d.text((R - 30, B + 6), f"{xmax:.3g}", fill="black")
+        d.text((L + (R - L) // 2 - 40, B + 20), xlabel, fill="black")
+        d.text((x0 + 4, T), f"{ymax:.0f}", fill="black")
+        d.text((x0 + 4, B - 10), "0", fill="black")
+        if xkey == "dram_gb_per_s":
+            xp = L + (R - L) * peak / xmax
+            for y in range(int(T), int(B), 8):
+                d.line((xp, y, xp, y + 4), fill=(130, 130, 130))
+            d.text((xp - 60, T + 4), f"peak {peak:g}", fill=(130, 130, 130))
+        for n, (name, pts) in enumerate(series.items()):
+            c = colours[n % len(colours)]
+            pts = sorted(pts, key=lambda r: r["cores"])
+            d.line([xy(r) for r in pts], fill=c, width=2)
+            for r in pts:
+                x, y = xy(r)
+                d.ellipse((x - 3, y - 3, x + 3, y + 3), fill=c)
+                d.text((x + 5, y - 12), f"{r['cores']}: {r['mrps']:.0f}", fill=c)
+            d.text((L + 8, T + 6 + 12 * n), name, fill=c)
+    im.save(path)
 
 
 def main(argv=None) -> int:
