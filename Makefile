@@ -75,9 +75,10 @@ model-sim: setup
 	  $(if $(BOX_QUANT),--box-quant $(BOX_QUANT)) \
 	  --stack-depth $(STACK_DEPTH) --n-trv $(N_TRV) --n-ist $(N_IST)
 
-# pytest exit status 5 (no tests collected) fails like any other failure
+# pytest exit status 5 (no tests collected) fails like any other failure; the 25
+# slowest tests are listed before the summary line (what to trim to stay in 30 minutes)
 test: setup
-	$(WITH_SIMS) $(PY) -m pytest -q -n 2
+	$(WITH_SIMS) $(PY) -m pytest -q -n 2 --durations=25
 
 test-long: setup
 	N_VERILATOR=100000 N_ICARUS=10000 TNI_ALL_FORMATS=1 $(WITH_SIMS) $(PY) -m pytest -q -n 2
