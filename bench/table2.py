@@ -36,7 +36,7 @@ from model.cli import UsageError, parse_res  # noqa: E402
 from model.scene import SHARED_SCENES, SceneError, shared_scene_text  # noqa: E402
 from tb.tni import dram  # noqa: E402
 from tb.tni.host import RtlConfig  # noqa: E402
-from tb.tni.sweep import CLOCK_MHZ, frame  # noqa: E402
+from tb.tni.sweep import CLOCK_MHZ, frame, synth_flow  # noqa: E402
 
 OUT = ROOT / "sim_build" / "bench"
 # the paper's Table 2: four T&I units at 500 MHz in 28 nm, 6.82 mm2 of T&I area
@@ -98,9 +98,8 @@ def area(lib: str) -> dict:
     (synth.synth_cached keeps each mapping while its inputs are unchanged):
     logic, flip-flops, storage bits and their SRAM estimate, the L2's bits, mm2
     at the library's node and carried to the paper's by (PAPER node / node)^2."""
-    sys.path.insert(0, str(ROOT / "synth"))
-    import libs
-    import synth
+    synth = synth_flow()
+    import libs                 # beside synth.py
     L = libs.get(lib)
     rows = {}
     for u in (CORE_UNIT, SYS_UNIT):
