@@ -101,6 +101,7 @@ def area(lib: str) -> dict:
     synth = synth_flow()
     import libs                 # beside synth.py
     L = libs.get(lib)
+    shrink = (PAPER["node_nm"] / L.node_nm) ** 2      # the area at the paper's node over the library's
     rows = {}
     for u in (CORE_UNIT, SYS_UNIT):
         print(f"  mapping {u} on {lib} (area only; minutes) ...", file=sys.stderr, flush=True)
@@ -108,16 +109,14 @@ def area(lib: str) -> dict:
         dump = (synth.OUT / (Path(r["netlist"]).name.removesuffix(".netlist.v") + ".mem.txt")).read_text()
         mods = {ln.split(None, 1)[1].lstrip("\\") for ln in dump.splitlines() if ln.startswith("module ")}
         l2_bits = sum(synth.memory_bits(dump, m) for m in mods if synth.module_base(m) == "tni_l2")
-        sram_um2 = r["storage_bits"] * L.bitcell_um2 * (1 + L.sram_overhead)
-        mm2 = (r["logic_um2"] + r["ff_um2"] + sram_um2) / 1e6
-        k = (PAPER["node_nm"] / L.node_nm) ** 2
+        mm2 = (r["logic_um2"] + r["ff_um2"] + r["storage_sram_um2"]) / 1e6     # synth's SRAM estimate
         rows[u] = {"unit": u, "logic_um2": r["logic_um2"], "ff_um2": r["ff_um2"], "flip_flops": r["flip_flops"],
                    "nand2_eq": r["nand2_eq"], "storage_bits": r["storage_bits"], "l2_bits": l2_bits,
-                   "storage_sram_um2": round(sram_um2, 1),
-                   "l2_sram_um2": round(l2_bits * L.bitcell_um2 * (1 + L.sram_overhead), 1),
-                   "mm2": round(mm2, 3), "mm2_at_paper_node": round(mm2 * k, 3), "measured": r.get("measured")}
+                   "storage_sram_um2": r["storage_sram_um2"],
+                   "l2_sram_um2": round(r["storage_sram_um2"] * l2_bits / max(1, r["storage_bits"]), 1),
+                   "mm2": round(mm2, 3), "mm2_at_paper_node": round(mm2 * shrink, 3), "measured": r.get("measured")}
     return {"lib": lib, "corner": L.corner, "node_nm": L.node_nm, "paper_node_nm": PAPER["node_nm"],
-            "scaling": f"area x ({PAPER['node_nm']}/{L.node_nm})^2 = x{(PAPER['node_nm'] / L.node_nm) ** 2:.3f}",
+            "shrink": shrink, "scaling": f"area x ({PAPER['node_nm']}/{L.node_nm})^2 = x{shrink:.3f}",
             "sram_model": f"{L.bitcell_um2} um2 a bit x {1 + L.sram_overhead:g} ({L.bitcell_source})",
             "flow": "yosys area-only mapping (hierarchy kept, abc -fast), no timing", "rows": rows}
 
@@ -134,7 +133,7 @@ def area_lines(ar: dict, rows: list[dict]) -> list[str]:
         out.append(f"| {name} | {(r['logic_um2'] + r['ff_um2']) / 1e6:.3f} | {r['storage_bits']:,} | "
                    f"{r['l2_bits']:,} | {r['storage_sram_um2'] / 1e6:.3f} | {r['mm2']:.3f} | "
                    f"{r['mm2_at_paper_node']:.3f} |")
-    no_l2 = s["mm2_at_paper_node"] - s["l2_sram_um2"] / 1e6 * (n / ar["node_nm"]) ** 2
+    no_l2 = s["mm2_at_paper_node"] - s["l2_sram_um2"] / 1e6 * ar["shrink"]
     out.append(f"| paper, four T&I units | | | | | | {PAPER['ti_mm2']} |")
     out += ["", f"| scene | rays | MRPS (4 cores) | MRPS/mm2 at {n} nm | without the L2's SRAM | paper |",
             "|---|---|---|---|---|---|"]
