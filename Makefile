@@ -32,7 +32,8 @@ help:
 	@echo "           VERBOSE=1 shows the simulator's own log"
 	@echo "make model-sim  the same through the golden model only (also ARCH=single)"
 	@echo "make test  run the whole test suite (pytest)"
-	@echo "make test-long  the same with 5x the unit benches' random vectors (100,000 per run) and FP 8/15 too"
+	@echo "make test-long  the same with 5x the unit benches' random vectors (100,000 per run), FP 8/15 too,"
+	@echo "           and FP32's ROBUSTNESS cases through the RTL beside the quantized configuration's"
 	@echo "make bench model speed and pass ratios, then the paper's Table 1 measured: forest and car"
 	@echo "           at 1280x720, primary and shadow rays, both ARCHs through the RTL, and gate counts"
 	@echo "make bench-rtl  1280x720 forest and car primary frames, two-AABB build, with its bounds"
@@ -81,7 +82,7 @@ test: setup
 	$(WITH_SIMS) $(PY) -m pytest -q -n 2 --durations=25
 
 test-long: setup
-	N_VERILATOR=100000 N_ICARUS=10000 TNI_ALL_FORMATS=1 $(WITH_SIMS) $(PY) -m pytest -q -n 2
+	N_VERILATOR=100000 N_ICARUS=10000 TNI_ALL_FORMATS=1 TNI_LONG=1 $(WITH_SIMS) $(PY) -m pytest -q -n 2
 
 bench: bench-model bench-table1
 

@@ -24,7 +24,11 @@ PERIOD_NS = 2    # the clock of every bench: 500 MHz, the unit's target
 TB_HDL = ROOT / "tb" / "hdl"
 BUILD = Path(os.environ.get("TNI_SIM_BUILD", ROOT / "sim_build" / "tb"))
 WAVES_LIST = BUILD / "waves.txt"
-CXX_OPT = os.environ.get("TNI_CXX_OPT", "-O2")   # C++ optimisation of Verilator models
+# C++ optimisation of Verilator models.  Measured here (2026-12-18, the 4-TRV
+# stall build, compiled alone without ccache): -O1 64-67 s against -O2's 102-117 s,
+# and a 30,000-ray run of the default build as fast (57 s against 62 s); the
+# wheel's own -Os simulates the big benches slower.
+CXX_OPT = os.environ.get("TNI_CXX_OPT", "-O1")
 CCACHE_DIR = ROOT / "sim_build" / "ccache"   # unless CCACHE_DIR says otherwise
 COVERAGE_DAT = ROOT / "sim_build" / "coverage" / "dat"   # TNI_COVERAGE=1: one file per run
 
@@ -149,7 +153,7 @@ def run(*, sim: str, toplevel: str, modules: list[str], test_module: str, parame
         mf = os.environ.get("MAKEFLAGS", "")
         if "CFG_CXXFLAGS_PCH_I" not in mf:
             mf += " CFG_CXXFLAGS_PCH_I=-include"
-        # the wheel compiles the model with -Os; -O2 simulates the big benches faster
+        # the wheel compiles the model with -Os (see CXX_OPT)
         if "OPT_FAST" not in mf:
             mf += f" OPT_FAST={CXX_OPT} OPT_GLOBAL={CXX_OPT}"
         # Every model also compiles Verilator's runtime (verilated*.cpp): about 25 s

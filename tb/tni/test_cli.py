@@ -45,8 +45,10 @@ MAKE_A = dict(SCENE="scenes/default.toml", RES="12x8", ARCH="single", FORMAT="5/
               BOX_FORMAT="8/15", STORAGE="packed", STACK_DEPTH=8, N_TRV=2, N_IST=1, SIM="verilator", CORES=2,
               SIM_ARGS="--slots 16 --tri-test watertight --dram-latency 20 --dram-jitter 5 "
                        "--stall 10")
-MAIN_B = ["--res", "8x8", "--arch", "single", "--format", "5/10", "--n-trv", "2", "--slots", "16",
-          "--tri-test", "wt", "--no-trace", "--only", "primary"]
+# MAIN_B is test_box_format_apart[box-8-15-tri-5-10-wt-single]'s build (no Verilator
+# compile of its own)
+MAIN_B = ["--res", "8x8", "--arch", "single", "--format", "5/10", "--box-format", "8/15", "--n-trv", "2",
+          "--slots", "16", "--tri-test", "wt", "--no-trace", "--only", "primary"]
 MAKE_C = dict(SIM="icarus", RES="4x2", N_TRV=1, STACK_DEPTH=2, SIM_ARGS="--slots 4",
               STORAGE="quantized", BOX_QUANT=6, DRAM="lpddr3")
 

@@ -1,12 +1,13 @@
 # SPDX-License-Identifier: MIT
 """The accuracy sweep's time and area columns (tb/tni/sweep.py): frames of two
 configurations through the RTL on a tiny scene, every hit and step checked, and
-their ROBUSTNESS scene cases through it; the
+the ROBUSTNESS scene cases through it (one configuration's; make test-long both); the
 parameters each configuration's T&I unit is mapped with; a hierarchical area
 report read into the parts' areas."""
 from __future__ import annotations
 
 import json
+import os
 import re
 
 import pytest
@@ -60,17 +61,22 @@ def test_sweep_runs_every_configuration_through_the_rtl(tmp_path, capsys):
     assert len(rep["rtl"]) == 6 and len(rep["rows"]) == 3
 
 
+# the ROBUSTNESS cases through the RTL: the quantized configuration in make test
+# (its build is the test above's), FP32's too in make test-long
+ROBUST_CONFIGS = CONFIGS if os.environ.get("TNI_LONG") == "1" else "box8/15-q8"
+
+
 def test_robustness_cases_run_through_each_configurations_rtl(tmp_path):
-    """--rtl-robust: the ROBUSTNESS scene cases of two configurations through their
+    """--rtl-robust: the ROBUSTNESS scene cases of each configuration through its
     RTL, every hit and step checked: what the RTL's answers show is what the model
     measured (the MT configurations' leaks from the closed sphere, to the ray)."""
-    args = ["--scenes", "default", "--res", "12x8", "--configs", CONFIGS, "--workers", "1", "--rtl-robust",
-            "--out", str(tmp_path)]
+    args = ["--scenes", "default", "--res", "12x8", "--configs", ROBUST_CONFIGS, "--workers", "1",
+            "--rtl-robust", "--out", str(tmp_path)]
     assert accuracy.main(args) == 0
     rep = json.loads((tmp_path / "results.json").read_text())
     model = {r["config"]: r["cases"] for r in rep["robustness"]}
     runs = {r["config"]: r for r in rep["rtl_robustness"]}
-    assert set(runs) == set(CONFIGS.split(","))
+    assert set(runs) == set(ROBUST_CONFIGS.split(","))
     for c, r in runs.items():
         assert r["mismatches"] == 0 and r["runs"] >= len(robustness.SCENE_CASES) and r["rays"] > 10000
         assert set(r["cases"]) == set(robustness.SCENE_CASES)
@@ -81,7 +87,7 @@ def test_robustness_cases_run_through_each_configurations_rtl(tmp_path):
     assert runs["box8/15-q8"]["storage"] == "quantized"
     table = (tmp_path / "table.md").read_text()
     assert "## ROBUSTNESS.md's scene cases through the RTL" in table
-    assert sum(line.endswith("| yes |") for line in table.splitlines()) == 2
+    assert sum(line.endswith("| yes |") for line in table.splitlines()) == len(runs)
 
 
 @pytest.mark.parametrize("num, params", [
