@@ -10,8 +10,9 @@
 //   s_ray[c] ─► core c ─┬─► hit arbiter ─► m_hit
 //                       └─► memory-port arbiter (tni_mem_arb) ─► L2 ─► mem_*
 //
-// Each core has a ray port of its own: the host deals the rays out by screen
-// tiles (tb/tni/policy.py core_of), so that a busy core never holds up another's
+// Each core has a ray port of its own: the ray source in front of it (the bench)
+// takes the next block of rays (four tiles') whenever the core has sent its last
+// (tb/tni/policy.py CORE_BLOCK), so that a busy core never holds up another's
 // rays.  Hits of all cores leave through one port, round robin; ray ids are the
 // frame's.  Counters: the cores' summed (tni_bus.vh CT_*), and the L2's hits and
 // misses.  Every parameter of tni_top is every core's.

@@ -60,8 +60,7 @@ module tb_tni #(
     input  wire        rst_in,
     input  wire        start_in,
     input  wire [31:0] n_rays_in,
-    input  wire [NC*32-1:0] core_first_in,   // ray source c: rays core_first .. + core_count - 1
-    input  wire [NC*32-1:0] core_count_in,
+    input  wire [31:0] core_block_in,        // rays a ray source takes at a time (policy.core_of)
     input  wire [31:0] cfg_two_base_in,
     input  wire [31:0] cfg_classic_base_in,
     input  wire [31:0] cfg_tri_base_in,
@@ -85,6 +84,7 @@ module tb_tni #(
     output wire [N_CNT*32-1:0] counters,
     output wire [31:0] l2_hits,
     output wire [31:0] l2_misses,
+    output wire [NC*32-1:0] core_rays,  // rays each ray source sent (source 0 lowest)
     output wire [31:0] rule_errors     // valid/ready rule breaks on tni_top's streams
 );
 
@@ -103,14 +103,13 @@ localparam NC = N_CORE > 0 ? N_CORE : 1;      // ray sources: one per core
 // when cocotb touches an input (clk excepted), which doubles the simulation speed.
 reg        rst, start;
 reg [31:0] n_rays, cfg_two_base, cfg_classic_base, cfg_tri_base, dram_lat, dram_cpl, dram_jit;
-reg [NC*32-1:0] core_first, core_count;
+reg [31:0] core_block;
 reg [31:0] src_stall_pct, sink_stall_pct, seed;
 always @(posedge clk) begin
     rst            <= rst_in;
     start          <= start_in;
     n_rays         <= n_rays_in;
-    core_first     <= core_first_in;
-    core_count     <= core_count_in;
+    core_block     <= core_block_in;
     cfg_two_base   <= cfg_two_base_in;
     cfg_classic_base <= cfg_classic_base_in;
     cfg_tri_base   <= cfg_tri_base_in;
@@ -231,7 +230,30 @@ wire src_stall  = (rng_src % 100) < src_stall_pct;
 wire sink_stall = (rng_sink % 100) < sink_stall_pct;
 
 // ----------------------------------------------------------- ray sources
-// one per core, each sending its rays (core_first .. + core_count) in order
+// one per core.  The rays sit in send order; a core's source takes the next
+// core_block of them when it has sent its last (every source at the start), so
+// the cores are dealt blocks as they take rays: one that runs ahead takes more,
+// and none waits at the end of a frame on another's fixed share.  Claims of one
+// cycle go in core order.  The unit alone (one source) sends 0 .. n_rays - 1.
+reg  [31:0]     next_base;    // the first ray no source has claimed
+wire [NC-1:0]   claim;        // sources that take a block this cycle
+reg  [NC*32-1:0] claim_base;  // the block each claiming source takes
+reg  [31:0]     next_base_d;
+integer cc;
+always @* begin
+    next_base_d = next_base;
+    for (cc = 0; cc < NC; cc = cc + 1) begin
+        claim_base[cc*32 +: 32] = next_base_d;
+        if (claim[cc])
+            next_base_d = next_base_d + core_block;
+    end
+end
+always @(posedge clk) begin
+    if (running)
+        next_base <= next_base_d;
+    if (rst || (start && !running && !done))
+        next_base <= 0;
+end
 function [W-1:0] rf;          // a triangle-format field
     input [31:0] word;
     rf = word[W-1:0];
@@ -243,9 +265,12 @@ endfunction
 genvar gc;
 generate
 for (gc = 0; gc < NC; gc = gc + 1) begin : g_src
-reg  [31:0] sent;               // rays sent
+reg  [31:0] pos;                // the ray offered next
+reg  [31:0] lim;                // the end of this source's block
+reg         need;               // no block yet: claim one
+reg  [31:0] n_sent;             // rays sent since the start
 reg         valid;
-wire [31:0] rw = (core_first[gc*32 +: 32] + sent) * TNI_RAY_WORDS;
+wire [31:0] rw = pos * TNI_RAY_WORDS;
 wire [RAY_BITS-1:0] r;
 assign r[RB_ID +: 32]    = rays[rw + TNI_RAY_ID_W];
 assign r[RB_ANY]         = rays[rw + TNI_RAY_KIND_W][TNI_RAY_KIND_LSB];
@@ -266,23 +291,37 @@ assign s_ray[gc*RAY_BITS +: RAY_BITS] = r;
 assign s_ray_valid[gc] = valid;
 
 // a ray once offered stays offered until taken
-wire [31:0] cnt = core_count[gc*32 +: 32];
+wire        sent = valid && s_ray_ready[gc];
+wire [31:0] base = claim_base[gc*32 +: 32];
+assign claim[gc] = running && (need || (sent && pos + 1 >= lim));
+assign core_rays[gc*32 +: 32] = n_sent;
 always @(posedge clk) begin
     if (start && !running && !done) begin
-        sent  <= 0;
-        valid <= 1'b0;
+        need   <= 1'b1;
+        valid  <= 1'b0;
+        n_sent <= 0;
     end
-    if (running) begin
-        if (valid && s_ray_ready[gc]) begin
-            sent  <= sent + 1;
-            valid <= (sent + 1 < cnt) && !src_stall;
+    if (sent)
+        n_sent <= n_sent + 1;
+    if (claim[gc]) begin
+        need  <= 1'b0;
+        pos   <= base;
+        lim   <= (base < n_rays && n_rays - base > core_block) ? base + core_block : n_rays;
+        valid <= base < n_rays && !src_stall;
+    end else if (running) begin
+        if (sent) begin
+            pos   <= pos + 1;
+            valid <= (pos + 1 < lim) && !src_stall;
         end else if (!valid) begin
-            valid <= (sent < cnt) && !src_stall;
+            valid <= (pos < lim) && !src_stall;
         end
     end
     if (rst) begin
-        valid <= 1'b0;
-        sent  <= 0;
+        valid  <= 1'b0;
+        need   <= 1'b1;
+        pos    <= 0;
+        lim    <= 0;
+        n_sent <= 0;
     end
 end
 end

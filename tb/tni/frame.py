@@ -34,11 +34,9 @@ async def _reset(dut, cycles=8):
 async def frame(dut):
     run = json.loads(os.environ["TNI_RUN"])
     cocotb.start_soon(Clock(dut.clk, PERIOD_NS, unit="ns").start())
-    for name in ("n_rays", "cfg_two_base", "cfg_classic_base", "cfg_tri_base", "dram_lat",
+    for name in ("n_rays", "core_block", "cfg_two_base", "cfg_classic_base", "cfg_tri_base", "dram_lat",
                  "dram_cpl", "dram_jit", "src_stall_pct", "sink_stall_pct", "seed"):
         getattr(dut, name + "_in").value = int(run[name])
-    for name in ("core_first", "core_count"):      # a 32-bit word per ray source, source 0 lowest
-        getattr(dut, name + "_in").value = sum(int(v) << (32 * i) for i, v in enumerate(run[name]))
     n = int(run["n_rays"])
     poll = int(run.get("poll_cycles", 20000))
     # deadlocks are caught by the stuck check below; this only bounds a runaway run
@@ -98,6 +96,8 @@ async def frame(dut):
         "counters": {k: (cnt >> (32 * i)) & 0xFFFFFFFF for i, k in enumerate(COUNTERS)},
         "dram": {k: int(getattr(dut, f"dram_{k}").value) for k in DRAM_STATS},
         "l2": {"hits": int(dut.l2_hits.value), "misses": int(dut.l2_misses.value)},
+        "core_rays": [(int(dut.core_rays.value) >> (32 * i)) & 0xFFFFFFFF
+                      for i in range(len(dut.core_rays.value) // 32)],
     }
     with open(run["result"], "w") as fh:
         json.dump(out, fh)

@@ -81,6 +81,7 @@ class RtlConfig:
     dram_bytes_per_cycle: int = 16
     dram_jit: int = 0
     dram: str = "fixed"          # the DRAM model: fixed (dram_lat, dram_bytes_per_cycle) or a preset of tb/tni/dram.py
+    core_block: int | None = None   # cores > 0: rays a core takes at a time; None: policy.CORE_BLOCK
     src_stall_pct: int = 0
     sink_stall_pct: int = 0
     seed: int = 1
@@ -223,6 +224,7 @@ class RtlRun:
     files: dict = field(default_factory=dict)   # bench files of the run (image, rays, hits): bytes
     dram: dict = field(default_factory=dict)    # the DRAM model's counters (tb/tni/dram.py STATS)
     l2: dict = field(default_factory=dict)      # the shared L2's hits and misses (a system build)
+    core_rays: list = field(default_factory=list)   # rays each core took (one entry: the unit alone)
 
     @property
     def mismatches(self) -> int:
@@ -326,13 +328,9 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
     order = np.asarray(order, dtype=np.int64)
     if len(order) != n or not np.array_equal(np.sort(order), np.arange(n)):
         raise ValueError("order must be a permutation of the rays")
-    # the ray memory holds each core's rays together, in send order (one block for the unit alone)
-    from tb.tni.policy import core_of
-    core = core_of(n, cfg.cores)
-    by_core = [order[core == c] for c in range(max(1, cfg.cores))]
-    stored = np.concatenate(by_core)
-    write_words(ray_path, encode_rays(rays.subset(stored), cfg.fmt, ids=stored, box_fmt=cfg.box_fmt).ravel())
-    counts = [len(b) for b in by_core]
+    # the ray memory holds the rays in send order; the bench's ray sources take
+    # them cfg.core_block at a time (policy.CORE_BLOCK), a core as it has room
+    write_words(ray_path, encode_rays(rays.subset(order), cfg.fmt, ids=order, box_fmt=cfg.box_fmt).ravel())
     for p in (hits_path, res_path):
         p.unlink(missing_ok=True)
     if model is not None:
@@ -341,7 +339,8 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
         models = check.ModelChunks(n, order, trace=trace, chunk=chunk_rays,
                                    job=(cfg.arch, scene, rays, cfg.numerics(), cfg.stack_depth))
     models.start()               # forks the model process: before any pipe is open
-    run = {"n_rays": n, "core_first": np.cumsum([0] + counts[:-1]).tolist(), "core_count": counts,
+    from tb.tni.policy import CORE_BLOCK
+    run = {"n_rays": n, "core_block": cfg.core_block or CORE_BLOCK,
            "cfg_two_base": img.two_base, "cfg_classic_base": img.classic_base,
            "cfg_tri_base": img.tri_base,
            "dram_lat": cfg.dram_lat,
@@ -407,4 +406,5 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
                   rule_errors=out["rule_errors"],
                   resets=out["resets"], model_steps=models.steps if trace else None,
                   bad_rays=np.union1d(hbad, tbad), trace_records=checker.records if checker else 0,
-                  max_open_chunks=models.max_open, files=files, dram=out["dram"], l2=out["l2"])
+                  max_open_chunks=models.max_open, files=files, dram=out["dram"], l2=out["l2"],
+                  core_rays=out["core_rays"])

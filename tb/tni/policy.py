@@ -12,9 +12,14 @@ sim`, the benches and the tests share.
   order.
 * Sizes: the bench's DRAM model and ray memory follow the scene and the largest
   batch (`frame_sizes`, checked before any ray is traced); the RTL addresses 4 GiB.
-* Cores: a system of several T&I units (tni_sys) gets the send order dealt out in
-  blocks of one tile's rays (64), block k to core k mod N (`core_of`): primary
-  rays tile by tile, shadow rays by the tiles of the hits they follow.
+* Cores: a system of several T&I units (tni_sys) takes the send order in blocks
+  of four tiles' rays (`CORE_BLOCK`, 256: a 2x2 quad of the Morton order, 16x16
+  pixels): each core's ray source takes the next block when it has sent its last
+  (tb/hdl/tb_tni.v), so the blocks go to the cores as they have room, not by a
+  fixed rule: primary rays quad by quad, shadow rays by the quads of the hits they
+  follow.  Measured on four cores, forest 1280x720, LPDDR3 (2026-12-18): 216.68
+  MRPS; blocks of 64 rays so dealt 213.73; fixed round robin (the rule before)
+  215.12 with 64-ray blocks, 215.36 with 256, 211.55 with 1024.
 """
 from __future__ import annotations
 
@@ -35,10 +40,7 @@ from tb.tni.host import (MAX_RAYS_LOG2_MAX, BenchLimitError, RtlConfig, RtlRun, 
 TILE = 8
 
 
-def core_of(n: int, cores: int, block: int = TILE * TILE) -> np.ndarray:
-    """The core each of n rays in send order goes to: consecutive blocks of
-    `block` rays dealt round robin."""
-    return (np.arange(n) // block) % max(1, cores)
+CORE_BLOCK = 4 * TILE * TILE   # rays a core takes at a time (RtlConfig.core_block's default)
 CLASSIC_NODES_MAX = (1 << 24) - 1   # the classic node's 24-bit parent field (all ones: root)
 
 

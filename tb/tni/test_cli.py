@@ -41,7 +41,8 @@ def _make(target, tmp, **var):
 
 
 # the runs below, and what each covers
-MAKE_A = dict(SCENE="scenes/default.toml", RES="12x8", ARCH="single", FORMAT="5/10",
+# 24x16: two blocks of policy.CORE_BLOCK rays, one a core
+MAKE_A = dict(SCENE="scenes/default.toml", RES="24x16", ARCH="single", FORMAT="5/10",
               BOX_FORMAT="8/15", STORAGE="packed", STACK_DEPTH=8, N_TRV=2, N_IST=1, SIM="verilator", CORES=2,
               SIM_ARGS="--slots 16 --tri-test watertight --dram-latency 20 --dram-jitter 5 "
                        "--stall 10")

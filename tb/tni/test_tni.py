@@ -55,6 +55,7 @@ def check(r, what=""):
                               f"mismatches (seed {SEED}):\n{msg}"
     assert r.trace_checked
     assert r.counters["rays_done"] == r.rays
+    assert sum(r.core_rays) == r.rays, f"{what}: the ray sources sent {r.core_rays}"
 
 
 # (n_trv, stack_depth, slots, stall_seed, pipeline depths): the default build, a
@@ -306,7 +307,8 @@ SYSTEM = dict(cores=2, n_trv=2, slots=16, l2_sets=64, stall_seed=11)
 
 
 def test_system_of_two_cores(tmp_path):
-    """Two cores and their shared L2, the rays dealt out by tiles (policy.core_of):
+    """Two cores and their shared L2, each taking the next block of rays as it has
+    room (policy.CORE_BLOCK):
     a random scene with stalls at the ray sources and the hit sink and DRAM jitter;
     a reset in the middle of a frame, on the LPDDR3 model; NaN/Inf rays.  Every hit
     and step as the model's, every ray once, the cores' summed counters as the
@@ -319,6 +321,9 @@ def test_system_of_two_cores(tmp_path):
         assert r.counters[k] == r.model.counters[k], k
     assert r.l2["hits"] > 0 and r.l2["misses"] > 0
     assert r.l2["misses"] == r.dram_bytes // 64         # the L2 alone reads the memory
+    # both cores took whole blocks of the send order (one of them the frame's last, short one)
+    assert len(r.core_rays) == 2 and min(r.core_rays) > 0
+    assert sum(c % policy.CORE_BLOCK for c in r.core_rays) == len(rays) % policy.CORE_BLOCK
     r = run_rays(scene, rays, RtlConfig(**SYSTEM, dram="lpddr3"), tmp_path / "reset", reset_at=1500)
     check(r, "two cores, after a reset")
     assert r.resets == 1 and sum(r.dram[k] for k in ("row_hits", "row_misses", "row_empties")) > 0
@@ -326,15 +331,6 @@ def test_system_of_two_cores(tmp_path):
     r = run_rays(scene, rays, RtlConfig(**SYSTEM), tmp_path / "bad")
     check(r, "two cores, bad rays")
     assert not r.result.hit[64:].any() and (r.model_steps[64:] == 1).all()
-
-
-def test_rays_are_dealt_to_the_cores_by_tiles():
-    """policy.core_of: blocks of one tile's 64 rays in turn; every core gets its
-    share, and the unit alone (0 cores) gets them all."""
-    c = policy.core_of(1000, 4)
-    assert c[:64].tolist() == [0] * 64 and c[64:128].tolist() == [1] * 64 and c[256] == 0
-    assert np.bincount(c).tolist() == [256, 256, 256, 232]
-    assert not policy.core_of(100, 0).any()
 
 
 def test_bus_table_reordered(tmp_path):
