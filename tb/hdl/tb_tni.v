@@ -60,7 +60,7 @@ module tb_tni #(
     input  wire        rst_in,
     input  wire        start_in,
     input  wire [31:0] n_rays_in,
-    input  wire [31:0] core_block_in,        // rays a ray source takes at a time (policy.core_of)
+    input  wire [31:0] core_block_in,        // rays a ray source takes at a time (policy.CORE_BLOCK)
     input  wire [31:0] cfg_two_base_in,
     input  wire [31:0] cfg_classic_base_in,
     input  wire [31:0] cfg_tri_base_in,

@@ -141,6 +141,8 @@ class RtlConfig:
         self.numerics()     # BOX_QUANT's range
         if not 0 <= self.cores <= 16:
             raise ValueError(f"CORES={self.cores}: must be 0 (the unit alone) .. 16")
+        if self.core_block is not None and not 1 <= self.core_block < 1 << 31:
+            raise ValueError(f"core block {self.core_block}: must be at least 1 ray")
         for n in ("l2_banks", "l2_sets", "l2_ways", "l2_pend", "l2_mshr"):
             pow2(n.upper(), getattr(self, n))
         if not 1 <= self.n_trv <= 16:

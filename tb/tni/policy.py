@@ -38,8 +38,6 @@ from tb.tni.host import (MAX_RAYS_LOG2_MAX, BenchLimitError, RtlConfig, RtlRun, 
                          run_rays)
 
 TILE = 8
-
-
 CORE_BLOCK = 4 * TILE * TILE   # rays a core takes at a time (RtlConfig.core_block's default)
 CLASSIC_NODES_MAX = (1 << 24) - 1   # the classic node's 24-bit parent field (all ones: root)
 

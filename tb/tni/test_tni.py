@@ -333,6 +333,15 @@ def test_system_of_two_cores(tmp_path):
     assert not r.result.hit[64:].any() and (r.model_steps[64:] == 1).all()
 
 
+def test_a_core_block_of_no_rays_is_refused():
+    """bench/table2.py --core-block 0: one line naming it, a non-zero exit, no run."""
+    with pytest.raises(ValueError, match="core block 0"):
+        RtlConfig(cores=2, core_block=0).check()
+    p = subprocess.run([sys.executable, "bench/table2.py", "--core-block", "0", "--no-area"],
+                       cwd=Path(__file__).resolve().parents[2], capture_output=True, text=True, timeout=120)
+    assert p.returncode != 0 and p.stderr.strip().splitlines() == ["table2: core block 0: must be at least 1 ray"]
+
+
 def test_bus_table_reordered(tmp_path):
     """Fields of the token, job and job-ray buses swapped in model/buses.py: the
     RTL built on the headers generated from that table still matches the model
