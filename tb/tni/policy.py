@@ -18,8 +18,9 @@ sim`, the benches and the tests share.
   (tb/hdl/tb_tni.v), so the blocks go to the cores as they have room, not by a
   fixed rule: primary rays quad by quad, shadow rays by the quads of the hits they
   follow.  Measured on four cores, forest 1280x720, LPDDR3 (2026-12-18): 216.68
-  MRPS; blocks of 64 rays so dealt 213.73; fixed round robin (the rule before)
-  215.12 with 64-ray blocks, 215.36 with 256, 211.55 with 1024.
+  MRPS; blocks of 64 rays so dealt 213.73, of 512 216.78, of 1024 216.67; fixed
+  round robin (the rule before) 215.12 with 64-ray blocks, 215.36 with 256,
+  211.55 with 1024.
 """
 from __future__ import annotations
 
