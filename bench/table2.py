@@ -36,8 +36,7 @@ sys.path.insert(0, str(ROOT))
 from model.cli import UsageError, parse_res  # noqa: E402
 from model.scene import SHARED_SCENES, SceneError, shared_scene_text  # noqa: E402
 from tb.tni import dram  # noqa: E402
-from tb.tni.host import RtlConfig  # noqa: E402
-from tb.tni.policy import CORE_BLOCK  # noqa: E402
+from tb.tni.host import CORE_BLOCK, RtlConfig  # noqa: E402
 from tb.tni.sweep import CLOCK_MHZ, frame, synth_flow  # noqa: E402
 
 OUT = ROOT / "sim_build" / "bench"
@@ -203,8 +202,7 @@ def main(argv=None) -> int:
     ap.add_argument("--l2-banks", type=int, default=2)
     ap.add_argument("--l2-sets", type=int, default=512)
     ap.add_argument("--l2-ways", type=int, default=8)
-    ap.add_argument("--core-block", type=int, default=None,
-                    help="rays a core takes at a time (default: tb/tni/policy.py CORE_BLOCK)")
+    ap.add_argument("--core-block", type=int, default=CORE_BLOCK, help="rays a core takes at a time")
     ap.add_argument("--no-unit", action="store_true", help="leave out the unit-alone reference row")
     ap.add_argument("--no-area", action="store_true", help="leave out the area and MRPS per mm2")
     ap.add_argument("--lib", default="nangate45", help="the library of the area (synth/libs.py)")
@@ -232,7 +230,7 @@ def main(argv=None) -> int:
     t0 = time.time()
     rows = []
     mem = dram.describe(dram.preset(a.dram), cfgs[counts[0]])
-    block = a.core_block or CORE_BLOCK
+    block = a.core_block
     print(f"table2: {len(scenes) * len(kinds) * len(counts)} runs at {a.res}, DRAM {mem}, "
           f"L2 {a.l2_banks} banks x {a.l2_sets} sets x {a.l2_ways} ways x 64 B, {block}-ray blocks a core",
           flush=True)

@@ -36,6 +36,7 @@ from tb.tni import check, dram
 ROOT = Path(__file__).resolve().parents[2]
 LINE_BYTES = 64
 ARCH_PARAM = {k: a.value for k, a in buses.ARCHS.items()}     # tni_top's ARCH
+CORE_BLOCK = 256   # rays a core of tni_sys takes at a time: four 8x8 tiles (tb/tni/policy.py)
 
 
 @dataclass
@@ -81,7 +82,7 @@ class RtlConfig:
     dram_bytes_per_cycle: int = 16
     dram_jit: int = 0
     dram: str = "fixed"          # the DRAM model: fixed (dram_lat, dram_bytes_per_cycle) or a preset of tb/tni/dram.py
-    core_block: int | None = None   # cores > 0: rays a core takes at a time; None: policy.CORE_BLOCK
+    core_block: int = CORE_BLOCK   # cores > 0: rays a core takes at a time (tb/tni/policy.py)
     src_stall_pct: int = 0
     sink_stall_pct: int = 0
     seed: int = 1
@@ -141,7 +142,7 @@ class RtlConfig:
         self.numerics()     # BOX_QUANT's range
         if not 0 <= self.cores <= 16:
             raise ValueError(f"CORES={self.cores}: must be 0 (the unit alone) .. 16")
-        if self.core_block is not None and not 1 <= self.core_block < 1 << 31:
+        if not 1 <= self.core_block < 1 << 31:
             raise ValueError(f"core block {self.core_block}: must be at least 1 ray")
         for n in ("l2_banks", "l2_sets", "l2_ways", "l2_pend", "l2_mshr"):
             pow2(n.upper(), getattr(self, n))
@@ -341,8 +342,7 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
         models = check.ModelChunks(n, order, trace=trace, chunk=chunk_rays,
                                    job=(cfg.arch, scene, rays, cfg.numerics(), cfg.stack_depth))
     models.start()               # forks the model process: before any pipe is open
-    from tb.tni.policy import CORE_BLOCK
-    run = {"n_rays": n, "core_block": cfg.core_block or CORE_BLOCK,
+    run = {"n_rays": n, "core_block": cfg.core_block,
            "cfg_two_base": img.two_base, "cfg_classic_base": img.classic_base,
            "cfg_tri_base": img.tri_base,
            "dram_lat": cfg.dram_lat,

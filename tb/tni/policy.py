@@ -35,11 +35,10 @@ from model.bvh import Scene
 from model.rays import Rays
 from model.scene import SceneSpec
 from model.traverse import Result, traverse
-from tb.tni.host import (MAX_RAYS_LOG2_MAX, BenchLimitError, RtlConfig, RtlRun, bench_sizes,
-                         run_rays)
+from tb.tni.host import (CORE_BLOCK, MAX_RAYS_LOG2_MAX, BenchLimitError, RtlConfig, RtlRun,  # noqa: F401
+                         bench_sizes, run_rays)
 
 TILE = 8
-CORE_BLOCK = 4 * TILE * TILE   # rays a core takes at a time (RtlConfig.core_block's default)
 CLASSIC_NODES_MAX = (1 << 24) - 1   # the classic node's 24-bit parent field (all ones: root)
 
 
