@@ -13,7 +13,7 @@ sim_build/bench/rtl_frame.json.  Targets: >= 54 MRPS and >= 80% utilisation
                               [--n-trv 4] [--slots 32] [--l1-sets 64] [--l1-ways 4]
                               [--format 8/23] [--box-format 8/15] [--tri-test mt]
                               [--storage full|packed|quantized] [--box-quant 8]
-                              [--box-stages N] [--ist-stages N] [--dram fixed|lpddr3]
+                              [--box-stages N] [--ist-stages N] [--dram fixed|lpddr3] [--fronts N]
 
 --format, --box-format, --tri-test and the stage counts build the unit at another
 precision and depth (for example a format at the least depths make precision finds
@@ -37,7 +37,7 @@ sys.path.insert(0, str(ROOT))
 from model.cli import UsageError, parse_formats, parse_res, tri_test  # noqa: E402
 from model.geometry import MT  # noqa: E402
 from tb.tni import dram  # noqa: E402
-from tb.tni.host import RtlConfig  # noqa: E402
+from tb.tni.host import FRONTS, RtlConfig  # noqa: E402
 from tb.tni.sweep import frame  # noqa: E402
 
 
@@ -59,6 +59,7 @@ def main():
     ap.add_argument("--l1-mshr", type=int, default=32)
     ap.add_argument("--line-recs", type=int, default=1)
     ap.add_argument("--tile", type=int, default=8, help="ray order: TxT tiles in Morton order (0: scanline)")
+    ap.add_argument("--fronts", type=int, default=FRONTS, help="ray order: the Morton walk on this many fronts")
     ap.add_argument("--format", default="8/23", help="EXP_W/MAN_W (triangles, and boxes unless --box-format)")
     ap.add_argument("--box-format", default=None, help="EXP_W/MAN_W of the boxes (default: --format)")
     ap.add_argument("--tri-test", default=MT, type=tri_test, metavar="{mt,wt,watertight}")
@@ -78,7 +79,7 @@ def main():
                         n_trv=a.n_trv, n_ist=a.n_ist, slots=a.slots,
                         l1t_sets=a.l1_sets, l1t_ways=a.l1_ways, l1i_sets=a.ist_l1_sets, l1i_ways=a.l1_ways,
                         l1_pend=a.l1_pend, l1_mshr=a.l1_mshr, line_recs=a.line_recs, tri_test=a.tri_test,
-                        ist_stages=a.ist_stages, dram=a.dram)
+                        ist_stages=a.ist_stages, dram=a.dram, fronts=a.fronts)
         if a.box_stages is not None:
             cfg.box_stages = a.box_stages
         cfg.check()
@@ -122,7 +123,7 @@ def main():
                        "storage": cfg.storage, "box_quant": cfg.box_quant,
                        "box_stages": cfg.box_stages,
                        "ist_stages": cfg.ist_stages,
-                       "dram": dram.describe(dram.preset(cfg.dram), cfg)}}
+                       "dram": dram.describe(dram.preset(cfg.dram), cfg), "fronts": cfg.fronts}}
     for r in rows:
         r.pop("first_mismatches", None)
     out.write_text(json.dumps({"meta": meta, "scenes": rows}, indent=2, default=float) + "\n")

@@ -17,7 +17,7 @@ the four-core MRPS per mm2 beside the paper's Table 2.
 
     python bench/table2.py [--scenes forest,shared:sponza] [--kinds primary,shadow]
                            [--cores 1,2,4,8] [--res 1280x720] [--dram lpddr3|fixed]
-                           [--l2-banks 2] [--l2-sets 512] [--l2-ways 8] [--core-block 256]
+                           [--l2-banks 2] [--l2-sets 512] [--l2-ways 8] [--core-block 256] [--fronts N]
                            [--no-area] [--lib nangate45]
 
 Scenes: names in scenes/, or shared:NAME for a mesh of ../shared/scenes (one light).
@@ -36,7 +36,7 @@ sys.path.insert(0, str(ROOT))
 from model.cli import UsageError, parse_res  # noqa: E402
 from model.scene import SHARED_SCENES, SceneError, shared_scene_text  # noqa: E402
 from tb.tni import dram  # noqa: E402
-from tb.tni.host import CORE_BLOCK, RtlConfig  # noqa: E402
+from tb.tni.host import CORE_BLOCK, FRONTS, RtlConfig  # noqa: E402
 from tb.tni.sweep import CLOCK_MHZ, frame, synth_flow  # noqa: E402
 
 OUT = ROOT / "sim_build" / "bench"
@@ -203,6 +203,7 @@ def main(argv=None) -> int:
     ap.add_argument("--l2-sets", type=int, default=512)
     ap.add_argument("--l2-ways", type=int, default=8)
     ap.add_argument("--core-block", type=int, default=CORE_BLOCK, help="rays a core takes at a time")
+    ap.add_argument("--fronts", type=int, default=FRONTS, help="the screen walk's fronts (policy.tile_order)")
     ap.add_argument("--no-unit", action="store_true", help="leave out the unit-alone reference row")
     ap.add_argument("--no-area", action="store_true", help="leave out the area and MRPS per mm2")
     ap.add_argument("--lib", default="nangate45", help="the library of the area (synth/libs.py)")
@@ -220,7 +221,7 @@ def main(argv=None) -> int:
     cfgs = {}
     for c in counts:
         cfg = RtlConfig(cores=c, dram=a.dram, l2_banks=a.l2_banks, l2_sets=a.l2_sets, l2_ways=a.l2_ways,
-                        core_block=a.core_block)
+                        core_block=a.core_block, fronts=a.fronts)
         try:
             cfg.check()
         except ValueError as e:
@@ -232,7 +233,8 @@ def main(argv=None) -> int:
     mem = dram.describe(dram.preset(a.dram), cfgs[counts[0]])
     block = a.core_block
     print(f"table2: {len(scenes) * len(kinds) * len(counts)} runs at {a.res}, DRAM {mem}, "
-          f"L2 {a.l2_banks} banks x {a.l2_sets} sets x {a.l2_ways} ways x 64 B, {block}-ray blocks a core",
+          f"L2 {a.l2_banks} banks x {a.l2_sets} sets x {a.l2_ways} ways x 64 B, {block}-ray blocks a core, "
+          f"the screen walked on {a.fronts} front{'s' if a.fronts > 1 else ''}",
           flush=True)
     for s, path in scenes.items():
         for k in kinds:
@@ -250,7 +252,8 @@ def main(argv=None) -> int:
     md = [f"# Table 2 measured: the T&I system at {a.res} (500 MHz)", "",
           f"Memory: {mem}. Shared L2: {a.l2_banks} banks x {a.l2_sets} sets x {a.l2_ways} ways x 64 B "
           f"({a.l2_banks * a.l2_sets * a.l2_ways * 64 // 1024} KiB). Each core: 4 TRVs, 1 IST, the bench's "
-          f"default L1s; each core takes the next {block} rays of the send order when it has sent its last. "
+          f"default L1s; the primary rays' Morton walk on {a.fronts} front(s) (tb/tni/policy.py tile_order); "
+          f"each core takes the next {block} rays of the send order when it has sent its last. "
           "Every hit checked against the golden model.", "", *head, *map(line, rows), ""]
     ar = None if a.no_area else area(a.lib)
     if ar:

@@ -124,7 +124,8 @@ end
 // ------------------------------------------------------------ memories
 reg [31:0] mem  [0:MEM_WORDS-1];
 reg [31:0] rays [0:MAX_RAYS*TNI_RAY_WORDS-1];
-integer fd_hits, fd_trace;
+integer fd_hits, fd_trace, fd_rate;
+reg [31:0] rate_every;
 reg [8*512-1:0] path;
 
 integer fd_in, n_read;
@@ -141,8 +142,11 @@ initial begin
     end
     fd_hits = 0;
     fd_trace = 0;
+    fd_rate = 0;
     if ($value$plusargs("hits=%s", path)) fd_hits = $fopen(path, "wb");
     if ($value$plusargs("trace=%s", path)) fd_trace = $fopen(path, "wb");
+    if ($value$plusargs("rate=%s", path)) fd_rate = $fopen(path, "w");
+    if (!$value$plusargs("rate_every=%d", rate_every)) rate_every = 65536;
 end
 
 // output records (layout HIT and TRACE): one $fwrite each; %u writes a wide value
@@ -370,6 +374,18 @@ always @(posedge clk) begin
     end
 end
 
+// +rate=<file> (TNI_RATE=N): every N cycles of the run (+rate_every=N) and at its
+// last hit a line "cycle hits_done" and each ray source's rays sent: throughput over time
+integer rc;
+wire rate_last = m_hit_valid && m_hit_ready && hits_done + 1 == n_rays;
+always @(posedge clk)
+    if (fd_rate != 0 && !rst && running && (cycle % rate_every == 0 || rate_last)) begin
+        $fwrite(fd_rate, "%0d %0d", cycle, hits_done + {31'd0, m_hit_valid && m_hit_ready});
+        for (rc = 0; rc < NC; rc = rc + 1) $fwrite(fd_rate, " %0d", core_rays[rc*32 +: 32]);
+        $fwrite(fd_rate, "\n");
+        if (rate_last) $fflush(fd_rate);
+    end
+
 // ------------------------------- the valid/ready rule on every stream of tni_top
 // its outputs (m_hit, mem_req) and, to keep the bench honest, its inputs
 wire [31:0] re_hit, re_req, re_rsp;
@@ -413,34 +429,73 @@ always @(posedge clk)
         if (m_hit_valid && m_hit_ready) $display("%0d: hit ray %0d", cycle, m_hit[HB_ID +: 32]);
     end
 
-// +debug: where TRV 0 and the IST spend their cycles (printed when done; the unit alone)
+// +debug: where TRV 0 and IST 0 spend their cycles (printed when done; of core 0
+// in a system).  The IST waits on data when it has a job's ray and no triangle.
+wire dq_a_valid, dq_a_ready, dq_d_valid, dq_d_ready, dq_l1_out, dq_dp, dq_seq_valid, dq_seq_ready,
+     dq_jq_valid, dq_jd_valid, dq_tri_valid, dq_dp_ready;
+wire [SLOTS-1:0] dq_busy;
+wire [$clog2(L1_PEND):0] dq_l1_pend;
 generate
-if (N_CORE == 0) begin : g_profile
-reg [63:0] p_a_idle, p_a_block, p_d_valid, p_d_stall, p_busy_slots, p_l1_out, p_ist_dp, p_ist_seq_block, p_ist_jq_empty, p_l1_pend;
+if (N_CORE == 0) begin : g_probe
+    assign dq_a_valid = g_unit.dut.g_trv[0].u_trv.node_req_valid;
+    assign dq_a_ready = g_unit.dut.g_trv[0].u_trv.node_req_ready;
+    assign dq_d_valid = g_unit.dut.g_trv[0].u_trv.d_valid;
+    assign dq_d_ready = g_unit.dut.g_trv[0].u_trv.d_ready;
+    assign dq_busy    = g_unit.dut.g_trv[0].u_trv.busy;
+    assign dq_l1_out  = g_unit.dut.g_trv[0].u_trv.node_rsp_valid;
+    assign dq_l1_pend = g_unit.dut.g_trv[0].u_l1.q_count;
+    assign dq_dp      = g_unit.dut.g_ist[0].u_ist.dp_fire;
+    assign dq_seq_valid = g_unit.dut.g_ist[0].u_ist.tri_req_valid;
+    assign dq_seq_ready = g_unit.dut.g_ist[0].u_ist.tri_req_ready;
+    assign dq_jq_valid  = g_unit.dut.g_ist[0].u_ist.jq_valid;
+    assign dq_jd_valid  = g_unit.dut.g_ist[0].u_ist.jd_valid;
+    assign dq_tri_valid = g_unit.dut.g_ist[0].u_ist.tri_rsp_valid;
+    assign dq_dp_ready  = g_unit.dut.g_ist[0].u_ist.dp_s_ready;
+end else begin : g_probe
+    assign dq_a_valid = g_sys.dut.g_core[0].u_core.g_trv[0].u_trv.node_req_valid;
+    assign dq_a_ready = g_sys.dut.g_core[0].u_core.g_trv[0].u_trv.node_req_ready;
+    assign dq_d_valid = g_sys.dut.g_core[0].u_core.g_trv[0].u_trv.d_valid;
+    assign dq_d_ready = g_sys.dut.g_core[0].u_core.g_trv[0].u_trv.d_ready;
+    assign dq_busy    = g_sys.dut.g_core[0].u_core.g_trv[0].u_trv.busy;
+    assign dq_l1_out  = g_sys.dut.g_core[0].u_core.g_trv[0].u_trv.node_rsp_valid;
+    assign dq_l1_pend = g_sys.dut.g_core[0].u_core.g_trv[0].u_l1.q_count;
+    assign dq_dp      = g_sys.dut.g_core[0].u_core.g_ist[0].u_ist.dp_fire;
+    assign dq_seq_valid = g_sys.dut.g_core[0].u_core.g_ist[0].u_ist.tri_req_valid;
+    assign dq_seq_ready = g_sys.dut.g_core[0].u_core.g_ist[0].u_ist.tri_req_ready;
+    assign dq_jq_valid  = g_sys.dut.g_core[0].u_core.g_ist[0].u_ist.jq_valid;
+    assign dq_jd_valid  = g_sys.dut.g_core[0].u_core.g_ist[0].u_ist.jd_valid;
+    assign dq_tri_valid = g_sys.dut.g_core[0].u_core.g_ist[0].u_ist.tri_rsp_valid;
+    assign dq_dp_ready  = g_sys.dut.g_core[0].u_core.g_ist[0].u_ist.dp_s_ready;
+end
+endgenerate
+reg [63:0] p_a_idle, p_a_block, p_d_valid, p_d_stall, p_busy_slots, p_l1_out, p_ist_dp, p_ist_seq_block,
+           p_ist_jq_empty, p_l1_pend, p_ist_wait, p_ist_held;
 always @(posedge clk) begin
     if (running && debug) begin
-        p_a_idle  <= p_a_idle  + {63'd0, !g_unit.dut.g_trv[0].u_trv.node_req_valid};
-        p_a_block <= p_a_block + {63'd0, g_unit.dut.g_trv[0].u_trv.node_req_valid && !g_unit.dut.g_trv[0].u_trv.node_req_ready};
-        p_d_valid <= p_d_valid + {63'd0, g_unit.dut.g_trv[0].u_trv.d_valid};
-        p_d_stall <= p_d_stall + {63'd0, g_unit.dut.g_trv[0].u_trv.d_valid && !g_unit.dut.g_trv[0].u_trv.d_ready};
-        p_busy_slots <= p_busy_slots + $countones(g_unit.dut.g_trv[0].u_trv.busy);
-        p_l1_out  <= p_l1_out + {63'd0, g_unit.dut.g_trv[0].u_trv.node_rsp_valid};
-        p_l1_pend <= p_l1_pend + g_unit.dut.g_trv[0].u_l1.q_count;
-        p_ist_dp  <= p_ist_dp + {63'd0, g_unit.dut.g_ist[0].u_ist.dp_fire};
-        p_ist_seq_block <= p_ist_seq_block + {63'd0, g_unit.dut.g_ist[0].u_ist.tri_req_valid && !g_unit.dut.g_ist[0].u_ist.tri_req_ready};
-        p_ist_jq_empty  <= p_ist_jq_empty + {63'd0, !g_unit.dut.g_ist[0].u_ist.jq_valid};
+        p_a_idle  <= p_a_idle  + {63'd0, !dq_a_valid};
+        p_a_block <= p_a_block + {63'd0, dq_a_valid && !dq_a_ready};
+        p_d_valid <= p_d_valid + {63'd0, dq_d_valid};
+        p_d_stall <= p_d_stall + {63'd0, dq_d_valid && !dq_d_ready};
+        p_busy_slots <= p_busy_slots + $countones(dq_busy);
+        p_l1_out  <= p_l1_out + {63'd0, dq_l1_out};
+        p_l1_pend <= p_l1_pend + {{(63 - $clog2(L1_PEND)){1'b0}}, dq_l1_pend};
+        p_ist_dp  <= p_ist_dp + {63'd0, dq_dp};
+        p_ist_seq_block <= p_ist_seq_block + {63'd0, dq_seq_valid && !dq_seq_ready};
+        p_ist_jq_empty  <= p_ist_jq_empty + {63'd0, !dq_jq_valid};
+        p_ist_wait <= p_ist_wait + {63'd0, dq_jd_valid && dq_dp_ready && !dq_tri_valid};
+        p_ist_held <= p_ist_held + {63'd0, dq_jd_valid && !dq_dp_ready};
     end
     if (rst) begin
         p_a_idle <= 0; p_a_block <= 0; p_d_valid <= 0; p_d_stall <= 0; p_busy_slots <= 0;
         p_l1_out <= 0; p_ist_dp <= 0; p_ist_seq_block <= 0; p_ist_jq_empty <= 0; p_l1_pend <= 0;
+        p_ist_wait <= 0; p_ist_held <= 0;
     end
     if (debug && m_hit_valid && m_hit_ready && hits_done + 1 == n_rays)
-        $display("profile over %0d cycles: TRV0 A idle %0d blocked %0d; D valid %0d stalled %0d; busy slots avg %0d; L1 out valid %0d, pend avg %0d; IST tests %0d, seq blocked %0d, no job %0d",
+        $display("profile over %0d cycles: TRV0 A idle %0d blocked %0d; D valid %0d stalled %0d; busy slots avg %0d; L1 out valid %0d, pend avg %0d; IST tests %0d, seq blocked %0d, no job %0d, waiting on data %0d, held by the datapath %0d",
                  cycle - first_cycle, p_a_idle, p_a_block, p_d_valid, p_d_stall, p_busy_slots / (cycle - first_cycle),
-                 p_l1_out, p_l1_pend / (cycle - first_cycle), p_ist_dp, p_ist_seq_block, p_ist_jq_empty);
+                 p_l1_out, p_l1_pend / (cycle - first_cycle), p_ist_dp, p_ist_seq_block, p_ist_jq_empty,
+                 p_ist_wait, p_ist_held);
 end
-end
-endgenerate
 
 // ---------------------------------------------------------- step traces
 integer ti;

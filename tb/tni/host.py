@@ -25,6 +25,7 @@ import numpy as np
 
 from model import buses, bvh, fp
 from model.bvh import Scene
+from model.cli import UsageError
 from model.fp import Format
 from model.geometry import BOX_DIRECTED, MT, WATERTIGHT, Numerics
 from model.layout import NULL, STORAGES
@@ -37,6 +38,7 @@ ROOT = Path(__file__).resolve().parents[2]
 LINE_BYTES = 64
 ARCH_PARAM = {k: a.value for k, a in buses.ARCHS.items()}     # tni_top's ARCH
 CORE_BLOCK = 256   # rays a core of tni_sys takes at a time: four 8x8 tiles (tb/tni/policy.py)
+FRONTS = 8         # the primary rays' screen walk goes on this many fronts (policy.tile_order)
 
 
 @dataclass
@@ -83,6 +85,7 @@ class RtlConfig:
     dram_jit: int = 0
     dram: str = "fixed"          # the DRAM model: fixed (dram_lat, dram_bytes_per_cycle) or a preset of tb/tni/dram.py
     core_block: int = CORE_BLOCK   # cores > 0: rays a core takes at a time (tb/tni/policy.py)
+    fronts: int = FRONTS         # the send order's fronts (tb/tni/policy.py tile_order)
     src_stall_pct: int = 0
     sink_stall_pct: int = 0
     seed: int = 1
@@ -144,6 +147,8 @@ class RtlConfig:
             raise ValueError(f"CORES={self.cores}: must be 0 (the unit alone) .. 16")
         if not 1 <= self.core_block < 1 << 31:
             raise ValueError(f"core block {self.core_block}: must be at least 1 ray")
+        if not 1 <= self.fronts <= 1 << 16:
+            raise ValueError(f"fronts {self.fronts}: must be 1 .. 65536")
         for n in ("l2_banks", "l2_sets", "l2_ways", "l2_pend", "l2_mshr"):
             pow2(n.upper(), getattr(self, n))
         if not 1 <= self.n_trv <= 16:
@@ -360,6 +365,12 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
         plus.append("+debug")
     if os.environ.get("TNI_DEBUG") == "events":
         plus.append("+debug_events")
+    # TNI_RATE=N: the run's throughput over time, a line every N cycles (tb_tni.v +rate)
+    if os.environ.get("TNI_RATE"):
+        every = os.environ["TNI_RATE"]
+        if not every.isdigit() or int(every) < 1:
+            raise UsageError(f"TNI_RATE={every!r}: expected the cycles between lines, a positive integer")
+        plus += [f"+rate={work / f'{label}-rate.txt'}", f"+rate_every={int(every)}"]
     checker = reader = bar = None
     try:
         try:

@@ -29,7 +29,7 @@ from model.layout import TRIANGLE
 from model.scene import SceneError, load_scene
 from tb.common import sim
 from tb.tni import dram, policy
-from tb.tni.host import MEM_WORDS_LOG2_MAX, BenchLimitError, RtlConfig
+from tb.tni.host import FRONTS, MEM_WORDS_LOG2_MAX, BenchLimitError, RtlConfig
 
 
 PASS_COUNTERS = ("trv_passes", "lchd_passes", "rchd_passes", "post_passes")
@@ -192,6 +192,8 @@ def main(argv=None) -> int:
     ap.add_argument("--dram-latency", type=int, default=50, help="cycles (the fixed model)")
     ap.add_argument("--dram-jitter", type=int, default=0, help="extra random latency, cycles")
     ap.add_argument("--stall", type=int, default=0, help="%% random stalls at the ray source and hit sink")
+    ap.add_argument("--fronts", type=int, default=FRONTS,
+                    help="the primary rays' Morton walk on this many fronts at once (tb/tni/policy.py)")
     ap.add_argument("--no-trace", action="store_true",
                     help="check hits only, not the step traces")
     ap.add_argument("--only", default=None, help="comma list of ray kinds to simulate (default: all)")
@@ -224,7 +226,7 @@ def run(args) -> int:
                         box_stages=args.box_stages or sim.rtl_default("BOX_STAGES"),
                         ist_stages=args.ist_stages or None, dram_lat=args.dram_latency,
                         dram_jit=args.dram_jitter, dram=args.dram, src_stall_pct=args.stall,
-                        sink_stall_pct=args.stall)
+                        sink_stall_pct=args.stall, fronts=args.fronts)
         cfg.check()
     except ValueError as e:
         raise UsageError(str(e)) from None
@@ -270,7 +272,7 @@ def run(args) -> int:
                 "l1_node": f"{cfg.l1t_sets}x{cfg.l1t_ways}x64B", "l1_tri": f"{cfg.l1i_sets}x{cfg.l1i_ways}x64B",
                 "dram_latency": cfg.dram_lat, "dram_bytes_per_cycle": cfg.dram_bytes_per_cycle,
                 "dram_jitter": cfg.dram_jit, "dram": dram.describe(dram.preset(cfg.dram), cfg),
-                "cores": cfg.cores,
+                "cores": cfg.cores, "fronts": cfg.fronts,
                 "l2": f"{cfg.l2_banks}x{cfg.l2_sets}x{cfg.l2_ways}x64B" if cfg.cores else None,
                 "stall_pct": args.stall,
                 "leaf_size": spec.leaf_size, "triangles": int(len(spec.tris)),

@@ -3,24 +3,33 @@
 sim`, the benches and the tests share.
 
 * Order: primary rays leave the ray generator in 8x8 pixel tiles in Morton order
-  (`tile_order`); shadow rays hit by hit in that order, one per light, as the
-  shader of each hit would emit them (`shadow_order`); reflection rays in the order
-  of the hits that made them.  Scanline order gives the forest 46.3 MRPS instead of
-  54.4.
+  (`tile_order`), walked on FRONTS fronts at once (tb/tni/host.py): the Morton
+  order cut into as many equal spans, a tile of each in turn; shadow rays hit by
+  hit in that order, one per light, as the shader of each hit would emit them
+  (`shadow_order`); reflection rays in the order of the hits that made them.
+  Scanline order gives the forest 46.3 MRPS instead of 54.4 (one front).
+  Why fronts: the rays in flight (512 in the default unit) come from one small
+  part of the screen, whose work is now heavy on boxes (the TRVs busy, the IST
+  waiting) and now on triangles, so the unit reaches the bound of each window of
+  rays, not the frame's; rays from several parts of the screen mix the two.
+  Measured (the unit alone, fixed memory, 1280x720 primary rays, 2026-12-18):
+  forest 54.30 / 58.54 / 58.85 MRPS on 1 / 4 / 8 fronts (86.0 / 92.7 / 93.2% of
+  its IST bound; DRAM bytes a ray 18.1 / 41.7 / 78.8), car 132.89 / 151.85 /
+  159.56 (70.5 / 80.6 / 84.7%).
 * Batching: one simulation per ray kind (and reflection bounce); a batch larger
   than the bench's ray memory (2^24 rays) runs in consecutive parts of its send
   order.
 * Sizes: the bench's DRAM model and ray memory follow the scene and the largest
   batch (`frame_sizes`, checked before any ray is traced); the RTL addresses 4 GiB.
 * Cores: a system of several T&I units (tni_sys) takes the send order in blocks
-  of four tiles' rays (`CORE_BLOCK`, 256: a 2x2 quad of the Morton order, 16x16
-  pixels): each core's ray source takes the next block when it has sent its last
-  (tb/hdl/tb_tni.v), so the blocks go to the cores as they have room, not by a
-  fixed rule: primary rays quad by quad, shadow rays by the quads of the hits they
-  follow.  Measured on four cores, forest 1280x720, LPDDR3 (2026-12-18): 216.68
-  MRPS; blocks of 64 rays so dealt 213.73, of 512 216.78, of 1024 216.67; fixed
-  round robin (the rule before) 215.12 with 64-ray blocks, 215.36 with 256,
-  211.55 with 1024.
+  of four tiles' rays (`CORE_BLOCK`, 256; on one front a 2x2 quad of the Morton
+  order, 16x16 pixels, on eight a tile of four of the fronts): each core's ray
+  source takes the next block when it has sent its last (tb/hdl/tb_tni.v), so the
+  blocks go to the cores as they have room, not by a fixed rule.  Measured on four
+  cores, forest 1280x720, LPDDR3, one front (2026-12-18): 216.68 MRPS; blocks of 64
+  rays so dealt 213.73, of 512 216.78, of 1024 216.67; fixed round robin (the rule
+  before) 215.12 with 64-ray blocks, 215.36 with 256, 211.55 with 1024.  On four
+  and eight fronts: 234.21 and 236.97.
 """
 from __future__ import annotations
 
@@ -35,17 +44,24 @@ from model.bvh import Scene
 from model.rays import Rays
 from model.scene import SceneSpec
 from model.traverse import Result, traverse
-from tb.tni.host import (CORE_BLOCK, MAX_RAYS_LOG2_MAX, BenchLimitError, RtlConfig, RtlRun,  # noqa: F401
+from tb.tni.host import (CORE_BLOCK, FRONTS, MAX_RAYS_LOG2_MAX, BenchLimitError, RtlConfig, RtlRun,  # noqa: F401
                          bench_sizes, run_rays)
 
 TILE = 8
 CLASSIC_NODES_MAX = (1 << 24) - 1   # the classic node's 24-bit parent field (all ones: root)
 
 
-def tile_order(width: int, height: int, tile: int = 8) -> np.ndarray:
+def tile_order(width: int, height: int, tile: int = 8, fronts: int = 1) -> np.ndarray:
     """Pixel indices (row-major) in the order a ray generator walks the screen:
     tile x tile blocks, the blocks in Morton (Z) order, scanline order inside a
-    block.  Neighbouring rays then share BVH nodes and triangles in the L1s."""
+    block.  Neighbouring rays then share BVH nodes and triangles in the L1s.
+
+    fronts > 1: the generator walks the Morton order on that many fronts at once,
+    the order cut into as many equal spans of tiles and a tile of each span in
+    turn, so that the rays in flight come from as many parts of the screen (a
+    part heavy on boxes beside one heavy on triangles; the module's docstring)."""
+    if fronts < 1:
+        raise ValueError(f"fronts={fronts}: must be at least 1")
     y, x = np.divmod(np.arange(width * height), width)
     bx, by = x // tile, y // tile
 
@@ -55,8 +71,11 @@ def tile_order(width: int, height: int, tile: int = 8) -> np.ndarray:
         for b in range(16):
             out |= ((v >> np.uint64(b)) & np.uint64(1)) << np.uint64(2 * b)
         return out
-    key = (spread(bx) | (spread(by) << np.uint64(1))) * np.uint64(tile * tile) + \
-        ((y % tile) * tile + (x % tile)).astype(np.uint64)
+    _, rank = np.unique(spread(bx) | (spread(by) << np.uint64(1)), return_inverse=True)
+    n_tiles = int(rank.max()) + 1
+    front = rank * fronts // n_tiles
+    first = (np.arange(fronts) * n_tiles + fronts - 1) // fronts    # each front's first tile
+    key = ((rank - first[front]) * fronts + front) * (tile * tile) + (y % tile) * tile + x % tile
     return np.argsort(key, kind="stable")
 
 
@@ -72,15 +91,16 @@ def shadow_order(pixel_order: np.ndarray, primary_hit: np.ndarray, n_lights: int
 
 
 def send_order(kind: str, n: int, spec: SceneSpec, primary_hit: np.ndarray | None,
-               tile: int = TILE) -> np.ndarray | None:
-    """The order the rays of one batch are sent in (None: as generated)."""
+               tile: int = TILE, fronts: int = FRONTS) -> np.ndarray | None:
+    """The order the rays of one batch are sent in (None: as generated); fronts:
+    tile_order's (the run's RtlConfig.fronts)."""
     if not tile:
         return None
     if kind == "primary" and n == spec.width * spec.height:
-        return tile_order(spec.width, spec.height, tile)
+        return tile_order(spec.width, spec.height, tile, fronts)
     if kind == "shadow" and primary_hit is not None and spec.lights and \
             n == int(primary_hit.sum()) * len(spec.lights):
-        return shadow_order(tile_order(spec.width, spec.height, tile), primary_hit,
+        return shadow_order(tile_order(spec.width, spec.height, tile, fronts), primary_hit,
                             len(spec.lights))
     return None
 
@@ -176,7 +196,7 @@ class FrameTracer:
             if self.log:
                 print(f"{kind:>10}: {len(rays)} rays through the RTL ({self.cfg.sim})",
                       file=self.log)
-            order = send_order(kind, len(rays), self.spec, self.primary_hit)
+            order = send_order(kind, len(rays), self.spec, self.primary_hit, fronts=self.cfg.fronts)
             k = len(self.runs.get(kind, []))
             res, runs = run_batch(self.scene, rays, self.cfg, self.work, image=self.image,
                                   order=order, label=kind if not k else f"{kind}{k}",

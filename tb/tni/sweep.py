@@ -61,7 +61,7 @@ def frame(name: str, res, cfg: RtlConfig, trace: bool, tile: int = policy.TILE, 
         rays, _, _ = render.camera_rays(spec, cfg.fmt, cfg.box_fmt)
         _, runs = policy.run_batch(scene, rays, cfg, work, image=img, trace=trace, progress=progress,
                                    label="primary",
-                                   order=policy.send_order("primary", len(rays), spec, None, tile))
+                                   order=policy.send_order("primary", len(rays), spec, None, tile, cfg.fronts))
     else:
         runs = policy.run_kind(spec, scene, cfg, work, kind, image=img, trace=trace, progress=progress)
     t2 = time.time()

@@ -342,6 +342,15 @@ def test_a_core_block_of_no_rays_is_refused():
     assert p.returncode != 0 and p.stderr.strip().splitlines() == ["table2: core block 0: must be at least 1 ray"]
 
 
+def test_a_walk_on_no_fronts_is_refused():
+    """make sim SIM_ARGS=--fronts 0: one line naming it, exit 2, nothing run."""
+    with pytest.raises(ValueError, match="fronts 0"):
+        RtlConfig(fronts=0).check()
+    p = subprocess.run([sys.executable, "-m", "tb.tni.main", "--fronts", "0", "--res", "4x2"],
+                       cwd=Path(__file__).resolve().parents[2], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and p.stderr.strip().splitlines() == ["error: fronts 0: must be 1 .. 65536"]
+
+
 def test_bus_table_reordered(tmp_path):
     """Fields of the token, job and job-ray buses swapped in model/buses.py: the
     RTL built on the headers generated from that table still matches the model
@@ -395,6 +404,21 @@ def test_tile_order_is_a_permutation():
     o = tile_order(37, 21, 8)
     assert np.array_equal(np.sort(o), np.arange(37 * 21))
     assert list(o[:3]) == [0, 1, 2] and o[8] == 37     # scanline inside the first tile
+
+
+def test_tile_order_on_fronts():
+    """F fronts: the one-front walk cut into F spans of tiles, a tile of each in turn."""
+    one = tile_order(64, 32, 8)                 # 8 x 4 whole tiles of 64 rays
+    four = tile_order(64, 32, 8, fronts=4)
+    assert np.array_equal(np.sort(four), np.arange(64 * 32))
+    tiles = one.reshape(-1, 64)                  # the one-front walk's tiles, in order
+    assert np.array_equal(four.reshape(-1, 64), tiles.reshape(4, 8, 64).transpose(1, 0, 2).reshape(-1, 64))
+    assert np.array_equal(tile_order(37, 21, 8, fronts=1), tile_order(37, 21, 8))
+    for f in (2, 3, 5, 24):                      # partial tiles, uneven spans, a front a tile
+        o = tile_order(37, 21, 8, fronts=f)
+        assert np.array_equal(np.sort(o), np.arange(37 * 21))
+    with pytest.raises(ValueError, match="fronts=0"):
+        tile_order(8, 8, 8, fronts=0)
 
 
 def test_shadow_order_follows_the_hits():
