@@ -76,7 +76,7 @@ def test_a_width_may_only_use_its_headers_symbols():
 # signals sliced with numbers that are not buses: LFSR taps, pipeline registers
 # (tni_preg's r) and lane arrays, generate-block indices, narrowing of counters and
 # queue pointers
-NOT_BUSES = {"lfsr", "STALL_SEED", "r", "valid_q", "t_near", "t_far", "k", "g_trv", "g_ist",
+NOT_BUSES = {"lfsr", "STALL_SEED", "r", "valid_q", "t_near", "t_far", "k", "g_trv", "g_ist", "g_core",
              "cycle", "q_rd", "q_wr", "a1_cnt",
              "ch", "b", "row"}    # tb_dram.v: 64-bit address arithmetic cut to index widths
 LITERAL_SLICE = re.compile(r"\b(\w+)\[(\d+)(\s*(:|\+:|-:)\s*\d+)?\]")
