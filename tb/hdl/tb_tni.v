@@ -435,39 +435,30 @@ wire dq_a_valid, dq_a_ready, dq_d_valid, dq_d_ready, dq_l1_out, dq_dp, dq_seq_va
      dq_jq_valid, dq_jd_valid, dq_tri_valid, dq_dp_ready;
 wire [SLOTS-1:0] dq_busy;
 wire [$clog2(L1_PEND):0] dq_l1_pend;
+// the probes of the core at hierarchy C (the unit itself, or core 0 of a system)
+`define TNI_PROBE(C) \
+    assign dq_a_valid   = C.g_trv[0].u_trv.node_req_valid; \
+    assign dq_a_ready   = C.g_trv[0].u_trv.node_req_ready; \
+    assign dq_d_valid   = C.g_trv[0].u_trv.d_valid; \
+    assign dq_d_ready   = C.g_trv[0].u_trv.d_ready; \
+    assign dq_busy      = C.g_trv[0].u_trv.busy; \
+    assign dq_l1_out    = C.g_trv[0].u_trv.node_rsp_valid; \
+    assign dq_l1_pend   = C.g_trv[0].u_l1.q_count; \
+    assign dq_dp        = C.g_ist[0].u_ist.dp_fire; \
+    assign dq_seq_valid = C.g_ist[0].u_ist.tri_req_valid; \
+    assign dq_seq_ready = C.g_ist[0].u_ist.tri_req_ready; \
+    assign dq_jq_valid  = C.g_ist[0].u_ist.jq_valid; \
+    assign dq_jd_valid  = C.g_ist[0].u_ist.jd_valid; \
+    assign dq_tri_valid = C.g_ist[0].u_ist.tri_rsp_valid; \
+    assign dq_dp_ready  = C.g_ist[0].u_ist.dp_s_ready;
 generate
 if (N_CORE == 0) begin : g_probe
-    assign dq_a_valid = g_unit.dut.g_trv[0].u_trv.node_req_valid;
-    assign dq_a_ready = g_unit.dut.g_trv[0].u_trv.node_req_ready;
-    assign dq_d_valid = g_unit.dut.g_trv[0].u_trv.d_valid;
-    assign dq_d_ready = g_unit.dut.g_trv[0].u_trv.d_ready;
-    assign dq_busy    = g_unit.dut.g_trv[0].u_trv.busy;
-    assign dq_l1_out  = g_unit.dut.g_trv[0].u_trv.node_rsp_valid;
-    assign dq_l1_pend = g_unit.dut.g_trv[0].u_l1.q_count;
-    assign dq_dp      = g_unit.dut.g_ist[0].u_ist.dp_fire;
-    assign dq_seq_valid = g_unit.dut.g_ist[0].u_ist.tri_req_valid;
-    assign dq_seq_ready = g_unit.dut.g_ist[0].u_ist.tri_req_ready;
-    assign dq_jq_valid  = g_unit.dut.g_ist[0].u_ist.jq_valid;
-    assign dq_jd_valid  = g_unit.dut.g_ist[0].u_ist.jd_valid;
-    assign dq_tri_valid = g_unit.dut.g_ist[0].u_ist.tri_rsp_valid;
-    assign dq_dp_ready  = g_unit.dut.g_ist[0].u_ist.dp_s_ready;
+    `TNI_PROBE(g_unit.dut)
 end else begin : g_probe
-    assign dq_a_valid = g_sys.dut.g_core[0].u_core.g_trv[0].u_trv.node_req_valid;
-    assign dq_a_ready = g_sys.dut.g_core[0].u_core.g_trv[0].u_trv.node_req_ready;
-    assign dq_d_valid = g_sys.dut.g_core[0].u_core.g_trv[0].u_trv.d_valid;
-    assign dq_d_ready = g_sys.dut.g_core[0].u_core.g_trv[0].u_trv.d_ready;
-    assign dq_busy    = g_sys.dut.g_core[0].u_core.g_trv[0].u_trv.busy;
-    assign dq_l1_out  = g_sys.dut.g_core[0].u_core.g_trv[0].u_trv.node_rsp_valid;
-    assign dq_l1_pend = g_sys.dut.g_core[0].u_core.g_trv[0].u_l1.q_count;
-    assign dq_dp      = g_sys.dut.g_core[0].u_core.g_ist[0].u_ist.dp_fire;
-    assign dq_seq_valid = g_sys.dut.g_core[0].u_core.g_ist[0].u_ist.tri_req_valid;
-    assign dq_seq_ready = g_sys.dut.g_core[0].u_core.g_ist[0].u_ist.tri_req_ready;
-    assign dq_jq_valid  = g_sys.dut.g_core[0].u_core.g_ist[0].u_ist.jq_valid;
-    assign dq_jd_valid  = g_sys.dut.g_core[0].u_core.g_ist[0].u_ist.jd_valid;
-    assign dq_tri_valid = g_sys.dut.g_core[0].u_core.g_ist[0].u_ist.tri_rsp_valid;
-    assign dq_dp_ready  = g_sys.dut.g_core[0].u_core.g_ist[0].u_ist.dp_s_ready;
+    `TNI_PROBE(g_sys.dut.g_core[0].u_core)
 end
 endgenerate
+`undef TNI_PROBE
 reg [63:0] p_a_idle, p_a_block, p_d_valid, p_d_stall, p_busy_slots, p_l1_out, p_ist_dp, p_ist_seq_block,
            p_ist_jq_empty, p_l1_pend, p_ist_wait, p_ist_held;
 always @(posedge clk) begin

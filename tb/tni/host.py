@@ -315,6 +315,11 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
     n = len(rays)
     if n == 0:
         raise ValueError("no rays to simulate")
+    # TNI_RATE=N: the run's throughput over time, a line every N cycles (tb_tni.v +rate);
+    # checked before any work (the model's process is forked below)
+    rate_every = os.environ.get("TNI_RATE", "")
+    if rate_every and (not rate_every.isdigit() or int(rate_every) < 1):
+        raise UsageError(f"TNI_RATE={rate_every!r}: expected the cycles between lines, a positive integer")
     t0 = time.time()
     work = Path(work).resolve()
     work.mkdir(parents=True, exist_ok=True)
@@ -365,12 +370,8 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
         plus.append("+debug")
     if os.environ.get("TNI_DEBUG") == "events":
         plus.append("+debug_events")
-    # TNI_RATE=N: the run's throughput over time, a line every N cycles (tb_tni.v +rate)
-    if os.environ.get("TNI_RATE"):
-        every = os.environ["TNI_RATE"]
-        if not every.isdigit() or int(every) < 1:
-            raise UsageError(f"TNI_RATE={every!r}: expected the cycles between lines, a positive integer")
-        plus += [f"+rate={work / f'{label}-rate.txt'}", f"+rate_every={int(every)}"]
+    if rate_every:
+        plus += [f"+rate={work / f'{label}-rate.txt'}", f"+rate_every={rate_every}"]
     checker = reader = bar = None
     try:
         try:
