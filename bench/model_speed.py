@@ -28,7 +28,7 @@ def run(scene_path: Path, res, workers: int, arch: str, depth: int):
     spec = load_scene(scene_path, *res)
     spec.max_depth = 0  # primary + shadow rays, the workload
     t0 = time.time()
-    scene = bvh.build_scene(spec.tris, FP32, spec.leaf_size)
+    scene = bvh.build_scene(spec.tris, FP32, spec.bvh)
     t1 = time.time()
     times = {}
 

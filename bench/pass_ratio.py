@@ -46,7 +46,7 @@ def main():
     print(f"{'scene':<12} {'tris':>7} {'two-AABB':>9} {'single':>8} {'ratio':>6}   (TRV passes per primary ray, {a.res})")
     for name, path in scenes:
         spec = load_scene(path, w, h)
-        scene = bvh.build_scene(spec.tris, FP32, spec.leaf_size)
+        scene = bvh.build_scene(spec.tris, FP32, spec.bvh)
         rays, _, _ = render.camera_rays(spec, FP32)
         r2 = traverse("two", scene, rays, stack_depth=a.stack_depth, workers=os.cpu_count() or 1)
         r1 = traverse("single", scene, rays, stack_depth=a.stack_depth, workers=os.cpu_count() or 1)

@@ -43,7 +43,8 @@ from tb.tni.sweep import frame  # noqa: E402
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--scenes", default="forest,car")
+    ap.add_argument("--scenes", default="forest,car",
+                    help="names in scenes/, scene files, or shared:NAME (a mesh of ../shared/scenes)")
     ap.add_argument("--kinds", default="primary", help="primary and/or shadow (comma list)")
     ap.add_argument("--res", default="1280x720")
     ap.add_argument("--trace", action="store_true", help="also check every step trace")
@@ -70,6 +71,8 @@ def main():
     ap.add_argument("--ist-stages", type=int, default=None, help="ray-triangle pipeline stages (default: the RTL's)")
     ap.add_argument("--dram", default="fixed", choices=list(dram.MODELS),
                     help="the DRAM model: fixed (16 B/cycle, 50 cycles) or lpddr3 (tb/tni/dram.py)")
+    ap.add_argument("--bvh", default="", metavar="KEY=VAL,...",
+                    help="the scene files' [bvh] overridden: leaf_size, pass_cost, spatial, drop_degenerate")
     ap.add_argument("--out", default=str(ROOT / "sim_build" / "bench" / "rtl_frame.json"))
     a = ap.parse_args()
     res = parse_res(a.res)
@@ -97,8 +100,8 @@ def main():
               f"{cfg.ist_stages} stages, DRAM {dram.describe(dram.preset(cfg.dram), cfg)})", flush=True)
         cfg.sim = a.sim
         try:
-            s = frame(name, res, cfg, a.trace, a.tile, kind=kind)
-        except ValueError as e:      # a scene without lights has no shadow rays
+            s = frame(name, res, cfg, a.trace, a.tile, kind=kind, build=a.bvh)
+        except (ValueError, UsageError) as e:   # a scene without lights has no shadow rays; a bad --bvh
             raise SystemExit(f"rtl_frame: {e}")
         rows.append(s)
         b = s["bounds"]
@@ -107,6 +110,8 @@ def main():
         print(f"  bounds MRPS: TRV {b['trv_bound_mrps']:.1f}, IST {b['ist_bound_mrps']:.1f}, "
               f"DRAM {b['dram_bound_mrps']:.1f}; utilisation {100 * s['utilisation']:.1f}% of "
               f"{s['tightest_bound_mrps']:.1f}")
+        print(f"  BVH: {s['bvh']}; {s['references']} triangle references of {s['triangles']}"
+              + (f", {s['zero_area_dropped']} zero-area dropped" if s['zero_area_dropped'] else ""))
         print(f"  per ray {s['passes_per_ray']:.2f} passes, {s['tri_tests_per_ray']:.2f} tri tests, "
               f"{s['dram_bytes_per_ray']:.1f} DRAM bytes; L1 hit node {100 * s['node_l1_hit_rate']:.2f}% "
               f"tri {100 * s['tri_l1_hit_rate']:.2f}%")

@@ -68,7 +68,7 @@ def run_job(scene_name: str, kind: str, arch: str, res, trace: bool, workers: in
     spec = load_scene(ROOT / "scenes" / f"{scene_name}.toml", *res)
     t0 = time.time()
     cfg = RtlConfig(arch=arch)
-    scene = bvh.build_scene(spec.tris, cfg.fmt, spec.leaf_size)
+    scene = bvh.build_scene(spec.tris, cfg.fmt, spec.bvh)
     img = bvh.memory_image(scene)
     cfg = policy.frame_sizes(cfg, spec, scene, img)
     tag = hashlib.sha1(cfg.build_id().encode()).hexdigest()[:8]

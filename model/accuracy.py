@@ -230,7 +230,7 @@ def format_inputs(spec, fmt, ref: Reference, truth, boxes=((None, 0),)) -> dict:
     for box_fmt, quant in boxes:
         try:
             scene = bvh.scene_for(spec.tris, Numerics(fmt, box_fmt=box_fmt, box_quant=quant),
-                                  spec.leaf_size)
+                                  spec.bvh)
         except ValueError as e:   # the scene does not fit the format
             out[box_fmt, quant] = {"error": str(e)}
             continue
@@ -323,7 +323,7 @@ class JobCache:
         for a in (spec.tris, spec.mat):
             h.update(np.ascontiguousarray(a).tobytes())
         h.update(repr((spec.materials, spec.camera, spec.lights, spec.width, spec.height,
-                       spec.max_depth, spec.leaf_size)).encode())
+                       spec.max_depth, spec.bvh)).encode())
         return h.hexdigest()
 
     def _path(self, parts, model: bool) -> Path:

@@ -2,13 +2,16 @@
 """Binned-SAH BVH build, the two-BVH and classic layouts, and the memory image.
 
 The build is breadth first and vectorised over all nodes of a level, so a 200K
-triangle scene builds in seconds.  Node numbering is breadth first, which puts the
-two children of every node next to each other (classic layout: right = left + 1)
-and keeps sibling leaves' primitives contiguous (two-BVH merged leaf lists).
+triangle scene builds in seconds (spatial splits: tens of seconds).  Node
+numbering is breadth first, which puts the two children of every node next to
+each other (classic layout: right = left + 1); the triangles (references, with
+spatial splits) are laid out depth first, which keeps sibling leaves' primitives
+contiguous (two-BVH merged leaf lists).  docs/bvh.md has the build's options.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 import numpy as np
 
@@ -59,6 +62,74 @@ class TwoBVH:
         return len(self.lnum)
 
 
+@dataclass(frozen=True)
+class Build:
+    """How the hierarchy is built: the scene file's [bvh] table (docs/bvh.md).
+
+    leaf_size   the most triangles a leaf holds;
+    pass_cost   None: split every node of more than leaf_size triangles (binned SAH
+                for the plane); a number: the cost of one TRV pass through a node
+                against one triangle test, and a node stays a leaf where the
+                surface area heuristic prices it no dearer than its best split;
+    spatial     spatial splits (build_classic): the extra triangle references
+                allowed, as a fraction of the triangles (0: object splits only);
+    drop_degenerate  leave out triangles of exactly zero area (they are never hit
+                by either triangle test: det = 0)."""
+
+    leaf_size: int = 4
+    pass_cost: float | None = None
+    spatial: float = 0.0
+    drop_degenerate: bool = False
+
+    def __post_init__(self):
+        if not 1 <= self.leaf_size <= 255:
+            raise ValueError(f"leaf_size={self.leaf_size}: must be in 1..255")
+        if self.pass_cost is not None and not (0 <= self.pass_cost < INF):
+            raise ValueError(f"pass_cost={self.pass_cost}: must be a number >= 0")
+        if not 0 <= self.spatial <= 4:
+            raise ValueError(f"spatial={self.spatial}: must be in 0..4")
+
+    def describe(self) -> str:
+        parts = [f"leaves <= {self.leaf_size}"]
+        parts.append("split to the leaf size" if self.pass_cost is None
+                     else f"SAH leaves, pass cost {self.pass_cost:g}")
+        if self.spatial:
+            parts.append(f"spatial splits up to {self.spatial:g}x more references")
+        if self.drop_degenerate:
+            parts.append("zero-area dropped")
+        return ", ".join(parts)
+
+
+def parse_build(text: str, base: Build) -> Build:
+    """Build options from 'key=value,...' over base (the scene file's [bvh]):
+    leaf_size=N, pass_cost=X (or none), spatial=X, drop_degenerate=0|1.
+    Raises ValueError naming what is wrong."""
+    kw = {}
+    for item in filter(None, (t.strip() for t in text.split(","))):
+        key, eq, val = item.partition("=")
+        try:
+            if not eq:
+                raise ValueError
+            if key == "leaf_size":
+                kw[key] = int(val)
+            elif key == "pass_cost":
+                kw[key] = None if val == "none" else float(val)
+            elif key == "spatial":
+                kw[key] = float(val)
+            elif key == "drop_degenerate":
+                if val not in ("0", "1"):
+                    raise ValueError
+                kw[key] = val == "1"
+            else:
+                raise KeyError
+        except KeyError:
+            raise ValueError(f"unknown option {key!r} "
+                             "(leaf_size, pass_cost, spatial, drop_degenerate)") from None
+        except ValueError:
+            raise ValueError(f"{item!r} is not key=value with a valid value") from None
+    return replace(base, **kw)
+
+
 @dataclass
 class Scene:
     """What the T&I unit sees: triangles (in BVH order) and both hierarchies."""
@@ -72,6 +143,9 @@ class Scene:
     box_fmt: Format | None = None  # the node boxes' format; None: fmt
     storage: str = "full"          # the memory image's layout (model/layout.py STORAGES)
     quant: "QuantNodes | None" = None   # the two-BVH's quantized child boxes (box_quant > 0)
+    build: Build = field(default_factory=Build)
+    dropped: int = 0      # zero-area triangles left out (build.drop_degenerate)
+    triangles: int = 0    # the input's triangles (tris holds references: spatial splits repeat some)
 
     @property
     def box_quant(self) -> int:
@@ -98,117 +172,340 @@ def _area(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     return e[..., 0] * e[..., 1] + e[..., 1] * e[..., 2] + e[..., 2] * e[..., 0]
 
 
-def build_classic(tris: np.ndarray, leaf_size: int = 4, bins: int = 16):
-    """Binned SAH build.  Returns (ClassicBVH, order) with order the triangle permutation."""
+def degenerate(tris: np.ndarray) -> np.ndarray:
+    """Triangles of exactly zero area (collinear or coincident vertices), judged
+    exactly: the edges' differences are exact in float64 for the formats' values,
+    and the cross product is 0 only where both of its products are equal."""
+    e1 = tris[:, 1] - tris[:, 0]
+    e2 = tris[:, 2] - tris[:, 0]
+    exact = np.all((tris[:, 0] + e1 == tris[:, 1]) & (tris[:, 0] + e2 == tris[:, 2]), axis=1)
+    zero = np.ones(len(tris), dtype=bool)
+    for a, b in ((1, 2), (2, 0), (0, 1)):
+        zero &= e1[:, a] * e2[:, b] == e1[:, b] * e2[:, a]
+    return exact & zero
+
+
+SPATIAL_ALPHA = 1e-5   # spatial splits where the object split's sides overlap more (x the scene's area)
+
+
+def _slab_boxes(tris, lo, hi, axis, a, b):
+    """Per reference, the box of its triangle's part within the slab a <= x <= b on
+    axis (an array per reference), within the reference's own box (lo, hi): the
+    vertices inside the slab and the edges' crossings of its two planes, the
+    crossings widened by a few float64 ulps (computed, not exact).  An empty part
+    gives lo > hi."""
+    n = len(tris)
+    rows = np.arange(n)
+    v = [tris[:, i] for i in range(3)]
+    x = [vi[rows, axis] for vi in v]
+    blo = np.full((n, 3), INF)
+    bhi = np.full((n, 3), -INF)
+    for vi, xi in zip(v, x):
+        m = ((xi >= a) & (xi <= b))[:, None]
+        blo = np.minimum(blo, np.where(m, vi, INF))
+        bhi = np.maximum(bhi, np.where(m, vi, -INF))
+    clo = np.full((n, 3), INF)
+    chi = np.full((n, 3), -INF)
+    hit_a = np.zeros(n, dtype=bool)
+    hit_b = np.zeros(n, dtype=bool)
+    for i, j in ((0, 1), (1, 2), (2, 0)):
+        d = v[j] - v[i]
+        for plane, hit in ((a, hit_a), (b, hit_b)):
+            dp, dq = x[i] - plane, x[j] - plane
+            cross = dp * dq < 0
+            hit |= cross
+            t = np.where(cross, dp / np.where(cross, dp - dq, 1.0), 0.0)
+            pt = v[i] + t[:, None] * d
+            m = cross[:, None]
+            clo = np.minimum(clo, np.where(m, pt, INF))
+            chi = np.maximum(chi, np.where(m, pt, -INF))
+    pad = 2.0 ** -40 * (np.abs(clo) + np.abs(chi) + (hi - lo))
+    pad = np.where(np.isfinite(pad), pad, 0.0)
+    pad[rows, axis] = 0.0                      # the planes themselves are exact
+    clo[rows, axis] = np.where(hit_a, a, np.where(hit_b, b, INF))
+    chi[rows, axis] = np.where(hit_b, b, np.where(hit_a, a, -INF))
+    return (np.maximum(np.minimum(blo, clo - pad), lo),
+            np.minimum(np.maximum(bhi, chi + pad), hi))
+
+
+def _reduce_bins(key, size, lo, hi):
+    """Per bin key in [0, size): the union of the boxes (lo, hi) and their count."""
+    blo = np.full((size, 3), INF)
+    bhi = np.full((size, 3), -INF)
+    np.minimum.at(blo, key, lo)
+    np.maximum.at(bhi, key, hi)
+    return blo, bhi
+
+
+def _sweep(blo, bhi, n_left, n_right):
+    """The least SAH sum A_L n_L + A_R n_R over the bins-1 planes between bins
+    (ni, bins, 3), with the references each side given (INF where every plane
+    leaves a side empty): (sum, plane index, the sides' overlap area) per node."""
+    l_lo = np.minimum.accumulate(blo, axis=1)[:, :-1]
+    l_hi = np.maximum.accumulate(bhi, axis=1)[:, :-1]
+    r_lo = np.minimum.accumulate(blo[:, ::-1], axis=1)[:, ::-1][:, 1:]
+    r_hi = np.maximum.accumulate(bhi[:, ::-1], axis=1)[:, ::-1][:, 1:]
+    sah = _area(l_lo, l_hi) * n_left + _area(r_lo, r_hi) * n_right
+    sah = np.where((n_left > 0) & (n_right > 0), sah, INF)
+    j = np.argmin(sah, axis=1)
+    r = np.arange(len(j))
+    # the two sides' overlap at the best plane (0 where they are apart)
+    overlap = _area(np.maximum(l_lo[r, j], r_lo[r, j]), np.minimum(l_hi[r, j], r_hi[r, j]))
+    return sah[r, j], j, overlap
+
+
+def build_classic(tris: np.ndarray, leaf_size: int = 4, bins: int = 16,
+                  cost: tuple[float, float] | None = None, spatial: float = 0.0):
+    """Binned SAH build over triangle references.  Returns (ClassicBVH, order),
+    order the triangle of every reference in leaf order (a permutation of the
+    triangles when spatial is 0).
+
+    cost None splits every node of more than leaf_size triangles.  cost (c_pass,
+    c_tri) decides by the surface area heuristic whether to split: a node of n <=
+    leaf_size references stays a leaf when n c_tri <= c_pass + c_tri (A_L n_L +
+    A_R n_R) / A for its best split (c_pass: one TRV pass through the node; c_tri:
+    one triangle test).
+
+    spatial > 0 adds spatial splits (Stich, Friedrich and Dietrich 2009, SBVH):
+    at every node the binned object split competes with a split at a plane of
+    bins equal slabs of the node's box, where a triangle crossing the plane goes
+    to both sides as two references with the boxes of its two parts; the cheaper
+    one by the heuristic is taken while the extra references stay within spatial
+    x the triangles.  Every reference keeps its whole triangle, so the triangle
+    test, and the answer, are those of the triangle; the boxes of its references
+    together cover it."""
     if leaf_size < 1 or leaf_size > 255:
         raise ValueError(f"leaf_size={leaf_size}: must be in 1..255")
+    if cost is not None and not (cost[0] >= 0 and cost[1] > 0):
+        raise ValueError(f"cost={cost}: needs c_pass >= 0 and c_tri > 0")
     n = len(tris)
     if n == 0:
         raise ValueError("no triangles")
-    pmin = tris.min(axis=1)
-    pmax = tris.max(axis=1)
-    cen = 0.5 * (pmin + pmax)
-    order = np.arange(n, dtype=np.int64)
-
-    bmin, bmax, child, count, parent = [], [], [], [], []
-    # level state: new nodes with their segment of `order`
-    lv_start = np.array([0])
+    budget = int(spatial * n)
+    root_area = None
+    # references of the current level's nodes, grouped by node
+    r_tri = np.arange(n, dtype=np.int64)
+    r_lo, r_hi = tris.min(axis=1), tris.max(axis=1)
     lv_count = np.array([n])
     lv_parent = np.array([NULL], dtype=np.int64)
+    bmin, bmax, child, count, parent, levels = [], [], [], [], [], []
+    leaf_ids, leaf_refs = [], []
     next_id = 0
-    while len(lv_start):
-        m = len(lv_start)
+    while len(lv_count):
+        m = len(lv_count)
         ids = np.arange(next_id, next_id + m)
+        levels.append(ids)
         next_id += m
-        idx = _segments(lv_start, lv_count)
-        prims = order[idx]
         offs = np.cumsum(lv_count) - lv_count
-        nb_min = np.minimum.reduceat(pmin[prims], offs, axis=0)
-        nb_max = np.maximum.reduceat(pmax[prims], offs, axis=0)
-        cb_min = np.minimum.reduceat(cen[prims], offs, axis=0)
-        cb_max = np.maximum.reduceat(cen[prims], offs, axis=0)
+        cen = 0.5 * (r_lo + r_hi)
+        nb_min = np.minimum.reduceat(r_lo, offs, axis=0)
+        nb_max = np.maximum.reduceat(r_hi, offs, axis=0)
+        cb_min = np.minimum.reduceat(cen, offs, axis=0)
+        cb_max = np.maximum.reduceat(cen, offs, axis=0)
         bmin.append(nb_min)
         bmax.append(nb_max)
         parent.append(lv_parent)
-        leaf = lv_count <= leaf_size
-        node_child = np.where(leaf, lv_start, 0)
-        node_count = np.where(leaf, lv_count, 0)
-
+        local = np.repeat(np.arange(m), lv_count)
+        leaf = lv_count <= (leaf_size if cost is None else 1)
         inner = np.nonzero(~leaf)[0]
-        if len(inner) == 0:
-            child.append(node_child)
-            count.append(node_count)
-            break
-        # primitives of inner nodes
-        sel = np.repeat(~leaf, lv_count)
-        p_idx = idx[sel]
-        p = prims[sel]
-        local = np.repeat(np.arange(m), lv_count)[sel]
-        ilocal = np.cumsum(~leaf) - 1  # node -> inner rank
-        k = ilocal[local]
         ni = len(inner)
-        ext = cb_max[inner] - cb_min[inner]
-        safe = np.where(ext > 0, ext, 1.0)
-        b = np.floor((cen[p] - cb_min[inner][k]) / safe[k] * bins).astype(np.int64)
-        b = np.clip(b, 0, bins - 1)
-        b = np.where(ext[k] > 0, b, 0)
-        best_cost = np.full(ni, INF)
-        best_axis = np.zeros(ni, dtype=np.int64)
-        best_split = np.zeros(ni, dtype=np.int64)
-        for ax in range(3):
-            key = k * bins + b[:, ax]
-            cnt = np.bincount(key, minlength=ni * bins).reshape(ni, bins)
-            lo = np.full((ni * bins, 3), INF)
-            hi = np.full((ni * bins, 3), -INF)
-            np.minimum.at(lo, key, pmin[p])
-            np.maximum.at(hi, key, pmax[p])
-            lo = lo.reshape(ni, bins, 3)
-            hi = hi.reshape(ni, bins, 3)
-            l_lo = np.minimum.accumulate(lo, axis=1)[:, :-1]
-            l_hi = np.maximum.accumulate(hi, axis=1)[:, :-1]
-            r_lo = np.minimum.accumulate(lo[:, ::-1], axis=1)[:, ::-1][:, 1:]
-            r_hi = np.maximum.accumulate(hi[:, ::-1], axis=1)[:, ::-1][:, 1:]
-            l_n = np.cumsum(cnt, axis=1)[:, :-1]
-            r_n = cnt.sum(axis=1, keepdims=True) - l_n
-            cost = _area(l_lo, l_hi) * l_n + _area(r_lo, r_hi) * r_n
-            cost = np.where((l_n > 0) & (r_n > 0), cost, INF)
-            j = np.argmin(cost, axis=1)
-            c = cost[np.arange(ni), j]
-            better = c < best_cost
-            best_cost = np.where(better, c, best_cost)
-            best_axis = np.where(better, ax, best_axis)
-            best_split = np.where(better, j + 1, best_split)
-        # side per primitive: 0 left, 1 right; no valid split -> split by rank
-        go_right = b[np.arange(len(p)), best_axis[k]] >= best_split[k]
-        nosplit = ~np.isfinite(best_cost)
-        if nosplit.any():
-            # all centroids coincide: any split is as good, halve by rank
-            cnt_i = lv_count[inner]
-            rank = np.arange(len(p)) - np.repeat(np.cumsum(cnt_i) - cnt_i, cnt_i)
-            ns = nosplit[k]
-            go_right = np.where(ns, rank >= (cnt_i[k] // 2), go_right)
-        skey = k * 2 + go_right.astype(np.int64)
-        perm = np.argsort(skey, kind="stable")
-        order[p_idx] = p[perm]
-        n_left = np.bincount(k, weights=~go_right, minlength=ni).astype(np.int64)
-        st = lv_start[inner]
-        ct = lv_count[inner]
-        new_start = np.stack([st, st + n_left], axis=1).ravel()
-        new_count = np.stack([n_left, ct - n_left], axis=1).ravel()
-        new_parent = np.repeat(ids[inner], 2)
-        first_child = next_id + 2 * np.arange(ni)
-        node_child[inner] = first_child
+        node_child = np.zeros(m, dtype=np.int64)
+        if ni:
+            sel = ~leaf[local]
+            k = (np.cumsum(~leaf) - 1)[local[sel]]     # inner rank of each reference's node
+            p_lo, p_hi, p_cen, p_tri = r_lo[sel], r_hi[sel], cen[sel], r_tri[sel]
+            # object split: centroids in bins
+            ext = cb_max[inner] - cb_min[inner]
+            safe = np.where(ext > 0, ext, 1.0)
+            b = np.floor((p_cen - cb_min[inner][k]) / safe[k] * bins).astype(np.int64)
+            b = np.clip(b, 0, bins - 1)
+            b = np.where(ext[k] > 0, b, 0)
+            best_cost = np.full(ni, INF)
+            best_axis = np.zeros(ni, dtype=np.int64)
+            best_split = np.zeros(ni, dtype=np.int64)
+            best_overlap = np.zeros(ni)
+            for ax in range(3):
+                key = k * bins + b[:, ax]
+                cnt = np.bincount(key, minlength=ni * bins).reshape(ni, bins)
+                lo, hi = _reduce_bins(key, ni * bins, p_lo, p_hi)
+                l_n = np.cumsum(cnt, axis=1)[:, :-1]
+                c, j, ov = _sweep(lo.reshape(ni, bins, 3), hi.reshape(ni, bins, 3),
+                                  l_n, cnt.sum(axis=1, keepdims=True) - l_n)
+                better = c < best_cost
+                best_cost = np.where(better, c, best_cost)
+                best_axis = np.where(better, ax, best_axis)
+                best_split = np.where(better, j + 1, best_split)
+                best_overlap = np.where(better, ov, best_overlap)
+            n_i = lv_count[inner]
+            sp = None
+            split_cost = best_cost
+            if budget > 0:
+                # spatial splits are tried where the object split's sides overlap
+                # by more than a small fraction of the scene (Stich et al.'s alpha)
+                if root_area is None:
+                    root_area = float(_area(nb_min[0], nb_max[0]))
+                # and at nodes that could not stay leaves (the others decide by the object split)
+                tryit = ((best_overlap > SPATIAL_ALPHA * root_area) | ~np.isfinite(best_cost)) \
+                    & (n_i > leaf_size)
+                sp_cost, sp_axis, sp_plane, sp_extra = _spatial_splits(
+                    tris, p_tri, p_lo, p_hi, k, ni, nb_min[inner], nb_max[inner], bins, tryit)
+                use = sp_cost < best_cost
+                # the budget goes to the nodes in order (the largest, nearest the root, first)
+                use &= np.cumsum(np.where(use, sp_extra, 0)) <= budget
+                sp = (use, sp_axis, sp_plane, sp_extra)
+                split_cost = np.where(use, sp_cost, best_cost)
+            if cost is not None:
+                # keep as a leaf what the heuristic says costs less unsplit; no
+                # valid split (all centroids in one bin) prices as no gain
+                a = _area(nb_min[inner], nb_max[inner])
+                split = cost[0] + cost[1] * np.where(np.isfinite(split_cost),
+                                                     split_cost / np.where(a > 0, a, 1.0), n_i)
+                split = np.where(a > 0, split, cost[0] + cost[1] * n_i)
+                stay = (n_i <= leaf_size) & (cost[1] * n_i <= split)
+                leaf[inner[stay]] = True
+                go = ~stay
+                rsel = go[k]
+                k = (np.cumsum(go) - 1)[k[rsel]]
+                p_lo, p_hi, p_tri, b = p_lo[rsel], p_hi[rsel], p_tri[rsel], b[rsel]
+                best_cost, best_axis, best_split = best_cost[go], best_axis[go], best_split[go]
+                if sp is not None:
+                    sp = tuple(x[go] for x in sp)
+                inner, n_i, ni = inner[go], n_i[go], int(go.sum())
+            if sp is not None:
+                budget -= int(np.sum(np.where(sp[0], sp[3], 0)))
+        # this level's leaves, in node order
+        lsel = leaf[local]
+        leaf_ids.append(np.repeat(ids[leaf], lv_count[leaf]))
+        leaf_refs.append(r_tri[lsel])
+        count.append(np.where(leaf, lv_count, 0))
         child.append(node_child)
-        count.append(node_count)
-        lv_start, lv_count, lv_parent = new_start, new_count, new_parent
+        if ni == 0:
+            break
+        side, r_tri, r_lo, r_hi, k = _partition(tris, p_tri, p_lo, p_hi, k, b, best_axis, best_split,
+                                                best_cost, sp, n_i, ni)
+        skey = k * 2 + side
+        perm = np.argsort(skey, kind="stable")
+        r_tri, r_lo, r_hi = r_tri[perm], r_lo[perm], r_hi[perm]
+        node_child[inner] = next_id + 2 * np.arange(ni)
+        lv_count = np.bincount(skey, minlength=2 * ni).astype(np.int64)
+        lv_parent = np.repeat(ids[inner], 2)
 
-    bvh = ClassicBVH(
-        bmin=np.concatenate(bmin), bmax=np.concatenate(bmax),
-        child=np.concatenate(child).astype(np.int64),
-        count=np.concatenate(count).astype(np.int64),
-        parent=np.concatenate(parent).astype(np.int64),
-    )
+    child = np.concatenate(child).astype(np.int64)
+    count = np.concatenate(count).astype(np.int64)
+    # leaves' references laid out depth first, left before right: a node's
+    # references are one run, and the two children of a node are adjacent
+    size = count.copy()
+    for ids in reversed(levels):
+        inn = ids[count[ids] == 0]
+        size[inn] = size[child[inn]] + size[child[inn] + 1]
+    start = np.zeros(len(count), dtype=np.int64)
+    for ids in levels:
+        inn = ids[count[ids] == 0]
+        start[child[inn]] = start[inn]
+        start[child[inn] + 1] = start[inn] + size[child[inn]]
+    lid = np.concatenate(leaf_ids)
+    refs = np.concatenate(leaf_refs)
+    first = np.searchsorted(lid, lid) if len(lid) else lid   # leaf ids ascend
+    order = np.empty(len(refs), dtype=np.int64)
+    order[start[lid] + np.arange(len(lid)) - first] = refs
+    child = np.where(count > 0, start, child)
+    bvh = ClassicBVH(bmin=np.concatenate(bmin), bmax=np.concatenate(bmax), child=child,
+                     count=count, parent=np.concatenate(parent).astype(np.int64))
     return bvh, order
+
+
+def _spatial_splits(tris, p_tri, p_lo, p_hi, k, ni, n_lo, n_hi, bins, tryit):
+    """The best spatial split of every node where tryit: (SAH sum, axis, plane,
+    extra references); INF elsewhere."""
+    best = np.full(ni, INF)
+    best_ax = np.zeros(ni, dtype=np.int64)
+    best_pl = np.zeros(ni)
+    best_extra = np.zeros(ni, dtype=np.int64)
+    if not tryit.any():
+        return best, best_ax, best_pl, best_extra
+    sel = tryit[k]
+    p_tri, p_lo, p_hi, k = p_tri[sel], p_lo[sel], p_hi[sel], k[sel]
+    for ax in range(3):
+        base = n_lo[:, ax]
+        width = (n_hi[:, ax] - base) / bins
+        ok = width > 0
+        wk = np.where(ok, width, 1.0)[k]
+        bl = np.clip(np.floor((p_lo[:, ax] - base[k]) / wk).astype(np.int64), 0, bins - 1)
+        bh = np.clip(np.floor((p_hi[:, ax] - base[k]) / wk).astype(np.int64), 0, bins - 1)
+        bh = np.maximum(bh, bl)
+        entry = np.bincount(k * bins + bl, minlength=ni * bins).reshape(ni, bins)
+        exit_ = np.bincount(k * bins + bh, minlength=ni * bins).reshape(ni, bins)
+        # every (reference, bin) it reaches: the part's box (whole for one bin)
+        span = bh - bl + 1
+        one = span == 1
+        lo, hi = _reduce_bins(k[one] * bins + bl[one], ni * bins, p_lo[one], p_hi[one])
+        multi = np.nonzero(~one)[0]
+        if len(multi):
+            rep = np.repeat(multi, span[multi])
+            binr = bl[rep] + (np.arange(len(rep)) - np.repeat(np.cumsum(span[multi]) - span[multi],
+                                                                span[multi]))
+            kr = k[rep]
+            a = base[kr] + binr * width[kr]
+            bb = np.where(binr == bins - 1, n_hi[kr, ax], a + width[kr])
+            slo, shi = _slab_boxes(tris[p_tri[rep]], p_lo[rep], p_hi[rep], np.full(len(rep), ax), a, bb)
+            good = np.all(slo <= shi, axis=1)
+            lo2, hi2 = _reduce_bins(kr[good] * bins + binr[good], ni * bins, slo[good], shi[good])
+            lo, hi = np.minimum(lo, lo2), np.maximum(hi, hi2)
+        n_left = np.cumsum(entry, axis=1)[:, :-1]
+        n_right = exit_.sum(axis=1, keepdims=True) - np.cumsum(exit_, axis=1)[:, :-1]
+        c, j, _ = _sweep(lo.reshape(ni, bins, 3), hi.reshape(ni, bins, 3), n_left, n_right)
+        c = np.where(ok & tryit, c, INF)
+        better = c < best
+        best = np.where(better, c, best)
+        best_ax = np.where(better, ax, best_ax)
+        best_pl = np.where(better, base + (j + 1) * width, best_pl)
+        extra = n_left[np.arange(ni), j] + n_right[np.arange(ni), j] - entry.sum(axis=1)
+        best_extra = np.where(better, extra, best_extra)
+    return best, best_ax, best_pl, best_extra
+
+
+def _partition(tris, q_tri, q_lo, q_hi, k, b, ax_o, sp_o, bc_o, sp, cnt, ni):
+    """Each reference's side (0 left, 1 right) in its node's split, sp = (use,
+    axis, plane, extra) the nodes' spatial splits or None.  A spatial split
+    repeats the references crossing its plane, one a side with its part's box;
+    one that would leave a side empty falls back to the object split.  Returns
+    (side, tri, lo, hi, node rank) of the next level's references."""
+    nref = len(q_tri)
+    side = (b[np.arange(nref), ax_o[k]] >= sp_o[k]).astype(np.int64)
+    nosplit = ~np.isfinite(bc_o)
+    if nosplit.any():
+        # all centroids in one bin: any split is as good, halve by rank
+        rank = np.arange(nref) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+        side = np.where(nosplit[k], (rank >= (cnt[k] // 2)).astype(np.int64), side)
+    if sp is None or not sp[0].any():
+        return side, q_tri, q_lo, q_hi, k
+    use, sp_ax, sp_pl = sp[0].copy(), sp[1], sp[2]
+    rows = np.arange(nref)
+    ax, pl = sp_ax[k], sp_pl[k]
+    lo_a, hi_a = q_lo[rows, ax], q_hi[rows, ax]
+    on = use[k]
+    c = np.nonzero(on & (lo_a < pl) & (hi_a > pl))[0]       # crossing the plane
+    llo, lhi = _slab_boxes(tris[q_tri[c]], q_lo[c], q_hi[c], ax[c], lo_a[c], pl[c])
+    rlo, rhi = _slab_boxes(tris[q_tri[c]], q_lo[c], q_hi[c], ax[c], pl[c], hi_a[c])
+    lok = np.all(llo <= lhi, axis=1)
+    rok = np.all(rlo <= rhi, axis=1)
+    sp_side = (lo_a >= pl).astype(np.int64)                 # wholly one side (or on the plane)
+    sp_side[c] = np.where(lok, 0, 1)
+    has_l = np.bincount(k[on & (sp_side == 0)], minlength=ni) > 0
+    has_r = np.bincount(np.concatenate([k[on & (sp_side == 1)], k[c[lok & rok]]]), minlength=ni) > 0
+    use &= has_l & has_r
+    side = np.where(use[k], sp_side, side)
+    cu = use[k[c]]
+    c, lok, rok = c[cu], lok[cu], rok[cu]
+    llo, lhi, rlo, rhi = llo[cu], lhi[cu], rlo[cu], rhi[cu]
+    lo2, hi2 = q_lo.copy(), q_hi.copy()
+    lo2[c] = np.where(lok[:, None], llo, rlo)
+    hi2[c] = np.where(lok[:, None], lhi, rhi)
+    d = lok & rok                           # both sides: a second reference, on the right
+    return (np.concatenate([side, np.ones(int(d.sum()), dtype=np.int64)]),
+            np.concatenate([q_tri, q_tri[c[d]]]),
+            np.concatenate([lo2, rlo[d]]), np.concatenate([hi2, rhi[d]]),
+            np.concatenate([k, k[c[d]]]))
 
 
 def to_two_bvh(c: ClassicBVH) -> TwoBVH:
@@ -325,13 +622,38 @@ def check_packed(two: TwoBVH, n_tris: int, max_prim_id: int):
                          f"{layout.PACKED_COUNT_BITS}-bit counts hold at most {count} (leaf_size)")
 
 
-def build_scene(tris: np.ndarray, fmt: Format = FP32, leaf_size: int = 4, bins: int = 16,
+def _build_cached(q, build: Build, bins: int, cost, cache):
+    """build_classic, kept in the folder cache (a Path or None) for builds with
+    spatial splits (tens of seconds on a large scene): keyed by the triangles'
+    bytes, the options and this module's source, so a changed builder rebuilds."""
+    if cache is None or not build.spatial:
+        return build_classic(q, build.leaf_size, bins, cost, build.spatial)
+    import hashlib
+    h = hashlib.sha1(np.ascontiguousarray(q).tobytes())
+    h.update(repr((build.leaf_size, bins, cost, build.spatial)).encode())
+    h.update(open(__file__, "rb").read())
+    path = Path(cache) / f"bvh-{h.hexdigest()[:20]}.npz"
+    if path.exists():
+        d = np.load(path)
+        return ClassicBVH(d["bmin"], d["bmax"], d["child"], d["count"], d["parent"]), d["order"]
+    c, order = build_classic(q, build.leaf_size, bins, cost, build.spatial)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp.npz")
+    np.savez(tmp, bmin=c.bmin, bmax=c.bmax, child=c.child, count=c.count, parent=c.parent, order=order)
+    tmp.replace(path)
+    return c, order
+
+
+def build_scene(tris: np.ndarray, fmt: Format = FP32, leaf_size: "int | Build" = 4, bins: int = 16,
                 prim_id: np.ndarray | None = None, box_fmt: Format | None = None,
-                storage: str = "full", box_quant: int = 0) -> Scene:
+                storage: str = "full", box_quant: int = 0, cache=None) -> Scene:
     """Quantise the vertices to fmt, build both hierarchies, reorder triangles; the
     node boxes round outward into box_fmt (fmt when None); box_quant k > 0 puts
     the two-BVH's child boxes on k-bit grids of their nodes (quantize_two);
-    storage lays out the memory image (it changes no value)."""
+    storage lays out the memory image (it changes no value); leaf_size is a leaf
+    size or a Build (every option of the scene file's [bvh] table); cache, a
+    folder, keeps builds with spatial splits (_build_cached)."""
+    build = leaf_size if isinstance(leaf_size, Build) else Build(leaf_size=leaf_size)
     layout.check_storage(storage)
     if (storage == "quantized") != (box_quant > 0):
         raise ValueError("storage quantized and box_quant > 0 go together "
@@ -340,7 +662,17 @@ def build_scene(tris: np.ndarray, fmt: Format = FP32, leaf_size: int = 4, bins: 
     q = fp.quantize(tris, fmt)
     if not np.all(np.isfinite(q)):
         raise ValueError(f"vertices overflow the {fmt.name} format")
-    classic, order = build_classic(q, leaf_size, bins)
+    pid = np.arange(len(tris)) if prim_id is None else np.asarray(prim_id)
+    n_in = len(q)
+    dropped = 0
+    if build.drop_degenerate:
+        keep = ~degenerate(q)
+        dropped = int(n_in - keep.sum())
+        if not keep.any():
+            raise ValueError("every triangle has zero area")
+        q, pid = q[keep], pid[keep]
+    cost = None if build.pass_cost is None else (build.pass_cost, 1.0)
+    classic, order = _build_cached(q, build, bins, cost, cache)
     # boxes were computed from triangle-format values, so they are exact in that
     # format; round outward into the box format, the rule any reduced-precision box
     # must follow (ROBUSTNESS B11), so every box still contains its triangles
@@ -351,14 +683,13 @@ def build_scene(tris: np.ndarray, fmt: Format = FP32, leaf_size: int = 4, bins: 
     quant = None
     if box_quant:
         quant, two = quantize_two(two, bf, box_quant)
-    pid = np.arange(len(tris)) if prim_id is None else np.asarray(prim_id)
     if storage != "full":
-        check_packed(two, len(tris), int(pid.max(initial=0)))
-    return Scene(fmt, q[order], pid[order], classic, two, leaf_size,
-                 None if bf == fmt else bf, storage, quant)
+        check_packed(two, len(order), int(pid.max(initial=0)))
+    return Scene(fmt, q[order], pid[order], classic, two, build.leaf_size,
+                 None if bf == fmt else bf, storage, quant, build, dropped, n_in)
 
 
-def scene_for(tris: np.ndarray, num, leaf_size: int = 4, **kw) -> Scene:
+def scene_for(tris: np.ndarray, num, leaf_size: "int | Build" = 4, **kw) -> Scene:
     """build_scene with the formats and box quantization of Numerics ``num`` (its
     quantized nodes stored quantized, otherwise full unless storage is given)."""
     storage = kw.pop("storage", "full")

@@ -17,6 +17,7 @@ from .scene import SceneError, load_scene
 from .traverse import ARCHS, traverse
 
 DEFAULT_SCENE = Path(__file__).resolve().parent.parent / "scenes" / "default.toml"
+BVH_CACHE = Path(__file__).resolve().parent.parent / "sim_build" / "bvh"   # builds with spatial splits
 
 
 class UsageError(Exception):
@@ -91,6 +92,25 @@ def add_storage_args(ap):
                     help=f"storage quantized: the counts' bits (default {DEFAULT_BOX_QUANT})")
 
 
+def add_bvh_arg(ap):
+    """--bvh, as make sim and make model-sim pass BVH=..."""
+    ap.add_argument("--bvh", default="", metavar="KEY=VAL,...",
+                    help="override the scene file's [bvh]: leaf_size=N, pass_cost=X|none, "
+                         "spatial=X (extra references for spatial splits, x triangles), "
+                         "drop_degenerate=0|1 (docs/bvh.md)")
+
+
+def apply_bvh(spec, text: str):
+    """spec with its [bvh] options overridden by --bvh text (UsageError if bad)."""
+    if not text:
+        return spec
+    try:
+        spec.bvh = bvh.parse_build(text, spec.bvh)
+    except ValueError as e:
+        raise UsageError(f"BVH={text!r}: {e}") from None
+    return spec
+
+
 def _progress_tracer(scene, num, arch, stack_depth, quiet, workers):
     from tqdm import tqdm
 
@@ -113,7 +133,7 @@ def _progress_tracer(scene, num, arch, stack_depth, quiet, workers):
 def run_sim(args) -> dict:
     t0 = time.time()
     w, h = parse_res(args.res)
-    spec = load_scene(args.scene, w, h)
+    spec = apply_bvh(load_scene(args.scene, w, h), args.bvh)
     try:
         fmt, box_fmt = parse_formats(args.format, args.box_format)
         num = Numerics(fmt, args.box_rounding, args.tri_test, box_fmt=box_fmt,
@@ -126,7 +146,7 @@ def run_sim(args) -> dict:
         raise UsageError("STORAGE=quantized: quantized nodes are two-BVH nodes (ARCH=two)")
     t1 = time.time()
     try:
-        scene = bvh.scene_for(spec.tris, num, spec.leaf_size, storage=args.storage)
+        scene = bvh.scene_for(spec.tris, num, spec.bvh, storage=args.storage, cache=BVH_CACHE)
     except ValueError as e:
         raise UsageError(f"{spec.name}: {e}") from None
     t2 = time.time()
@@ -144,7 +164,8 @@ def run_sim(args) -> dict:
         scene=spec.name, arch=args.arch, resolution=f"{spec.width}x{spec.height}", frame=frame,
         cfg=cfg, params={"format": fmt.name, "box_format": num.bfmt.name, "stack_depth": args.stack_depth,
                          "box_rounding": num.box_rounding, "tri_test": num.tri_test,
-                         "leaf_size": spec.leaf_size, "triangles": int(len(spec.tris)),
+                         "leaf_size": spec.leaf_size, "bvh": spec.bvh.describe(), "triangles": int(len(spec.tris)),
+                         "references": int(len(scene.tris)), "zero_area_dropped": scene.dropped,
                          "two_bvh_nodes": scene.two.n, "classic_nodes": scene.classic.n,
                          "storage": scene.storage, "box_quant": scene.box_quant,
                          "scene_bytes": bvh.scene_bytes(scene, args.arch)},
@@ -169,6 +190,7 @@ def main(argv=None) -> int:
     s.add_argument("--box-format", default=None,
                    help="EXP_W/MAN_W of node boxes and the ray-AABB tests (default: --format)")
     add_storage_args(s)
+    add_bvh_arg(s)
     s.add_argument("--stack-depth", type=int, default=8)
     s.add_argument("--box-rounding", default=BOX_DIRECTED, choices=[BOX_DIRECTED, BOX_RNE])
     s.add_argument("--tri-test", default=MT, type=tri_test, metavar="{mt,wt,watertight}",

@@ -104,6 +104,9 @@ def summary(rep: dict) -> str:
     if sb:
         lines.append(f"scene in {rep['config']['storage']} storage: nodes {sb['nodes'] / 1024:,.0f} KiB, "
                      f"triangles {sb['triangles'] / 1024:,.0f} KiB")
+    c = rep["config"]
+    if c.get("references", c.get("triangles")) != c.get("triangles") or c.get("zero_area_dropped"):
+        lines.append(f"bvh: {c['bvh']}: {c['references']:,} triangle references of {c['triangles']:,}")
     b = [f"{k[:-11]} {v:.1f}" for k, v in bd.items() if k.endswith("_bound_mrps") and v]
     lines.append("bounds at %g MHz (MRPS): %s" % (rep["clock_mhz"], ", ".join(b)))
     if rep["mrps"] is not None:

@@ -233,7 +233,7 @@ def t9_shadow_self_hits(num, trace=model_trace):
     from . import render
     from .scene import load_scene
     spec = load_scene(Path(__file__).resolve().parent.parent / "scenes" / "default.toml", 48, 32)
-    s = bvh.scene_for(spec.tris, num, spec.leaf_size)
+    s = bvh.scene_for(spec.tris, num, spec.bvh)
     got = {}
 
     def tracer(rays, kind):

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from . import procedural
+from .bvh import Build
 
 
 # The third-party meshes of ../shared/scenes (test data, never copied here):
@@ -86,7 +87,11 @@ class SceneSpec:
     height: int
     lights: list[Light] = field(default_factory=list)
     max_depth: int = 0        # reflection bounces
-    leaf_size: int = 4
+    bvh: Build = field(default_factory=Build)   # how the hierarchy is built ([bvh])
+
+    @property
+    def leaf_size(self) -> int:
+        return self.bvh.leaf_size
 
     @property
     def bbox(self):
@@ -116,7 +121,8 @@ _SCHEMA = {
     "light": {"position": list, "intensity": (int, float)},
     "material": {"name": str, "color": list, "reflect": (int, float)},
     "render": {"max_depth": int},
-    "bvh": {"leaf_size": int},
+    "bvh": {"leaf_size": int, "pass_cost": (int, float), "spatial": (int, float),
+            "drop_degenerate": bool},
 }
 _ARRAYS = {"light", "material"}
 
@@ -124,7 +130,7 @@ _ARRAYS = {"light", "material"}
 def _type_name(t) -> str:
     if isinstance(t, tuple):
         return "number"
-    return {str: "string", int: "integer", list: "array", dict: "table"}[t]
+    return {str: "string", int: "integer", list: "array", dict: "table", bool: "boolean"}[t]
 
 
 def _check_table(where: str, table, section: str, ctx: str):
@@ -136,7 +142,7 @@ def _check_table(where: str, table, section: str, ctx: str):
             raise SceneError(f"{where}: unknown key '{k}' in [{ctx}] "
                              f"(expected one of: {', '.join(sorted(spec))})")
         t = spec[k]
-        if isinstance(v, bool) or not isinstance(v, t):
+        if (isinstance(v, bool) and t is not bool) or not isinstance(v, t):
             tn = _type_name(t)
             raise SceneError(f"{where}: [{ctx}] {k} must be {'an' if tn[0] in 'aeiou' else 'a'} {tn}, "
                              f"got {type(v).__name__} {v!r}")
@@ -443,9 +449,15 @@ def _build(doc: dict, path: Path, width, height) -> SceneSpec:
     depth = doc.get("render", {}).get("max_depth", 0)
     if not 0 <= depth <= 8:
         raise SceneError(f"{where}: [render] max_depth must be in 0..8, got {depth}")
-    leaf = doc.get("bvh", {}).get("leaf_size", 4)
+    bt = doc.get("bvh", {})
+    leaf = bt.get("leaf_size", 4)
     if not 1 <= leaf <= 16:
         raise SceneError(f"{where}: [bvh] leaf_size must be in 1..16, got {leaf}")
+    try:
+        build = Build(int(leaf), None if "pass_cost" not in bt else float(bt["pass_cost"]),
+                      float(bt.get("spatial", 0.0)), bool(bt.get("drop_degenerate", False)))
+    except ValueError as e:
+        raise SceneError(f"{where}: [bvh] {e}") from None
     name = doc.get("scene", {}).get("name", path.stem)
     return SceneSpec(name, source, tris, mat, materials, cam, int(w), int(h), lights,
-                     int(depth), int(leaf))
+                     int(depth), build)

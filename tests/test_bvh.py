@@ -203,3 +203,134 @@ def test_packed_storage_refuses_what_its_fields_cannot_hold():
         bvh.build_scene(np.repeat(tris[:1], 8, axis=0), storage="packed", leaf_size=8)
     with pytest.raises(ValueError, match="storage 'tight': expected one of full, packed"):
         bvh.build_scene(tris, storage="tight")
+
+
+# ------------------------------------------------------------------ build options
+
+def slivers(n, seed=SEED):
+    """Long thin triangles at random orientations: what spatial splits are for."""
+    rng = np.random.default_rng(seed)
+    a = rng.uniform(-5, 5, (n, 3))
+    d = rng.normal(0, 1, (n, 3))
+    d *= rng.uniform(2, 8, (n, 1)) / np.linalg.norm(d, axis=1, keepdims=True)
+    w = rng.normal(0, 0.05, (n, 3))
+    return np.stack([a, a + d, a + w], axis=1)
+
+
+def leaf_of_reference(c):
+    """The leaf that holds each reference (position in the scene's triangle list)."""
+    leaf = np.nonzero(c.count > 0)[0]
+    owner = np.full(int(c.count[leaf].sum()), -1)
+    for i in leaf:
+        owner[c.child[i]:c.child[i] + c.count[i]] = i
+    return owner
+
+
+def test_spatial_splits_cover_every_triangle():
+    tris = slivers(1500)
+    s = bvh.build_scene(tris, FP32, bvh.Build(spatial=0.5))
+    c = s.classic
+    assert s.triangles == 1500 and 1500 < len(s.tris) <= 1500 + 750
+    assert sorted(set(s.prim_id.tolist())) == list(range(1500))   # every triangle referenced
+    owner = leaf_of_reference(c)
+    assert np.all(owner >= 0)
+    # children inside their parents, siblings adjacent, as for any build
+    inner = np.nonzero(c.count == 0)[0]
+    for ch in (c.child[inner], c.child[inner] + 1):
+        assert np.all(c.parent[ch] == inner)
+        assert np.all(c.bmin[ch] >= c.bmin[inner]) and np.all(c.bmax[ch] <= c.bmax[inner])
+    # points all over each triangle lie in the leaf box of one of its references
+    rng = np.random.default_rng(SEED)
+    bary = np.vstack([np.eye(3), [[.5, .5, 0], [0, .5, .5], [.5, 0, .5], [1 / 3] * 3],
+                      rng.dirichlet([1, 1, 1], 24)])
+    q = s.tris                                     # the rounded vertices, per reference
+    pts = np.einsum("kv,rvx->rkx", bary, q)        # (references, points, 3)
+    inside = np.all((pts >= c.bmin[owner][:, None]) & (pts <= c.bmax[owner][:, None]), axis=2)
+    covered = np.zeros((1500, len(bary)), dtype=bool)
+    np.logical_or.at(covered, s.prim_id, inside)
+    assert covered.all()
+    # some leaf box does not hold its whole triangle: the split cut it
+    whole = np.all((q.min(axis=1) >= c.bmin[owner]) & (q.max(axis=1) <= c.bmax[owner]), axis=1)
+    assert not whole.all()
+
+
+@pytest.mark.parametrize("arch", ["two", "single"])
+def test_build_options_keep_every_answer(arch):
+    from model.rays import make_rays
+    from model.traverse import traverse
+    tris = slivers(1200)
+    rng = np.random.default_rng(SEED + 1)
+    org = rng.uniform(-9, 9, (3000, 3))
+    dirn = rng.uniform(-5, 5, (3000, 3)) - org
+    kind = (rng.random(3000) < 0.3).astype(np.int8)        # any-hit rays too
+    rays = make_rays(org, dirn, 0.0, np.inf, kind, FP32)
+    base = traverse(arch, bvh.build_scene(tris, FP32), rays)
+    assert base.hit.sum() > 300
+    for build in (bvh.Build(spatial=0.5), bvh.Build(pass_cost=0.25), bvh.Build(pass_cost=1.0, spatial=0.3),
+                  bvh.Build(leaf_size=8, pass_cost=4.0)):
+        r = traverse(arch, bvh.build_scene(tris, FP32, build), rays)
+        # every ray hits or misses as before; a closest-hit ray hits the same
+        # triangle at the same t (an any-hit ray may stop at another one)
+        assert np.array_equal(r.hit, base.hit), build
+        closest = kind == 0
+        assert np.array_equal(r.prim[closest], base.prim[closest]), build
+        assert np.array_equal(r.t[closest & r.hit], base.t[closest & base.hit]), build
+    sp = traverse(arch, bvh.build_scene(tris, FP32, bvh.Build(spatial=0.5)), rays)
+    assert sp.counters["tri_tests"] < base.counters["tri_tests"]
+
+
+def test_pass_cost_sets_the_leaves():
+    tris = scene_of(3000).tris
+    def leaves(build):
+        c = bvh.build_scene(tris, FP32, build).classic
+        return c.count[c.count > 0]
+    split_all = leaves(bvh.Build(pass_cost=0.0))       # a pass costs nothing: split all
+    assert split_all.max() == 1
+    dear = leaves(bvh.Build(leaf_size=8, pass_cost=100.0))
+    assert dear.max() == 8 and dear.mean() > 4 * leaves(bvh.Build(leaf_size=8, pass_cost=0.25)).mean()
+    assert leaves(bvh.Build(leaf_size=8)).min() >= 1 and leaves(bvh.Build(leaf_size=8)).max() <= 8
+
+
+def test_zero_area_triangles_dropped_and_counted():
+    tris = scene_of(500).tris.copy()
+    tris[10, 2] = tris[10, 1]                              # coincident vertices
+    tris[20] = [[1, 1, 1], [2, 3, 4], [3, 5, 7]]           # collinear
+    tris[30] = tris[30, :1]                                 # a point
+    assert bvh.degenerate(tris).sum() == 3
+    near = tris[40].copy()
+    near[2] = near[1] + np.array([0, 0, 2.0 ** -20])        # thin, not degenerate
+    assert not bvh.degenerate(near[None])[0]
+    s = bvh.build_scene(tris, FP32, bvh.Build(drop_degenerate=True))
+    assert s.dropped == 3 and len(s.tris) == 497 and s.triangles == 500
+    assert not {10, 20, 30} & set(s.prim_id.tolist())
+    with pytest.raises(ValueError, match="every triangle has zero area"):
+        bvh.build_scene(np.repeat(tris[30:31], 4, axis=0), FP32, bvh.Build(drop_degenerate=True))
+
+
+def test_parse_build():
+    base = bvh.Build(leaf_size=4)
+    assert bvh.parse_build("", base) == base
+    b = bvh.parse_build("spatial=0.3, pass_cost=1, leaf_size=6,drop_degenerate=1", base)
+    assert b == bvh.Build(6, 1.0, 0.3, True)
+    assert bvh.parse_build("pass_cost=none", b).pass_cost is None
+    for bad, msg in (("spatial", "not key=value"), ("bins=8", "unknown option 'bins'"),
+                     ("drop_degenerate=yes", "not key=value"), ("leaf_size=0", "leaf_size=0"),
+                     ("spatial=-1", "spatial=-1.0")):
+        with pytest.raises(ValueError, match=msg):
+            bvh.parse_build(bad, base)
+
+
+def test_spatial_builds_are_cached(tmp_path):
+    tris = slivers(600)
+    build = bvh.Build(spatial=0.3)
+    a = bvh.build_scene(tris, FP32, build, cache=tmp_path)
+    kept = list(tmp_path.glob("bvh-*.npz"))
+    assert len(kept) == 1
+    b = bvh.build_scene(tris, FP32, build, cache=tmp_path)        # read back
+    assert np.array_equal(a.tris, b.tris) and np.array_equal(a.prim_id, b.prim_id)
+    for f in ("bmin", "bmax", "child", "count", "parent"):
+        assert np.array_equal(getattr(a.classic, f), getattr(b.classic, f))
+    bvh.build_scene(tris, FP32, bvh.Build(spatial=0.2), cache=tmp_path)
+    assert len(list(tmp_path.glob("bvh-*.npz"))) == 2               # other options, another entry
+    bvh.build_scene(tris, FP32, bvh.Build(), cache=tmp_path)
+    assert len(list(tmp_path.glob("bvh-*.npz"))) == 2               # quick builds are not kept

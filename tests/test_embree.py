@@ -32,7 +32,7 @@ def embree_trace(tris: np.ndarray, org: np.ndarray, dirn: np.ndarray):
 
 
 def agreement(spec):
-    scene = bvh.build_scene(spec.tris, FP32, spec.leaf_size)
+    scene = bvh.build_scene(spec.tris, FP32, spec.bvh)
     rays, _, _ = render.camera_rays(spec, FP32)
     res = traverse("two", scene, rays, workers=2)
     # Embree sees the same format-rounded vertices the model traces

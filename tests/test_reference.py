@@ -96,7 +96,7 @@ def test_formats_measured_against_the_truth():
     truth = Reference(spec.tris).trace(*render.camera_rays64(spec))
     rows = {}
     for fmt in (FP32, Format(5, 10)):
-        scene = bvh.build_scene(spec.tris, fmt, spec.leaf_size)
+        scene = bvh.build_scene(spec.tris, fmt, spec.bvh)
         rays, _, _ = render.camera_rays(spec, fmt)
         res = traverse("two", scene, rays, Numerics(fmt=fmt), workers=2)
         rows[fmt.name] = c = compare(truth, res.hit, res.t, res.prim)
@@ -178,7 +178,7 @@ def test_culled_counts_the_truth_hits_a_traversal_did_not_find():
     spec = load_scene(ROOT / "scenes" / "default.toml", 32, 24)
     truth = Reference(spec.tris).trace(*render.camera_rays64(spec))
     num = Numerics()
-    scene = bvh.build_scene(spec.tris, num.fmt, spec.leaf_size)
+    scene = bvh.build_scene(spec.tris, num.fmt, spec.bvh)
     rays, _, _ = render.camera_rays(spec, num.fmt)
     res = traverse("two", scene, rays, num)
     assert accuracy.culled(scene, rays, res, truth, num) == 0

@@ -20,7 +20,7 @@ from .conftest import ROOT
 
 def frame_of(path, w=48, h=32):
     spec = load_scene(path, w, h)
-    scene = bvh.build_scene(spec.tris, FP32, spec.leaf_size)
+    scene = bvh.build_scene(spec.tris, FP32, spec.bvh)
     kinds = {}
 
     def tracer(rays, kind):

@@ -61,6 +61,12 @@ BAD = {
     "bad_param": (lambda t: write(t, "s.toml", '[mesh]\ngenerator = "cube"\nparams = { edge = 2 }\n'),
                   "[mesh.params] for 'cube'"),
     "missing_scene": (lambda t: t / "absent.toml", "absent.toml: no such scene file"),
+    "bad_spatial": (lambda t: write(t, "s.toml", '[mesh]\ngenerator = "cube"\n[bvh]\nspatial = 9\n'),
+                    "[bvh] spatial=9.0: must be in 0..4"),
+    "bad_pass_cost": (lambda t: write(t, "s.toml", '[mesh]\ngenerator = "cube"\n[bvh]\npass_cost = -1\n'),
+                      "[bvh] pass_cost=-1.0: must be a number >= 0"),
+    "ill_typed_bool": (lambda t: write(t, "s.toml", '[mesh]\ngenerator = "cube"\n[bvh]\ndrop_degenerate = 1\n'),
+                       "[bvh] drop_degenerate must be a boolean"),
 }
 
 
@@ -97,6 +103,9 @@ def test_cli_bad_input_exit_code_and_single_line(case, tmp_path):
     (["--box-format", "9/30"], "BOX_FORMAT='9/30': MAN_W=30"),
     (["--stack-depth", "0"], "STACK_DEPTH=0"),
     (["--storage", "tight"], "--storage"),
+    (["--bvh", "spatial"], "BVH='spatial': 'spatial' is not key=value"),
+    (["--bvh", "bins=8"], "BVH='bins=8': unknown option 'bins'"),
+    (["--bvh", "spatial=7"], "BVH='spatial=7': spatial=7.0: must be in 0..4"),
 ])
 def test_cli_bad_parameters(args, expected, tmp_path):
     r = run_cli("sim", "--out", str(tmp_path / "o"), "--quiet", *args)

@@ -83,7 +83,7 @@ def test_stack_depths_bit_identical(arch, seed):
 
 
 def compare_archs(spec, depth=8):
-    scene = bvh.build_scene(spec.tris, FP32, spec.leaf_size)
+    scene = bvh.build_scene(spec.tris, FP32, spec.bvh)
     rays, _, _ = render.camera_rays(spec, FP32)
     two = traverse("two", scene, rays, stack_depth=depth, workers=2)
     one = traverse("single", scene, rays, stack_depth=depth, workers=2)
@@ -125,7 +125,7 @@ def _check_equal_t_ties(spec, rays, two, one, diff):
     """Where the primitives differ, both primitives are hit at exactly that t."""
     if not len(diff):
         return
-    scene = bvh.build_scene(spec.tris, FP32, spec.leaf_size)
+    scene = bvh.build_scene(spec.tris, FP32, spec.bvh)
     pos = np.empty(len(scene.prim_id), dtype=np.int64)
     pos[scene.prim_id] = np.arange(len(scene.prim_id))
     num = G.Numerics()

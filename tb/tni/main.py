@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from model import bvh, render, report
-from model.cli import (DEFAULT_SCENE, Parser, UsageError, add_storage_args, parse_formats,
+from model.cli import (BVH_CACHE, DEFAULT_SCENE, Parser, UsageError, add_bvh_arg, add_storage_args, apply_bvh, parse_formats,
                        parse_res, parse_storage, tri_test)
 from model.geometry import BOX_DIRECTED, BOX_RNE, MT
 from model.layout import TRIANGLE
@@ -171,6 +171,7 @@ def main(argv=None) -> int:
     ap.add_argument("--box-format", default=None,
                     help="EXP_W/MAN_W of node boxes and the ray-AABB tests (default: --format)")
     add_storage_args(ap)
+    add_bvh_arg(ap)
     ap.add_argument("--stack-depth", type=int, default=8)
     ap.add_argument("--cores", type=int, default=0,
                     help="0: the T&I unit alone; N: a system of N units sharing an L2 (tni_sys)")
@@ -235,15 +236,16 @@ def run(args) -> int:
         raise UsageError(f"--only {args.only}: kinds are primary, shadow, reflection")
     # every size limit before any work: triangles (from the scene file, nothing
     # generated yet), the host's memory for the frame's rays, then the memory image
-    spec = load_scene(args.scene, w, h, max_triangles=TRI_LIMIT,
-                      limit_reason="the RTL's 4 GiB address space holds (64-byte records)")
+    spec = apply_bvh(load_scene(args.scene, w, h, max_triangles=TRI_LIMIT,
+                                limit_reason="the RTL's 4 GiB address space holds (64-byte records)"),
+                     args.bvh)
     need = policy.max_batch(spec) * 2 * HOST_BYTES_PER_RAY
     if _host_memory() and need > _host_memory():
         raise BenchLimitError(f"{spec.name} at {spec.width}x{spec.height}: its rays need about "
                               f"{need / 2**30:.0f} GB of host memory, this machine has "
                               f"{_host_memory() / 2**30:.0f} GB")
     try:
-        scene = bvh.scene_for(spec.tris, cfg.numerics(), spec.leaf_size, storage=cfg.storage)
+        scene = bvh.scene_for(spec.tris, cfg.numerics(), spec.bvh, storage=cfg.storage, cache=BVH_CACHE)
     except ValueError as e:
         raise UsageError(f"{spec.name}: {e}") from None
     out = Path(args.out)
@@ -275,7 +277,8 @@ def run(args) -> int:
                 "cores": cfg.cores, "fronts": cfg.fronts,
                 "l2": f"{cfg.l2_banks}x{cfg.l2_sets}x{cfg.l2_ways}x64B" if cfg.cores else None,
                 "stall_pct": args.stall,
-                "leaf_size": spec.leaf_size, "triangles": int(len(spec.tris)),
+                "leaf_size": spec.leaf_size, "bvh": spec.bvh.describe(), "triangles": int(len(spec.tris)),
+                "references": int(len(scene.tris)), "zero_area_dropped": scene.dropped,
                 "two_bvh_nodes": scene.two.n, "classic_nodes": scene.classic.n,
                 "storage": cfg.storage, "box_quant": cfg.box_quant,
                 "scene_bytes": bvh.scene_bytes(scene, cfg.arch),

@@ -27,7 +27,8 @@ from pathlib import Path
 
 from model import bvh, layout, render
 from model.geometry import BOX_DIRECTED, WATERTIGHT, Numerics
-from model.scene import load_scene
+from model.cli import BVH_CACHE, apply_bvh
+from model.scene import SHARED_SCENES, load_scene, shared_scene_text
 from model.traverse import traverse
 from tb.tni import policy
 from tb.tni.host import RtlConfig
@@ -37,25 +38,43 @@ ROOT = Path(__file__).resolve().parents[2]
 CLOCK_MHZ = 500.0
 
 
+def scene_path(name: str) -> Path:
+    """A scene of scenes/ by name, a scene file's path, or shared:NAME: a mesh of
+    ../shared/scenes with the automatic camera and one light (its file written
+    under sim_build/scenes)."""
+    if name.startswith("shared:"):
+        mesh = name[len("shared:"):]
+        if not SHARED_SCENES.is_dir():
+            raise ValueError(f"scene {name!r}: the shared scenes folder {SHARED_SCENES} is absent")
+        path = ROOT / "sim_build" / "scenes" / f"{mesh}.toml"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(shared_scene_text(mesh, 64, 64, 1))
+        return path
+    return Path(name) if name.endswith(".toml") else ROOT / "scenes" / f"{name}.toml"
+
+
 def frame(name: str, res, cfg: RtlConfig, trace: bool, tile: int = policy.TILE, progress: bool = True,
-          kind: str = "primary", label: str | None = None, model_time: bool = False) -> dict:
+          kind: str = "primary", label: str | None = None, model_time: bool = False,
+          build: str = "") -> dict:
     """One scene's `kind` rays through the RTL (name: a scene of scenes/, or a scene
     file's path): primary rays in TxT tiles (tile), or the shadow rays of the
     frame, as make sim sends them (policy.run_kind): the run's figures
     (tb/tni/main.py rtl_section) with the scene's size and the wall times.
     label (default: kind) names the run's work directory; model_time: also the
-    seconds the model alone takes on the same primary rays and scene (model_s)."""
-    path = Path(name) if name.endswith(".toml") else ROOT / "scenes" / f"{name}.toml"
-    spec = load_scene(path, *res)
+    seconds the model alone takes on the same primary rays and scene (model_s);
+    build: --bvh's options over the scene file's [bvh]."""
+    path = scene_path(name)
+    spec = apply_bvh(load_scene(path, *res), build)
     name = path.stem
     t0 = time.time()
-    scene = bvh.build_scene(spec.tris, cfg.fmt, spec.leaf_size, box_fmt=cfg.box_fmt,
+    scene = bvh.build_scene(spec.tris, cfg.fmt, spec.bvh, box_fmt=cfg.box_fmt, cache=BVH_CACHE,
                             storage=cfg.storage, box_quant=cfg.box_quant)
     img = bvh.memory_image(scene)
     cfg = policy.frame_sizes(cfg, spec, scene, img)
     t1 = time.time()
     # one work directory per configuration: runs of different builds may go in parallel
     tag = hashlib.sha1(cfg.build_id().encode()).hexdigest()[:8]
+    tag += "" if not build else "-" + hashlib.sha1(repr(spec.bvh).encode()).hexdigest()[:6]
     work = ROOT / "sim_build" / "bench" / f"rtl-{name}-{label or kind}-{tag}"
     if kind == "primary":
         rays, _, _ = render.camera_rays(spec, cfg.fmt, cfg.box_fmt)
@@ -70,6 +89,8 @@ def frame(name: str, res, cfg: RtlConfig, trace: bool, tile: int = policy.TILE, 
     t3 = time.time()
     sec = rtl_section({kind: runs}, cfg, CLOCK_MHZ)["total"]
     sec.update({"scene": name, "kind": kind, "triangles": int(len(spec.tris)),
+                "bvh": spec.bvh.describe(), "references": int(len(scene.tris)),
+                "zero_area_dropped": scene.dropped,
                 "storage": cfg.storage, "scene_bytes": bvh.scene_bytes(scene, cfg.arch),
                 "resolution": f"{spec.width}x{spec.height}", "build_s": t1 - t0, "rtl_run_s": t2 - t1})
     if model_time and kind == "primary":

@@ -44,6 +44,7 @@ def _make(target, tmp, **var):
 # 24x16: two blocks of policy.CORE_BLOCK rays, one a core
 MAKE_A = dict(SCENE="scenes/default.toml", RES="24x16", ARCH="single", FORMAT="5/10",
               BOX_FORMAT="8/15", STORAGE="packed", STACK_DEPTH=8, N_TRV=2, N_IST=1, SIM="verilator", CORES=2,
+              BVH="spatial=0.5,pass_cost=1,drop_degenerate=1",
               SIM_ARGS="--slots 16 --tri-test watertight --dram-latency 20 --dram-jitter 5 "
                        "--stall 10 --fronts 3")
 # MAIN_B is test_box_format_apart[box-8-15-tri-5-10-wt-single]'s build (no Verilator
@@ -81,6 +82,8 @@ def test_make_sim_options(tmp_path):
     assert rep["config"]["stall_pct"] == 10 and rep["arch"] == "single"
     assert rep["config"]["cores"] == 2 and rep["l2_hit_rate"] is not None
     assert rep["config"]["fronts"] == 3
+    assert rep["config"]["bvh"] == ("leaves <= 4, SAH leaves, pass cost 1, spatial splits up to "
+                                    "0.5x more references, zero-area dropped")
     # the simulator's own banners stay out of the way unless VERBOSE=1
     assert "cocotb" not in p.stdout + p.stderr
     b = tmp_path / "b"

@@ -115,6 +115,28 @@ def test_random_scene(build, arch, tmp_path):
 
 
 @pytest.mark.parametrize("arch", ARCHS)
+def test_spatial_split_references(arch, tmp_path):
+    """A BVH with spatial splits (triangles referenced from several leaves, each
+    reference with its part's box) and SAH leaves through the default build:
+    every hit and step as the model, the closest hits those of the plain build."""
+    rng = np.random.default_rng(SEED)
+    a = rng.uniform(-6, 6, (800, 3))
+    d = rng.normal(0, 1, (800, 3))
+    d *= rng.uniform(3, 9, (800, 1)) / np.linalg.norm(d, axis=1, keepdims=True)
+    tris = np.stack([a, a + d, a + rng.normal(0, 0.05, (800, 3))], axis=1)   # long slivers
+    scene = bvh.build_scene(tris, leaf_size=bvh.Build(spatial=0.5, pass_cost=1.0))
+    assert len(scene.tris) > len(tris) + 10, "no triangle was split"
+    rays = random_rays(rng, 500)
+    r = run_rays(scene, rays, RtlConfig(arch=arch), tmp_path)
+    check(r, f"spatial {arch}")
+    plain = T.traverse(arch, bvh.build_scene(tris), rays)
+    closest = rays.kind == CLOSEST
+    assert np.array_equal(r.result.hit, plain.hit)
+    assert np.array_equal(r.result.prim[closest], plain.prim[closest])
+    assert r.counters["tri_tests"] < plain.counters["tri_tests"]
+
+
+@pytest.mark.parametrize("arch", ARCHS)
 def test_icarus_small(arch, tmp_path):
     if not sim.have("icarus"):
         pytest.skip("icarus not available")
@@ -440,7 +462,7 @@ def test_shared_mesh(name, arch, tmp_path):
     p.write_text(shared_scene_text(name, 32, 24, 1, SHARED))
     spec = load_scene(p)
     cfg = RtlConfig(arch=arch)
-    scene = bvh.build_scene(spec.tris, cfg.fmt, spec.leaf_size)
+    scene = bvh.build_scene(spec.tris, cfg.fmt, spec.bvh)
     img = bvh.memory_image(scene)
     runs = []
 
