@@ -56,8 +56,8 @@ def scene_path(name: str) -> Path:
 def frame(name: str, res, cfg: RtlConfig, trace: bool, tile: int = policy.TILE, progress: bool = True,
           kind: str = "primary", label: str | None = None, model_time: bool = False,
           build: str = "") -> dict:
-    """One scene's `kind` rays through the RTL (name: a scene of scenes/, or a scene
-    file's path): primary rays in TxT tiles (tile), or the shadow rays of the
+    """One scene's `kind` rays through the RTL (name: as scene_path takes it):
+    primary rays in TxT tiles (tile), or the shadow rays of the
     frame, as make sim sends them (policy.run_kind): the run's figures
     (tb/tni/main.py rtl_section) with the scene's size and the wall times.
     label (default: kind) names the run's work directory; model_time: also the
