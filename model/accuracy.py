@@ -84,7 +84,7 @@ from .geometry import BOX_RNE, WATERTIGHT, Numerics, ray_tri
 from .rays import ANY, CLOSEST, make_rays
 from . import robustness
 from .reference import Reference, compare, through_vertices_and_edges
-from .scene import SHARED_MESHES, SHARED_SCENES, SceneError, load_scene, shared_scene_text
+from .scene import SHARED_MESHES, SceneError, load_scene, shared_scene_file
 from .traverse import traverse
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -989,15 +989,10 @@ def main(argv=None) -> int:
     scenes = []           # every scene read before any run: bad input stops the sweep before its work
     for s in names:
         if s.startswith("shared:"):
-            if not SHARED_SCENES.is_dir():
-                raise SystemExit(f"accuracy: scene {s!r}: the shared scenes folder {SHARED_SCENES} is absent")
             try:
-                text = shared_scene_text(s[len("shared:"):], w, h, 1)
+                path = shared_scene_file(s[len("shared:"):], out / "scenes", w, h)
             except SceneError as e:
                 raise SystemExit(f"accuracy: scene {s!r}: {e}")
-            path = out / "scenes" / f"{s[len('shared:'):]}.toml"
-            path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text(text)
         else:
             path = Path(s) if s.endswith(".toml") else ROOT / "scenes" / f"{s}.toml"
         try:

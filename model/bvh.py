@@ -229,7 +229,7 @@ def _slab_boxes(tris, lo, hi, axis, a, b):
 
 
 def _reduce_bins(key, size, lo, hi):
-    """Per bin key in [0, size): the union of the boxes (lo, hi) and their count."""
+    """Per bin key in [0, size): the union of the boxes (lo, hi) that fall in it."""
     blo = np.full((size, 3), INF)
     bhi = np.full((size, 3), -INF)
     np.minimum.at(blo, key, lo)

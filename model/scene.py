@@ -54,6 +54,19 @@ def shared_scene_text(name: str, width: int, height: int, lights: int = 0,
     return text
 
 
+def shared_scene_file(name: str, folder: Path, width: int = 64, height: int = 64,
+                      lights: int = 1, shared: Path = SHARED_SCENES) -> Path:
+    """shared_scene_text of mesh ``name`` written to folder/NAME.toml (SceneError if
+    the shared scenes folder is absent or the mesh unknown)."""
+    if not Path(shared).is_dir():
+        raise SceneError(f"the shared scenes folder {shared} is absent")
+    text = shared_scene_text(name, width, height, lights, shared)
+    path = Path(folder) / f"{name}.toml"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text)
+    return path
+
+
 @dataclass
 class Camera:
     eye: np.ndarray

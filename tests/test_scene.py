@@ -171,3 +171,17 @@ def test_shipped_scenes_load():
     forest = load_scene(ROOT / "scenes" / "forest.toml")
     car = load_scene(ROOT / "scenes" / "car.toml")
     assert len(forest.lights) == 2 and len(car.lights) == 1
+
+
+def test_shared_scene_file(tmp_path):
+    from model.scene import shared_scene_file
+    with pytest.raises(SceneError, match="the shared scenes folder .* is absent"):
+        shared_scene_file("bunny", tmp_path, shared=tmp_path / "nowhere")
+    if not SHARED.is_dir():
+        pytest.skip(f"shared scenes folder {SHARED} is absent")
+    path = shared_scene_file("bunny", tmp_path / "s", 16, 8)
+    assert path == tmp_path / "s" / "bunny.toml"
+    spec = load_scene(path)
+    assert (spec.width, spec.height) == (16, 8) and len(spec.lights) == 1
+    with pytest.raises(SceneError, match="unknown"):
+        shared_scene_file("dragon", tmp_path)

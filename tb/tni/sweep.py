@@ -28,7 +28,7 @@ from pathlib import Path
 from model import bvh, layout, render
 from model.geometry import BOX_DIRECTED, WATERTIGHT, Numerics
 from model.cli import BVH_CACHE, apply_bvh
-from model.scene import SHARED_SCENES, load_scene, shared_scene_text
+from model.scene import SceneError, load_scene, shared_scene_file
 from model.traverse import traverse
 from tb.tni import policy
 from tb.tni.host import RtlConfig
@@ -43,13 +43,10 @@ def scene_path(name: str) -> Path:
     ../shared/scenes with the automatic camera and one light (its file written
     under sim_build/scenes)."""
     if name.startswith("shared:"):
-        mesh = name[len("shared:"):]
-        if not SHARED_SCENES.is_dir():
-            raise ValueError(f"scene {name!r}: the shared scenes folder {SHARED_SCENES} is absent")
-        path = ROOT / "sim_build" / "scenes" / f"{mesh}.toml"
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(shared_scene_text(mesh, 64, 64, 1))
-        return path
+        try:
+            return shared_scene_file(name[len("shared:"):], ROOT / "sim_build" / "scenes")
+        except SceneError as e:
+            raise ValueError(f"scene {name!r}: {e}") from None
     return Path(name) if name.endswith(".toml") else ROOT / "scenes" / f"{name}.toml"
 
 
