@@ -36,6 +36,7 @@ sys.path.insert(0, str(ROOT))
 
 from model.cli import UsageError, parse_formats, parse_res, tri_test  # noqa: E402
 from model.geometry import MT  # noqa: E402
+from model.scene import SceneError  # noqa: E402
 from tb.tni import dram  # noqa: E402
 from tb.tni.host import FRONTS, RtlConfig  # noqa: E402
 from tb.tni.sweep import frame  # noqa: E402
@@ -101,7 +102,7 @@ def main():
         cfg.sim = a.sim
         try:
             s = frame(name, res, cfg, a.trace, a.tile, kind=kind, build=a.bvh)
-        except (ValueError, UsageError) as e:   # a scene without lights has no shadow rays; a bad --bvh
+        except (ValueError, UsageError, SceneError) as e:   # no lights (no shadow rays), a bad --bvh or scene
             raise SystemExit(f"rtl_frame: {e}")
         rows.append(s)
         b = s["bounds"]

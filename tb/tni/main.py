@@ -37,6 +37,7 @@ PASS_COUNTERS = ("trv_passes", "lchd_passes", "rchd_passes", "post_passes")
 # shading): measured about 0.6 KB; a frame that would not fit is refused up front
 HOST_BYTES_PER_RAY = 1024
 TRI_LIMIT = (1 << MEM_WORDS_LOG2_MAX) // TRIANGLE.words
+TRI_LIMIT_REASON = "the RTL's 4 GiB address space holds (64-byte records)"
 
 
 def rtl_section(runs: dict, cfg: RtlConfig, clock_mhz: float) -> dict:
@@ -165,7 +166,7 @@ def main(argv=None) -> int:
     ap.add_argument("--scene", default=str(DEFAULT_SCENE))
     ap.add_argument("--res", default=None, help="WIDTHxHEIGHT (default: the scene's)")
     ap.add_argument("--out", default="sim_build/sim")
-    ap.add_argument("--arch", default="two", help="two (two-AABB TRV) or single (the baseline)")
+    ap.add_argument("--arch", default="two", help="two (two-AABB TRV), single (the lean baseline) or paper (the paper-style baseline)")
     ap.add_argument("--format", default="8/23",
                     help="EXP_W/MAN_W: the triangle format, and the box format unless --box-format")
     ap.add_argument("--box-format", default=None,
@@ -236,8 +237,7 @@ def run(args) -> int:
         raise UsageError(f"--only {args.only}: kinds are primary, shadow, reflection")
     # every size limit before any work: triangles (from the scene file, nothing
     # generated yet), the host's memory for the frame's rays, then the memory image
-    spec = apply_bvh(load_scene(args.scene, w, h, max_triangles=TRI_LIMIT,
-                                limit_reason="the RTL's 4 GiB address space holds (64-byte records)"),
+    spec = apply_bvh(load_scene(args.scene, w, h, max_triangles=TRI_LIMIT, limit_reason=TRI_LIMIT_REASON),
                      args.bvh)
     need = policy.max_batch(spec) * 2 * HOST_BYTES_PER_RAY
     if _host_memory() and need > _host_memory():

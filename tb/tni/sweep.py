@@ -32,7 +32,7 @@ from model.scene import SceneError, load_scene, shared_scene_file
 from model.traverse import traverse
 from tb.tni import policy
 from tb.tni.host import RtlConfig
-from tb.tni.main import rtl_section
+from tb.tni.main import TRI_LIMIT, TRI_LIMIT_REASON, rtl_section
 
 ROOT = Path(__file__).resolve().parents[2]
 CLOCK_MHZ = 500.0
@@ -56,16 +56,19 @@ def frame(name: str, res, cfg: RtlConfig, trace: bool, tile: int = policy.TILE, 
     """One scene's `kind` rays through the RTL (name: as scene_path takes it):
     primary rays in TxT tiles (tile), or the shadow rays of the
     frame, as make sim sends them (policy.run_kind): the run's figures
-    (tb/tni/main.py rtl_section) with the scene's size and the wall times.
+    (tb/tni/main.py rtl_section) with the scene's size and the wall times
+    (bvh_build_s: the BVH alone; build_s: with the memory image and the sizes).
     label (default: kind) names the run's work directory; model_time: also the
     seconds the model alone takes on the same primary rays and scene (model_s);
     build: --bvh's options over the scene file's [bvh]."""
     path = scene_path(name)
-    spec = apply_bvh(load_scene(path, *res), build)
+    # a scene too large for the unit is refused before its mesh is generated or loaded
+    spec = apply_bvh(load_scene(path, *res, max_triangles=TRI_LIMIT, limit_reason=TRI_LIMIT_REASON), build)
     name = path.stem
     t0 = time.time()
     scene = bvh.build_scene(spec.tris, cfg.fmt, spec.bvh, box_fmt=cfg.box_fmt, cache=BVH_CACHE,
                             storage=cfg.storage, box_quant=cfg.box_quant)
+    tb = time.time()
     img = bvh.memory_image(scene)
     cfg = policy.frame_sizes(cfg, spec, scene, img)
     t1 = time.time()
@@ -89,7 +92,8 @@ def frame(name: str, res, cfg: RtlConfig, trace: bool, tile: int = policy.TILE, 
                 "bvh": spec.bvh.describe(), "references": int(len(scene.tris)),
                 "zero_area_dropped": scene.dropped,
                 "storage": cfg.storage, "scene_bytes": bvh.scene_bytes(scene, cfg.arch),
-                "resolution": f"{spec.width}x{spec.height}", "build_s": t1 - t0, "rtl_run_s": t2 - t1})
+                "resolution": f"{spec.width}x{spec.height}", "build_s": t1 - t0, "bvh_build_s": tb - t0,
+                "rtl_run_s": t2 - t1})
     if model_time and kind == "primary":
         sec["model_s"] = t3 - t2
     return sec

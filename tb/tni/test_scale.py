@@ -231,3 +231,61 @@ def test_batches_beyond_the_ray_memory_run_in_parts(tmp_path):
     want = traverse("two", scene, rays, cfg.numerics(), cfg.stack_depth)
     assert np.array_equal(res.hit, want.hit) and np.array_equal(res.prim, want.prim)
     assert np.array_equal(res.t[res.hit], want.t[want.hit])
+
+
+# ------------------------------------------------ bench/scaling.py (issue 14)
+
+def _scaling(*args, tmp_path):
+    return subprocess.run([sys.executable, "bench/scaling.py", "--out", str(tmp_path), *args],
+                          cwd=ROOT, env=_env(), capture_output=True, text=True, timeout=900)
+
+
+def test_scaling_forests_have_the_counts_asked_for():
+    """The scaled forests are within 0.5% of the count asked for, the default forest
+    (scenes/forest.toml itself) at 175K, and their files generate that many."""
+    sys.path.insert(0, str(ROOT / "bench"))
+    import scaling
+    assert scaling.forest_params(175e3) == {}
+    for n in (10e3, 30e3, 100e3, 500e3, 1e6, 2e6):
+        assert abs(procedural.COUNTS["forest"](**scaling.forest_params(n)) / n - 1) < 0.005, n
+    assert scaling.slope([10, 100, 1000], [3, 300, 30000]) == pytest.approx(2.0)
+    assert scaling.slope([10, 10], [1, 2]) is None
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--tris", "1e3,ten"], "--tris '1e3,ten': expected a comma list"),
+    (["--tris", "500"], "of at least 1000"),
+    (["--tri-res", "64"], "--tri-res: RES='64': expected WIDTHxHEIGHT"),
+    (["--res", "0x9"], "--res: RES='0x9': width and height must be >= 1"),
+    (["--tris", "", "--res", ""], "nothing to run"),
+    (["--tris", "1e11", "--res", ""], "forest-"),
+])
+def test_scaling_bad_input_is_one_line(args, message, tmp_path):
+    line = _one_error_line(_scaling(*args, tmp_path=tmp_path))
+    assert line.startswith("scaling: ") and message in line, line
+
+
+@needs_verilator
+def test_scaling_bench_runs_and_fits(tmp_path):
+    """A tiny sweep through the RTL: every frame checked (0 mismatches), the
+    figures and the fits in scaling.json, the table and the plot written; a rerun
+    takes every point from the cache."""
+    args = ["--tris", "10e3,20e3", "--tri-res", "32x18", "--res", "32x18,48x27"]
+    p = _scaling(*args, tmp_path=tmp_path)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    rep = json.loads((tmp_path / "scaling.json").read_text())
+    pts = rep["points"]
+    assert [(q["sweep"], q["resolution"]) for q in pts] == [
+        ("triangles", "32x18"), ("triangles", "32x18"), ("resolution", "32x18"), ("resolution", "48x27")]
+    assert [q["triangles"] for q in pts] == [10011, 20098, 175380, 175380]
+    assert all(q["mismatches"] == 0 and q["rays"] == int(q["resolution"].split("x")[0]) *
+               int(q["resolution"].split("x")[1]) for q in pts)
+    assert all(q["bvh_build_s"] > 0 and q["model_s"] > 0 and q["sim_wall_s"] > 0 and q["mrps"] > 0 for q in pts)
+    grow = {(g["what"], g["against"]): g["exponent"] for g in rep["growth"]}
+    assert 1.0 < grow["n log n itself", "n"] < 1.2
+    assert grow["BVH build s", "n"] > 0.5          # a BVH of twice the triangles takes longer
+    assert "| triangles | 10,011 | 32x18 |" in (tmp_path / "scaling.md").read_text()
+    assert (tmp_path / "scaling.png").stat().st_size > 1000
+    again = _scaling(*args, tmp_path=tmp_path)
+    assert again.returncode == 0 and "through the RTL" in again.stdout
+    assert json.loads((tmp_path / "scaling.json").read_text())["points"] == pts
