@@ -38,7 +38,7 @@ from model.cli import UsageError, parse_formats, parse_res, tri_test  # noqa: E4
 from model.geometry import MT  # noqa: E402
 from model.scene import SceneError  # noqa: E402
 from tb.tni import dram  # noqa: E402
-from tb.tni.host import FRONTS, RtlConfig  # noqa: E402
+from tb.tni.host import ARCH_PARAM, FRONTS, RtlConfig  # noqa: E402
 from tb.tni.sweep import frame  # noqa: E402
 
 
@@ -50,7 +50,7 @@ def main():
     ap.add_argument("--res", default="1280x720")
     ap.add_argument("--trace", action="store_true", help="also check every step trace")
     ap.add_argument("--sim", default="verilator", choices=["verilator", "icarus"])
-    ap.add_argument("--arch", default="two", choices=["two", "single"])
+    ap.add_argument("--arch", default="two", choices=list(ARCH_PARAM))
     ap.add_argument("--n-trv", type=int, default=4)
     ap.add_argument("--n-ist", type=int, default=1)
     ap.add_argument("--slots", type=int, default=128)

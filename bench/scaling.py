@@ -46,7 +46,7 @@ from model import procedural  # noqa: E402
 from model.accuracy import JobCache  # noqa: E402
 from model.cli import UsageError, parse_res  # noqa: E402
 from model.scene import SceneError  # noqa: E402
-from tb.tni.host import FRONTS, RtlConfig  # noqa: E402
+from tb.tni.host import ARCH_PARAM, FRONTS, RtlConfig  # noqa: E402
 from tb.tni.sweep import CLOCK_MHZ, frame, source_digest  # noqa: E402
 
 FOREST = ROOT / "scenes" / "forest.toml"
@@ -245,7 +245,7 @@ def main(argv=None) -> int:
     ap.add_argument("--tri-res", default="640x360", help="the resolution of the triangle sweep")
     ap.add_argument("--res", default="256x144,640x360,1280x720,1920x1080",
                     help="the resolutions of the default forest (comma list; '' for none)")
-    ap.add_argument("--arch", default="two", choices=["two", "single"])
+    ap.add_argument("--arch", default="two", choices=list(ARCH_PARAM))
     ap.add_argument("--fronts", type=int, default=FRONTS)
     ap.add_argument("--out", default=str(ROOT / "sim_build" / "bench"))
     ap.add_argument("--fresh", action="store_true", help="time every point again (ignore the cache)")

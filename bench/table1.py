@@ -1,22 +1,25 @@
 # SPDX-License-Identifier: MIT
-"""The paper's Table 1, measured: the two-AABB T&I unit against the single-pipeline
-baseline, both in RTL under Verilator, on the forest and car scenes at 1280x720.
+"""The paper's Table 1, measured: the two-AABB T&I unit against two readings of
+the single-pipeline baseline (paper: as the paper draws it, four sub-pipelines
+with buffers and the per-state data in the token; single: the lean one, one
+shared pipeline; docs/rtl.md), all in RTL under Verilator, on the forest and car
+scenes at 1280x720.
 
 For each scene, ray kind (primary, then the shadow rays of the scene's lights)
-and ARCH (two, single), one simulation of the whole T&I unit in its default
+and ARCH (two, single, paper), one simulation of the whole T&I unit in its default
 configuration (4 TRVs, 1 IST, 128 rays per TRV, 16 KB node L1 per TRV, 32 KB
 triangle L1, DRAM 16 B/cycle and 50 cycles), every hit checked against the golden
 model.  Prints and writes:
-  * MRPS at 500 MHz and the two/single ratio;
+  * MRPS at 500 MHz and the ratio of two-AABB to each baseline;
   * TRV passes per ray by state, triangle tests per ray, L1 hit rates, DRAM bytes
     per ray, simulated cycles per wall second;
   * NAND2-equivalent gates of one TRV and of the whole T&I unit on Nangate45
     (cell area / NAND2_X1, flip-flops included), storage bits separately, their
-    Fmax, and the two/single ratio;
+    Fmax, and the ratio of two-AABB to each baseline (the paper's 0.45 beside);
   * sim_build/bench/table1.json, table1.md and table1.png (bar chart).
 
     python bench/table1.py [--scenes forest,car] [--kinds primary,shadow]
-                           [--res 1280x720] [--jobs 2] [--no-synth] [--quick-gates]
+                           [--archs two,single,paper] [--res 1280x720] [--jobs 2] [--no-synth] [--quick-gates]
                            [--trace] [--synth-only] [--report-only]
 
 Simulations run --jobs at a time (one core each); 10 minutes on 2 cores here.
@@ -54,8 +57,10 @@ from tb.tni.main import rtl_section  # noqa: E402
 
 OUT = ROOT / "sim_build" / "bench"
 # the T&I units; a TRV is read from them (trv_of_top)
-SYNTH_UNITS = ["tni_top_two", "tni_top_single"]
-ARCHS = ["two", "single"]
+ARCHS = ["two", "single", "paper"]
+BASELINES = ["paper", "single"]       # the baselines' columns, in the table's order
+SYNTH_UNITS = [f"tni_top_{a}" for a in ARCHS]
+NAMES = {"paper": "paper-style single", "single": "lean single", "two": "two-AABB"}
 # the paper's Table 1 (HD primary rays, 500 MHz): single pipeline, two-AABB
 PAPER = {"forest": {"single": 18.57, "two": 54.41}, "car": {"single": 18.02, "two": 51.83},
          "gates": {"single": 9.2e6, "two": 4.1e6}}
@@ -169,9 +174,9 @@ def gates_table(rep: dict | None) -> dict | None:
                          "storage_bits": r["storage_bits"], "storage_sram_um2": r["storage_sram_um2"],
                          "min_period_ns": r.get("min_period_ns"), "fmax_mhz": r.get("fmax_mhz")}
                      for k, r in (("trv", trv), ("tni", top))}
-    out["ratio_two_over_single"] = {
-        k: {m: out["two"][k][m] / out["single"][k][m] for m in ("logic_ff_nand2", "storage_bits")}
-        for k in ("trv", "tni")}
+    out["ratio_two_over"] = {
+        b: {k: {m: out["two"][k][m] / out[b][k][m] for m in ("logic_ff_nand2", "storage_bits")}
+            for k in ("trv", "tni")} for b in BASELINES}
     for k in ("lib", "corner", "clock_mhz", "timed", "nand2_um2", "yosys"):
         out[k] = rep.get(k)
     return out
@@ -182,38 +187,46 @@ def markdown(rows: list, gates: dict | None) -> str:
     by = {(r["scene"], r["kind"], r["arch"]): r for r in rows}
     scenes = list(dict.fromkeys(r["scene"] for r in rows))
     kinds = list(dict.fromkeys(r["kind"] for r in rows))
-    lines.append("| scene | rays | MRPS single | MRPS two-AABB | ratio | paper single | paper two-AABB "
-                 "| paper ratio |")
-    lines.append("|---|---|---|---|---|---|---|---|")
+    cols = [a for a in BASELINES + ["two"] if any(r["arch"] == a for r in rows)]
+    bases = [b for b in BASELINES if b in cols]
+    lines.append("| scene | rays | " + " | ".join(f"MRPS {NAMES[a]}" for a in cols) + " | "
+                 + " | ".join(f"two / {NAMES[b]}" for b in bases if "two" in cols)
+                 + " | paper's single | paper's two-AABB | paper's ratio |")
+    lines.append("|---|---|" + "---|" * (len(cols) + len(bases) * ("two" in cols) + 3))
     for s in scenes:
         for k in kinds:
-            a, b = by.get((s, k, "single")), by.get((s, k, "two"))
-            if not a or not b:
+            got = {a: by.get((s, k, a)) for a in cols}
+            if not all(got.values()):
                 continue
             p = PAPER.get(s) if k == "primary" else None
             pp = (f"{p['single']:.2f} | {p['two']:.2f} | {p['two'] / p['single']:.2f}" if p
                   else "- | - | -")
-            lines.append(f"| {s} ({PAPER_SCENE.get(s, s)} stand-in) | {k} {a['rays']:,} | "
-                         f"{a['mrps']:.2f} | {b['mrps']:.2f} | {b['mrps'] / a['mrps']:.2f} | {pp} |")
+            ratios = [f"{got['two']['mrps'] / got[b]['mrps']:.2f}" for b in bases if "two" in cols]
+            lines.append(f"| {s} ({PAPER_SCENE.get(s, s)} stand-in) | {k} {got[cols[0]]['rays']:,} | "
+                         + " | ".join(f"{got[a]['mrps']:.2f}" for a in cols) + " | "
+                         + " | ".join(ratios) + f" | {pp} |")
     if gates:
         g = gates
         lines.append("")
-        lines.append(f"| NAND2-eq (logic + FFs, {g.get('lib')}) | single | two-AABB | two/single | paper single | "
-                     "paper two-AABB | paper ratio |")
-        lines.append("|---|---|---|---|---|---|---|")
+        lines.append(f"| NAND2-eq (logic + FFs, {g.get('lib')}) | "
+                     + " | ".join(NAMES[a] for a in BASELINES + ["two"]) + " | "
+                     + " | ".join(f"two / {NAMES[b]}" for b in BASELINES)
+                     + " | paper's single | paper's two-AABB | paper's ratio |")
+        lines.append("|---|" + "---|" * (len(ARCHS) + len(BASELINES) + 3))
         for k, name in (("trv", "one TRV"), ("tni", "whole T&I (4 TRV, 1 IST, L1s)")):
             pp = ("9.2M | 4.1M | 0.45" if k == "tni" else "- | - | -")
-            lines.append(f"| {name} | {g['single'][k]['logic_ff_nand2']:,.0f} | "
-                         f"{g['two'][k]['logic_ff_nand2']:,.0f} | "
-                         f"{g['ratio_two_over_single'][k]['logic_ff_nand2']:.2f} | {pp} |")
+            lines.append(f"| {name} | " + " | ".join(f"{g[a][k]['logic_ff_nand2']:,.0f}" for a in BASELINES + ["two"])
+                         + " | " + " | ".join(f"{g['ratio_two_over'][b][k]['logic_ff_nand2']:.2f}" for b in BASELINES)
+                         + f" | {pp} |")
         for k, name in (("trv", "one TRV"), ("tni", "whole T&I")):
-            lines.append(f"| {name}: storage bits | {g['single'][k]['storage_bits']:,} | "
-                         f"{g['two'][k]['storage_bits']:,} | "
-                         f"{g['ratio_two_over_single'][k]['storage_bits']:.2f} | - | - | - |")
+            lines.append(f"| {name}: storage bits | " + " | ".join(f"{g[a][k]['storage_bits']:,}" for a in BASELINES + ["two"])
+                         + " | " + " | ".join(f"{g['ratio_two_over'][b][k]['storage_bits']:.2f}" for b in BASELINES)
+                         + " | - | - | - |")
         if g.get("timed"):
             f = {a: g[a]["tni"]["fmax_mhz"] for a in ARCHS}
-            lines.append(f"| whole T&I: Fmax MHz (OpenSTA, {g.get('lib')}) | {f['single']:.0f} | "
-                         f"{f['two']:.0f} | - | 500 | 500 | - |")
+            lines.append(f"| whole T&I: Fmax MHz (OpenSTA, {g.get('lib')}) | "
+                         + " | ".join(f"{f[a]:.0f}" for a in BASELINES + ["two"]) + " | "
+                         + " | ".join("-" for _ in BASELINES) + " | 500 | 500 | - |")
     lines.append("")
     lines.append("| scene | rays | ARCH | passes/ray TRV | LCHD | RCHD | POST | of which backtrack "
                  "| tri tests/ray | node L1 | tri L1 | DRAM B/ray | utilisation | sim cycles/s | "
@@ -241,30 +254,30 @@ def chart(rows: list, gates: dict | None, path: Path):
     W, H, top, base = 1000, 480, 50, 400
     im = Image.new("RGB", (W, H), "white")
     d = ImageDraw.Draw(im)
-    col = {"single": (200, 90, 60), "two": (50, 110, 190)}
+    col = {"paper": (150, 80, 160), "single": (200, 90, 60), "two": (50, 110, 190)}
     d.text((20, 12), "Table 1 measured: MRPS at 500 MHz (left), NAND2-eq logic of the T&I unit "
-                     "(right); red single pipeline, blue two-AABB", fill="black")
+                     "(right); purple paper-style single, red lean single, blue two-AABB", fill="black")
     vmax = max([v for _, g in groups for v in g.values()] + [1.0])
     n = len(groups) + (1 if gates else 0)
     slot = (W - 80) // max(n, 1)
     d.line((60, base, W - 20, base), fill="black")
     for i, (name, g) in enumerate(groups):
         x0 = 70 + i * slot
-        for j, arch in enumerate(ARCHS[::-1]):        # single, then two
+        for j, arch in enumerate(BASELINES + ["two"]):
             v = g.get(arch, 0.0)
             h = (base - top) * v / vmax
-            x = x0 + j * (slot // 3)
-            d.rectangle((x, base - h, x + slot // 3 - 6, base), fill=col[arch])
+            x = x0 + j * (slot // 4)
+            d.rectangle((x, base - h, x + slot // 4 - 6, base), fill=col[arch])
             d.text((x, base - h - 14), f"{v:.1f}", fill="black")
         d.text((x0, base + 8), name, fill="black")
     if gates:
         x0 = 70 + len(groups) * slot
         gm = max(gates[a]["tni"]["logic_ff_nand2"] for a in ARCHS)
-        for j, arch in enumerate(ARCHS[::-1]):
+        for j, arch in enumerate(BASELINES + ["two"]):
             v = gates[arch]["tni"]["logic_ff_nand2"]
             h = (base - top) * v / gm
-            x = x0 + j * (slot // 3)
-            d.rectangle((x, base - h, x + slot // 3 - 6, base), fill=col[arch])
+            x = x0 + j * (slot // 4)
+            d.rectangle((x, base - h, x + slot // 4 - 6, base), fill=col[arch])
             d.text((x, base - h - 14), f"{v / 1e6:.2f}M", fill="black")
         d.text((x0, base + 8), "T&I gates (logic+FF)", fill="black")
     im.save(path)
@@ -274,6 +287,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--scenes", default="forest,car")
     ap.add_argument("--kinds", default="primary,shadow")
+    ap.add_argument("--archs", default=",".join(ARCHS), help="the builds to simulate (comma list)")
     ap.add_argument("--res", default="1280x720")
     ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1),
                     help="simulations at a time")
@@ -299,9 +313,12 @@ def main():
     if a.report_only:
         last = json.loads((OUT / "table1.json").read_text())
         return report(last["rows"], a, last["meta"], t0)
-    jobs = [(s, k, arch) for k in a.kinds.split(",") for s in a.scenes.split(",") for arch in ARCHS]
+    archs = a.archs.split(",")
+    if not archs or not set(archs) <= set(ARCHS):
+        raise SystemExit(f"table1: --archs {a.archs!r}: expected some of {', '.join(ARCHS)}")
+    jobs = [(s, k, arch) for k in a.kinds.split(",") for s in a.scenes.split(",") for arch in archs]
     # the slowest (single pipeline, big scenes) first, so that the two cores stay busy
-    jobs.sort(key=lambda j: (j[2] != "single", j[1] != "primary"))
+    jobs.sort(key=lambda j: (j[2] == "two", j[1] != "primary"))
     workers = max(1, (os.cpu_count() or 1) // a.jobs)
     rows = []
     print(f"table1: {len(jobs)} simulations, {a.jobs} at a time", flush=True)
@@ -318,7 +335,7 @@ def main():
                   f"{(r['cycles_per_wall_s'] or 0) / 1e3:.0f}K cycles/s, {r['job_s']:.0f} s "
                   f"[{time.time() - t0:.0f} s]", flush=True)
     order = {j: i for i, j in enumerate((s, k, arch) for k in a.kinds.split(",")
-                                        for s in a.scenes.split(",") for arch in ARCHS)}
+                                        for s in a.scenes.split(",") for arch in archs)}
     rows.sort(key=lambda r: order[(r["scene"], r["kind"], r["arch"])])
     meta = {"machine": platform.machine(), "cpus": os.cpu_count(), "python": platform.python_version(),
             "clock_mhz": 500.0, "resolution": a.res, "trace_checked": a.trace,
@@ -334,9 +351,9 @@ def report(rows: list, a, meta: dict, t0: float) -> int:
     print()
     print(md)
     by = {(r["scene"], r["kind"], r["arch"]): r["mrps"] for r in rows}
-    ratios = {f"{s}-{k}": by[(s, k, "two")] / by[(s, k, "single")]
-              for (s, k, arch) in by if arch == "two" and (s, k, "single") in by}
-    doc = {"meta": meta, "rows": rows, "mrps_ratio_two_over_single": ratios, "gates": gates,
+    ratios = {b: {f"{s}-{k}": by[(s, k, "two")] / by[(s, k, b)]
+                  for (s, k, arch) in by if arch == "two" and (s, k, b) in by} for b in BASELINES}
+    doc = {"meta": meta, "rows": rows, "mrps_ratio_two_over": ratios, "gates": gates,
            "paper": PAPER}
     (OUT / "table1.json").write_text(json.dumps(doc, indent=2, default=float) + "\n")
     (OUT / "table1.md").write_text(md)

@@ -120,6 +120,16 @@ STATE_SINGLE = Bus("S1", "S1", (
     F("bt", "1", "backtrack pass"), F("st", "2", "ST1_*: which of the ray's passes at a node")),
     "step state of the single-pipeline TRV")
 
+STATE_PAPER = Bus("SP", "SP", (
+    F("bt", "1", "backtrack pass"), F("st", "2", "ST1_*: which of the ray's passes at a node"),
+    F("lc", "32", "the node's left child (LCHD, RCHD, POST; a climb: our left sibling)"),
+    F("par", "32", "the node's parent, from its TRV pass (a POST's pop climbs there)"),
+    F("hl", "1", "the LCHD hit"), F("hr", "1", "the RCHD hit"),
+    F("tl", "32", "the LCHD entry distance (box format, low bits)"),
+    F("tr", "32", "the RCHD entry distance")),
+    "step state of the paper-style single-pipeline TRV: the ray's per-state data rides "
+    "with its token (FIFO#0, the continuation, the sub-pipelines)")
+
 META_TWO = Bus("M2", "M2", (
     F("rnum", "16"), F("lnum", "16"), F("par", "32"), F("rch", "32"), F("lch", "32")),
     "two-BVH node fields that ride with a token through the dual ray-AABB pipeline")
@@ -133,8 +143,15 @@ META_SINGLE = Bus("M1", "M1", (
     "classic node fields that ride with a token through the ray-AABB pipeline, and the "
     "slot's own state read at C (only this token's stage D changes it)")
 
+META_PAPER = Bus("MP", "MP", (
+    F("par", "32"), F("count", "8"), F("child", "32"),
+    F("nearl", "1", "the token's LCHD entry <= its RCHD entry, compared in sub-pipeline 2"),
+    F("first", "1", "the slot's next TRV pass is its first")),
+    "classic node fields that ride with a token from sub-pipeline 2 of the paper-style "
+    "TRV through its ray-AABB sub-pipeline to the decision")
+
 BUSES = (RAY, HIT, TRACE, JRAY, JLIST, JOB, RES, IST_USER, TOKEN, STATE_TWO, STATE_SINGLE,
-         META_TWO, META_SINGLE)
+         STATE_PAPER, META_TWO, META_SINGLE, META_PAPER)
 
 
 
@@ -151,6 +168,8 @@ ARCHS = {
     "two": Arch(0, "tni_step_two", STATE_TWO, layout.TWO_NODE, ("trv_passes", "bt_passes")),
     "single": Arch(1, "tni_step_single", STATE_SINGLE, layout.CLASSIC_NODE,
                    ("trv_passes", "bt_passes", "lchd_passes", "rchd_passes", "post_passes")),
+    "paper": Arch(2, "tni_step_paper", STATE_PAPER, layout.CLASSIC_NODE,
+                  ("trv_passes", "bt_passes", "lchd_passes", "rchd_passes", "post_passes")),
 }
 # single-pipeline pass states (S1 st)
 ST1 = {"TRV": 0, "LCHD": 1, "RCHD": 2, "POST": 3}
@@ -159,7 +178,7 @@ ST1 = {"TRV": 0, "LCHD": 1, "RCHD": 2, "POST": 3}
 # Each TRV keeps a vector with the same indices (its own entries; the others 0).
 COUNTERS = (
     ("trv_passes", "TRV-state passes (two-AABB: every pass)"),
-    ("bt_passes", "backtrack passes (single pipeline: backtrack POSTs)"),
+    ("bt_passes", "backtrack passes (single pipelines: backtrack POSTs)"),
     ("pushes", ""),
     ("pops", "pops that found an entry"),
     ("stack_drops", "pushes that dropped the oldest entry"),
@@ -172,9 +191,9 @@ COUNTERS = (
     ("node_l1_misses", ""),
     ("tri_l1_hits", ""),
     ("tri_l1_misses", ""),
-    ("lchd_passes", "single pipeline only"),
-    ("rchd_passes", "single pipeline only"),
-    ("post_passes", "single pipeline only"),
+    ("lchd_passes", "single pipelines only"),
+    ("rchd_passes", "single pipelines only"),
+    ("post_passes", "single pipelines only"),
 )
 COUNTER_NAMES = [c for c, _ in COUNTERS]
 # the counters every TRV core keeps, whatever its step module

@@ -408,13 +408,17 @@ def two_aabb(scene: Scene, rays: Rays, num: Numerics | None = None, stack_depth:
 
 
 def single_pipeline(scene: Scene, rays: Rays, num: Numerics | None = None,
-                    stack_depth: int = 8, trace: bool = False, progress=None) -> Result:
+                    stack_depth: int = 8, trace: bool = False, progress=None,
+                    leaf_pop: bool = True) -> Result:
     """The single-pipeline baseline (DESIGN section 5) over the classic BVH.
 
     A ray passes the pipeline once per state: TRV (fetch node, leaf test; the very
     first pass also tests the root box), LCHD and RCHD (fetch a child, one box test),
     POST (near child first, push far, or pop).  Leaves go to the IST from their TRV
-    pass, which pops the node to continue with at its bottom stage.
+    pass, which pops the node to continue with at its bottom stage; leaf_pop
+    False (the paper-style baseline, paper_pipeline()): after the IST job the
+    ray makes a POST pass at the leaf, which finds no child hit and pops, with
+    the tmax the job left.
     """
     num, c, H, st, tr = _setup(scene, rays, num, stack_depth, trace,
                                ("lchd_passes", "rchd_passes", "post_passes"))
@@ -482,11 +486,18 @@ def single_pipeline(scene: Scene, rays: Rays, num: Numerics | None = None,
                 li = idx[leaf]
                 ist_start[li] = cb.child[nd[leaf]]
                 ist_count[li] = cb.count[nd[leaf]]
-                s2, a2, n2, p2 = pop_from(li, nd[leaf])
-                nxt_state[li] = s2
-                act[leaf] |= a2 | A_IST
-                nx[leaf] = n2
-                npop[leaf] = p2
+                if leaf_pop:
+                    s2, a2, n2, p2 = pop_from(li, nd[leaf])
+                    nxt_state[li] = s2
+                    act[leaf] |= a2 | A_IST
+                    nx[leaf] = n2
+                    npop[leaf] = p2
+                else:                   # a POST pass here after the job: no child hit, a pop
+                    nxt_state[li] = S_POST
+                    hl[li] = hr[li] = False
+                    mode[li] = 0
+                    act[leaf] |= A_IST
+                    nx[leaf] = nd[leaf]
                 ns[leaf] = S_IST
             tr.add(idx, K_TRV, nd, hits, act, nx, npop)
             state[idx] = ns
@@ -584,7 +595,15 @@ def single_pipeline(scene: Scene, rays: Rays, num: Numerics | None = None,
     return H.result(c, tr.result())
 
 
-ARCHS = {"two": two_aabb, "single": single_pipeline}
+def paper_pipeline(scene: Scene, rays: Rays, num: Numerics | None = None,
+                   stack_depth: int = 8, trace: bool = False, progress=None) -> Result:
+    """The paper-style single pipeline (docs/rtl.md): the lean one's passes, but a
+    leaf's pop is a POST pass of its own after the IST job (the paper's stack
+    operation lives in its last sub-pipeline, section 4.2)."""
+    return single_pipeline(scene, rays, num, stack_depth, trace, progress, leaf_pop=False)
+
+
+ARCHS = {"two": two_aabb, "single": single_pipeline, "paper": paper_pipeline}
 
 
 CHUNK = 1 << 16  # rays per wavefront: keeps temporaries in cache and off mmap

@@ -89,8 +89,10 @@ UNITS = {
     # stay memories, reported as storage bits; the rest is mapped as logic
     "tni_trv_two": ("tni_trv", {"ARCH": 0, "SLOTS": 128}),   # as in tni_top's default configuration
     "tni_trv_single": ("tni_trv", {"ARCH": 1, "SLOTS": 128}),
+    "tni_trv_paper": ("tni_trv", {"ARCH": 2, "SLOTS": 128}),
     "tni_top_two": ("tni_top", {"ARCH": 0}),
     "tni_top_single": ("tni_top", {"ARCH": 1}),
+    "tni_top_paper": ("tni_top", {"ARCH": 2}),
     # the system of issue 15: four default units and the shared L2 (tni_sys defaults)
     "tni_sys_4": ("tni_sys", {"N_CORE": 4}),
 }
@@ -104,8 +106,8 @@ UNITS.update({
     "tni_ist_mt": ("tni_ist", {"TRI_TEST": 0, "TAG_W": 9}),
     "tni_ist_wt": ("tni_ist", {"TRI_TEST": 1, "TAG_W": 9}),
 })
-WHOLE = {"tni_trv_two", "tni_trv_single", "tni_top_two", "tni_top_single", "tni_l1_node", "tni_l1_tri",
-         "tni_ist_mt", "tni_ist_wt", "tni_sys_4"}
+WHOLE = {"tni_trv_two", "tni_trv_single", "tni_trv_paper", "tni_top_two", "tni_top_single", "tni_top_paper",
+         "tni_l1_node", "tni_l1_tri", "tni_ist_mt", "tni_ist_wt", "tni_sys_4"}
 # in whole units, these modules keep their hierarchy (each distinct one mapped
 # once); everything inside them, datapaths included, is flattened into them
 # the datapaths too: each is mapped as a module of its own, as its datapath unit

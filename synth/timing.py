@@ -48,7 +48,7 @@ OUT = ROOT / "sim_build" / "timing"
 UNITS = ["tni_fp_add", "tni_fp_mul", "tni_fp_rcp", "tni_fp_minmax", "tni_ray_aabb2", "tni_ray_aabb1",
          "tni_ist_dp_mt", "tni_ist_dp_wt"]
 WHOLE = ["tni_l1_node", "tni_l1_tri", "tni_ist_mt", "tni_ist_wt", "tni_trv_two", "tni_trv_single",
-         "tni_top_two", "tni_top_single"]
+         "tni_trv_paper", "tni_top_two", "tni_top_single", "tni_top_paper"]
 CORES = list(synth.CORES)
 
 

@@ -254,7 +254,7 @@ def test_spatial_splits_cover_every_triangle():
     assert not whole.all()
 
 
-@pytest.mark.parametrize("arch", ["two", "single"])
+@pytest.mark.parametrize("arch", ["two", "single", "paper"])
 def test_build_options_keep_every_answer(arch):
     from model.rays import make_rays
     from model.traverse import traverse

@@ -10,7 +10,7 @@ from model.fp import FP32, Format
 from model.layout import NULL
 from model.rays import ANY, CLOSEST, make_rays
 from model.scene import load_scene
-from model.traverse import A_IST, A_PUSH, A_SHD, K_BT, K_IST, K_TRV, traverse
+from model.traverse import A_IST, A_PUSH, A_SHD, ARCHS, K_BT, K_IST, K_POST, K_TRV, traverse
 
 from .conftest import ROOT, SEED, SHARED_MESHES, shared_scene_file
 
@@ -51,7 +51,7 @@ def brute_force(scene, rays, num):
 
 
 @pytest.mark.parametrize("tri_test", [G.MT, G.WATERTIGHT])
-@pytest.mark.parametrize("arch", ["two", "single"])
+@pytest.mark.parametrize("arch", sorted(ARCHS))
 def test_traversal_equals_brute_force(arch, tri_test):
     scene, rays = random_case(SEED, n_tris=600, n_rays=1200)
     num = G.Numerics(FP32, G.BOX_DIRECTED, tri_test)
@@ -66,7 +66,7 @@ def test_traversal_equals_brute_force(arch, tri_test):
     assert np.array_equal(res.hit[~closest], anyhit[~closest])
 
 
-@pytest.mark.parametrize("arch", ["two", "single"])
+@pytest.mark.parametrize("arch", sorted(ARCHS))
 @pytest.mark.parametrize("seed", [SEED, SEED + 1])
 def test_stack_depths_bit_identical(arch, seed):
     scene, rays = random_case(seed)
@@ -177,7 +177,7 @@ def test_invalid_rays_are_answered_with_a_miss():
     tmax = np.array([inf, inf, inf, inf, inf, 1, inf])
     for kind in (CLOSEST, ANY):
         rays = make_rays(o, d, tmin, tmax, kind)
-        for arch in ("two", "single"):
+        for arch in ARCHS:
             r = traverse(arch, scene, rays, trace=True)
             assert not r.hit[1:].any()
             # bounded time: one pass and done for every invalid ray
@@ -219,3 +219,28 @@ def test_parallel_equals_serial():
         assert np.array_equal(getattr(a, f), getattr(c, f))
     assert np.array_equal(a.trace, b.trace) and np.array_equal(a.trace, c.trace)
     assert a.counters == b.counters == c.counters
+
+
+def test_paper_style_pops_after_the_ist():
+    """The paper-style baseline is the lean one but for its leaves: the same hits;
+    every IST job of a closest-hit ray is followed by a POST pass of its own at
+    the leaf (no child hit, a pop), so its POST passes exceed its LCHD passes by
+    its IST jobs (the lean one's are equal); its pops skip by the tmax the job
+    left, so it makes no more TRV passes than the lean one."""
+    scene, rays = random_case(SEED, n_tris=600, n_rays=1500)
+    rays = make_rays(rays.org, rays.dir, rays.tmin, rays.tmax, CLOSEST)
+    lean = traverse("single", scene, rays, trace=True)
+    paper = traverse("paper", scene, rays, trace=True)
+    for f in ("hit", "prim", "t", "u", "v"):
+        assert np.array_equal(getattr(paper, f), getattr(lean, f)), f
+    c, c1 = paper.counters, lean.counters
+    assert c1["post_passes"] == c1["lchd_passes"]
+    assert c["post_passes"] - c["lchd_passes"] == c["ist_jobs"] > 0
+    assert c["trv_passes"] < c1["trv_passes"]
+    # after every IST step (a closest-hit ray goes on after each), its next step is
+    # a POST at the leaf
+    tr = paper.trace                # in ray order, each ray's steps in order
+    i = np.nonzero(tr["kind"] == K_IST)[0]
+    assert len(i) == c["ist_jobs"] and not (tr["action"][i] & A_SHD).any()
+    assert np.all(tr["ray"][i + 1] == tr["ray"][i]) and np.all(tr["kind"][i + 1] == K_POST)
+    assert np.all(tr["node"][i + 1] == tr["next"][i]) and not tr["hits"][i + 1].any()

@@ -10,7 +10,8 @@ count=0
 for f in $(find rtl -name '*.v' | sort); do
   top=$(basename "$f" .v)
   sets=("" "-GEXP_W=5 -GMAN_W=10")
-  grep -q "parameter ARCH" "$f" && sets+=("-GARCH=1" "-GARCH=1 -GEXP_W=5 -GMAN_W=10")
+  grep -q "parameter ARCH" "$f" && sets+=("-GARCH=1" "-GARCH=1 -GEXP_W=5 -GMAN_W=10"
+                                          "-GARCH=2" "-GARCH=2 -GEXP_W=5 -GMAN_W=10")
   # a box format apart from the triangle format; a conversion each way
   grep -q "parameter BOX_EXP_W" "$f" && sets+=("-GBOX_EXP_W=5 -GBOX_MAN_W=10"
                                                "-GARCH=1 -GBOX_EXP_W=8 -GBOX_MAN_W=15")

@@ -84,6 +84,24 @@ localparam integer S1_BT_BITS = 1;
 localparam integer S1_ST = 1;  // ST1_*: which of the ray's passes at a node
 localparam integer S1_ST_BITS = 2;
 localparam integer S1_BITS = 3;
+// step state of the paper-style single-pipeline TRV: the ray's per-state data rides with its token (FIFO#0, the continuation, the sub-pipelines)
+localparam integer SP_BT = 0;  // backtrack pass
+localparam integer SP_BT_BITS = 1;
+localparam integer SP_ST = 1;  // ST1_*: which of the ray's passes at a node
+localparam integer SP_ST_BITS = 2;
+localparam integer SP_LC = 3;  // the node's left child (LCHD, RCHD, POST; a climb: our left sibling)
+localparam integer SP_LC_BITS = 32;
+localparam integer SP_PAR = 35;  // the node's parent, from its TRV pass (a POST's pop climbs there)
+localparam integer SP_PAR_BITS = 32;
+localparam integer SP_HL = 67;  // the LCHD hit
+localparam integer SP_HL_BITS = 1;
+localparam integer SP_HR = 68;  // the RCHD hit
+localparam integer SP_HR_BITS = 1;
+localparam integer SP_TL = 69;  // the LCHD entry distance (box format, low bits)
+localparam integer SP_TL_BITS = 32;
+localparam integer SP_TR = 101;  // the RCHD entry distance
+localparam integer SP_TR_BITS = 32;
+localparam integer SP_BITS = 133;
 // two-BVH node fields that ride with a token through the dual ray-AABB pipeline
 localparam integer M2_RNUM = 0;
 localparam integer M2_RNUM_BITS = 16;
@@ -114,9 +132,22 @@ localparam integer M1_HR_BITS = 1;
 localparam integer M1_FIRST = 107;  // the slot's next TRV pass is its first
 localparam integer M1_FIRST_BITS = 1;
 localparam integer M1_BITS = 108;
+// classic node fields that ride with a token from sub-pipeline 2 of the paper-style TRV through its ray-AABB sub-pipeline to the decision
+localparam integer MP_PAR = 0;
+localparam integer MP_PAR_BITS = 32;
+localparam integer MP_COUNT = 32;
+localparam integer MP_COUNT_BITS = 8;
+localparam integer MP_CHILD = 40;
+localparam integer MP_CHILD_BITS = 32;
+localparam integer MP_NEARL = 72;  // the token's LCHD entry <= its RCHD entry, compared in sub-pipeline 2
+localparam integer MP_NEARL_BITS = 1;
+localparam integer MP_FIRST = 73;  // the slot's next TRV pass is its first
+localparam integer MP_FIRST_BITS = 1;
+localparam integer MP_BITS = 74;
 // architectures (tni_top ARCH) and single-pipeline pass states (S1 st)
 localparam integer ARCH_TWO = 0;
 localparam integer ARCH_SINGLE = 1;
+localparam integer ARCH_PAPER = 2;
 localparam [1:0] ST1_TRV = 2'd0;
 localparam [1:0] ST1_LCHD = 2'd1;
 localparam [1:0] ST1_RCHD = 2'd2;
@@ -142,7 +173,7 @@ localparam [1:0] RM_RDN = 2'd2;
 localparam [1:0] RM_RUP = 2'd3;
 // counters (32 bits each): index into tni_top's and every TRV's counters
 localparam integer CT_TRV_PASSES = 0;  // TRV-state passes (two-AABB: every pass)
-localparam integer CT_BT_PASSES = 1;  // backtrack passes (single pipeline: backtrack POSTs)
+localparam integer CT_BT_PASSES = 1;  // backtrack passes (single pipelines: backtrack POSTs)
 localparam integer CT_PUSHES = 2;
 localparam integer CT_POPS = 3;  // pops that found an entry
 localparam integer CT_STACK_DROPS = 4;  // pushes that dropped the oldest entry
@@ -155,9 +186,9 @@ localparam integer CT_NODE_L1_HITS = 10;
 localparam integer CT_NODE_L1_MISSES = 11;
 localparam integer CT_TRI_L1_HITS = 12;
 localparam integer CT_TRI_L1_MISSES = 13;
-localparam integer CT_LCHD_PASSES = 14;  // single pipeline only
-localparam integer CT_RCHD_PASSES = 15;  // single pipeline only
-localparam integer CT_POST_PASSES = 16;  // single pipeline only
+localparam integer CT_LCHD_PASSES = 14;  // single pipelines only
+localparam integer CT_RCHD_PASSES = 15;  // single pipelines only
+localparam integer CT_POST_PASSES = 16;  // single pipelines only
 localparam integer N_CNT = 17;
 /* verilator lint_on UNUSEDPARAM */
 /* verilator lint_off VARHIDDEN */
@@ -168,6 +199,7 @@ function integer arch_ok;
         arch_ok = 0;
         if (arch == ARCH_TWO) arch_ok = 1;
         if (arch == ARCH_SINGLE) arch_ok = 1;
+        if (arch == ARCH_PAPER) arch_ok = 1;
     end
 endfunction
 // token state bits (the architecture's S<n> bus)
@@ -177,6 +209,7 @@ function integer arch_st_w;
         arch_st_w = S2_BITS;
         if (arch == ARCH_TWO) arch_st_w = S2_BITS;
         if (arch == ARCH_SINGLE) arch_st_w = S1_BITS;
+        if (arch == ARCH_PAPER) arch_st_w = SP_BITS;
     end
 endfunction
 // node record bits, full (pk = 0) or packed (pk = 1) with fw-bit boxes, or quantized to
@@ -188,6 +221,7 @@ function integer arch_node_bits;
         need = qk > 0 ? 3 * fw + 12 * qk + 87 : pk == 0 ? 32 * TNI_TWO_NODE_WORDS : 12 * fw + 63;
         if (arch == ARCH_TWO) need = qk > 0 ? 3 * fw + 12 * qk + 87 : pk == 0 ? 32 * TNI_TWO_NODE_WORDS : 12 * fw + 63;
         if (arch == ARCH_SINGLE) need = 32 * TNI_CLASSIC_NODE_WORDS;
+        if (arch == ARCH_PAPER) need = 32 * TNI_CLASSIC_NODE_WORDS;
         arch_node_bits = 8;
         for (i = 0; i < 16; i = i + 1)
             if (arch_node_bits < need) arch_node_bits = 2 * arch_node_bits;
@@ -200,6 +234,7 @@ function [N_CNT-1:0] arch_counters;
         arch_counters = 17'b00000000011111111;
         if (arch == ARCH_TWO) arch_counters = 17'b00000000011111111;
         if (arch == ARCH_SINGLE) arch_counters = 17'b11100000011111111;
+        if (arch == ARCH_PAPER) arch_counters = 17'b11100000011111111;
     end
 endfunction
 // float field of word i of a 64-byte memory record (tni_layout.vh word offsets)

@@ -7,8 +7,9 @@
 // T&I unit: N_TRV traversal units and N_IST intersection units, an L1 per unit,
 // one memory port (DESIGN sections 1 and 6).  ARCH picks the traversal unit:
 // 0 the two-AABB TRV (tni_trv with tni_step_two, 64-byte two-BVH nodes), 1 the
-// single-pipeline baseline (tni_step_single, 32-byte classic nodes, two per
-// cache line); everything else is the same in both builds.
+// lean single-pipeline baseline (tni_step_single, 32-byte classic nodes, two per
+// cache line), 2 the paper-style single pipeline (tni_step_paper, the same
+// nodes); everything else is the same in every build.
 //
 //   s_ray ─► distributor ─► TRV[i] ─► job arbiter ─► IST[k] ─► result router ─► TRV[i]
 //                              └──► hit arbiter ─► m_hit
@@ -17,7 +18,7 @@
 // Counters (32 bits each, summed over units): the CT_* indices of tni_bus.vh
 // (generated from model/buses.py COUNTERS).
 module tni_top #(
-    parameter ARCH        = 0,    // 0 two-AABB, 1 single pipeline
+    parameter ARCH        = 0,    // 0 two-AABB, 1 single pipeline, 2 paper-style single
     parameter EXP_W       = 8,    // triangle format: vertices, the IST, rays and hits
     parameter MAN_W       = 23,
     parameter BOX_EXP_W   = EXP_W,   // box format: node boxes, the ray-AABB tests
@@ -181,7 +182,7 @@ for (g = 0; g < N_TRV; g = g + 1) begin : g_trv
               .SLOTS(SLOTS), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES),
               .PACKED(PACKED), .QUANT(QUANT), .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * g)) u_trv (
         .clk(clk), .rst(rst_q[R_TRV + g]),
-        .cfg_node_base(ARCH == ARCH_SINGLE ? cfg_classic_base : cfg_two_base),
+        .cfg_node_base(ARCH == ARCH_TWO ? cfg_two_base : cfg_classic_base),
         .s_ray(s_ray), .s_ray_valid(s_ray_valid && rd_found && rd_pick == g),
         .s_ray_ready(trv_ray_ready[g]),
         .node_req_addr(nreq_addr), .node_req_user(nreq_user), .node_req_bypass(nreq_bypass),

@@ -132,104 +132,38 @@ wire [31:0]   par   = d_user[M1_PAR +: M1_PAR_BITS];
 wire          h     = h_raw && d_ok && st != ST1_POST;
 // POST: the node's children and the LCHD / RCHD results, read at C
 wire [31:0]   p_lc  = d_user[M1_LC +: M1_LC_BITS];
-wire [31:0]   p_rc  = p_lc + 32'd1;
 wire          p_hl  = d_user[M1_HL];
 wire          p_hr  = d_user[M1_HR];
 wire          near_l = d_user[M1_NEARL];
 wire          first  = d_user[M1_FIRST];
 
-wire [31:0] near = near_l ? p_lc : p_rc;
-wire [31:0] far  = near_l ? p_rc : p_lc;
-// a climb to the parent is a backtrack pass there; its left child is our left sibling
-wire [31:0] sibling = (node - 32'd1) | 32'd1;
+assign d_bt_state = state(ST1_LCHD, 1'b1);
+assign d_jfirst   = child;
+assign d_jcount   = {9'd0, count};
+assign d_kind     = st == ST1_TRV ? K_TRV : st == ST1_LCHD ? K_LCHD : st == ST1_RCHD ? K_RCHD : K_POST;
 
-assign d_push_node  = far;
-assign d_push_entry = near_l ? rb_tr[slot] : rb_tl[slot];
-assign d_bt_state   = state(ST1_LCHD, 1'b1);
-assign d_jfirst     = child;
-assign d_jcount     = {9'd0, count};
-assign d_kind       = st == ST1_TRV ? K_TRV : st == ST1_LCHD ? K_LCHD : st == ST1_RCHD ? K_RCHD : K_POST;
-
-// the decision (tni_step_ports.vh d_*)
-reg [31:0]      x_node_n, x_cur_n, x_pop_par, x_next;
-reg [ST_W-1:0]  x_state_n;
-reg             x_ist, x_shd, x_push, x_pop;
-reg [7:0]       x_act, x_hits;
+// the decision (tni_step_ports.vh d_*), the per-slot state's next left child
+wire [1:0]  st_n;
+wire        bt_n, set_child;
+wire [31:0] lc_n;
+tni_step1_decide #(.W(W), .LEAF_POP(1)) u_decide (
+    .st(st), .bt(bt), .first(first), .h(h), .count(count), .child(child), .par(par),
+    .node(node), .cur(cur), .lc(p_lc), .hl(p_hl), .hr(p_hr), .tl(rb_tl[slot]), .tr(rb_tr[slot]),
+    .near_l(near_l), .post_par(rb_par[slot]),
+    .node_n(d_node_n), .st_n(st_n), .bt_n(bt_n), .cur_n(d_cur_n), .ist(d_ist), .shd(d_shd),
+    .act(d_act), .push(d_push), .push_node(d_push_node), .push_entry(d_push_entry),
+    .pop(d_pop), .pop_par(d_pop_par), .hits(d_hits), .next(d_next), .set_lc(set_child), .lc_n(lc_n));
+assign d_state_n = state(st_n, bt_n);
 reg [N_CNT-1:0] x_cnt;
-assign {d_node_n, d_state_n, d_cur_n, d_ist, d_shd, d_act, d_push, d_pop, d_pop_par, d_hits, d_next, d_cnt}
-     = {x_node_n, x_state_n, x_cur_n, x_ist, x_shd, x_act, x_push, x_pop, x_pop_par, x_hits, x_next, x_cnt};
-
-reg        set_child;
-reg [31:0] set_child_v;
 always @* begin
-    x_node_n    = node;
-    x_state_n   = state(ST1_TRV, 1'b0);
-    x_cur_n     = TNI_NULL;
-    x_ist       = 1'b0;
-    x_shd       = 1'b0;
-    x_act       = 8'd0;
-    x_push      = 1'b0;
-    x_pop       = 1'b0;
-    x_pop_par   = par;
-    x_hits      = 8'd0;
-    x_next      = TNI_NULL;
-    set_child   = 1'b0;
-    set_child_v = child;
-    x_cnt       = {N_CNT{1'b0}};
+    x_cnt = {N_CNT{1'b0}};
     x_cnt[CT_TRV_PASSES]  = st == ST1_TRV;
     x_cnt[CT_LCHD_PASSES] = st == ST1_LCHD;
     x_cnt[CT_RCHD_PASSES] = st == ST1_RCHD;
     x_cnt[CT_POST_PASSES] = st == ST1_POST;
     x_cnt[CT_BT_PASSES]   = st == ST1_POST && bt;
-    case (st)
-    ST1_TRV: begin
-        if (first)
-            x_hits = {7'd0, h};
-        if (first && !h) begin              // the root's box is missed
-            x_shd = 1'b1;
-            x_act = A_SHD;
-        end else if (count != 8'd0) begin            // a leaf: IST job, then pop
-            x_ist = 1'b1;
-            x_pop = 1'b1;
-        end else begin                               // inner: test the children
-            x_state_n = state(ST1_LCHD, 1'b0);
-            x_next    = node;
-            set_child = 1'b1;
-        end
-    end
-    ST1_LCHD, ST1_RCHD: begin
-        x_state_n = state(st == ST1_LCHD ? ST1_RCHD : ST1_POST, bt);
-        x_cur_n   = cur;
-        x_hits    = {7'd0, h};
-        x_act     = bt ? A_BT : 8'd0;
-        x_next    = st == ST1_LCHD ? p_lc : p_rc;
-    end
-    default: begin   // ST1_POST
-        x_hits = {6'd0, p_hr, p_hl};
-        if (!bt) begin
-            if (p_hl && p_hr) begin x_node_n = near; x_push = 1'b1; end
-            else if (p_hl)    x_node_n = p_lc;
-            else if (p_hr)    x_node_n = p_rc;
-            else begin        x_pop = 1'b1; x_pop_par = rb_par[slot]; end
-            x_next = x_node_n;
-        end else if (near == cur && (near_l ? p_hr : p_hl)) begin
-            x_node_n = far;                          // backtrack down to the far child
-            x_next   = far;
-        end else if (par == TNI_NULL) begin
-            x_shd = 1'b1;
-            x_act = A_SHD;
-        end else begin                               // climb to the parent
-            x_node_n    = par;
-            x_state_n   = d_bt_state;
-            x_cur_n     = node;
-            x_act       = A_BT;
-            x_next      = par;
-            set_child   = 1'b1;
-            set_child_v = sibling;
-        end
-    end
-    endcase
 end
+assign d_cnt = x_cnt;
 
 // ------------------------------------------------------- per-slot update
 wire d_fire = d_valid && d_ready;
@@ -251,11 +185,8 @@ always @(posedge clk) begin
             rb_hr[slot] <= h;
             rb_tr[slot] <= e;
         end
-        // a pop sets the left sibling whatever the core's pop finds: a climb to
-        // the parent needs it, and a found entry or a finished ray starts over
-        // with a TRV pass, which sets rb_child before anything reads it
-        if (set_child || x_pop)
-            rb_child[slot] <= x_pop ? sibling : set_child_v;
+        if (set_child)                  // tni_step1_decide lc_n
+            rb_child[slot] <= lc_n;
     end
 end
 

@@ -5,8 +5,9 @@
 `include "tni_defaults.vh"
 
 // Traversal unit (TRV): the machine every architecture shares, around the step
-// module of one architecture (ARCH: tni_step_two, the paper's two-AABB TRV, or
-// tni_step_single, its single-pipeline baseline).  docs/rtl.md draws the split.
+// module of one architecture (ARCH: tni_step_two, the paper's two-AABB TRV;
+// tni_step_single, its single-pipeline baseline, lean; tni_step_paper, the
+// baseline as the paper draws it).  docs/rtl.md draws the split.
 //
 //   FIFO#2 (s_ray) ────────┐                              ┌──────── step module ────────┐
 //   FIFO#1 (s_res) ─► r1 ──┼─► A: arbiter ─► a0 ─► L1 ─►  │ C: node decode, ray-AABB(s) │ ─► D ─► E ─┬─► FIFO#0 ─► r0
@@ -40,7 +41,7 @@
 //    find; E applies them: a pop takes the top entry, climbs to the parent when
 //    the stack overflowed before, or finishes the ray.
 module tni_trv #(
-    parameter ARCH        = 0,    // ARCH_TWO (0) or ARCH_SINGLE (1), tni_bus.vh
+    parameter ARCH        = 0,    // ARCH_TWO (0), ARCH_SINGLE (1) or ARCH_PAPER (2), tni_bus.vh
     parameter EXP_W       = 8,    // triangle format (the ray as the IST sees it, hits):
     parameter MAN_W       = 23,   //   exponent and fraction bits
     parameter BOX_EXP_W   = EXP_W,   // box format (node boxes, the box tests, the stack)
@@ -421,6 +422,8 @@ wire [SW-1:0] d_slot = d_tok[TK_SLOT +: TK_SLOT_BITS];
 generate
 if (ARCH == ARCH_SINGLE) begin : g_step
     tni_step_single #(`TNI_STEP_PARAMS) u_step (`TNI_STEP_PORTS);
+end else if (ARCH == ARCH_PAPER) begin : g_step
+    tni_step_paper #(`TNI_STEP_PARAMS) u_step (`TNI_STEP_PORTS);
 end else begin : g_step
     tni_step_two #(`TNI_STEP_PARAMS) u_step (`TNI_STEP_PORTS);
 end

@@ -23,7 +23,7 @@
 // plus a random jitter of up to `dram_jit` cycles.  Plusargs +dram_model=1 and
 // the +dram_* timings (tb/tni/dram.py) select the LPDDR-class model instead.
 module tb_tni #(
-    parameter ARCH        = 0,        // 0 two-AABB, 1 single pipeline
+    parameter ARCH        = 0,        // 0 two-AABB, 1 single pipeline, 2 paper-style single
     parameter EXP_W       = 8,
     parameter MAN_W       = 23,
     parameter BOX_EXP_W   = EXP_W,

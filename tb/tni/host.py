@@ -45,7 +45,7 @@ FRONTS = 8         # the primary rays' screen walk goes on this many fronts (pol
 class RtlConfig:
     """Parameters of the RTL build and of the bench around it (DESIGN section 6)."""
 
-    arch: str = "two"            # two: two-AABB TRV; single: the single-pipeline baseline
+    arch: str = "two"            # two: two-AABB TRV; single: the lean single-pipeline baseline; paper: the paper-style one
     fmt: Format = field(default_factory=lambda: Format(8, 23))   # triangle format
     box_fmt: Format | None = None   # box format; None: fmt
     storage: str = "full"        # nodes' and triangles' layout (model/layout.py STORAGES)

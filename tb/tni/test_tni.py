@@ -72,13 +72,18 @@ BUILDS = {
 }
 
 
-ARCHS = ["two", "single"]
+ARCHS = ["two", "single", "paper"]
+# one build per BVH layout and decision, for the tests of the paths the
+# architectures share (the BVH, the formats, the meshes): the paper-style
+# baseline reads the lean one's nodes and decides with its tni_step1_decide
+LAYOUT_ARCHS = ["two", "single"]
 # counters the RTL and the model both keep, per build
+SINGLE_COUNTERS = ("trv_passes", "lchd_passes", "rchd_passes", "post_passes", "bt_passes", "pushes",
+                   "pops", "stack_drops", "ist_jobs", "rays_overflowed")
 SHARED_COUNTERS = {
     "two": ("trv_passes", "bt_passes", "pushes", "pops", "stack_drops", "ist_jobs",
             "rays_overflowed"),
-    "single": ("trv_passes", "lchd_passes", "rchd_passes", "post_passes", "bt_passes", "pushes",
-               "pops", "stack_drops", "ist_jobs", "rays_overflowed"),
+    "single": SINGLE_COUNTERS, "paper": SINGLE_COUNTERS,
 }
 
 
@@ -114,7 +119,7 @@ def test_random_scene(build, arch, tmp_path):
     assert r.result.hit.any() and not r.result.hit.all()
 
 
-@pytest.mark.parametrize("arch", ARCHS)
+@pytest.mark.parametrize("arch", LAYOUT_ARCHS)
 def test_spatial_split_references(arch, tmp_path):
     """A BVH with spatial splits (triangles referenced from several leaves, each
     reference with its part's box) and SAH leaves through the default build:
@@ -177,7 +182,7 @@ def box_apart_numerics(arch: str, case: str) -> dict:
     return {"box_rounding": BOX_RNE, "box_ulps": 0} if arch == "two" else {}
 
 
-@pytest.mark.parametrize("arch", ARCHS)
+@pytest.mark.parametrize("arch", LAYOUT_ARCHS)
 @pytest.mark.parametrize("case", list(BOX_APART))
 def test_box_format_apart(arch, case, tmp_path):
     """BOX_FORMAT apart from the triangle format: narrower boxes (the hit's t rounded
@@ -452,7 +457,7 @@ def test_shadow_order_follows_the_hits():
     assert o.tolist() == [0, 3, 2, 5, 1, 4]
 
 
-@pytest.mark.parametrize("arch", ARCHS)
+@pytest.mark.parametrize("arch", LAYOUT_ARCHS)
 @pytest.mark.parametrize("name", sorted(SHARED_MESHES))
 def test_shared_mesh(name, arch, tmp_path):
     """Every third-party mesh, primary and shadow rays at 32x24, through the RTL."""
