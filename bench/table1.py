@@ -115,46 +115,27 @@ def synth_rows(skip: bool, quick: bool = False) -> dict | None:
 
 def trv_of_top(top: dict) -> dict:
     """One TRV as it sits in a T&I unit's hierarchical netlist: its module and the
-    modules below it (the box test), from the run's stat and memory dump."""
+    modules below it, each times its instances (tb/tni/sweep.py inclusive_totals),
+    from the run's stat and memory dump."""
     sys.path.insert(0, str(ROOT / "synth"))
     import libs
     import synth
+    from tb.tni.sweep import inclusive_totals, own_area
     stem = ROOT / top["netlist"].removesuffix(".netlist.v")
     stat = Path(f"{stem}.stat.txt").read_text()
     lib_path = libs.liberty(top["lib"])
-    area, ffs, cur = {}, {}, None
-    hier = []
-    in_hier = False
-    for ln in stat.splitlines():
-        m = re.match(r"^=== (.+) ===$", ln)
-        if m:
-            cur = m.group(1).lstrip("\\")
-            in_hier = cur == "design hierarchy"
-            continue
-        if in_hier:
-            m = re.match(r"^(\s+)(\S+)\s+(\d+)$", ln)
-            if m and not m.group(2)[0].isupper():
-                hier.append((len(m.group(1)), m.group(2).lstrip("\\"), int(m.group(3))))
-            continue
-        m = re.match(r"^\s+Chip area for module '\\?(.+)': ([\d.]+)", ln)
-        if m:
-            area[m.group(1)] = float(m.group(2))
-        m = re.match(r"^\s+(\S+)\s+(\d+)$", ln)
-        if m and cur and libs.has_cell(lib_path, m.group(1)) and libs.is_sequential(lib_path, m.group(1)):
-            ffs[cur] = ffs.get(cur, 0) + int(m.group(2))
-    i = next(k for k, (_, n, _) in enumerate(hier) if n.endswith("tni_trv"))
-    depth, name, _ = hier[i]
-    mods = [(name, 1)]
-    for d, n, c in hier[i + 1:]:
-        if d <= depth:
-            break
-        mods.append((n, c))     # the hierarchy lists instances per parent: the TRV's children
-    a = sum(area[n] * c for n, c in mods)
+
+    def own_ffs(body: str) -> float:
+        return sum(int(n) for c, n in re.findall(r"^\s+(\S+)\s+(\d+)$", body, re.M)
+                   if libs.has_cell(lib_path, c) and libs.is_sequential(lib_path, c))
+    area = inclusive_totals(stat, own_area)
+    name = next(n for n in area if synth.module_base(n) == "tni_trv")
+    a = area[name]
     nand2 = libs.cell_area(lib_path, libs.get(top["lib"]).nand2)
-    bits = synth.memory_bits(Path(f"{stem}.mem.txt").read_text(), name)
+    bits = synth.memory_bits(Path(f"{stem}.mem.txt").read_text(), name.lstrip("\\"))
     lib = libs.get(top["lib"])
     return {"nand2_eq": round(a / nand2, 1), "area_um2": round(a, 1),
-            "flip_flops": sum(ffs.get(n, 0) * c for n, c in mods),
+            "flip_flops": int(inclusive_totals(stat, own_ffs)[name]),
             "logic_nand2": None, "storage_bits": bits,
             "storage_sram_um2": round(bits * lib.bitcell_um2 * (1 + lib.sram_overhead), 1),
             "min_period_ns": None, "fmax_mhz": None}
@@ -283,7 +264,7 @@ def chart(rows: list, gates: dict | None, path: Path):
     im.save(path)
 
 
-def main():
+def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--scenes", default="forest,car")
     ap.add_argument("--kinds", default="primary,shadow")
@@ -299,7 +280,7 @@ def main():
     ap.add_argument("--report-only", action="store_true",
                     help="no simulation: rebuild table, chart and json from the last table1.json "
                          "and the cached gate counts")
-    a = ap.parse_args()
+    a = ap.parse_args(argv)
     if a.synth_only:
         gates = gates_table(synth_rows(False, a.quick_gates))
         print(json.dumps({k: gates[k] for k in ARCHS}, indent=1))

@@ -251,24 +251,35 @@ def synth_flow():
     return synth
 
 
-def inclusive_areas(stat: str) -> dict[str, float]:
-    """yosys `stat -liberty` of a hierarchical design: each module's area with the
-    modules it instantiates (one instance), by base name (a $paramod's name after
-    its backslash); the first module of a base name where there are several."""
+def inclusive_totals(stat: str, own_value) -> dict[str, float]:
+    """yosys `stat` of a hierarchical design: for each module (by its full name)
+    own_value(body) of its own section, plus that of every module it instantiates,
+    times their instances, all the way down (the total of one instance)."""
     own, kids = {}, {}
     for m in re.finditer(r"^=== (\S+) ===$(.*?)(?=^=== |\Z)", stat, re.M | re.S):
         name, body = m.group(1), m.group(2)
         if name == "design":
             continue
-        a = re.search(r"Chip area for module '\\?(\S+?)':\s+([\d.]+)", body)
-        own[name] = float(a.group(2)) if a else 0.0
+        own[name] = own_value(body)
         kids[name] = [(c, int(n)) for c, n in re.findall(r"^\s+(\S+)\s+(\d+)$", body, re.M)]
 
     def total(name, seen=()):
         return own[name] + sum(n * total(c, seen + (name,)) for c, n in kids[name] if c in own and c not in seen)
+    return {name: total(name) for name in own}
+
+
+def own_area(body: str) -> float:
+    """A module's own cells' area in its `stat -liberty` section (0 for none)."""
+    a = re.search(r"Chip area for module '\\?(\S+?)':\s+([\d.]+)", body)
+    return float(a.group(2)) if a else 0.0
+
+
+def inclusive_areas(stat: str) -> dict[str, float]:
+    """inclusive_totals of the modules' areas by base name (a $paramod's name after
+    its backslash); the first module of a base name where there are several."""
     out: dict[str, float] = {}
-    for name in own:
-        out.setdefault(synth_flow().module_base(name), total(name))
+    for name, a in inclusive_totals(stat, own_area).items():
+        out.setdefault(synth_flow().module_base(name), a)
     return out
 
 
