@@ -58,7 +58,9 @@ module tni_step1_decide #(
     output reg  [7:0]   hits,
     output reg  [31:0]  next,
     output reg          set_lc,
-    output reg  [31:0]  lc_n
+    output reg  [31:0]  lc_n,
+    output wire [2:0]   kind,      // the trace record's K_*
+    output reg  [31:0]  cnt        // the counters the pass increments (CT_* bits, N_CNT of them)
 );
 
 `include "tni_layout.vh"
@@ -72,6 +74,21 @@ wire [31:0] sibling = (node - 32'd1) | 32'd1;
 
 assign push_node  = far;
 assign push_entry = near_l ? tr : tl;
+assign kind       = st == ST1_TRV ? K_TRV : st == ST1_LCHD ? K_LCHD : st == ST1_RCHD ? K_RCHD : K_POST;
+
+generate
+if (N_CNT > 32) begin : g_bad_cnt
+    tni_step1_decide_needs_N_CNT_at_most_32 u_error ();
+end
+endgenerate
+always @* begin
+    cnt = 32'd0;
+    cnt[CT_TRV_PASSES]  = st == ST1_TRV;
+    cnt[CT_LCHD_PASSES] = st == ST1_LCHD;
+    cnt[CT_RCHD_PASSES] = st == ST1_RCHD;
+    cnt[CT_POST_PASSES] = st == ST1_POST;
+    cnt[CT_BT_PASSES]   = st == ST1_POST && bt;
+end
 
 always @* begin
     node_n  = node;

@@ -13,8 +13,9 @@
 //     (a two-entry FIFO) between each and the next:
 //       1  node fetch        the fetch address from the token (here), the
 //                            core's request slice, node L1 and response slice
-//       2  next state by     the record decoded, the leaf test, the order of
-//          leaf test         the two child entries; one register stage
+//       2  next state by     the record decoded (its primitive count is the
+//          leaf test         leaf test), the order of the two child entries;
+//                            one register stage
 //       3  ray-AABB test     one tni_ray_aabb1 (BOX_STAGES)
 //       4  next node with    the decision (tni_step1_decide) and the core's
 //          the stack         pop and stage E
@@ -82,19 +83,11 @@ assign a_bypass = a_st == ST1_POST && !a_bt;
 assign a_addr   = cfg_node_base + (a_fetch << $clog2(TNI_CLASSIC_NODE_WORDS * 4));
 
 // ------------------------------ sub-pipeline 2: next state by leaf test
-function [W-1:0] cn_f;   // float field of word i of a classic node
-    input [NODE_BITS-1:0] d;
-    input integer i;
-    cn_f = d[32 * i +: W];
-endfunction
-
-wire [3*W-1:0] c_bmin = {cn_f(c_data, TNI_CLASSIC_NODE_BOX_MIN_Z_W),
-                         cn_f(c_data, TNI_CLASSIC_NODE_BOX_MIN_Y_W),
-                         cn_f(c_data, TNI_CLASSIC_NODE_BOX_MIN_X_W)};
-wire [3*W-1:0] c_bmax = {cn_f(c_data, TNI_CLASSIC_NODE_BOX_MAX_Z_W),
-                         cn_f(c_data, TNI_CLASSIC_NODE_BOX_MAX_Y_W),
-                         cn_f(c_data, TNI_CLASSIC_NODE_BOX_MAX_X_W)};
-wire [23:0] c_par24 = c_data[32 * TNI_CLASSIC_NODE_PARENT_W + TNI_CLASSIC_NODE_PARENT_LSB +: TNI_CLASSIC_NODE_PARENT_BITS];
+wire [3*W-1:0] c_bmin, c_bmax;
+wire [31:0]    c_child, c_par;
+wire [7:0]     c_count;
+tni_classic_dec #(.W(W), .NODE_BITS(NODE_BITS)) u_dec (
+    .rec(c_data), .bmin(c_bmin), .bmax(c_bmax), .child(c_child), .count(c_count), .par(c_par));
 wire [SW-1:0] c_slot = c_tok[TK_SLOT +: TK_SLOT_BITS];
 wire c_near_l;
 /* verilator lint_off UNUSEDSIGNAL */
@@ -106,9 +99,9 @@ reg [U_W-1:0] c_user;
 always @* begin
     c_user = {U_W{1'b0}};
     c_user[MP_BITS +: TOK_BITS]       = c_tok;
-    c_user[MP_CHILD +: MP_CHILD_BITS] = c_data[32 * TNI_CLASSIC_NODE_CHILD_W +: 32];
-    c_user[MP_COUNT +: MP_COUNT_BITS] = c_data[32 * TNI_CLASSIC_NODE_COUNT_W + TNI_CLASSIC_NODE_COUNT_LSB +: TNI_CLASSIC_NODE_COUNT_BITS];
-    c_user[MP_PAR +: MP_PAR_BITS]     = &c_par24 ? TNI_NULL : {8'd0, c_par24};
+    c_user[MP_CHILD +: MP_CHILD_BITS] = c_child;
+    c_user[MP_COUNT +: MP_COUNT_BITS] = c_count;
+    c_user[MP_PAR +: MP_PAR_BITS]     = c_par;
     c_user[MP_NEARL]                  = c_near_l;
     c_user[MP_FIRST]                  = rb_first[c_slot];
 end
@@ -174,6 +167,9 @@ wire          first = d_user[MP_FIRST];
 wire          h     = h_raw && d_ok && st != ST1_POST;
 
 wire [1:0]  st_n;
+/* verilator lint_off UNUSEDSIGNAL */   // N_CNT of its 32 bits
+wire [31:0] cnt;
+/* verilator lint_on UNUSEDSIGNAL */
 wire        bt_n;
 /* verilator lint_off UNUSEDSIGNAL */
 wire        set_lc;   // the state carries lc_n whenever it needs it
@@ -185,7 +181,8 @@ tni_step1_decide #(.W(W), .LEAF_POP(0)) u_decide (
     .near_l(d_user[MP_NEARL]), .post_par(t_par),
     .node_n(d_node_n), .st_n(st_n), .bt_n(bt_n), .cur_n(d_cur_n), .ist(d_ist), .shd(d_shd),
     .act(d_act), .push(d_push), .push_node(d_push_node), .push_entry(d_push_entry),
-    .pop(d_pop), .pop_par(d_pop_par), .hits(d_hits), .next(d_next), .set_lc(set_lc), .lc_n(lc_n));
+    .pop(d_pop), .pop_par(d_pop_par), .hits(d_hits), .next(d_next), .set_lc(set_lc), .lc_n(lc_n),
+    .kind(d_kind), .cnt(cnt));
 
 // the next pass's per-state data: a TRV pass keeps its node's left child and
 // parent (a leaf's POST after the IST finds no child hit); LCHD adds its hit
@@ -202,17 +199,7 @@ assign d_state_n  = st_n == ST1_TRV && !bt_n ? {ST_W{1'b0}}
 assign d_bt_state = state(ST1_LCHD, 1'b1, lc_n, 32'd0, 1'b0, 1'b0, {W{1'b0}}, {W{1'b0}});
 assign d_jfirst   = child;
 assign d_jcount   = {9'd0, count};
-assign d_kind     = st == ST1_TRV ? K_TRV : st == ST1_LCHD ? K_LCHD : st == ST1_RCHD ? K_RCHD : K_POST;
-reg [N_CNT-1:0] x_cnt;
-always @* begin
-    x_cnt = {N_CNT{1'b0}};
-    x_cnt[CT_TRV_PASSES]  = st == ST1_TRV;
-    x_cnt[CT_LCHD_PASSES] = st == ST1_LCHD;
-    x_cnt[CT_RCHD_PASSES] = st == ST1_RCHD;
-    x_cnt[CT_POST_PASSES] = st == ST1_POST;
-    x_cnt[CT_BT_PASSES]   = st == ST1_POST && bt;
-end
-assign d_cnt = x_cnt;
+assign d_cnt = cnt[N_CNT-1:0];
 
 // ------------------------------------------------------- per-slot update
 // rb_first: set by a new ray, cleared by its first TRV pass (never both at once:

@@ -72,19 +72,11 @@ assign a_addr   = cfg_node_base + (a_fetch << $clog2(TNI_CLASSIC_NODE_WORDS * 4)
 assign r_bt     = 1'b0;
 
 // ------------------------------------------------ stage C: ray-AABB
-function [W-1:0] cn_f;   // float field of word i of a classic node
-    input [NODE_BITS-1:0] d;
-    input integer i;
-    cn_f = d[32 * i +: W];
-endfunction
-
-wire [3*W-1:0] c_bmin = {cn_f(c_data, TNI_CLASSIC_NODE_BOX_MIN_Z_W),
-                         cn_f(c_data, TNI_CLASSIC_NODE_BOX_MIN_Y_W),
-                         cn_f(c_data, TNI_CLASSIC_NODE_BOX_MIN_X_W)};
-wire [3*W-1:0] c_bmax = {cn_f(c_data, TNI_CLASSIC_NODE_BOX_MAX_Z_W),
-                         cn_f(c_data, TNI_CLASSIC_NODE_BOX_MAX_Y_W),
-                         cn_f(c_data, TNI_CLASSIC_NODE_BOX_MAX_X_W)};
-wire [23:0] c_par24 = c_data[32 * TNI_CLASSIC_NODE_PARENT_W + TNI_CLASSIC_NODE_PARENT_LSB +: TNI_CLASSIC_NODE_PARENT_BITS];
+wire [3*W-1:0] c_bmin, c_bmax;
+wire [31:0]    c_child, c_par;
+wire [7:0]     c_count;
+tni_classic_dec #(.W(W), .NODE_BITS(NODE_BITS)) u_dec (
+    .rec(c_data), .bmin(c_bmin), .bmax(c_bmax), .child(c_child), .count(c_count), .par(c_par));
 // the slot's own state is read here and rides with the token to D: D's
 // decision then starts from registers (only this token's D changes it)
 wire [SW-1:0] c_slot = c_tok[TK_SLOT +: TK_SLOT_BITS];
@@ -98,9 +90,9 @@ reg [U_W-1:0] c_user;
 always @* begin
     c_user = {U_W{1'b0}};
     c_user[M1_BITS +: TOK_BITS]       = c_tok;
-    c_user[M1_CHILD +: M1_CHILD_BITS] = c_data[32 * TNI_CLASSIC_NODE_CHILD_W +: 32];
-    c_user[M1_COUNT +: M1_COUNT_BITS] = c_data[32 * TNI_CLASSIC_NODE_COUNT_W + TNI_CLASSIC_NODE_COUNT_LSB +: TNI_CLASSIC_NODE_COUNT_BITS];
-    c_user[M1_PAR +: M1_PAR_BITS]     = &c_par24 ? TNI_NULL : {8'd0, c_par24};
+    c_user[M1_CHILD +: M1_CHILD_BITS] = c_child;
+    c_user[M1_COUNT +: M1_COUNT_BITS] = c_count;
+    c_user[M1_PAR +: M1_PAR_BITS]     = c_par;
     c_user[M1_LC +: M1_LC_BITS]       = rb_child[c_slot];
     c_user[M1_NEARL]                  = c_near_l;
     c_user[M1_HL]                     = rb_hl[c_slot];
@@ -140,10 +132,12 @@ wire          first  = d_user[M1_FIRST];
 assign d_bt_state = state(ST1_LCHD, 1'b1);
 assign d_jfirst   = child;
 assign d_jcount   = {9'd0, count};
-assign d_kind     = st == ST1_TRV ? K_TRV : st == ST1_LCHD ? K_LCHD : st == ST1_RCHD ? K_RCHD : K_POST;
 
 // the decision (tni_step_ports.vh d_*), the per-slot state's next left child
 wire [1:0]  st_n;
+/* verilator lint_off UNUSEDSIGNAL */   // N_CNT of its 32 bits
+wire [31:0] cnt;
+/* verilator lint_on UNUSEDSIGNAL */
 wire        bt_n, set_child;
 wire [31:0] lc_n;
 tni_step1_decide #(.W(W), .LEAF_POP(1)) u_decide (
@@ -152,18 +146,10 @@ tni_step1_decide #(.W(W), .LEAF_POP(1)) u_decide (
     .near_l(near_l), .post_par(rb_par[slot]),
     .node_n(d_node_n), .st_n(st_n), .bt_n(bt_n), .cur_n(d_cur_n), .ist(d_ist), .shd(d_shd),
     .act(d_act), .push(d_push), .push_node(d_push_node), .push_entry(d_push_entry),
-    .pop(d_pop), .pop_par(d_pop_par), .hits(d_hits), .next(d_next), .set_lc(set_child), .lc_n(lc_n));
+    .pop(d_pop), .pop_par(d_pop_par), .hits(d_hits), .next(d_next), .set_lc(set_child), .lc_n(lc_n),
+    .kind(d_kind), .cnt(cnt));
 assign d_state_n = state(st_n, bt_n);
-reg [N_CNT-1:0] x_cnt;
-always @* begin
-    x_cnt = {N_CNT{1'b0}};
-    x_cnt[CT_TRV_PASSES]  = st == ST1_TRV;
-    x_cnt[CT_LCHD_PASSES] = st == ST1_LCHD;
-    x_cnt[CT_RCHD_PASSES] = st == ST1_RCHD;
-    x_cnt[CT_POST_PASSES] = st == ST1_POST;
-    x_cnt[CT_BT_PASSES]   = st == ST1_POST && bt;
-end
-assign d_cnt = x_cnt;
+assign d_cnt = cnt[N_CNT-1:0];
 
 // ------------------------------------------------------- per-slot update
 wire d_fire = d_valid && d_ready;
