@@ -60,6 +60,7 @@ def forest_params(n: float) -> dict:
     base = procedural.COUNTS["forest"]()
     if abs(n / base - 1) < 0.01:
         return {}
+
     def params(s):
         return {k: max(1, round(v * s)) for k, v in SCALED.items()}
     lo, hi = 0.0, 2 * math.sqrt(n / base) + 1     # the count grows with s: bisect for n
@@ -107,9 +108,12 @@ def slope(xs, ys) -> float | None:
 
 
 def growth(rows: list[dict]) -> list[tuple[str, float | None, str]]:
-    """(what, exponent, against what) for the figures the issue names."""
+    """(what, exponent, against what) for the figures the issue names; a frame
+    both sweeps hold (the default forest at the triangle sweep's resolution)
+    counts once."""
     tri = [r for r in rows if r["sweep"] == "triangles"]
     n = [r["triangles"] for r in tri]
+    rows = list({(r["triangles"], r["resolution"]): r for r in rows}.values())
     work = [r["rays"] * r["passes_per_ray"] for r in rows]
     out = [("BVH build s", slope(n, [r["bvh_build_s"] for r in tri]), "n"),
            ("n log n itself", slope(n, [x * math.log(x) for x in n]), "n"),
