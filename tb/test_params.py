@@ -9,6 +9,7 @@ import subprocess
 
 import pytest
 
+from model.buses import ARCHS
 from tb.common import sim
 
 RTL = sim.RTL
@@ -16,7 +17,7 @@ TOP = "tni_top"
 BAD = [
     ({"SLOTS": 3}, "SLOTS_must_be_a_power_of_two"),
     ({"STACK_DEPTH": 0}, "STACK_DEPTH_must_be_1_to_127"),
-    ({"ARCH": 2}, "ARCH_is_not_an_architecture"),
+    ({"ARCH": max(a.value for a in ARCHS.values()) + 1}, "ARCH_is_not_an_architecture"),
     ({"LINE_RECS": 3}, "LINE_RECS_must_be_a_power_of_two"),
     ({"N_TRV": 0}, "N_TRV_must_be_at_least_1"),
     ({"EXP_W": 9, "MAN_W": 23}, "EXP_W_MAN_W_must_fit_a_32_bit_word"),

@@ -21,13 +21,18 @@ module tni_classic_dec #(
 
 `include "tni_layout.vh"
 
+// the record is an argument: a continuous assignment follows its function's
+// arguments only (Icarus does not see a module signal read inside)
 function [W-1:0] f;   // float field of word i
+    input [NODE_BITS-1:0] d;
     input integer i;
-    f = rec[32 * i +: W];
+    f = d[32 * i +: W];
 endfunction
 
-assign bmin  = {f(TNI_CLASSIC_NODE_BOX_MIN_Z_W), f(TNI_CLASSIC_NODE_BOX_MIN_Y_W), f(TNI_CLASSIC_NODE_BOX_MIN_X_W)};
-assign bmax  = {f(TNI_CLASSIC_NODE_BOX_MAX_Z_W), f(TNI_CLASSIC_NODE_BOX_MAX_Y_W), f(TNI_CLASSIC_NODE_BOX_MAX_X_W)};
+assign bmin  = {f(rec, TNI_CLASSIC_NODE_BOX_MIN_Z_W), f(rec, TNI_CLASSIC_NODE_BOX_MIN_Y_W),
+                f(rec, TNI_CLASSIC_NODE_BOX_MIN_X_W)};
+assign bmax  = {f(rec, TNI_CLASSIC_NODE_BOX_MAX_Z_W), f(rec, TNI_CLASSIC_NODE_BOX_MAX_Y_W),
+                f(rec, TNI_CLASSIC_NODE_BOX_MAX_X_W)};
 assign child = rec[32 * TNI_CLASSIC_NODE_CHILD_W +: 32];
 assign count = rec[32 * TNI_CLASSIC_NODE_COUNT_W + TNI_CLASSIC_NODE_COUNT_LSB +: TNI_CLASSIC_NODE_COUNT_BITS];
 wire [23:0] par24 = rec[32 * TNI_CLASSIC_NODE_PARENT_W + TNI_CLASSIC_NODE_PARENT_LSB +: TNI_CLASSIC_NODE_PARENT_BITS];
