@@ -59,6 +59,7 @@ def main():
     ap.add_argument("--ist-l1-sets", type=int, default=128)
     ap.add_argument("--l1-pend", type=int, default=128)
     ap.add_argument("--l1-mshr", type=int, default=32)
+    ap.add_argument("--ist-jobq", type=int, default=32, help="jobs queued and in flight per IST")
     ap.add_argument("--line-recs", type=int, default=1)
     ap.add_argument("--tile", type=int, default=8, help="ray order: TxT tiles in Morton order (0: scanline)")
     ap.add_argument("--fronts", type=int, default=FRONTS, help="ray order: the Morton walk on this many fronts")
@@ -82,7 +83,7 @@ def main():
         cfg = RtlConfig(arch=a.arch, fmt=fmt, box_fmt=box_fmt, storage=a.storage, box_quant=a.box_quant,
                         n_trv=a.n_trv, n_ist=a.n_ist, slots=a.slots,
                         l1t_sets=a.l1_sets, l1t_ways=a.l1_ways, l1i_sets=a.ist_l1_sets, l1i_ways=a.l1_ways,
-                        l1_pend=a.l1_pend, l1_mshr=a.l1_mshr, line_recs=a.line_recs, tri_test=a.tri_test,
+                        l1_pend=a.l1_pend, l1_mshr=a.l1_mshr, ist_jobq=a.ist_jobq, line_recs=a.line_recs, tri_test=a.tri_test,
                         ist_stages=a.ist_stages, dram=a.dram, fronts=a.fronts)
         if a.box_stages is not None:
             cfg.box_stages = a.box_stages
@@ -124,6 +125,7 @@ def main():
     out.parent.mkdir(parents=True, exist_ok=True)
     meta = {"machine": platform.machine(), "cpus": os.cpu_count(), "python": platform.python_version(),
             "config": {"arch": cfg.arch, "n_trv": cfg.n_trv, "n_ist": cfg.n_ist, "slots": cfg.slots,
+                       "ist_jobq": cfg.ist_jobq,
                        "stack_depth": cfg.stack_depth, "l1": f"{cfg.l1t_sets}x{cfg.l1t_ways}x64B",
                        "format": cfg.fmt.name, "box_format": cfg.numerics().bfmt.name, "tri_test": cfg.tri_test,
                        "storage": cfg.storage, "box_quant": cfg.box_quant,

@@ -39,6 +39,7 @@ module tni_top #(
     parameter LINE_RECS   = 1,    // 64-byte records per cache line (power of two)
     parameter L1_PEND     = 128,  // requests in flight per L1 (power of two)
     parameter L1_MSHR     = 32,   // outstanding misses per L1 (power of two)
+    parameter IST_JOBQ    = 32,   // jobs queued and in flight per IST (power of two)
     parameter MEM_OUTST   = 256,  // line requests in flight on the memory port
     parameter PACKED      = 0,    // storage of nodes and triangles: 0 full, 1 packed
                                   // (fields at their format's width, model/layout.py)
@@ -254,7 +255,7 @@ for (g = 0; g < N_IST; g = g + 1) begin : g_ist
         u_unpack (.s_rec(trsp_rec), .m_rec(trsp_data));
 
     tni_ist #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TRI_TEST(TRI_TEST), .IST_STAGES(IST_STAGES),
-              .TAG_W(TAG_W), .PACKED(PACKED)) u_ist (
+              .TAG_W(TAG_W), .JOBQ(IST_JOBQ), .PACKED(PACKED)) u_ist (
         .clk(clk), .rst(rst_q[R_IST + g]), .cfg_tri_base(cfg_tri_base),
         .s_job(job_tagged), .s_job_valid(job_valid && ji_found && ji_pick == g),
         .s_job_ready(ist_job_ready[g]),

@@ -71,6 +71,7 @@ class RtlConfig:
     l1i_ways: int = 4
     line_recs: int = 1
     l1_pend: int = 128           # requests in flight per L1
+    ist_jobq: int = 32           # jobs queued and in flight per IST
     l1_mshr: int = 32            # outstanding misses per L1
     stall_seed: int = 0          # != 0: random stalls on the unit's internal FIFOs
     mem_words_log2: int | None = None   # DRAM model size; None: sized to the scene (bench_sizes)
@@ -106,7 +107,7 @@ class RtlConfig:
                 "BOX_STAGES": self.box_stages, "IST_STAGES": self.ist_stages,
                 "L1T_SETS": self.l1t_sets, "L1T_WAYS": self.l1t_ways, "L1I_SETS": self.l1i_sets,
                 "L1I_WAYS": self.l1i_ways, "LINE_RECS": self.line_recs,
-                "L1_PEND": self.l1_pend, "L1_MSHR": self.l1_mshr,
+                "L1_PEND": self.l1_pend, "L1_MSHR": self.l1_mshr, "IST_JOBQ": self.ist_jobq,
                 "PACKED": int(self.storage != "full"), "QUANT": self.box_quant,
                 "STALL_SEED": self.stall_seed, "MEM_WORDS": 1 << self.mem_words_log2,
                 "MAX_RAYS": 1 << self.max_rays_log2, "N_CORE": self.cores, "L2_BANKS": self.l2_banks,
@@ -157,8 +158,10 @@ class RtlConfig:
             raise ValueError(f"N_IST={self.n_ist}: must be 1..8")
         if not 1 <= self.stack_depth <= 64:
             raise ValueError(f"STACK_DEPTH={self.stack_depth}: must be 1..64")
-        for n in ("slots", "l1t_sets", "l1i_sets", "line_recs", "l1_pend", "l1_mshr"):
+        for n in ("slots", "l1t_sets", "l1i_sets", "line_recs", "l1_pend", "l1_mshr", "ist_jobq"):
             pow2(n.upper(), getattr(self, n))
+        if self.ist_jobq < 2:
+            raise ValueError(f"IST_JOBQ={self.ist_jobq}: must be a power of two >= 2")
         for n in ("box_stages", "ist_stages"):
             if not 1 <= getattr(self, n) <= 64:
                 raise ValueError(f"{n.upper()}={getattr(self, n)}: must be 1..64")
