@@ -22,7 +22,7 @@ model.  Prints and writes:
                            [--archs two,single,paper] [--res 1280x720] [--jobs 2] [--no-synth] [--quick-gates]
                            [--trace] [--synth-only] [--report-only]
 
-Simulations run --jobs at a time (one core each); 10 minutes on 2 cores here.
+Simulations run --jobs at a time (one core each); 25 minutes on 2 cores here (twelve).
 Gate counts are those of `make timing`'s runs of the whole units (synth/synth.py
 on Nangate45 at 500 MHz, the timing-closed netlists; kept in sim_build/synth/runs
 while their inputs are unchanged; when missing, about 40 minutes per T&I unit and
