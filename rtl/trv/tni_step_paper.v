@@ -10,7 +10,8 @@
 // single pipeline's (TRV, LCHD, RCHD, POST; tni_step1_decide), but:
 //
 //   * the computation is four sub-pipelines in sequence with a small buffer
-//     (a two-entry FIFO) between each and the next:
+//     (two entries, tni_skid: registered outputs, so that the next
+//     sub-pipeline starts from flip-flops) between each and the next:
 //       1  node fetch        the fetch address from the token (here), the
 //                            core's request slice, node L1 and response slice
 //       2  next state by     the record decoded (its primitive count is the
@@ -116,12 +117,9 @@ tni_stage #(.WIDTH(B_W)) u_sub2 (
     .s_data({c_bmin, c_bmax, c_org_min, c_org_max, c_inv, c_tmin, c_tmax, c_user}),
     .s_valid(c_valid), .s_ready(c_ready),
     .m_data(s2_data), .m_valid(s2_valid), .m_ready(s2_ready));
-/* verilator lint_off UNUSEDSIGNAL */
-wire [1:0] b2_count, b3_count;
-/* verilator lint_on UNUSEDSIGNAL */
-tni_fifo #(.WIDTH(B_W), .DEPTH(2)) u_buf2 (
+tni_skid #(.WIDTH(B_W)) u_buf2 (
     .clk(clk), .rst(rst), .s_data(s2_data), .s_valid(s2_valid), .s_ready(s2_ready),
-    .m_data(b2_data), .m_valid(b2_valid), .m_ready(b2_ready), .count(b2_count));
+    .m_data(b2_data), .m_valid(b2_valid), .m_ready(b2_ready));
 
 // ------------------------------------------- sub-pipeline 3: ray-AABB test
 wire [3*W-1:0] b_bmin, b_bmax, b_org_min, b_org_max, b_inv;
@@ -142,9 +140,9 @@ tni_ray_aabb1 #(.EXP_W(EXP_W), .MAN_W(MAN_W), .DIRECTED(DIRECTED), .BOX_ULPS(BOX
 wire           h_raw;
 wire [W-1:0]   e;
 wire [U_W-1:0] d_user;
-tni_fifo #(.WIDTH(1 + W + U_W), .DEPTH(2)) u_buf3 (
+tni_skid #(.WIDTH(1 + W + U_W)) u_buf3 (
     .clk(clk), .rst(rst), .s_data({x_hit, x_entry, x_user}), .s_valid(x_valid), .s_ready(x_ready),
-    .m_data({h_raw, e, d_user}), .m_valid(d_valid), .m_ready(d_ready), .count(b3_count));
+    .m_data({h_raw, e, d_user}), .m_valid(d_valid), .m_ready(d_ready));
 
 // ----------------------- sub-pipeline 4: next node with the stack operation
 assign d_tok = d_user[MP_BITS +: TOK_BITS];
