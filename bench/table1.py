@@ -36,7 +36,6 @@ import hashlib
 import json
 import os
 import platform
-import re
 import subprocess
 import sys
 import time
@@ -120,14 +119,13 @@ def trv_of_top(top: dict) -> dict:
     sys.path.insert(0, str(ROOT / "synth"))
     import libs
     import synth
-    from tb.tni.sweep import inclusive_totals, own_area
+    from tb.tni.sweep import cell_counts, inclusive_totals, own_area
     stem = ROOT / top["netlist"].removesuffix(".netlist.v")
     stat = Path(f"{stem}.stat.txt").read_text()
     lib_path = libs.liberty(top["lib"])
 
     def own_ffs(body: str) -> float:
-        return sum(int(n) for c, n in re.findall(r"^\s+(\S+)\s+(\d+)$", body, re.M)
-                   if libs.has_cell(lib_path, c) and libs.is_sequential(lib_path, c))
+        return sum(n for c, n in cell_counts(body) if libs.has_cell(lib_path, c) and libs.is_sequential(lib_path, c))
     area = inclusive_totals(stat, own_area)
     name = next(n for n in area if synth.module_base(n) == "tni_trv")
     a = area[name]

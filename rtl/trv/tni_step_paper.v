@@ -168,10 +168,7 @@ wire [1:0]  st_n;
 /* verilator lint_off UNUSEDSIGNAL */   // N_CNT of its 32 bits
 wire [31:0] cnt;
 /* verilator lint_on UNUSEDSIGNAL */
-wire        bt_n;
-/* verilator lint_off UNUSEDSIGNAL */
-wire        set_lc;   // the state carries lc_n whenever it needs it
-/* verilator lint_on UNUSEDSIGNAL */
+wire        bt_n, set_lc;
 wire [31:0] lc_n;
 tni_step1_decide #(.W(W), .LEAF_POP(0)) u_decide (
     .st(st), .bt(bt), .first(first), .h(h), .count(count), .child(child), .par(par),
@@ -184,16 +181,15 @@ tni_step1_decide #(.W(W), .LEAF_POP(0)) u_decide (
 
 // the next pass's per-state data: a TRV pass keeps its node's left child and
 // parent (a leaf's POST after the IST finds no child hit); LCHD adds its hit
-// and entry, RCHD its own; a climb keeps our left sibling; a TRV pass next is
-// a first visit and starts from zeros, like the core's
+// and entry, RCHD its own; a climb keeps our left sibling; a TRV pass next
+// (never a backtrack pass) is a first visit and starts from zeros, like the core's
 wire [31:0]  par_n = st == ST1_TRV ? par : t_par;
 wire         hl_n  = st == ST1_LCHD ? h : st == ST1_TRV ? 1'b0 : hl;
 wire         hr_n  = st == ST1_RCHD ? h : st == ST1_TRV ? 1'b0 : hr;
 wire [W-1:0] tl_n  = st == ST1_LCHD ? e : st == ST1_TRV ? {W{1'b0}} : tl;
 wire [W-1:0] tr_n  = st == ST1_RCHD ? e : st == ST1_TRV ? {W{1'b0}} : tr;
 wire [31:0]  lc_k  = set_lc ? lc_n : st == ST1_TRV ? 32'd0 : lc;
-assign d_state_n  = st_n == ST1_TRV && !bt_n ? {ST_W{1'b0}}
-                  : state(st_n, bt_n, lc_k, par_n, hl_n, hr_n, tl_n, tr_n);
+assign d_state_n  = st_n == ST1_TRV ? {ST_W{1'b0}} : state(st_n, bt_n, lc_k, par_n, hl_n, hr_n, tl_n, tr_n);
 assign d_bt_state = state(ST1_LCHD, 1'b1, lc_n, 32'd0, 1'b0, 1'b0, {W{1'b0}}, {W{1'b0}});
 assign d_jfirst   = child;
 assign d_jcount   = {9'd0, count};

@@ -71,8 +71,8 @@ class RtlConfig:
     l1i_ways: int = 4
     line_recs: int = 1
     l1_pend: int = 128           # requests in flight per L1
-    ist_jobq: int = 32           # jobs queued and in flight per IST
     l1_mshr: int = 32            # outstanding misses per L1
+    ist_jobq: int = 32           # jobs queued and in flight per IST
     stall_seed: int = 0          # != 0: random stalls on the unit's internal FIFOs
     mem_words_log2: int | None = None   # DRAM model size; None: sized to the scene (bench_sizes)
     max_rays_log2: int | None = None    # ray-source capacity of a run; None: sized to the batch

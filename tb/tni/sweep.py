@@ -261,11 +261,17 @@ def inclusive_totals(stat: str, own_value) -> dict[str, float]:
         if name == "design":
             continue
         own[name] = own_value(body)
-        kids[name] = [(c, int(n)) for c, n in re.findall(r"^\s+(\S+)\s+(\d+)$", body, re.M)]
+        kids[name] = cell_counts(body)
 
     def total(name, seen=()):
         return own[name] + sum(n * total(c, seen + (name,)) for c, n in kids[name] if c in own and c not in seen)
     return {name: total(name) for name in own}
+
+
+def cell_counts(body: str) -> list[tuple[str, int]]:
+    """(cell type, count) of a module's section of yosys `stat`: its library cells
+    and the modules it instantiates."""
+    return [(c, int(n)) for c, n in re.findall(r"^\s+(\S+)\s+(\d+)$", body, re.M)]
 
 
 def own_area(body: str) -> float:
