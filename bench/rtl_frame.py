@@ -59,7 +59,11 @@ def main():
     ap.add_argument("--ist-l1-sets", type=int, default=128)
     ap.add_argument("--l1-pend", type=int, default=128)
     ap.add_argument("--l1-mshr", type=int, default=32)
-    ap.add_argument("--ist-jobq", type=int, default=32, help="jobs queued and in flight per IST")
+    ap.add_argument("--ist-jobq", type=int, default=32, help="jobs queued and in flight per IST lane")
+    ap.add_argument("--node-l1-ooo", type=int, default=0, choices=[0, 1],
+                    help="1: the node L1s' hits pass their misses (answers out of order)")
+    ap.add_argument("--ist-lanes", type=int, default=1,
+                    help="job lanes per IST, each with a triangle L1 of --ist-l1-sets / lanes sets")
     ap.add_argument("--line-recs", type=int, default=1)
     ap.add_argument("--tile", type=int, default=8, help="ray order: TxT tiles in Morton order (0: scanline)")
     ap.add_argument("--fronts", type=int, default=FRONTS, help="ray order: the Morton walk on this many fronts")
@@ -72,7 +76,9 @@ def main():
     ap.add_argument("--box-stages", type=int, default=None, help="ray-AABB pipeline stages (default: the RTL's)")
     ap.add_argument("--ist-stages", type=int, default=None, help="ray-triangle pipeline stages (default: the RTL's)")
     ap.add_argument("--dram", default="fixed", choices=list(dram.MODELS),
-                    help="the DRAM model: fixed (16 B/cycle, 50 cycles) or lpddr3 (tb/tni/dram.py)")
+                    help="the DRAM model: fixed (--dram-latency, --dram-bytes-per-cycle) or lpddr3 (tb/tni/dram.py)")
+    ap.add_argument("--dram-latency", type=int, default=50, help="cycles (the fixed model)")
+    ap.add_argument("--dram-bytes-per-cycle", type=int, default=16, help="bytes a cycle (the fixed model)")
     ap.add_argument("--bvh", default="", metavar="KEY=VAL,...",
                     help="the scene files' [bvh] overridden: leaf_size, pass_cost, spatial, drop_degenerate")
     ap.add_argument("--out", default=str(ROOT / "sim_build" / "bench" / "rtl_frame.json"))
@@ -83,8 +89,9 @@ def main():
         cfg = RtlConfig(arch=a.arch, fmt=fmt, box_fmt=box_fmt, storage=a.storage, box_quant=a.box_quant,
                         n_trv=a.n_trv, n_ist=a.n_ist, slots=a.slots,
                         l1t_sets=a.l1_sets, l1t_ways=a.l1_ways, l1i_sets=a.ist_l1_sets, l1i_ways=a.l1_ways,
-                        l1_pend=a.l1_pend, l1_mshr=a.l1_mshr, ist_jobq=a.ist_jobq, line_recs=a.line_recs, tri_test=a.tri_test,
-                        ist_stages=a.ist_stages, dram=a.dram, fronts=a.fronts)
+                        l1_pend=a.l1_pend, l1_mshr=a.l1_mshr, ist_jobq=a.ist_jobq, ist_lanes=a.ist_lanes, l1t_ooo=a.node_l1_ooo, line_recs=a.line_recs, tri_test=a.tri_test,
+                        ist_stages=a.ist_stages, dram=a.dram, fronts=a.fronts, dram_lat=a.dram_latency,
+                        dram_bytes_per_cycle=a.dram_bytes_per_cycle)
         if a.box_stages is not None:
             cfg.box_stages = a.box_stages
         cfg.check()
@@ -125,7 +132,7 @@ def main():
     out.parent.mkdir(parents=True, exist_ok=True)
     meta = {"machine": platform.machine(), "cpus": os.cpu_count(), "python": platform.python_version(),
             "config": {"arch": cfg.arch, "n_trv": cfg.n_trv, "n_ist": cfg.n_ist, "slots": cfg.slots,
-                       "ist_jobq": cfg.ist_jobq,
+                       "ist_jobq": cfg.ist_jobq, "ist_lanes": cfg.ist_lanes, "node_l1_ooo": cfg.l1t_ooo,
                        "stack_depth": cfg.stack_depth, "l1": f"{cfg.l1t_sets}x{cfg.l1t_ways}x64B",
                        "format": cfg.fmt.name, "box_format": cfg.numerics().bfmt.name, "tri_test": cfg.tri_test,
                        "storage": cfg.storage, "box_quant": cfg.box_quant,

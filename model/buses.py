@@ -25,13 +25,14 @@ from . import traverse as T
 
 # each generated include and the parameters its including module must define
 HEADERS = {"tni_bus.vh": ("W",), "tni_bus_tok.vh": ("W", "SW", "ST_W"),
-           "tni_bus_ist.vh": ("W", "TAG_W"), "tni_bus_ray.vh": ("W", "BW")}
+           "tni_bus_ist.vh": ("W", "TAG_W", "LANE_W"), "tni_bus_ray.vh": ("W", "BW")}
 SYMBOLS = {
     "W": "float bits, EXP_W + MAN_W + 1",
     "BW": "box-format float bits, BOX_EXP_W + BOX_MAN_W + 1",
     "SW": "slot index bits",
     "ST_W": "step-state bits of the architecture (its S<n> bus)",
     "TAG_W": "job tag bits, {TRV, slot}",
+    "LANE_W": "IST lane index bits (1 with one lane)",
 }
 
 
@@ -103,7 +104,8 @@ RES = Bus("RES", "XB", (
 
 IST_USER = Bus("ISTU", "IU", (
     F("prim", "32", "source primitive id"), F("last", "1", "last triangle of its job"),
-    F("any", "1"), F("tag", "TAG_W")),
+    F("any", "1"), F("tag", "TAG_W"),
+    F("lane", "LANE_W", "the IST lane of its job (the accept stage keeps a best hit per lane)")),
     "what rides with a triangle through the IST datapath", "tni_bus_ist.vh")
 
 TOKEN = Bus("TOK", "TK", (

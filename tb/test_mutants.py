@@ -4,6 +4,8 @@ its module (a mutant whose text has gone would test nothing), and its check
 names a test that exists.  `make mutants` runs them (tb/mutants.py)."""
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -21,3 +23,14 @@ def test_mutant_applies(name, module, check, how):
     if not check.startswith("formal:"):
         path, test = check.split("::")
         assert f"def {test.split('[')[0]}(" in (ROOT / path).read_text(), f"{name}: no {check}"
+
+
+def test_every_check_is_a_collected_test():
+    """A simulation mutant's check names a test pytest collects (a stale id would
+    make `make mutants` stop on it)."""
+    checks = sorted({m.check for m in mutants.SIM_MUTANTS})
+    r = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", "-p", "no:cacheprovider",
+                        *{c.split("::")[0] for c in checks}], cwd=ROOT, capture_output=True, text=True)
+    ids = set(r.stdout.split())
+    missing = [c for c in checks if c not in ids]
+    assert not missing, f"checks pytest does not collect: {missing}"

@@ -22,6 +22,8 @@ BAD = [
     ({"N_TRV": 0}, "N_TRV_must_be_at_least_1"),
     ({"EXP_W": 9, "MAN_W": 23}, "EXP_W_MAN_W_must_fit_a_32_bit_word"),
     ({"L1T_SETS": 48}, "L1T_SETS_and_L1I_SETS_must_be_powers_of_two"),
+    ({"IST_LANES": 3}, "IST_LANES_must_be_1_2_or_4"),
+    ({"L1T_OOO": 2}, "tni_l1_OOO_must_be_0_or_1"),
 ]
 # the system (tni_sys, its L2): small cores, so that the bad parameter is the only error
 SMALL = {"N_TRV": 1, "SLOTS": 8}

@@ -28,10 +28,20 @@ for f in $(find rtl -name '*.v' | sort); do
     && sets+=("-GEXP_W=5 -GMAN_W=10 -GQK=11" "-GEXP_W=8 -GMAN_W=15 -GQK=2")
   grep -q "parameter OUT_EXP_W" "$f" && sets+=("-GOUT_EXP_W=5 -GOUT_MAN_W=10"
                                                "-GOUT_EXP_W=8 -GOUT_MAN_W=23")
+  # the latency options: IST lanes, node L1s whose hits pass misses (tni_top, tni_sys),
+  # and the blocks' own parameters
+  grep -q "parameter IST_LANES" "$f" && sets+=("-GIST_LANES=2 -GL1T_OOO=1" "-GARCH=2 -GIST_LANES=4 -GL1T_OOO=1")
+  grep -q "module tni_ist " "$f" && sets+=("-GLANES=2" "-GLANES=4 -GEXP_W=5 -GMAN_W=10 -DTNI_CHECKS --assert")
+  grep -q "module tni_l1 " "$f" && sets+=("-GOOO=1" "-GOOO=1 -GSETS=1 -GWAYS=1 -DTNI_CHECKS --assert")
   # the checks (`TNI_CHECKS, as the benches build them) are linted too
   grep -q "TNI_CHECKS" "$f" && sets+=("-DTNI_CHECKS --assert")
   for params in "${sets[@]}"; do
-    if grep -q "parameter EXP_W" "$f" || [ -z "$params" ] || [ "${params#-D}" != "$params" ]; then
+    # a set applies where the module has every parameter it sets
+    applies=1
+    for g in $params; do
+      case $g in -G*) n=${g#-G}; n=${n%%=*}; grep -q "parameter $n\b" "$f" || applies=0;; esac
+    done
+    if [ $applies -eq 1 ]; then
       if ! out=$(verilator --lint-only -Wall -Irtl/include $dirs --top-module "$top" $params "$f" 2>&1); then
         echo "lint: $f ${params:-(defaults)}"; echo "$out" | grep -v '^ *\.\.\.' | head -n 30; fail=1
       fi

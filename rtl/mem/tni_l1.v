@@ -25,6 +25,17 @@
 // A request with s_bypass set looks nothing up and fetches nothing: it keeps
 // its place in the queue and comes out with m_data undefined.  A pipeline pass
 // that needs no record (the single-pipeline TRV's POST pass) goes through so.
+//
+// OOO = 1 lets hits pass misses (hit under miss, answers out of order): a hit
+// to a line that is there (not waiting for its fill) and a bypass read the data
+// array in stage W and wait in a small queue of their own (HITQ entries); only
+// misses and hits to a line whose fill is on its way go through the pending
+// queue, in order as above.  The output takes the pending queue's head when it
+// is ready, else the hit queue's.  A hit reads in W, the cycle after its
+// lookup, and a fill is written at least a cycle after the lookup that
+// allocated its way, so no fill overwrites a line a hit has yet to read.  For
+// requesters that match answers to requests by their user bits (the TRVs:
+// a token carries its slot).
 module tni_l1 #(
     parameter ADDR_W     = 32,   // byte address bits
     parameter REC_BITS   = 512,  // bits per record returned
@@ -34,6 +45,8 @@ module tni_l1 #(
     parameter PEND       = 64,   // pending requests (power of two): hides memory latency
     parameter MSHR       = 16,   // outstanding misses (power of two)
     parameter USER_W     = 1,    // request sideband, returned with the data
+    parameter OOO        = 0,    // 1: hits pass misses (answers out of order)
+    parameter HITQ       = 16,   // OOO: hits waiting for the output (power of two)
     parameter STALL_SEED = 0     // verification: random stalls on the output (tni_fifo)
 ) (
     input  wire                  clk,
@@ -70,7 +83,20 @@ localparam QB  = LINE_RECS > 1 ? $clog2(LINE_RECS) : 1;
 localparam TW  = ADDR_W - LB - SB;                   // tag bits
 localparam PW  = 1 + (SB > 0 ? SB : 1) + WB + QB + USER_W;   // pending entry
 
+generate
+if (OOO != 0 && OOO != 1) begin : g_bad_ooo
+    tni_l1_OOO_must_be_0_or_1 u_error ();
+end
+if (HITQ < 2 || (HITQ & (HITQ - 1)) != 0) begin : g_bad_hitq
+    tni_l1_HITQ_must_be_a_power_of_two_of_at_least_2 u_error ();
+end
+endgenerate
+
 reg [(1<<XB)-1:0]   vld;
+// OOO: fills on their way per line (a way may be allocated again before the fill
+// of its last allocation is written: the line waits until the last one's is)
+localparam CB = $clog2(MSHR) + 1;
+reg [CB-1:0]        pcnt [0:(1<<XB)-1];
 reg [WB-1:0]        victim [0:SETS-1];
 reg [LINE_BITS-1:0] data  [0:(1<<XB)-1];
 
@@ -106,6 +132,10 @@ reg               w_valid;
 reg               w_nofetch;   // a hit or a bypass: nothing to fetch
 reg               w_alloc;     // a miss: takes way w_way of set w_set for w_tag
 reg               w_count;     // a hit to count (not a bypass)
+reg               w_fast;      // OOO: a hit to a line that is there, or a bypass: the hit queue
+/* verilator lint_off UNUSEDSIGNAL */   // OOO = 0 has no hit queue
+reg               w_byp;       // a bypass (OOO: its record is zeros, not a line it did not look up)
+/* verilator lint_on UNUSEDSIGNAL */
 reg [SBW-1:0]     w_set;
 reg [WB-1:0]      w_way;
 reg [QB-1:0]      w_rec;
@@ -132,6 +162,16 @@ for (gw = 0; gw < WAYS; gw = gw + 1) begin : g_way
 end
 endgenerate
 wire hit = |way_hit;
+// OOO: the hit line waits for its fill (allocated by W this cycle, or pending)
+// (per way beside the compare, so that the wait adds an AND-OR after it, not a mux)
+wire [WAYS-1:0] way_pend;
+generate
+for (gw = 0; gw < WAYS; gw = gw + 1) begin : g_pend
+    localparam [WB-1:0] WI = gw;
+    assign way_pend[gw] = fw && w_way == WI || pcnt[{set, WI}] != {CB{1'b0}};
+end
+endgenerate
+wire hit_pend = OOO != 0 && |(way_hit & way_pend);
 always @* begin
     hit_way = {WB{1'b0}};
     for (w = 0; w < WAYS; w = w + 1)
@@ -149,6 +189,8 @@ always @(posedge clk) begin
             w_nofetch <= hit || s_bypass;
             w_alloc   <= !hit && !s_bypass;
             w_count   <= hit && !s_bypass;
+            w_fast    <= OOO != 0 && (s_bypass || hit && !hit_pend);
+            w_byp     <= s_bypass;
             w_set     <= set;
             w_way     <= hit ? hit_way : vict;
             w_rec     <= recsel;
@@ -168,7 +210,8 @@ wire [2:0] mq_count;
 /* verilator lint_on UNUSEDSIGNAL */
 reg  [$clog2(MSHR):0] misses_out;    // issued and not yet handed out
 wire miss_room = misses_out != MSHR[$clog2(MSHR):0];
-assign w_ready = pend_ready && (w_nofetch || (mq_ready && miss_room));
+wire hq_ready;
+assign w_ready = w_fast ? hq_ready : pend_ready && (w_nofetch || (mq_ready && miss_room));
 wire [ADDR_W-LB-1:0] w_line;
 generate
 if (SB > 0) begin : g_line
@@ -180,7 +223,7 @@ endgenerate
 tni_fifo #(.WIDTH(ADDR_W), .DEPTH(4)) u_mreq (
     .clk(clk), .rst(rst),
     .s_data({w_line, {LB{1'b0}}}),
-    .s_valid(w_valid && w_alloc && pend_ready && miss_room),
+    .s_valid(w_valid && !w_fast && w_alloc && pend_ready && miss_room),
     .s_ready(mq_ready),
     .m_data(mem_req_addr), .m_valid(mem_req_valid), .m_ready(mem_req_ready), .count(mq_count));
 
@@ -213,7 +256,7 @@ wire [$clog2(PEND):0] q_count;
 
 tni_fifo #(.WIDTH(PW), .DEPTH(PEND), .STALL_SEED(STALL_SEED)) u_pend (
     .clk(clk), .rst(rst),
-    .s_data(q_in), .s_valid(w_valid && (w_nofetch || (mq_ready && miss_room))), .s_ready(pend_ready),
+    .s_data(q_in), .s_valid(w_valid && !w_fast && (w_nofetch || (mq_ready && miss_room))), .s_ready(pend_ready),
     .m_data(q_out), .m_valid(q_valid), .m_ready(q_ready), .count(q_count));
 
 wire                         h_hit  = q_out[PW-1];
@@ -229,7 +272,8 @@ wire                 fill_valid;
 wire [$clog2(MSHR):0] fill_count;
 /* verilator lint_on UNUSEDSIGNAL */
 wire                 out_ready;
-wire                 fill_pop = q_valid && !h_hit && fill_valid && out_ready;
+wire                 pend_out;      // the output takes the pending queue's head (OOO: not the hit queue's)
+wire                 fill_pop = q_valid && !h_hit && fill_valid && out_ready && pend_out;
 tni_fifo #(.WIDTH(LINE_BITS), .DEPTH(MSHR < 2 ? 2 : MSHR)) u_fill (
     .clk(clk), .rst(rst),
     .s_data(mem_rsp_data), .s_valid(mem_rsp_valid), .s_ready(mem_rsp_ready),
@@ -238,7 +282,47 @@ tni_fifo #(.WIDTH(LINE_BITS), .DEPTH(MSHR < 2 ? 2 : MSHR)) u_fill (
 wire [LINE_BITS-1:0] line = h_hit ? data[{h_set, h_way}] : fill;
 wire                 out_valid = q_valid && (h_hit || fill_valid);
 
-assign q_ready = out_valid && out_ready;
+// OOO: the hit queue, read from the data array in W
+wire [REC_BITS+USER_W-1:0] hq_out;
+wire                       hq_valid;
+// the output takes the pending head when it is ready, unless it offered the hit
+// queue's head last cycle and was refused (the valid/ready rule on u_out's input)
+reg                        hq_held;
+assign                     pend_out = !hq_held && (out_valid || !hq_valid);
+generate
+if (OOO != 0) begin : g_hq
+    wire [LINE_BITS-1:0] w_line_data = data[{w_set, w_way}];
+    /* verilator lint_off UNUSEDSIGNAL */
+    wire [$clog2(HITQ):0] hq_count;
+    /* verilator lint_on UNUSEDSIGNAL */
+    tni_fifo #(.WIDTH(REC_BITS + USER_W), .DEPTH(HITQ)) u_hq (
+        .clk(clk), .rst(rst),
+        .s_data({w_byp ? {REC_BITS{1'b0}} : w_line_data[w_rec * REC_BITS +: REC_BITS], w_user}),
+        .s_valid(w_valid && w_fast), .s_ready(hq_ready),
+        .m_data(hq_out), .m_valid(hq_valid), .m_ready(out_ready && !pend_out), .count(hq_count));
+end else begin : g_nohq
+    assign hq_ready = 1'b0;
+    assign hq_out   = {(REC_BITS + USER_W){1'b0}};
+    assign hq_valid = 1'b0;
+end
+endgenerate
+
+assign q_ready = out_valid && out_ready && pend_out;
+
+// OOO: a line waits for its fill from its allocation to the write of the fill
+// of its last allocation (a fill is written a cycle or more after the allocation)
+integer pl;
+always @(posedge clk) begin
+    hq_held <= hq_valid && !pend_out && !out_ready;
+    for (pl = 0; pl < (1 << XB); pl = pl + 1)
+        if (OOO != 0 && (w_write && {w_set, w_way} == pl[XB-1:0]) != (fill_pop && {h_set, h_way} == pl[XB-1:0]))
+            pcnt[pl] <= w_write && {w_set, w_way} == pl[XB-1:0] ? pcnt[pl] + 1'b1 : pcnt[pl] - 1'b1;
+    if (rst) begin
+        for (pl = 0; pl < (1 << XB); pl = pl + 1)
+            pcnt[pl] <= {CB{1'b0}};
+        hq_held <= 1'b0;
+    end
+end
 
 always @(posedge clk) begin
     if (fill_pop)
@@ -251,7 +335,8 @@ end
 // register the output: the data array read ends here
 tni_skid #(.WIDTH(REC_BITS + USER_W)) u_out (
     .clk(clk), .rst(rst),
-    .s_data({line[h_rec * REC_BITS +: REC_BITS], h_user}), .s_valid(out_valid), .s_ready(out_ready),
+    .s_data(pend_out ? {line[h_rec * REC_BITS +: REC_BITS], h_user} : hq_out),
+    .s_valid(out_valid || hq_valid), .s_ready(out_ready),
     .m_data({m_data, m_user}), .m_valid(m_valid), .m_ready(m_ready));
 
 `ifdef TNI_CHECKS
@@ -314,7 +399,7 @@ always @* begin
     if (s_valid) assume (s_user == {s_bypass, f_in, s_addr});
     if (mem_rsp_valid) assume (f_req - f_rsp <= 8'd4 && f_req != f_rsp && mem_rsp_data == f_line);
     if (f_reset_done && !rst && m_valid) begin
-        assert (m_user[ADDR_W +: F_BW] == f_out);
+        if (OOO == 0) assert (m_user[ADDR_W +: F_BW] == f_out);   // in order
         if (!m_user[USER_W-1])
             assert (m_data == {{(REC_BITS > ADDR_W ? REC_BITS - ADDR_W : 0){1'b0}}, f_rec_addr});
     end
@@ -322,6 +407,8 @@ always @* begin
         cover (misses_out == MSHR && m_valid);                   // every miss out, data leaving
         cover (cnt_misses == SETS * WAYS + 1 && cnt_hits == 2);  // a line replaced, hits
         cover (q_valid && !h_hit && !fill_valid && q_count > 1);   // a miss waits, more queued behind
+        if (OOO != 0) cover (m_valid && q_valid && !h_hit && !fill_valid && !m_user[USER_W-1]
+                             && m_user[ADDR_W +: F_BW] != f_out);   // a hit passes a waiting miss
     end
 end
 `endif

@@ -34,12 +34,14 @@ module tni_sys #(
     parameter IST_STAGES  = `TNI_IST_STAGES(TRI_TEST),
     parameter L1T_SETS    = 64,
     parameter L1T_WAYS    = 4,
+    parameter L1T_OOO     = 0,
     parameter L1I_SETS    = 128,
     parameter L1I_WAYS    = 4,
     parameter LINE_RECS   = 1,
     parameter L1_PEND     = 128,
     parameter L1_MSHR     = 32,
     parameter IST_JOBQ    = 32,
+    parameter IST_LANES   = 1,
     parameter PACKED      = 0,
     parameter QUANT       = 0,
     parameter L2_BANKS    = 2,    // the shared L2: banks x sets x ways x line
@@ -77,8 +79,8 @@ localparam W  = EXP_W + MAN_W + 1;
 localparam BW = BOX_EXP_W + BOX_MAN_W + 1;
 localparam LINE_BITS = 512 * LINE_RECS;
 localparam CI = N_CORE > 1 ? $clog2(N_CORE) : 1;
-// the lines one core may have in flight: an L1 per TRV and IST, L1_MSHR misses each
-localparam CORE_OUTST = (N_TRV + N_IST) * L1_MSHR;
+// the lines one core may have in flight: an L1 per TRV and IST lane, L1_MSHR misses each
+localparam CORE_OUTST = (N_TRV + N_IST * IST_LANES) * L1_MSHR;
 localparam OUTST = 1 << $clog2(N_CORE * CORE_OUTST);
 
 `include "tni_layout.vh"
@@ -109,8 +111,8 @@ for (g = 0; g < N_CORE; g = g + 1) begin : g_core
     tni_top #(.ARCH(ARCH), .EXP_W(EXP_W), .MAN_W(MAN_W), .BOX_EXP_W(BOX_EXP_W), .BOX_MAN_W(BOX_MAN_W),
               .N_TRV(N_TRV), .N_IST(N_IST), .STACK_DEPTH(STACK_DEPTH), .SLOTS(SLOTS), .TRI_TEST(TRI_TEST),
               .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES), .IST_STAGES(IST_STAGES),
-              .L1T_SETS(L1T_SETS), .L1T_WAYS(L1T_WAYS), .L1I_SETS(L1I_SETS), .L1I_WAYS(L1I_WAYS),
-              .LINE_RECS(LINE_RECS), .L1_PEND(L1_PEND), .L1_MSHR(L1_MSHR), .IST_JOBQ(IST_JOBQ),
+              .L1T_SETS(L1T_SETS), .L1T_WAYS(L1T_WAYS), .L1T_OOO(L1T_OOO), .L1I_SETS(L1I_SETS), .L1I_WAYS(L1I_WAYS),
+              .LINE_RECS(LINE_RECS), .L1_PEND(L1_PEND), .L1_MSHR(L1_MSHR), .IST_JOBQ(IST_JOBQ), .IST_LANES(IST_LANES),
               .MEM_OUTST(1 << $clog2(CORE_OUTST)),
               .PACKED(PACKED), .QUANT(QUANT), .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 97 * g)) u_core (
         .clk(clk), .rst(rst_q),

@@ -13,7 +13,7 @@
 //
 //   s_ray ─► distributor ─► TRV[i] ─► job arbiter ─► IST[k] ─► result router ─► TRV[i]
 //                              └──► hit arbiter ─► m_hit
-//   L1 (nodes) per TRV, L1 (triangles) per IST ─► memory-port arbiter ─► mem_*
+//   L1 (nodes) per TRV, L1 (triangles) per IST lane ─► memory-port arbiter ─► mem_*
 //
 // Counters (32 bits each, summed over units): the CT_* indices of tni_bus.vh
 // (generated from model/buses.py COUNTERS).
@@ -34,12 +34,15 @@ module tni_top #(
     parameter IST_STAGES  = `TNI_IST_STAGES(TRI_TEST),
     parameter L1T_SETS    = 64,   // node L1 per TRV: sets x ways x line
     parameter L1T_WAYS    = 4,
+    parameter L1T_OOO     = 0,    // 1: the node L1s' hits pass their misses (tni_l1 OOO)
     parameter L1I_SETS    = 128,  // triangle L1 per IST
     parameter L1I_WAYS    = 4,
     parameter LINE_RECS   = 1,    // 64-byte records per cache line (power of two)
     parameter L1_PEND     = 128,  // requests in flight per L1 (power of two)
     parameter L1_MSHR     = 32,   // outstanding misses per L1 (power of two)
-    parameter IST_JOBQ    = 32,   // jobs queued and in flight per IST (power of two)
+    parameter IST_JOBQ    = 32,   // jobs queued and in flight per IST lane (power of two)
+    parameter IST_LANES   = 1,    // job lanes per IST (1, 2, 4), each with a triangle L1 of
+                                  // L1I_SETS / IST_LANES sets: hit under miss across lanes
     parameter MEM_OUTST   = 256,  // line requests in flight on the memory port
     parameter PACKED      = 0,    // storage of nodes and triangles: 0 full, 1 packed
                                   // (fields at their format's width, model/layout.py)
@@ -78,7 +81,12 @@ localparam TI    = N_TRV > 1 ? $clog2(N_TRV) : 1;
 localparam II    = N_IST > 1 ? $clog2(N_IST) : 1;
 localparam TAG_W = TI + SW;
 localparam LINE_BITS = 512 * LINE_RECS;
-localparam NP    = N_TRV + N_IST;    // memory ports
+localparam NIL   = N_IST * IST_LANES;   // triangle L1s
+localparam NP    = N_TRV + NIL;          // memory ports
+localparam IL1_SETS = L1I_SETS / IST_LANES;
+// a lane's primitives: blocks of one lane L1's lines (its sets), so that a lane's
+// blocks fill every set of its L1
+localparam LANE_SHIFT = $clog2(IL1_SETS) + $clog2(LINE_BITS / TRI_BITS);
 
 `include "tni_layout.vh"
 `include "tni_bus.vh"
@@ -120,6 +128,9 @@ if (L1T_SETS < 1 || (L1T_SETS & (L1T_SETS - 1)) != 0 || L1I_SETS < 1
     || (L1I_SETS & (L1I_SETS - 1)) != 0) begin : g_bad_sets
     tni_top_L1T_SETS_and_L1I_SETS_must_be_powers_of_two u_error ();
 end
+if (IST_LANES != 1 && IST_LANES != 2 && IST_LANES != 4 || L1I_SETS < IST_LANES) begin : g_bad_lanes
+    tni_top_IST_LANES_must_be_1_2_or_4_and_at_most_L1I_SETS u_error ();
+end
 if (L1_PEND < 2 || (L1_PEND & (L1_PEND - 1)) != 0 || L1_MSHR < 1
     || (L1_MSHR & (L1_MSHR - 1)) != 0) begin : g_bad_l1
     tni_top_L1_PEND_and_L1_MSHR_must_be_powers_of_two u_error ();
@@ -132,7 +143,7 @@ endgenerate
 // each copy drives one block's own reset tree.  The unit is therefore in reset
 // from the cycle after rst rises to the cycle after it falls; s_ray_ready stays
 // low until then, so that no ray is taken into a block that is being reset.
-localparam NR = 2 * N_TRV + 2 * N_IST + 1;    // the TRVs, their L1s, the ISTs, theirs, the glue
+localparam NR = 2 * N_TRV + N_IST + NIL + 1;   // the TRVs, their L1s, the ISTs, theirs, the glue
 localparam R_TRV = 0, R_TL1 = N_TRV, R_IST = 2 * N_TRV, R_IL1 = 2 * N_TRV + N_IST, R_GLUE = NR - 1;
 wire [NR-1:0] rst_q;
 genvar g;
@@ -201,7 +212,7 @@ for (g = 0; g < N_TRV; g = g + 1) begin : g_trv
         .counters(trv_cnt[g*N_CNT*32 +: N_CNT*32]));
 
     tni_l1 #(.REC_BITS(NODE_BITS), .LINE_RECS(LINE_BITS / NODE_BITS), .SETS(L1T_SETS),
-             .WAYS(L1T_WAYS), .PEND(L1_PEND), .MSHR(L1_MSHR), .USER_W(TOK_BITS),
+             .WAYS(L1T_WAYS), .PEND(L1_PEND), .MSHR(L1_MSHR), .USER_W(TOK_BITS), .OOO(L1T_OOO),
              .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * g + 2)) u_l1 (
         .clk(clk), .rst(rst_q[R_TL1 + g]),
         .s_addr(nreq_addr), .s_user(nreq_user), .s_bypass(nreq_bypass), .s_valid(nreq_valid),
@@ -247,15 +258,14 @@ wire [N_IST*32-1:0]               ist_tests, ist_jobs;
 
 generate
 for (g = 0; g < N_IST; g = g + 1) begin : g_ist
-    wire [31:0]  treq_addr;
-    wire         treq_user, treq_valid, treq_ready, trsp_user, trsp_valid, trsp_ready;
-    wire [TRI_BITS-1:0] trsp_rec;    // as stored
-    wire [511:0]        trsp_data;   // full layout
-    tni_unpack #(.REC(1), .PACKED(PACKED), .EXP_W(EXP_W), .MAN_W(MAN_W), .BITS(TRI_BITS))
-        u_unpack (.s_rec(trsp_rec), .m_rec(trsp_data));
+    localparam NL = IST_LANES;
+    wire [NL*32-1:0]  treq_addr;
+    wire [NL-1:0]     treq_user, treq_valid, treq_ready, trsp_user, trsp_valid, trsp_ready;
+    wire [NL*512-1:0] trsp_data;   // full layout
 
     tni_ist #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TRI_TEST(TRI_TEST), .IST_STAGES(IST_STAGES),
-              .TAG_W(TAG_W), .JOBQ(IST_JOBQ), .PACKED(PACKED)) u_ist (
+              .TAG_W(TAG_W), .JOBQ(IST_JOBQ), .PACKED(PACKED), .LANES(NL),
+              .LANE_SHIFT(LANE_SHIFT)) u_ist (
         .clk(clk), .rst(rst_q[R_IST + g]), .cfg_tri_base(cfg_tri_base),
         .s_job(job_tagged), .s_job_valid(job_valid && ji_found && ji_pick == g),
         .s_job_ready(ist_job_ready[g]),
@@ -267,18 +277,25 @@ for (g = 0; g < N_IST; g = g + 1) begin : g_ist
         .m_res_ready(|ist_res_ready_to[g*N_TRV +: N_TRV]),
         .cnt_tests(ist_tests[g*32 +: 32]), .cnt_jobs(ist_jobs[g*32 +: 32]));
 
-    tni_l1 #(.REC_BITS(TRI_BITS), .LINE_RECS(LINE_BITS / TRI_BITS), .SETS(L1I_SETS), .WAYS(L1I_WAYS),
-             .PEND(L1_PEND), .MSHR(L1_MSHR), .USER_W(1),
-             .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * (N_TRV + g) + 5)) u_l1 (
-        .clk(clk), .rst(rst_q[R_IL1 + g]),
-        .s_addr(treq_addr), .s_user(treq_user), .s_bypass(1'b0), .s_valid(treq_valid),
-        .s_ready(treq_ready),
-        .m_data(trsp_rec), .m_user(trsp_user), .m_valid(trsp_valid), .m_ready(trsp_ready),
-        .mem_req_addr(l1_req_addr[(N_TRV+g)*32 +: 32]), .mem_req_valid(l1_req_valid[N_TRV+g]),
-        .mem_req_ready(l1_req_ready[N_TRV+g]),
-        .mem_rsp_data(l1_rsp_data), .mem_rsp_valid(l1_rsp_valid[N_TRV+g]),
-        .mem_rsp_ready(l1_rsp_ready[N_TRV+g]),
-        .cnt_hits(l1_hits[(N_TRV+g)*32 +: 32]), .cnt_misses(l1_misses[(N_TRV+g)*32 +: 32]));
+    genvar l;
+    for (l = 0; l < NL; l = l + 1) begin : g_lane
+        localparam P = N_TRV + g * NL + l;    // memory port
+        wire [TRI_BITS-1:0] trsp_rec;        // as stored
+        tni_unpack #(.REC(1), .PACKED(PACKED), .EXP_W(EXP_W), .MAN_W(MAN_W), .BITS(TRI_BITS))
+            u_unpack (.s_rec(trsp_rec), .m_rec(trsp_data[l*512 +: 512]));
+        tni_l1 #(.REC_BITS(TRI_BITS), .LINE_RECS(LINE_BITS / TRI_BITS), .SETS(IL1_SETS), .WAYS(L1I_WAYS),
+                 .PEND(L1_PEND), .MSHR(L1_MSHR), .USER_W(1),
+                 .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * (N_TRV + g) + 5 + 7 * l)) u_l1 (
+            .clk(clk), .rst(rst_q[R_IL1 + g * NL + l]),
+            .s_addr(treq_addr[l*32 +: 32]), .s_user(treq_user[l]), .s_bypass(1'b0), .s_valid(treq_valid[l]),
+            .s_ready(treq_ready[l]),
+            .m_data(trsp_rec), .m_user(trsp_user[l]), .m_valid(trsp_valid[l]), .m_ready(trsp_ready[l]),
+            .mem_req_addr(l1_req_addr[P*32 +: 32]), .mem_req_valid(l1_req_valid[P]),
+            .mem_req_ready(l1_req_ready[P]),
+            .mem_rsp_data(l1_rsp_data), .mem_rsp_valid(l1_rsp_valid[P]),
+            .mem_rsp_ready(l1_rsp_ready[P]),
+            .cnt_hits(l1_hits[P*32 +: 32]), .cnt_misses(l1_misses[P*32 +: 32]));
+    end
 end
 endgenerate
 
@@ -335,6 +352,8 @@ always @* begin
     for (cu = 0; cu < N_IST; cu = cu + 1) begin
         sum[CT_TRI_TESTS*32 +: 32]      = sum[CT_TRI_TESTS*32 +: 32] + ist_tests[cu*32 +: 32];
         sum[CT_IST_JOBS_TAKEN*32 +: 32] = sum[CT_IST_JOBS_TAKEN*32 +: 32] + ist_jobs[cu*32 +: 32];
+    end
+    for (cu = 0; cu < NIL; cu = cu + 1) begin
         sum[CT_TRI_L1_HITS*32 +: 32]    = sum[CT_TRI_L1_HITS*32 +: 32] + l1_hits[(N_TRV+cu)*32 +: 32];
         sum[CT_TRI_L1_MISSES*32 +: 32]  = sum[CT_TRI_L1_MISSES*32 +: 32] + l1_misses[(N_TRV+cu)*32 +: 32];
     end

@@ -9,9 +9,10 @@ job then brings its tmax and hit flag), random idle on the job input, random
 backpressure on the triangle requests and the results, triangles returned in
 order after a random latency.  The triangle array repeats a small random mesh,
 so equal t on different triangles (the first one wins) happens throughout.
-Checked: every job's result, in order, with its tag, equal to the model's
-(found, primitive, t, u, v); the triangle requests are exactly the jobs'
-triangles in order, each job's last one marked; every triangle is tested (also
+Checked: every job's result, with its tag, equal to the model's (found,
+primitive, t, u, v), in order within its lane (with lanes, results of different
+lanes may pass each other); each lane's triangle requests are exactly its jobs'
+triangles in order (the jobs dealt as lane_of says), each job's last one marked; every triangle is tested (also
 after an any-hit ray has found one: the counter equals the triangles sent); the
 streams keep the valid/ready rule.  A job of zero triangles is the caller's
 error: the RTL's check stops the simulation on it (test_zero_count_job_stops)."""
@@ -105,25 +106,45 @@ def pack_job(fmt, j: int, d: dict) -> int:
     return bits | ((j % (1 << TAG_W)) << buses.bits(buses.JOB, W=w))
 
 
+def lane_of(first: int, lanes: int, shift: int) -> int:
+    """The lane tni_ist deals a job to: the XOR of the LANE_W-bit digits of its
+    first primitive's block number (blocks of 2^LANE_SHIFT primitives)."""
+    if lanes == 1:
+        return 0
+    lw = lanes.bit_length() - 1
+    blk, lane = first >> shift, 0
+    while blk:
+        lane ^= blk & (lanes - 1)
+        blk >>= lw
+    return lane
+
+
 @cocotb.test()
 async def ist(dut):
     fmt = fp.Format(int(os.environ["EXP_W"]), int(os.environ["MAN_W"]))
     tri_test = WATERTIGHT if os.environ["TRI_TEST"] == "1" else MT
     n_jobs = int(os.environ.get("JOBS", "300"))
+    lanes, shift = int(os.environ["LANES"]), int(os.environ["LANE_SHIFT"])
     rng = np.random.default_rng([SEED, 21])
     prng = random.Random(SEED)
     d, recs, want = jobs_and_model(fmt, tri_test, rng, n_jobs, os.environ.get("BIG", "1") == "1")
     xb = buses.field_layout(buses.RES, W=fmt.width)
     res_bits = buses.bits(buses.RES, W=fmt.width)
-    expect_tris = [(TRI_BASE + (s + i) * layout.TRIANGLE.bytes, int(i == c - 1))
-                   for s, c in zip(d["start"], d["count"]) for i in range(c)]
+    lane = [lane_of(int(s), lanes, shift) for s in d["start"]]
+    # per lane: its jobs' triangles in job order, each job's last one marked
+    expect_tris = [[(TRI_BASE + (s + i) * layout.TRIANGLE.bytes, int(i == c - 1))
+                    for j, (s, c) in enumerate(zip(d["start"], d["count"])) if lane[j] == ln for i in range(c)]
+                   for ln in range(lanes)]
     dut.cfg_tri_base.value = TRI_BASE
     await reset(dut, zero=("s_job_valid", "tri_req_ready", "tri_rsp_valid", "m_res_ready", "s_job",
                            "tri_rsp_data", "tri_rsp_user"), after=0)
-    sent = got = n_req = cycle = 0
+    sent = got = cycle = 0
+    n_req = [0] * lanes
     offered = False
-    mem: list[tuple[int, int, int]] = []     # (cycle it may answer, triangle, last), in order
-    rules = {n: RuleCheck(n) for n in ("tri_req", "m_res")}
+    # per lane: (cycle it may answer, triangle, last), in order
+    mem: list[list[tuple[int, int, int]]] = [[] for _ in range(lanes)]
+    outstanding: list[int] = []              # jobs sent and not answered, in order
+    rules = {n: RuleCheck(n) for n in [f"tri_req{ln}" for ln in range(lanes)] + ["m_res"]}
     total = int(d["count"].sum())
     while got < n_jobs:
         await FallingEdge(dut.clk)
@@ -133,29 +154,40 @@ async def ist(dut):
             offered = True
             dut.s_job.value = pack_job(fmt, sent, d)
         dut.s_job_valid.value = int(offered)
-        qready = prng.random() >= 0.2
-        dut.tri_req_ready.value = int(qready)
+        qready = [prng.random() >= 0.2 for _ in range(lanes)]
+        dut.tri_req_ready.value = sum(int(r) << ln for ln, r in enumerate(qready))
         rready = prng.random() >= 0.2
         dut.m_res_ready.value = int(rready)
-        answer = bool(mem) and mem[0][0] <= cycle
-        dut.tri_rsp_valid.value = int(answer)
-        if answer:
-            dut.tri_rsp_data.value = int.from_bytes(recs[mem[0][1]].tobytes(), "little")
-            dut.tri_rsp_user.value = mem[0][2]
+        answer = [bool(m) and m[0][0] <= cycle for m in mem]
+        dut.tri_rsp_valid.value = sum(int(a) << ln for ln, a in enumerate(answer))
+        dut.tri_rsp_data.value = sum(int.from_bytes(recs[m[0][1]].tobytes(), "little") << (512 * ln)
+                                     for ln, m in enumerate(mem) if answer[ln])
+        dut.tri_rsp_user.value = sum(m[0][2] << ln for ln, m in enumerate(mem) if answer[ln])
         await ReadOnly()
         if offered and dut.s_job_ready.value == 1:
+            outstanding.append(sent)
             sent += 1
             offered = False
-        qv = dut.tri_req_valid.value == 1
-        req = (int(dut.tri_req_addr.value), int(dut.tri_req_user.value)) if qv else None
-        rules["tri_req"].sample(cycle, qv, qready, req)
-        if qv and qready:
-            assert req == expect_tris[n_req], f"cycle {cycle}: triangle request {n_req} {req}, want {expect_tris[n_req]}"
-            n_req += 1
-            tri = (req[0] - TRI_BASE) // layout.TRIANGLE.bytes
-            mem.append((max(cycle + prng.randint(1, 12), mem[-1][0] if mem else 0), tri, req[1]))
-        if answer and dut.tri_rsp_ready.value == 1:
-            mem.pop(0)
+        qvs = int(dut.tri_req_valid.value)
+        # (a lane's request bits may be undefined while it is not valid: read the valid ones)
+        qaddr, quser = str(dut.tri_req_addr.value), str(dut.tri_req_user.value)
+        for ln in range(lanes):
+            qv = bool(qvs >> ln & 1)
+            req = (int(qaddr[len(qaddr) - 32 * (ln + 1):len(qaddr) - 32 * ln], 2),
+                   int(quser[len(quser) - 1 - ln])) if qv else None
+            rules[f"tri_req{ln}"].sample(cycle, qv, qready[ln], req)
+            if qv and qready[ln]:
+                k = n_req[ln]
+                assert k < len(expect_tris[ln]) and req == expect_tris[ln][k], \
+                    f"cycle {cycle}: lane {ln} triangle request {k} {req}, want {expect_tris[ln][k:k + 1]}"
+                n_req[ln] += 1
+                tri = (req[0] - TRI_BASE) // layout.TRIANGLE.bytes
+                m = mem[ln]
+                m.append((max(cycle + prng.randint(1, 12), m[-1][0] if m else 0), tri, req[1]))
+        rsp_ready = int(dut.tri_rsp_ready.value)
+        for ln in range(lanes):
+            if answer[ln] and rsp_ready >> ln & 1:
+                mem[ln].pop(0)
         rv = dut.m_res_valid.value == 1
         r = int(dut.m_res.value) if rv else None
         rules["m_res"].sample(cycle, rv, rready, r)
@@ -163,17 +195,25 @@ async def ist(dut):
             tag = r >> res_bits
             f = lambda k: (r >> xb[k][0]) & ((1 << xb[k][1]) - 1)   # noqa: E731
             out = (bool(f("found")), f("prim"), f("t"), f("u"), f("v"))
-            assert tag == got % (1 << TAG_W), f"result {got}: tag {tag}"
-            assert out == want[got], (f"job {got} (start {d['start'][got]}, count {d['count'][got]}, "
-                                      f"has {d['has'][got]}, any {d['rays'].kind[got] == ANY}): "
-                                      f"RTL {out}, model {want[got]}")
+            # the oldest job of that tag (fewer than 2^TAG_W jobs are in flight); in
+            # its lane, results leave in the lane's job order
+            js = [j for j in outstanding if j % (1 << TAG_W) == tag]
+            assert js, f"result {got}: tag {tag} of no job in flight"
+            j = js[0]
+            first_of_lane = next(k for k in outstanding if lane[k] == lane[j])
+            assert j == first_of_lane, f"result of job {j} (lane {lane[j]}) before job {first_of_lane}'s"
+            assert out == want[j], (f"job {j} (start {d['start'][j]}, count {d['count'][j]}, "
+                                    f"has {d['has'][j]}, any {d['rays'].kind[j] == ANY}): "
+                                    f"RTL {out}, model {want[j]}")
+            outstanding.remove(j)
             got += 1
     for rule in rules.values():
         rule.check()
-    assert n_req == total
+    assert n_req == [len(e) for e in expect_tris]
     tests, jobs = int(dut.cnt_tests.value), int(dut.cnt_jobs.value)
     hits = sum(w[0] for w in want)
-    dut._log.info(f"{n_jobs} jobs ({total} triangles, largest {int(d['count'].max())}), {hits} found, "
+    dut._log.info(f"{n_jobs} jobs ({total} triangles, largest {int(d['count'].max())}) over {lanes} lane(s) "
+                  f"({', '.join(str(lane.count(ln)) for ln in range(lanes))} jobs), {hits} found, "
                   f"{cycle} cycles; {tests} tests, {jobs} jobs counted")
     assert (tests, jobs) == (total, n_jobs)
 
@@ -190,23 +230,29 @@ async def zero_count(dut):
         await RisingEdge(dut.clk)
 
 
-def _run(fmt, tri_test, testcase, env=None, simulator="verilator"):
+LANE_SHIFT = 4     # blocks of 16 primitives: the jobs' lists spread over the lanes
+
+
+def _run(fmt, tri_test, testcase, env=None, simulator="verilator", lanes=1):
     ist_stages = sim.ist_stages_default(tri_test == 1)
     params = {"EXP_W": fmt[0], "MAN_W": fmt[1], "TRI_TEST": tri_test, "TAG_W": TAG_W, "JOBQ": 8,
-              "IST_STAGES": ist_stages}
+              "IST_STAGES": ist_stages, "LANES": lanes, "LANE_SHIFT": LANE_SHIFT}
     return sim.run(sim=simulator, toplevel="tni_ist", modules=sim.rtl_closure("tni_ist"),
                    test_module="tb.blocks.test_ist", parameters=params, testcase=testcase,
-                   build_id=f"tni_ist-{fmt[0]}-{fmt[1]}-t{tri_test}",
-                   extra_env={"SEED": SEED, "EXP_W": fmt[0], "MAN_W": fmt[1], "TRI_TEST": tri_test, **(env or {})})
+                   build_id=f"tni_ist-{fmt[0]}-{fmt[1]}-t{tri_test}-l{lanes}",
+                   extra_env={"SEED": SEED, "EXP_W": fmt[0], "MAN_W": fmt[1], "TRI_TEST": tri_test,
+                              "LANES": lanes, "LANE_SHIFT": LANE_SHIFT, **(env or {})})
 
 
 @sim.each_simulator()
-@pytest.mark.parametrize("fmt, tri_test", [((8, 23), 0), ((5, 10), 1)], ids=["mt-8-23", "wt-5-10"])
-def test_ist(fmt, tri_test, simulator):
+@pytest.mark.parametrize("fmt, tri_test, lanes", [((8, 23), 0, 1), ((5, 10), 1, 1), ((8, 23), 0, 2),
+                                                  ((5, 10), 1, 4)],
+                         ids=["mt-8-23", "wt-5-10", "mt-8-23-lanes2", "wt-5-10-lanes4"])
+def test_ist(fmt, tri_test, lanes, simulator):
     # the job of the most triangles a TRV sends (131,070) under Verilator only: Icarus
     # takes minutes for it
     _run(fmt, tri_test, "ist", env={"BIG": int(fmt == (8, 23) and simulator == "verilator")},
-         simulator=simulator)
+         simulator=simulator, lanes=lanes)
 
 
 @pytest.mark.skipif(not sim.have("verilator") or os.environ.get("TNI_CHECKS") == "0",
@@ -214,6 +260,6 @@ def test_ist(fmt, tri_test, simulator):
 def test_zero_count_job_stops():
     with pytest.raises((SystemExit, RuntimeError)):   # the simulator stops with an error
         _run((8, 23), 0, "zero_count")
-    log = max(sim.BUILD.glob("tni_ist-8-23-t0-verilator*/sim.log"), key=lambda f: f.stat().st_mtime)
+    log = max(sim.BUILD.glob("tni_ist-8-23-t0-l1-verilator*/sim.log"), key=lambda f: f.stat().st_mtime)
     text = log.read_text(errors="replace")
     assert "Assertion failed" in text and "tni_ist" in text, text[-2000:]

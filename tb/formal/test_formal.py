@@ -36,6 +36,12 @@ MUTANTS = [
     ("mem_arb", ("tni_mem_arb", "1'b1} << head) : {N{1'b0}};", "1'b1} << idx) : {N{1'b0}};"), "base"),
     # a hit reads the victim way, not the way that hit
     ("l1", ("tni_l1", "w_way     <= hit ? hit_way : vict;", "w_way     <= vict;"), "base"),
+    # hits pass misses: a hit to a line whose fill is on its way reads the array before the fill
+    ("l1_ooo", ("tni_l1", "assign way_pend[gw] = fw && w_way == WI || pcnt[{set, WI}] != {CB{1'b0}};",
+                "assign way_pend[gw] = fw && w_way == WI;"), "base"),
+    # a fill ends its line's wait although the way was allocated again since (found in
+    # a car frame through the RTL before this proof's MSHR was 4)
+    ("l1_ooo", ("tni_l1", "pcnt[pl] + 1'b1 : pcnt[pl] - 1'b1;", "pcnt[pl] + 1'b1 : {CB{1'b0}};"), "base"),
     # the stall LFSR as it was: a shown, refused beat could be hidden again
     ("fifo_stall", ("tni_fifo", "assign hide = !shown && ", "assign hide = "), "base"),
 ]

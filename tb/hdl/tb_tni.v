@@ -39,12 +39,14 @@ module tb_tni #(
     parameter IST_STAGES  = `TNI_IST_STAGES(TRI_TEST),
     parameter L1T_SETS    = 64,
     parameter L1T_WAYS    = 4,
+    parameter L1T_OOO     = 0,
     parameter L1I_SETS    = 128,
     parameter L1I_WAYS    = 4,
     parameter LINE_RECS   = 1,
     parameter L1_PEND     = 128,
     parameter L1_MSHR     = 32,
     parameter IST_JOBQ    = 32,
+    parameter IST_LANES   = 1,
     parameter STALL_SEED  = 0,
     parameter PACKED      = 0,
     parameter QUANT       = 0,
@@ -181,8 +183,8 @@ generate
 if (N_CORE == 0) begin : g_unit
 tni_top #(.ARCH(ARCH), .EXP_W(EXP_W), .MAN_W(MAN_W), .BOX_EXP_W(BOX_EXP_W), .BOX_MAN_W(BOX_MAN_W), .N_TRV(N_TRV), .N_IST(N_IST), .STACK_DEPTH(STACK_DEPTH),
           .SLOTS(SLOTS), .TRI_TEST(TRI_TEST), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS),
-          .BOX_STAGES(BOX_STAGES), .IST_STAGES(IST_STAGES), .L1T_SETS(L1T_SETS), .L1T_WAYS(L1T_WAYS), .L1I_SETS(L1I_SETS), .L1I_WAYS(L1I_WAYS),
-          .LINE_RECS(LINE_RECS), .L1_PEND(L1_PEND), .L1_MSHR(L1_MSHR), .IST_JOBQ(IST_JOBQ), .STALL_SEED(STALL_SEED), .PACKED(PACKED), .QUANT(QUANT)) dut (
+          .BOX_STAGES(BOX_STAGES), .IST_STAGES(IST_STAGES), .L1T_SETS(L1T_SETS), .L1T_WAYS(L1T_WAYS), .L1T_OOO(L1T_OOO), .L1I_SETS(L1I_SETS), .L1I_WAYS(L1I_WAYS),
+          .LINE_RECS(LINE_RECS), .L1_PEND(L1_PEND), .L1_MSHR(L1_MSHR), .IST_JOBQ(IST_JOBQ), .IST_LANES(IST_LANES), .STALL_SEED(STALL_SEED), .PACKED(PACKED), .QUANT(QUANT)) dut (
     .clk(clk), .rst(rst), .cfg_two_base(cfg_two_base), .cfg_classic_base(cfg_classic_base),
     .cfg_tri_base(cfg_tri_base),
     .s_ray(s_ray), .s_ray_valid(s_ray_valid), .s_ray_ready(s_ray_ready),
@@ -196,8 +198,8 @@ end else begin : g_sys
 tni_sys #(.N_CORE(N_CORE), .ARCH(ARCH), .EXP_W(EXP_W), .MAN_W(MAN_W), .BOX_EXP_W(BOX_EXP_W), .BOX_MAN_W(BOX_MAN_W),
           .N_TRV(N_TRV), .N_IST(N_IST), .STACK_DEPTH(STACK_DEPTH), .SLOTS(SLOTS), .TRI_TEST(TRI_TEST),
           .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES), .IST_STAGES(IST_STAGES),
-          .L1T_SETS(L1T_SETS), .L1T_WAYS(L1T_WAYS), .L1I_SETS(L1I_SETS), .L1I_WAYS(L1I_WAYS),
-          .LINE_RECS(LINE_RECS), .L1_PEND(L1_PEND), .L1_MSHR(L1_MSHR), .IST_JOBQ(IST_JOBQ), .PACKED(PACKED), .QUANT(QUANT),
+          .L1T_SETS(L1T_SETS), .L1T_WAYS(L1T_WAYS), .L1T_OOO(L1T_OOO), .L1I_SETS(L1I_SETS), .L1I_WAYS(L1I_WAYS),
+          .LINE_RECS(LINE_RECS), .L1_PEND(L1_PEND), .L1_MSHR(L1_MSHR), .IST_JOBQ(IST_JOBQ), .IST_LANES(IST_LANES), .PACKED(PACKED), .QUANT(QUANT),
           .L2_BANKS(L2_BANKS), .L2_SETS(L2_SETS), .L2_WAYS(L2_WAYS), .L2_PEND(L2_PEND), .L2_MSHR(L2_MSHR),
           .STALL_SEED(STALL_SEED)) dut (
     .clk(clk), .rst(rst), .cfg_two_base(cfg_two_base), .cfg_classic_base(cfg_classic_base),
@@ -432,8 +434,8 @@ always @(posedge clk)
 
 // +debug: where TRV 0 and IST 0 spend their cycles (printed when done; of core 0
 // in a system).  The IST waits on data when it has a job's ray and no triangle.
-wire dq_a_valid, dq_a_ready, dq_d_valid, dq_d_ready, dq_l1_out, dq_dp, dq_seq_valid, dq_seq_ready,
-     dq_jq_valid, dq_jd_valid, dq_tri_valid, dq_dp_ready;
+wire dq_a_valid, dq_a_ready, dq_d_valid, dq_d_ready, dq_l1_out, dq_dp, dq_dp_in_valid, dq_dp_in_ready;
+wire [IST_LANES-1:0] dq_seq_valid, dq_seq_ready, dq_jq_valid, dq_jd_valid;
 wire [SLOTS-1:0] dq_busy;
 wire [$clog2(L1_PEND):0] dq_l1_pend;
 // the probes of the core at hierarchy C (the unit itself, or core 0 of a system)
@@ -450,8 +452,8 @@ wire [$clog2(L1_PEND):0] dq_l1_pend;
     assign dq_seq_ready = C.g_ist[0].u_ist.tri_req_ready; \
     assign dq_jq_valid  = C.g_ist[0].u_ist.jq_valid; \
     assign dq_jd_valid  = C.g_ist[0].u_ist.jd_valid; \
-    assign dq_tri_valid = C.g_ist[0].u_ist.tri_rsp_valid; \
-    assign dq_dp_ready  = C.g_ist[0].u_ist.dp_s_ready;
+    assign dq_dp_in_valid = C.g_ist[0].u_ist.dp_in_valid; \
+    assign dq_dp_in_ready = C.g_ist[0].u_ist.dp_in_ready;
 generate
 if (N_CORE == 0) begin : g_probe
     `TNI_PROBE(g_unit.dut)
@@ -472,10 +474,10 @@ always @(posedge clk) begin
         p_l1_out  <= p_l1_out + {63'd0, dq_l1_out};
         p_l1_pend <= p_l1_pend + {{(63 - $clog2(L1_PEND)){1'b0}}, dq_l1_pend};
         p_ist_dp  <= p_ist_dp + {63'd0, dq_dp};
-        p_ist_seq_block <= p_ist_seq_block + {63'd0, dq_seq_valid && !dq_seq_ready};
-        p_ist_jq_empty  <= p_ist_jq_empty + {63'd0, !dq_jq_valid};
-        p_ist_wait <= p_ist_wait + {63'd0, dq_jd_valid && dq_dp_ready && !dq_tri_valid};
-        p_ist_held <= p_ist_held + {63'd0, dq_jd_valid && !dq_dp_ready};
+        p_ist_seq_block <= p_ist_seq_block + {63'd0, |(dq_seq_valid & ~dq_seq_ready)};
+        p_ist_jq_empty  <= p_ist_jq_empty + {63'd0, !(|dq_jq_valid)};
+        p_ist_wait <= p_ist_wait + {63'd0, (|dq_jd_valid) && !dq_dp_in_valid};
+        p_ist_held <= p_ist_held + {63'd0, dq_dp_in_valid && !dq_dp_in_ready};
     end
     if (rst) begin
         p_a_idle <= 0; p_a_block <= 0; p_d_valid <= 0; p_d_stall <= 0; p_busy_slots <= 0;

@@ -67,12 +67,14 @@ class RtlConfig:
     ist_stages: int | None = None   # ray-triangle pipeline; None: the RTL's default for tri_test
     l1t_sets: int = 64
     l1t_ways: int = 4
+    l1t_ooo: int = 0             # 1: the node L1s' hits pass their misses
     l1i_sets: int = 128
     l1i_ways: int = 4
     line_recs: int = 1
     l1_pend: int = 128           # requests in flight per L1
     l1_mshr: int = 32            # outstanding misses per L1
-    ist_jobq: int = 32           # jobs queued and in flight per IST
+    ist_jobq: int = 32           # jobs queued and in flight per IST lane
+    ist_lanes: int = 1           # job lanes per IST, each with its triangle L1 (1, 2, 4)
     stall_seed: int = 0          # != 0: random stalls on the unit's internal FIFOs
     mem_words_log2: int | None = None   # DRAM model size; None: sized to the scene (bench_sizes)
     max_rays_log2: int | None = None    # ray-source capacity of a run; None: sized to the batch
@@ -105,9 +107,10 @@ class RtlConfig:
                 "TRI_TEST": int(self.tri_test == WATERTIGHT),
                 "DIRECTED": int(self.box_rounding == BOX_DIRECTED), "BOX_ULPS": self.box_ulps,
                 "BOX_STAGES": self.box_stages, "IST_STAGES": self.ist_stages,
-                "L1T_SETS": self.l1t_sets, "L1T_WAYS": self.l1t_ways, "L1I_SETS": self.l1i_sets,
+                "L1T_SETS": self.l1t_sets, "L1T_WAYS": self.l1t_ways, "L1T_OOO": self.l1t_ooo, "L1I_SETS": self.l1i_sets,
                 "L1I_WAYS": self.l1i_ways, "LINE_RECS": self.line_recs,
                 "L1_PEND": self.l1_pend, "L1_MSHR": self.l1_mshr, "IST_JOBQ": self.ist_jobq,
+                "IST_LANES": self.ist_lanes,
                 "PACKED": int(self.storage != "full"), "QUANT": self.box_quant,
                 "STALL_SEED": self.stall_seed, "MEM_WORDS": 1 << self.mem_words_log2,
                 "MAX_RAYS": 1 << self.max_rays_log2, "N_CORE": self.cores, "L2_BANKS": self.l2_banks,
@@ -162,6 +165,11 @@ class RtlConfig:
             pow2(n.upper(), getattr(self, n))
         if self.ist_jobq < 2:
             raise ValueError(f"IST_JOBQ={self.ist_jobq}: must be a power of two >= 2")
+        if self.l1t_ooo not in (0, 1):
+            raise ValueError(f"L1T_OOO={self.l1t_ooo}: must be 0 (in order) or 1 (hits pass misses)")
+        if self.ist_lanes not in (1, 2, 4) or self.ist_lanes > self.l1i_sets:
+            raise ValueError(f"IST_LANES={self.ist_lanes}: must be 1, 2 or 4, and at most "
+                             f"L1I_SETS={self.l1i_sets} (each lane's L1 takes L1I_SETS / IST_LANES sets)")
         for n in ("box_stages", "ist_stages"):
             if not 1 <= getattr(self, n) <= 64:
                 raise ValueError(f"{n.upper()}={getattr(self, n)}: must be 1..64")

@@ -179,6 +179,10 @@ def main(argv=None) -> int:
     ap.add_argument("--n-trv", type=int, default=4)
     ap.add_argument("--n-ist", type=int, default=1)
     ap.add_argument("--slots", type=int, default=128, help="rays in flight per TRV")
+    ap.add_argument("--ist-lanes", type=int, default=1,
+                    help="job lanes per IST, each with a triangle L1 of its own (1, 2, 4)")
+    ap.add_argument("--node-l1-ooo", type=int, default=0, choices=[0, 1],
+                    help="1: the node L1s' hits pass their misses")
     ap.add_argument("--box-stages", type=int, default=None,
                     help=f"ray-AABB pipeline stages (default {sim.rtl_default('BOX_STAGES')})")
     ap.add_argument("--ist-stages", type=int, default=None,
@@ -228,7 +232,8 @@ def run(args) -> int:
                         box_stages=args.box_stages or sim.rtl_default("BOX_STAGES"),
                         ist_stages=args.ist_stages or None, dram_lat=args.dram_latency,
                         dram_jit=args.dram_jitter, dram=args.dram, src_stall_pct=args.stall,
-                        sink_stall_pct=args.stall, fronts=args.fronts)
+                        sink_stall_pct=args.stall, fronts=args.fronts, ist_lanes=args.ist_lanes,
+                        l1t_ooo=args.node_l1_ooo)
         cfg.check()
     except ValueError as e:
         raise UsageError(str(e)) from None

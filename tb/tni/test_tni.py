@@ -64,11 +64,14 @@ def check(r, what=""):
 # register at every cut of the box test, the short 3-stage IST of the first
 # versions).  (Until 2026-12-18 the stalls, on two TRVs, and the depths, with a
 # 4-deep stack and 16 slots, were two builds; one build each saves a Verilator
-# compile of the T&I unit per architecture in make test.)
+# compile of the T&I unit per architecture in make test.)  The stalled build also
+# takes the latency options: node L1s whose hits pass their misses and an IST of
+# two lanes, so that answers and results leave out of order under the stalls.
 BUILDS = {
     "default": dict(),
     "t1-d1-s4": dict(n_trv=1, stack_depth=1, slots=4),
-    "t4-d2-s8-stall-deep": dict(n_trv=4, stack_depth=2, slots=8, stall_seed=7, box_stages=8, ist_stages=3),
+    "t4-d2-s8-stall-deep": dict(n_trv=4, stack_depth=2, slots=8, stall_seed=7, box_stages=8, ist_stages=3,
+                                l1t_ooo=1, ist_lanes=2),
 }
 
 
@@ -330,7 +333,7 @@ def test_reset_mid_frame(arch, tmp_path):
 
 # tni_sys (issue 15): two T&I units of two TRVs sharing a small L2 (two banks of
 # 64 sets: it misses often), random stalls inside
-SYSTEM = dict(cores=2, n_trv=2, slots=16, l2_sets=64, stall_seed=11)
+SYSTEM = dict(cores=2, n_trv=2, slots=16, l2_sets=64, stall_seed=11, l1t_ooo=1, ist_lanes=2)
 
 
 def test_system_of_two_cores(tmp_path):
@@ -367,6 +370,19 @@ def test_a_core_block_of_no_rays_is_refused():
     p = subprocess.run([sys.executable, "bench/table2.py", "--core-block", "0", "--no-area"],
                        cwd=Path(__file__).resolve().parents[2], capture_output=True, text=True, timeout=120)
     assert p.returncode != 0 and p.stderr.strip().splitlines() == ["table2: core block 0: must be at least 1 ray"]
+
+
+def test_bad_latency_options_are_refused():
+    """make sim SIM_ARGS=--ist-lanes 3: one line naming it, exit 2, nothing run."""
+    with pytest.raises(ValueError, match="L1T_OOO=2"):
+        RtlConfig(l1t_ooo=2).check()
+    with pytest.raises(ValueError, match="IST_LANES=8"):
+        RtlConfig(ist_lanes=8).check()
+    p = subprocess.run([sys.executable, "-m", "tb.tni.main", "--ist-lanes", "3", "--res", "4x2"],
+                       cwd=Path(__file__).resolve().parents[2], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and p.stderr.strip().splitlines() == [
+        "error: IST_LANES=3: must be 1, 2 or 4, and at most L1I_SETS=128 (each lane's L1 takes "
+        "L1I_SETS / IST_LANES sets)"]
 
 
 def test_a_walk_on_no_fronts_is_refused():
