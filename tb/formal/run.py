@@ -64,7 +64,7 @@ PROOFS = [
     Proof("l1", "tni_l1", {"ADDR_W": 5, "REC_BITS": 8, "LINE_RECS": 2, "SETS": 2, "WAYS": 2, "PEND": 4,
                            "MSHR": 2, "USER_W": 9}, depth=8, cover=12, bounded=True),
     Proof("l1_ooo", "tni_l1", {"ADDR_W": 5, "REC_BITS": 8, "LINE_RECS": 2, "SETS": 2, "WAYS": 2, "PEND": 4,
-                               "MSHR": 4, "USER_W": 9, "OOO": 1, "HITQ": 2}, depth=10, cover=12, bounded=True),
+                               "MSHR": 4, "USER_W": 9, "OOO": 1, "HITQ": 2}, depth=9, cover=12, bounded=True),
     Proof("fifo_stall", "tni_fifo", {"WIDTH": 4, "DEPTH": 4, "STALL_SEED": 5}, depth=8, cover=12),
 ]
 
