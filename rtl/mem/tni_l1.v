@@ -27,15 +27,15 @@
 // that needs no record (the single-pipeline TRV's POST pass) goes through so.
 //
 // OOO = 1 lets hits pass misses (hit under miss, answers out of order): a hit
-// to a line that is there (not waiting for its fill) and a bypass read the data
-// array in stage W and wait in a small queue of their own (HITQ entries); only
-// misses and hits to a line whose fill is on its way go through the pending
-// queue, in order as above.  The output takes the pending queue's head when it
-// is ready, else the hit queue's.  A hit reads in W, the cycle after its
-// lookup, and a fill is written at least a cycle after the lookup that
-// allocated its way, so no fill overwrites a line a hit has yet to read.  For
-// requesters that match answers to requests by their user bits (the TRVs:
-// a token carries its slot).
+// to a line that is there (no fill on its way to it: a count per line) reads
+// the data array in stage W and waits in a small queue of its own (HITQ
+// entries), and so does a bypass (its record zeros); only misses and hits to a
+// line whose fill is on its way go through the pending queue, in order as
+// above.  The output takes the pending queue's head when it is ready, else the
+// hit queue's.  A hit reads in W, the cycle after its lookup, and a fill is
+// written at least a cycle after the lookup that allocated its way, so no fill
+// overwrites a line a hit has yet to read.  For requesters that match answers
+// to requests by their user bits (the TRVs: a token carries its slot).
 module tni_l1 #(
     parameter ADDR_W     = 32,   // byte address bits
     parameter REC_BITS   = 512,  // bits per record returned
