@@ -256,13 +256,12 @@ wire [31:0]      m_prim = m_user[IU_PRIM +: IU_PRIM_BITS];
 wire [LANE_W-1:0] m_lane = m_user[IU_LANE +: IU_LANE_BITS];
 
 // the best candidate so far of the job in the datapath, per lane
-reg  [LANES-1:0] b_valid;
-reg  [W-1:0]     b_t [0:LANES-1];
-reg  [W-1:0]     b_u [0:LANES-1];
-reg  [W-1:0]     b_v [0:LANES-1];
-reg  [31:0]      b_prim [0:LANES-1];
-wire             bl_valid = b_valid[m_lane];
-wire [W-1:0]     bl_t = b_t[m_lane];
+// (flat vectors, not arrays: flip-flops with a mux, never a register-file macro)
+reg  [LANES-1:0]    b_valid;
+reg  [LANES*W-1:0]  b_t, b_u, b_v;
+reg  [LANES*32-1:0] b_prim;
+wire                bl_valid = b_valid[m_lane];
+wire [W-1:0]        bl_t = b_t[m_lane * W +: W];
 wire             closer;
 /* verilator lint_off UNUSEDSIGNAL */
 wire         unused_le;
@@ -277,10 +276,10 @@ assign m_ready = !m_last || res_ready;
 wire m_fire = m_valid && m_ready;
 
 wire             r_found = bl_valid || take;
-wire [31:0]      r_prim  = take ? m_prim : bl_valid ? b_prim[m_lane] : TNI_NULL;
+wire [31:0]      r_prim  = take ? m_prim : bl_valid ? b_prim[m_lane * 32 +: 32] : TNI_NULL;
 wire [W-1:0]     r_t     = take ? m_t : bl_valid ? bl_t : F_INF;
-wire [W-1:0]     r_u     = take ? m_u : bl_valid ? b_u[m_lane] : {W{1'b0}};
-wire [W-1:0]     r_v     = take ? m_v : bl_valid ? b_v[m_lane] : {W{1'b0}};
+wire [W-1:0]     r_u     = take ? m_u : bl_valid ? b_u[m_lane * W +: W] : {W{1'b0}};
+wire [W-1:0]     r_v     = take ? m_v : bl_valid ? b_v[m_lane * W +: W] : {W{1'b0}};
 
 reg [RES_BITS-1:0] res;
 always @* begin
@@ -302,10 +301,10 @@ always @(posedge clk) begin
             b_valid[m_lane] <= 1'b0;
         end else if (take) begin
             b_valid[m_lane] <= 1'b1;
-            b_t[m_lane]     <= m_t;
-            b_u[m_lane]     <= m_u;
-            b_v[m_lane]     <= m_v;
-            b_prim[m_lane]  <= m_prim;
+            b_t[m_lane * W +: W]     <= m_t;
+            b_u[m_lane * W +: W]     <= m_u;
+            b_v[m_lane * W +: W]     <= m_v;
+            b_prim[m_lane * 32 +: 32] <= m_prim;
         end
     end
     if (dp_fire)  cnt_tests <= cnt_tests + 1'b1;
