@@ -73,9 +73,10 @@ BUILDS = {
 
 
 ARCHS = ["two", "single", "paper"]
-# one build per BVH layout and decision, for the tests of the paths the
-# architectures share (the BVH, the formats, the meshes): the paper-style
-# baseline reads the lean one's nodes and decides with its tni_step1_decide
+# one build per BVH layout and decision, for the tests of the formats' paths the
+# architectures share: the paper-style baseline reads the lean one's nodes and
+# decides with its tni_step1_decide (it runs the meshes and spatial splits, on
+# its default build, with all three)
 LAYOUT_ARCHS = ["two", "single"]
 # counters the RTL and the model both keep, per build
 SINGLE_COUNTERS = ("trv_passes", "lchd_passes", "rchd_passes", "post_passes", "bt_passes", "pushes",
@@ -119,7 +120,7 @@ def test_random_scene(build, arch, tmp_path):
     assert r.result.hit.any() and not r.result.hit.all()
 
 
-@pytest.mark.parametrize("arch", LAYOUT_ARCHS)
+@pytest.mark.parametrize("arch", ARCHS)
 def test_spatial_split_references(arch, tmp_path):
     """A BVH with spatial splits (triangles referenced from several leaves, each
     reference with its part's box) and SAH leaves through the default build:
@@ -457,7 +458,7 @@ def test_shadow_order_follows_the_hits():
     assert o.tolist() == [0, 3, 2, 5, 1, 4]
 
 
-@pytest.mark.parametrize("arch", LAYOUT_ARCHS)
+@pytest.mark.parametrize("arch", ARCHS)
 @pytest.mark.parametrize("name", sorted(SHARED_MESHES))
 def test_shared_mesh(name, arch, tmp_path):
     """Every third-party mesh, primary and shadow rays at 32x24, through the RTL."""
