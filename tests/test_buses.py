@@ -30,7 +30,7 @@ def test_a_changed_table_makes_the_headers_stale(tmp_path):
 
 @pytest.mark.parametrize("w", [32, 24, 16])
 def test_fields_tile_each_bus(w):
-    sym = dict(W=w, BW=w // 2, SW=7, ST_W=3, TAG_W=9)
+    sym = dict(W=w, BW=w // 2, SW=7, ST_W=3, TAG_W=9, LANE_W=1)
     for bus in B.BUSES:
         lay = B.field_layout(bus, **sym)
         pos = 0
