@@ -135,17 +135,18 @@ lint: setup
 SYNTH_FORMATS ?= 8/23,5/10
 STAGES ?=
 LIB ?= nangate45
-CLOCK_MHZ ?= 500
+CLOCK_MHZ ?=
+# unset: the flows' default, model/report.py CLOCK_MHZ (500)
+CLOCK_FLAG = $(if $(CLOCK_MHZ),--clock-mhz $(CLOCK_MHZ))
 JOBS ?= $(shell nproc)
 synth: setup
-	$(PY) synth/synth.py --lib $(LIB) --formats $(SYNTH_FORMATS) $(if $(STAGES),--stages $(STAGES)) \
-	  --clock-mhz $(CLOCK_MHZ)
+	$(PY) synth/synth.py --lib $(LIB) --formats $(SYNTH_FORMATS) $(if $(STAGES),--stages $(STAGES)) $(CLOCK_FLAG)
 
 timing: setup
-	$(PY) synth/timing.py --lib $(LIB) --clock-mhz $(CLOCK_MHZ) --jobs $(JOBS)
+	$(PY) synth/timing.py --lib $(LIB) $(CLOCK_FLAG) --jobs $(JOBS)
 
 precision: setup
-	$(PY) synth/precision.py --lib $(LIB) --clock-mhz $(CLOCK_MHZ) --jobs $(JOBS)
+	$(PY) synth/precision.py --lib $(LIB) $(CLOCK_FLAG) --jobs $(JOBS)
 
 ACC_SCENES ?= forest,car
 ACC_RES ?= 128x72

@@ -48,6 +48,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from model import bvh  # noqa: E402
+from model.report import CLOCK_MHZ  # noqa: E402
 from model.cli import parse_res  # noqa: E402
 from model.scene import load_scene  # noqa: E402
 from tb.tni import policy  # noqa: E402
@@ -78,7 +79,7 @@ def run_job(scene_name: str, kind: str, arch: str, res, trace: bool, workers: in
     tag = hashlib.sha1(cfg.build_id().encode()).hexdigest()[:8]
     work = OUT / f"table1-{scene_name}-{kind}-{tag}"
     runs = policy.run_kind(spec, scene, cfg, work, kind, image=img, trace=trace, workers=workers)
-    sec = rtl_section({kind: runs}, cfg, 500.0)["total"]
+    sec = rtl_section({kind: runs}, cfg, CLOCK_MHZ)["total"]
     sec.pop("first_mismatches", None)
     sec.update({"scene": scene_name, "kind": kind, "arch": arch, "triangles": int(len(spec.tris)),
                 "resolution": f"{spec.width}x{spec.height}", "job_s": time.time() - t0,
@@ -317,7 +318,7 @@ def main(argv=None):
                                         for s in a.scenes.split(",") for arch in archs)}
     rows.sort(key=lambda r: order[(r["scene"], r["kind"], r["arch"])])
     meta = {"machine": platform.machine(), "cpus": os.cpu_count(), "python": platform.python_version(),
-            "clock_mhz": 500.0, "resolution": a.res, "trace_checked": a.trace,
+            "clock_mhz": CLOCK_MHZ, "resolution": a.res, "trace_checked": a.trace,
             "config": {"n_trv": 4, "n_ist": 1, "slots": 128, "stack_depth": 8, "l1_node": "64x4x64B",
                        "l1_tri": "128x4x64B", "dram_latency": 50, "dram_bytes_per_cycle": 16},
             "sim_wall_s": time.time() - t0}

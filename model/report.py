@@ -8,6 +8,9 @@ from dataclasses import dataclass
 from .traverse import Result
 
 DRAM_BYTES_PER_CYCLE = 16
+# the unit's clock (the paper's 500 MHz): every MRPS and bound, the benches' clock
+# (tb/common/sim.py PERIOD_NS) and the synthesis flows' default target
+CLOCK_MHZ = 500.0
 
 
 @dataclass
@@ -16,7 +19,7 @@ class UnitConfig:
 
     n_trv: int = 4
     n_ist: int = 1
-    clock_mhz: float = 500.0
+    clock_mhz: float = CLOCK_MHZ
     dram_bytes_per_cycle: int = DRAM_BYTES_PER_CYCLE
 
 

@@ -45,6 +45,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+from model.report import CLOCK_MHZ  # noqa: E402  (the default target)
 from tb.common.sim import ist_stages_default, rtl_closure, rtl_default, rtl_sources  # noqa: E402
 
 sys.path.insert(0, str(ROOT / "synth"))
@@ -53,7 +54,6 @@ import rfmodel  # noqa: E402
 import sta  # noqa: E402
 
 OUT = ROOT / "sim_build" / "synth"
-CLOCK_MHZ = 500.0
 # ABC ({D} is yosys's "-D period"): after the delay-driven mapping: buffer high fan-out nets and size the gates
 # for the target (without it, X1 cells drive 64-bit selects and paths double)
 ABC_SCRIPT = "+strash;&get,-n;&dch,-f;&nf,{D};&put;cleanup;buffer,-p;upsize,{D};dnsize,{D};stime,-p"

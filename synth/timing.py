@@ -141,7 +141,7 @@ def timed_run(job, lib_name: str, fresh: bool) -> dict:
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--lib", default=libs.DEFAULT, help=f"one of {', '.join(libs.LIBS)}")
-    ap.add_argument("--clock-mhz", default="500", help="comma list of clock targets")
+    ap.add_argument("--clock-mhz", default=f"{synth.CLOCK_MHZ:g}", help="comma list of clock targets")
     ap.add_argument("--formats", default="8/23")
     ap.add_argument("--units", default=",".join(UNITS + CORES + WHOLE))
     ap.add_argument("--stages", default="",

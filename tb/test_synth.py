@@ -130,7 +130,7 @@ def test_fo4_is_an_inverter_delay(tmp_path):
 def test_one_unit_timed():
     """tni_fp_minmax with one stage: every group has a path, the worst slack is
     the clock period less the critical path, and a slower clock only adds slack."""
-    fast = synth.synth_one("tni_fp_minmax", (5, 10), 1, True, "nangate45", 500.0)
+    fast = synth.synth_one("tni_fp_minmax", (5, 10), 1, True, "nangate45", synth.CLOCK_MHZ)
     t = fast["timing"]
     assert {g for g in sta.GROUPS if t[g]} >= {"reg_to_reg", "in_to_reg", "reg_to_out"}
     assert t["in_to_reg"]["start"].startswith("s_") and t["reg_to_out"]["end"].startswith(("m_", "s_"))
@@ -214,15 +214,15 @@ def test_register_file_view_times_like_flip_flops(tmp_path, monkeypatch):
     v.write_text(RF_USER)
     flops = synth.run_flow("flops", f"read_verilog {v}", "rf_user",
                            f"synth -flatten -top rf_user -run begin:fine\n{synth.fine_steps('rf_user')}",
-                           "nangate45", 500.0)
+                           "nangate45", synth.CLOCK_MHZ)
     t_ff = sta.paths("nangate45", flops, "rf_user", 2.0, True)
     macro = synth.run_flow("macro", f"read_verilog {v}\nread_verilog -lib {rfmodel.cells_verilog(tmp_path)}",
                            "rf_user", f"""synth -flatten -top rf_user -run begin:fine
 techmap -map {rfmodel.map_verilog(tmp_path)} t:$mem_v2
-{synth.fine_steps('rf_user')}""", "nangate45", 500.0)
+{synth.fine_steps('rf_user')}""", "nangate45", synth.CLOCK_MHZ)
     shapes = rfmodel.rename_cells(macro)
     assert {k for k, _, _ in shapes} == {"R", "W"} and {(a, w) for _, a, w in shapes} == {(5, 16)}
-    lib, rows = rfmodel.liberty("nangate45", 500.0, shapes, tmp_path, progress=lambda s: None)
+    lib, rows = rfmodel.liberty("nangate45", synth.CLOCK_MHZ, shapes, tmp_path, progress=lambda s: None)
     t_rf = sta.paths("nangate45", macro, "rf_user", 2.0, True, extra_libs=(lib,))
     assert 0.98 < t_rf["min_period_ns"] / t_ff["min_period_ns"] < 1.10
     # the worst path reads the array: from the address register, as in flip-flops

@@ -16,11 +16,13 @@ import sys
 import time
 from pathlib import Path
 
+from model.report import CLOCK_MHZ
+
 ROOT = Path(__file__).resolve().parents[2]
 # TNI_RTL: another copy of rtl/ (tb/mutants.py plants a bug in one), built apart
 # under TNI_SIM_BUILD
 RTL = Path(os.environ.get("TNI_RTL", ROOT / "rtl"))
-PERIOD_NS = 2    # the clock of every bench: 500 MHz, the unit's target
+PERIOD_NS = 1e3 / CLOCK_MHZ    # the clock of every bench: the unit's target (model/report.py)
 TB_HDL = ROOT / "tb" / "hdl"
 BUILD = Path(os.environ.get("TNI_SIM_BUILD", ROOT / "sim_build" / "tb"))
 WAVES_LIST = BUILD / "waves.txt"

@@ -14,6 +14,8 @@ import cocotb
 from cocotb.clock import Clock
 from cocotb.triggers import FallingEdge, RisingEdge
 
+from tb.common.sim import PERIOD_NS
+
 SEED = int(os.environ.get("SEED", "1"))
 # random vectors per unit-bench run: `make test` uses these, `make test-long`
 # raises them to 100,000 (Verilator) and 10,000 (Icarus) through the environment
@@ -27,7 +29,7 @@ FORMATS = [(8, 23), (5, 10)] + ([(8, 15)] if os.environ.get("TNI_ALL_FORMATS") =
 async def reset(dut, cycles: int = 3, zero=("s_valid", "m_ready"), after: int = 1):
     """Start the 2 ns clock, hold rst for `cycles` edges with the inputs named in
     `zero` at 0, release it and wait `after` more edges."""
-    cocotb.start_soon(Clock(dut.clk, 2, unit="ns").start())
+    cocotb.start_soon(Clock(dut.clk, PERIOD_NS, unit="ns").start())
     dut.rst.value = 1
     for name in zero:
         getattr(dut, name).value = 0

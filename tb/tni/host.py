@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from model import buses, bvh, fp
+from model.report import CLOCK_MHZ
 from model.bvh import Scene
 from model.cli import UsageError
 from model.fp import Format
@@ -249,7 +250,7 @@ class RtlRun:
     def mismatches(self) -> int:
         return self.hit_mismatches + self.trace_mismatches + self.rule_errors
 
-    def mrps(self, clock_mhz: float = 500.0) -> float:
+    def mrps(self, clock_mhz: float = CLOCK_MHZ) -> float:
         return self.rays / (self.cycles / clock_mhz) if self.cycles else 0.0
 
     def summary(self) -> dict:

@@ -27,6 +27,7 @@ from pathlib import Path
 
 from model import bvh, layout, render
 from model.geometry import BOX_DIRECTED, WATERTIGHT, Numerics
+from model.report import CLOCK_MHZ
 from model.cli import BVH_CACHE, apply_bvh
 from model.scene import SceneError, load_scene, shared_scene_file
 from model.traverse import traverse
@@ -35,7 +36,6 @@ from tb.tni.host import RtlConfig
 from tb.tni.main import TRI_LIMIT, TRI_LIMIT_REASON, rtl_section
 
 ROOT = Path(__file__).resolve().parents[2]
-CLOCK_MHZ = 500.0
 
 
 def scene_path(name: str) -> Path:
