@@ -186,7 +186,7 @@ def box_apart_numerics(arch: str, case: str) -> dict:
     return {"box_rounding": BOX_RNE, "box_ulps": 0} if arch == "two" else {}
 
 
-@pytest.mark.parametrize("arch", LAYOUT_ARCHS)
+@pytest.mark.parametrize("arch", ARCHS)   # the paper-style build too: its buffers carry box-format fields
 @pytest.mark.parametrize("case", list(BOX_APART))
 def test_box_format_apart(arch, case, tmp_path):
     """BOX_FORMAT apart from the triangle format: narrower boxes (the hit's t rounded
@@ -202,8 +202,9 @@ def test_box_format_apart(arch, case, tmp_path):
 
 
 @pytest.mark.parametrize("arch, box, tri", [("two", (5, 10), (8, 15)), ("single", (5, 10), (8, 15)),
-                                            ("two", (8, 23), (8, 23))],
-                         ids=["box-5-10-tri-8-15-two", "box-5-10-tri-8-15-single", "fp32-two"])
+                                            ("paper", (5, 10), (8, 15)), ("two", (8, 23), (8, 23))],
+                         ids=["box-5-10-tri-8-15-two", "box-5-10-tri-8-15-single", "box-5-10-tri-8-15-paper",
+                              "fp32-two"])
 def test_packed_storage(arch, box, tri, tmp_path):
     """STORAGE=packed: nodes and triangles at their formats' widths (5/10 boxes: a
     32-byte two-BVH node, two a line; 8/15 triangles: 32 bytes; FP32: 64-byte records
