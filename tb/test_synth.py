@@ -215,7 +215,7 @@ def test_register_file_view_times_like_flip_flops(tmp_path, monkeypatch):
     flops = synth.run_flow("flops", f"read_verilog {v}", "rf_user",
                            f"synth -flatten -top rf_user -run begin:fine\n{synth.fine_steps('rf_user')}",
                            "nangate45", synth.CLOCK_MHZ)
-    t_ff = sta.paths("nangate45", flops, "rf_user", 2.0, True)
+    t_ff = sta.paths("nangate45", flops, "rf_user", 1e3 / synth.CLOCK_MHZ, True)
     macro = synth.run_flow("macro", f"read_verilog {v}\nread_verilog -lib {rfmodel.cells_verilog(tmp_path)}",
                            "rf_user", f"""synth -flatten -top rf_user -run begin:fine
 techmap -map {rfmodel.map_verilog(tmp_path)} t:$mem_v2
@@ -223,7 +223,7 @@ techmap -map {rfmodel.map_verilog(tmp_path)} t:$mem_v2
     shapes = rfmodel.rename_cells(macro)
     assert {k for k, _, _ in shapes} == {"R", "W"} and {(a, w) for _, a, w in shapes} == {(5, 16)}
     lib, rows = rfmodel.liberty("nangate45", synth.CLOCK_MHZ, shapes, tmp_path, progress=lambda s: None)
-    t_rf = sta.paths("nangate45", macro, "rf_user", 2.0, True, extra_libs=(lib,))
+    t_rf = sta.paths("nangate45", macro, "rf_user", 1e3 / synth.CLOCK_MHZ, True, extra_libs=(lib,))
     assert 0.98 < t_rf["min_period_ns"] / t_ff["min_period_ns"] < 1.10
     # the worst path reads the array: from the address register, as in flip-flops
     assert t_rf["reg_to_reg"]["start"].startswith("ra_q") and t_ff["reg_to_reg"]["start"].startswith("ra_q")

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from model import bvh, procedural, render
+from model import buses, bvh, procedural, render
 from model import traverse as T
 from model.geometry import BOX_RNE, WATERTIGHT
 from model.rays import ANY, CLOSEST, Rays, make_rays
@@ -75,20 +75,11 @@ BUILDS = {
 }
 
 
-ARCHS = ["two", "single", "paper"]
-# one build per BVH layout and decision, for the tests of the formats' paths the
-# architectures share: the paper-style baseline reads the lean one's nodes and
-# decides with its tni_step1_decide (it runs the meshes and spatial splits, on
-# its default build, with all three)
-LAYOUT_ARCHS = ["two", "single"]
-# counters the RTL and the model both keep, per build
-SINGLE_COUNTERS = ("trv_passes", "lchd_passes", "rchd_passes", "post_passes", "bt_passes", "pushes",
-                   "pops", "stack_drops", "ist_jobs", "rays_overflowed")
-SHARED_COUNTERS = {
-    "two": ("trv_passes", "bt_passes", "pushes", "pops", "stack_drops", "ist_jobs",
-            "rays_overflowed"),
-    "single": SINGLE_COUNTERS, "paper": SINGLE_COUNTERS,
-}
+ARCHS = list(buses.ARCHS)
+# counters the RTL and the model both keep, per build: the step module's and the
+# core's (rays_done is the RTL's alone)
+SHARED_COUNTERS = {name: arch.counters + tuple(c for c in buses.CORE_COUNTERS if c != "rays_done")
+                   for name, arch in buses.ARCHS.items()}
 
 
 def random_case(arch: str, build: str):
