@@ -38,8 +38,9 @@ help:
 	@echo "make bench model speed and pass ratios, then the paper's Table 1 measured: forest and car"
 	@echo "           at 1280x720, primary and shadow rays, the three ARCHs through the RTL, and gate counts"
 	@echo "make bench-rtl  1280x720 forest and car primary frames, two-AABB build, with its bounds"
-	@echo "make bench-balance [BAL_SCENES=car] [BAL_RES=320x180]  MRPS, utilisation and bound around the default"
-	@echo "           configuration, one factor at a time (N_TRV, N_IST, SLOTS, L1 sets, IST jobs) -> sim_build/bench/balance.md"
+	@echo "make bench-balance [BAL_SCENES=car] [BAL_KINDS=primary] [BAL_RES=320x180]  MRPS, utilisation and bound"
+	@echo "           around the default configuration, one factor at a time (N_TRV, N_IST, SLOTS, L1 sets, IST jobs"
+	@echo "           and lanes, memory order) -> sim_build/bench/balance.md"
 	@echo "make bench-dram  the DRAM models on their own bench: LPDDR3's peak bandwidth, idle latencies, streaming"
 	@echo "           against random lines, refresh; the fixed model beside it -> sim_build/bench/dram.md"
 	@echo "make bench-table2 [T2_SCENES=forest,shared:sponza] [T2_CORES=1,2,4,8] [T2_KINDS=primary,shadow]  the T&I"
@@ -102,8 +103,9 @@ bench-table1: setup
 
 BAL_SCENES ?= car
 BAL_RES ?= 320x180
+BAL_KINDS ?= primary
 bench-balance: setup
-	$(WITH_SIMS) $(PY) bench/balance.py --scenes $(BAL_SCENES) --res $(BAL_RES) --jobs $(JOBS)
+	$(WITH_SIMS) $(PY) bench/balance.py --scenes $(BAL_SCENES) --kinds $(BAL_KINDS) --res $(BAL_RES) --jobs $(JOBS)
 
 T2_SCENES ?= forest
 T2_CORES ?= 1,2,4,8

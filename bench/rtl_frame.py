@@ -64,6 +64,10 @@ def main():
                     help="1: the node L1s' hits pass their misses (answers out of order)")
     ap.add_argument("--ist-lanes", type=int, default=1,
                     help="job lanes per IST, each with a triangle L1 of --ist-l1-sets / lanes sets")
+    ap.add_argument("--mem-outst", type=int, default=256,
+                    help="line requests in flight on the memory port (power of two)")
+    ap.add_argument("--mem-ist-first", type=int, default=0, choices=[0, 1],
+                    help="1: the triangle L1s' line requests go first to memory")
     ap.add_argument("--line-recs", type=int, default=1)
     ap.add_argument("--tile", type=int, default=8, help="ray order: TxT tiles in Morton order (0: scanline)")
     ap.add_argument("--fronts", type=int, default=FRONTS, help="ray order: the Morton walk on this many fronts")
@@ -89,7 +93,8 @@ def main():
         cfg = RtlConfig(arch=a.arch, fmt=fmt, box_fmt=box_fmt, storage=a.storage, box_quant=a.box_quant,
                         n_trv=a.n_trv, n_ist=a.n_ist, slots=a.slots,
                         l1t_sets=a.l1_sets, l1t_ways=a.l1_ways, l1i_sets=a.ist_l1_sets, l1i_ways=a.l1_ways,
-                        l1_pend=a.l1_pend, l1_mshr=a.l1_mshr, ist_jobq=a.ist_jobq, ist_lanes=a.ist_lanes, l1t_ooo=a.node_l1_ooo, line_recs=a.line_recs, tri_test=a.tri_test,
+                        l1_pend=a.l1_pend, l1_mshr=a.l1_mshr, ist_jobq=a.ist_jobq, ist_lanes=a.ist_lanes, l1t_ooo=a.node_l1_ooo,
+                        mem_outst=a.mem_outst, mem_ist_first=a.mem_ist_first, line_recs=a.line_recs, tri_test=a.tri_test,
                         ist_stages=a.ist_stages, dram=a.dram, fronts=a.fronts, dram_lat=a.dram_latency,
                         dram_bytes_per_cycle=a.dram_bytes_per_cycle)
         if a.box_stages is not None:
@@ -133,6 +138,7 @@ def main():
     meta = {"machine": platform.machine(), "cpus": os.cpu_count(), "python": platform.python_version(),
             "config": {"arch": cfg.arch, "n_trv": cfg.n_trv, "n_ist": cfg.n_ist, "slots": cfg.slots,
                        "ist_jobq": cfg.ist_jobq, "ist_lanes": cfg.ist_lanes, "node_l1_ooo": cfg.l1t_ooo,
+                       "mem_outst": cfg.mem_outst, "mem_ist_first": cfg.mem_ist_first,
                        "stack_depth": cfg.stack_depth, "l1": f"{cfg.l1t_sets}x{cfg.l1t_ways}x64B",
                        "format": cfg.fmt.name, "box_format": cfg.numerics().bfmt.name, "tri_test": cfg.tri_test,
                        "storage": cfg.storage, "box_quant": cfg.box_quant,

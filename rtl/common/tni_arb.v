@@ -6,6 +6,10 @@
 // Round-robin stream arbiter, N inputs to one output.  The grant rotates past
 // the last winner, so every waiting input is served within N transfers.  The
 // output carries the winner's index; the choice depends on the valids only.
+// FIRST (a mask of inputs, 0 by default) makes a priority class: a waiting
+// input whose bit is set is granted before every input whose bit is clear,
+// round robin inside each class (the others wait while the class has work:
+// no bound on their wait).
 // HOLD = 1 keeps a grant that m_ready refused until its transfer, so the output
 // follows the valid/ready rule (valid and data held until the transfer) when
 // its inputs do.  HOLD = 0 chooses afresh every cycle: only for arbitrating
@@ -13,7 +17,8 @@
 module tni_arb #(
     parameter N     = 2,   // inputs (>= 1)
     parameter WIDTH = 32,  // payload bits per input
-    parameter HOLD  = 1    // 1: a refused grant holds until its transfer
+    parameter HOLD  = 1,   // 1: a refused grant holds until its transfer
+    parameter FIRST = 0    // inputs served first (bit i: input i; N <= 32)
 ) (
     input  wire                     clk,
     input  wire                     rst,
@@ -29,6 +34,7 @@ module tni_arb #(
 localparam IW = N > 1 ? $clog2(N) : 1;
 
 localparam integer LAST0 = N - 1;    // so that input 0 wins first
+localparam [31:0]  FM    = FIRST;
 
 reg  [IW-1:0] last;   // last winner
 reg  [IW-1:0] pick;
@@ -43,22 +49,28 @@ end
 if (HOLD != 0 && HOLD != 1) begin : g_bad_hold
     tni_arb_HOLD_must_be_0_or_1 u_error ();
 end
+if (N > 32 && FIRST != 0 || N < 32 && (FIRST >> N) != 0) begin : g_bad_first
+    tni_arb_FIRST_must_name_inputs u_error ();
+end
 endgenerate
 integer       i;
 reg  [IW:0]   c;      // last + i, wrapped to an input (IW + 1 bits: no modulo)
 
+integer       pass;   // 0: the FIRST class, 1: every input
+
 always @* begin
     pick  = {IW{1'b0}};
     found = 1'b0;
-    for (i = 1; i <= N; i = i + 1) begin
-        c = {1'b0, last} + i[IW:0];
-        if (c >= N[IW:0])
-            c = c - N[IW:0];
-        if (!found && s_valid[c[IW-1:0]]) begin
-            pick  = c[IW-1:0];
-            found = 1'b1;
+    for (pass = (FIRST == 0 ? 1 : 0); pass < 2; pass = pass + 1)
+        for (i = 1; i <= N; i = i + 1) begin
+            c = {1'b0, last} + i[IW:0];
+            if (c >= N[IW:0])
+                c = c - N[IW:0];
+            if (!found && s_valid[c[IW-1:0]] && (pass == 1 || FM[c[IW-1:0]])) begin
+                pick  = c[IW-1:0];
+                found = 1'b1;
+            end
         end
-    end
 end
 
 wire          keep  = HOLD != 0 && locked;
@@ -99,6 +111,8 @@ always @* begin
     assert ($onehot0(s_ready));   // one input at a time
     assert (s_ready == ((m_valid && m_ready) ? ({{(N-1){1'b0}}, 1'b1} << m_index) : {N{1'b0}}));
     if (m_valid) assert (s_valid[m_index]);
+    // a fresh grant goes to the FIRST class while one of it waits
+    if (m_valid && !keep && (s_valid & FM[N-1:0]) != {N{1'b0}}) assert (FM[m_index]);
     if (f_reset_done && !rst)   // they name inputs
         assert ({1'b0, last} < N[IW:0] && (!locked || {1'b0, held} < N[IW:0]));
 end
@@ -140,11 +154,15 @@ for (fi = 0; fi < N && HOLD != 0; fi = fi + 1) begin : g_f_in
         if (f_reset_done && !rst) begin
             assert (f_in == f_out);
             if (m_valid && m_index == fi) assert (m_data == f_out);
-            if (s_valid[fi]) assert (f_wait + f_ahead <= N - 1);
-            // a grant held while fi already waited went to an input ahead of fi
-            if (locked && s_valid[fi] && held != fi && f_wait != 0) assert (f_ahead > f_ahead_held);
-            assert (f_wait <= N - 1);
-            cover (f_wait == N - 1 && s_valid[fi]);   // waited the longest it may
+            if (FIRST == 0) begin   // one class: every wait is bounded
+                if (s_valid[fi]) assert (f_wait + f_ahead <= N - 1);
+                // a grant held while fi already waited went to an input ahead of fi
+                if (locked && s_valid[fi] && held != fi && f_wait != 0) assert (f_ahead > f_ahead_held);
+                assert (f_wait <= N - 1);
+                cover (f_wait == N - 1 && s_valid[fi]);   // waited the longest it may
+            end else if (!FM[fi]) begin
+                cover (f_wait == N && s_valid[fi]);       // passed by more than a rotation
+            end
         end
     end
 end

@@ -4,14 +4,17 @@
 `default_nettype none
 
 // Memory-port arbiter: N line-request ports onto the one memory port of the
-// T&I unit, round robin.  Memory answers in request order, so a queue of the
-// granted port numbers (OUTST deep, bounding the requests in flight) routes
-// each response back to the port that asked.
+// T&I unit, round robin (FIRST: a class of ports served first, tni_arb).
+// Memory answers in request order, so a queue of the granted port numbers
+// (OUTST deep, bounding the requests in flight) routes each response back to
+// the port that asked.  Requests wait here, where FIRST orders them, once
+// OUTST are in flight.
 module tni_mem_arb #(
     parameter N         = 2,    // ports
     parameter ADDR_W    = 32,
     parameter LINE_BITS = 512,
-    parameter OUTST     = 256   // requests in flight (power of two)
+    parameter OUTST     = 256,  // requests in flight (power of two)
+    parameter FIRST     = 0     // ports served first (bit i: port i)
 ) (
     input  wire                  clk,
     input  wire                  rst,
@@ -40,7 +43,7 @@ wire          head_valid;
 wire [$clog2(OUTST):0] q_count;
 /* verilator lint_on UNUSEDSIGNAL */
 
-tni_arb #(.N(N), .WIDTH(ADDR_W)) u_arb (
+tni_arb #(.N(N), .WIDTH(ADDR_W), .FIRST(FIRST)) u_arb (
     .clk(clk), .rst(rst),
     .s_data(s_req_addr), .s_valid(s_req_valid), .s_ready(s_req_ready),
     .m_data(m_req_addr), .m_index(idx), .m_valid(a_valid), .m_ready(m_req_ready && q_ready));

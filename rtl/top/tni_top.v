@@ -43,7 +43,9 @@ module tni_top #(
     parameter IST_JOBQ    = 32,   // jobs queued and in flight per IST lane (power of two)
     parameter IST_LANES   = 1,    // job lanes per IST (1, 2, 4), each with a triangle L1 of
                                   // L1I_SETS / IST_LANES sets: hit under miss across lanes
-    parameter MEM_OUTST   = 256,  // line requests in flight on the memory port
+    parameter MEM_OUTST   = 256,  // line requests in flight on the memory port (power of two)
+    parameter MEM_IST_FIRST = 0,  // 1: the triangle L1s' line requests go first to memory
+                                  // (tni_mem_arb FIRST), once MEM_OUTST are in flight
     parameter PACKED      = 0,    // storage of nodes and triangles: 0 full, 1 packed
                                   // (fields at their format's width, model/layout.py)
     parameter QUANT       = 0,    // two-BVH nodes with child boxes quantized to k-bit
@@ -331,7 +333,8 @@ tni_arb #(.N(N_TRV), .WIDTH(HIT_BITS)) u_hit_arb (
     .m_data(m_hit), .m_index(unused_hit_idx), .m_valid(m_hit_valid), .m_ready(m_hit_ready));
 
 // -------------------------------------------------------------- memory
-tni_mem_arb #(.N(NP), .ADDR_W(32), .LINE_BITS(LINE_BITS), .OUTST(MEM_OUTST)) u_mem_arb (
+tni_mem_arb #(.N(NP), .ADDR_W(32), .LINE_BITS(LINE_BITS), .OUTST(MEM_OUTST),
+              .FIRST(MEM_IST_FIRST != 0 ? ((1 << NIL) - 1) << N_TRV : 0)) u_mem_arb (
     .clk(clk), .rst(rst_glue),
     .s_req_addr(l1_req_addr), .s_req_valid(l1_req_valid), .s_req_ready(l1_req_ready),
     .s_rsp_data(l1_rsp_data), .s_rsp_valid(l1_rsp_valid), .s_rsp_ready(l1_rsp_ready),

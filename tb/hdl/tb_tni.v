@@ -47,6 +47,8 @@ module tb_tni #(
     parameter L1_MSHR     = 32,
     parameter IST_JOBQ    = 32,
     parameter IST_LANES   = 1,
+    parameter MEM_OUTST   = 256,
+    parameter MEM_IST_FIRST = 0,
     parameter STALL_SEED  = 0,
     parameter PACKED      = 0,
     parameter QUANT       = 0,
@@ -184,7 +186,8 @@ if (N_CORE == 0) begin : g_unit
 tni_top #(.ARCH(ARCH), .EXP_W(EXP_W), .MAN_W(MAN_W), .BOX_EXP_W(BOX_EXP_W), .BOX_MAN_W(BOX_MAN_W), .N_TRV(N_TRV), .N_IST(N_IST), .STACK_DEPTH(STACK_DEPTH),
           .SLOTS(SLOTS), .TRI_TEST(TRI_TEST), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS),
           .BOX_STAGES(BOX_STAGES), .IST_STAGES(IST_STAGES), .L1T_SETS(L1T_SETS), .L1T_WAYS(L1T_WAYS), .L1T_OOO(L1T_OOO), .L1I_SETS(L1I_SETS), .L1I_WAYS(L1I_WAYS),
-          .LINE_RECS(LINE_RECS), .L1_PEND(L1_PEND), .L1_MSHR(L1_MSHR), .IST_JOBQ(IST_JOBQ), .IST_LANES(IST_LANES), .STALL_SEED(STALL_SEED), .PACKED(PACKED), .QUANT(QUANT)) dut (
+          .LINE_RECS(LINE_RECS), .L1_PEND(L1_PEND), .L1_MSHR(L1_MSHR), .IST_JOBQ(IST_JOBQ), .IST_LANES(IST_LANES), .STALL_SEED(STALL_SEED), .PACKED(PACKED), .QUANT(QUANT),
+          .MEM_OUTST(MEM_OUTST), .MEM_IST_FIRST(MEM_IST_FIRST)) dut (
     .clk(clk), .rst(rst), .cfg_two_base(cfg_two_base), .cfg_classic_base(cfg_classic_base),
     .cfg_tri_base(cfg_tri_base),
     .s_ray(s_ray), .s_ray_valid(s_ray_valid), .s_ray_ready(s_ray_ready),
@@ -200,6 +203,7 @@ tni_sys #(.N_CORE(N_CORE), .ARCH(ARCH), .EXP_W(EXP_W), .MAN_W(MAN_W), .BOX_EXP_W
           .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES), .IST_STAGES(IST_STAGES),
           .L1T_SETS(L1T_SETS), .L1T_WAYS(L1T_WAYS), .L1T_OOO(L1T_OOO), .L1I_SETS(L1I_SETS), .L1I_WAYS(L1I_WAYS),
           .LINE_RECS(LINE_RECS), .L1_PEND(L1_PEND), .L1_MSHR(L1_MSHR), .IST_JOBQ(IST_JOBQ), .IST_LANES(IST_LANES), .PACKED(PACKED), .QUANT(QUANT),
+          .MEM_IST_FIRST(MEM_IST_FIRST),
           .L2_BANKS(L2_BANKS), .L2_SETS(L2_SETS), .L2_WAYS(L2_WAYS), .L2_PEND(L2_PEND), .L2_MSHR(L2_MSHR),
           .STALL_SEED(STALL_SEED)) dut (
     .clk(clk), .rst(rst), .cfg_two_base(cfg_two_base), .cfg_classic_base(cfg_classic_base),

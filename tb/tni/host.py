@@ -76,6 +76,8 @@ class RtlConfig:
     l1_mshr: int = 32            # outstanding misses per L1
     ist_jobq: int = 32           # jobs queued and in flight per IST lane
     ist_lanes: int = 1           # job lanes per IST, each with its triangle L1 (1, 2, 4)
+    mem_outst: int = 256         # line requests in flight on the unit's memory port (cores = 0)
+    mem_ist_first: int = 0       # 1: the triangle L1s' line requests go first to memory
     stall_seed: int = 0          # != 0: random stalls on the unit's internal FIFOs
     mem_words_log2: int | None = None   # DRAM model size; None: sized to the scene (bench_sizes)
     max_rays_log2: int | None = None    # ray-source capacity of a run; None: sized to the batch
@@ -111,7 +113,8 @@ class RtlConfig:
                 "L1T_SETS": self.l1t_sets, "L1T_WAYS": self.l1t_ways, "L1T_OOO": self.l1t_ooo, "L1I_SETS": self.l1i_sets,
                 "L1I_WAYS": self.l1i_ways, "LINE_RECS": self.line_recs,
                 "L1_PEND": self.l1_pend, "L1_MSHR": self.l1_mshr, "IST_JOBQ": self.ist_jobq,
-                "IST_LANES": self.ist_lanes,
+                "IST_LANES": self.ist_lanes, "MEM_OUTST": self.mem_outst,
+                "MEM_IST_FIRST": self.mem_ist_first,
                 "PACKED": int(self.storage != "full"), "QUANT": self.box_quant,
                 "STALL_SEED": self.stall_seed, "MEM_WORDS": 1 << self.mem_words_log2,
                 "MAX_RAYS": 1 << self.max_rays_log2, "N_CORE": self.cores, "L2_BANKS": self.l2_banks,
@@ -171,6 +174,13 @@ class RtlConfig:
         if self.ist_lanes not in (1, 2, 4) or self.ist_lanes > self.l1i_sets:
             raise ValueError(f"IST_LANES={self.ist_lanes}: must be 1, 2 or 4, and at most "
                              f"L1I_SETS={self.l1i_sets} (each lane's L1 takes L1I_SETS / IST_LANES sets)")
+        pow2("MEM_OUTST", self.mem_outst)
+        if self.cores and self.mem_outst != 256:
+            raise ValueError(f"MEM_OUTST={self.mem_outst} with CORES={self.cores}: a core's requests "
+                             "in flight are tni_sys's (its L1s' misses)")
+        if self.mem_ist_first not in (0, 1):
+            raise ValueError(f"MEM_IST_FIRST={self.mem_ist_first}: must be 0 (round robin) or 1 "
+                             "(the triangle L1s' requests first)")
         for n in ("box_stages", "ist_stages"):
             if not 1 <= getattr(self, n) <= 64:
                 raise ValueError(f"{n.upper()}={getattr(self, n)}: must be 1..64")

@@ -181,6 +181,10 @@ def main(argv=None) -> int:
     ap.add_argument("--slots", type=int, default=128, help="rays in flight per TRV")
     ap.add_argument("--ist-lanes", type=int, default=1,
                     help="job lanes per IST, each with a triangle L1 of its own (1, 2, 4)")
+    ap.add_argument("--mem-outst", type=int, default=256,
+                    help="line requests in flight on the memory port (power of two)")
+    ap.add_argument("--mem-ist-first", type=int, default=0, choices=[0, 1],
+                    help="1: the triangle L1s' line requests go first to memory")
     ap.add_argument("--node-l1-ooo", type=int, default=0, choices=[0, 1],
                     help="1: the node L1s' hits pass their misses")
     ap.add_argument("--box-stages", type=int, default=None,
@@ -233,7 +237,8 @@ def run(args) -> int:
                         ist_stages=args.ist_stages or None, dram_lat=args.dram_latency,
                         dram_jit=args.dram_jitter, dram=args.dram, src_stall_pct=args.stall,
                         sink_stall_pct=args.stall, fronts=args.fronts, ist_lanes=args.ist_lanes,
-                        l1t_ooo=args.node_l1_ooo)
+                        l1t_ooo=args.node_l1_ooo, mem_outst=args.mem_outst,
+                        mem_ist_first=args.mem_ist_first)
         cfg.check()
     except ValueError as e:
         raise UsageError(str(e)) from None

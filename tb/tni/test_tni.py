@@ -66,12 +66,13 @@ def check(r, what=""):
 # 4-deep stack and 16 slots, were two builds; one build each saves a Verilator
 # compile of the T&I unit per architecture in make test.)  The stalled build also
 # takes the latency options: node L1s whose hits pass their misses and an IST of
-# two lanes, so that answers and results leave out of order under the stalls.
+# two lanes, so that answers and results leave out of order under the stalls,
+# and a memory port of 8 requests in flight that takes the triangle misses first.
 BUILDS = {
     "default": dict(),
     "t1-d1-s4": dict(n_trv=1, stack_depth=1, slots=4),
     "t4-d2-s8-stall-deep": dict(n_trv=4, stack_depth=2, slots=8, stall_seed=7, box_stages=8, ist_stages=3,
-                                l1t_ooo=1, ist_lanes=2),
+                                l1t_ooo=1, ist_lanes=2, mem_outst=8, mem_ist_first=1),
 }
 
 
@@ -326,7 +327,7 @@ def test_reset_mid_frame(arch, tmp_path):
 
 # tni_sys (issue 15): two T&I units of two TRVs sharing a small L2 (two banks of
 # 64 sets: it misses often), random stalls inside
-SYSTEM = dict(cores=2, n_trv=2, slots=16, l2_sets=64, stall_seed=11, l1t_ooo=1, ist_lanes=2)
+SYSTEM = dict(cores=2, n_trv=2, slots=16, l2_sets=64, stall_seed=11, l1t_ooo=1, ist_lanes=2, mem_ist_first=1)
 
 
 def test_system_of_two_cores(tmp_path):
