@@ -36,7 +36,7 @@ from tb.tni.host import RtlConfig  # noqa: E402
 
 OUT = ROOT / "sim_build" / "bench"
 FACTORS = ("n_trv=2,8;n_ist=2;slots=64,256;l1t_sets=32,128;l1i_sets=64,256;ist_jobq=128;ist_lanes=2;"
-           "l1t_ooo=1;mem_outst+mem_ist_first=16+1")
+           "l1t_ooo=1;mem_outst=16,256;mem_ist_first=0;mem_outst+mem_ist_first=256+0")
 NAMES = {"n_trv": "N_TRV", "n_ist": "N_IST", "slots": "SLOTS", "l1t_sets": "node L1 sets",
          "l1i_sets": "triangle L1 sets", "ist_jobq": "IST jobs in flight", "ist_lanes": "IST lanes",
          "l1t_ooo": "node L1 hits pass misses", "mem_outst": "memory requests in flight",

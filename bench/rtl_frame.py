@@ -37,6 +37,7 @@ sys.path.insert(0, str(ROOT))
 from model.cli import UsageError, parse_formats, parse_res, tri_test  # noqa: E402
 from model.geometry import MT  # noqa: E402
 from model.scene import SceneError  # noqa: E402
+from tb.common import sim  # noqa: E402
 from tb.tni import dram  # noqa: E402
 from tb.tni.host import ARCH_PARAM, FRONTS, RtlConfig  # noqa: E402
 from tb.tni.sweep import frame  # noqa: E402
@@ -64,10 +65,11 @@ def main():
                     help="1: the node L1s' hits pass their misses (answers out of order)")
     ap.add_argument("--ist-lanes", type=int, default=1,
                     help="job lanes per IST, each with a triangle L1 of --ist-l1-sets / lanes sets")
-    ap.add_argument("--mem-outst", type=int, default=256,
-                    help="line requests in flight on the memory port (power of two)")
-    ap.add_argument("--mem-ist-first", type=int, default=0, choices=[0, 1],
-                    help="1: the triangle L1s' line requests go first to memory")
+    ap.add_argument("--mem-outst", type=int, default=sim.rtl_default("MEM_OUTST"),
+                    help="line requests in flight on the memory port (power of two; default %(default)s)")
+    ap.add_argument("--mem-ist-first", type=int, default=sim.rtl_default("MEM_IST_FIRST"), choices=[0, 1],
+                    help="1: the triangle L1s' line requests go first to memory, 0: round robin "
+                         "(default %(default)s)")
     ap.add_argument("--line-recs", type=int, default=1)
     ap.add_argument("--tile", type=int, default=8, help="ray order: TxT tiles in Morton order (0: scanline)")
     ap.add_argument("--fronts", type=int, default=FRONTS, help="ray order: the Morton walk on this many fronts")

@@ -18,7 +18,7 @@ module tni_arb #(
     parameter N     = 2,   // inputs (>= 1)
     parameter WIDTH = 32,  // payload bits per input
     parameter HOLD  = 1,   // 1: a refused grant holds until its transfer
-    parameter FIRST = 0    // inputs served first (bit i: input i; N <= 32)
+    parameter FIRST = 0    // inputs served first (bit i: input i)
 ) (
     input  wire                     clk,
     input  wire                     rst,
@@ -34,7 +34,6 @@ module tni_arb #(
 localparam IW = N > 1 ? $clog2(N) : 1;
 
 localparam integer LAST0 = N - 1;    // so that input 0 wins first
-localparam [31:0]  FM    = FIRST;
 
 reg  [IW-1:0] last;   // last winner
 reg  [IW-1:0] pick;
@@ -49,7 +48,7 @@ end
 if (HOLD != 0 && HOLD != 1) begin : g_bad_hold
     tni_arb_HOLD_must_be_0_or_1 u_error ();
 end
-if (N > 32 && FIRST != 0 || N < 32 && (FIRST >> N) != 0) begin : g_bad_first
+if (N < 32 && (FIRST >> N) != 0) begin : g_bad_first
     tni_arb_FIRST_must_name_inputs u_error ();
 end
 endgenerate
@@ -57,6 +56,13 @@ integer       i;
 reg  [IW:0]   c;      // last + i, wrapped to an input (IW + 1 bits: no modulo)
 
 integer       pass;   // 0: the FIRST class, 1: every input
+wire [N-1:0]  fm;     // the FIRST class, a bit per input
+genvar        gf;
+generate
+for (gf = 0; gf < N; gf = gf + 1) begin : g_first
+    assign fm[gf] = ((FIRST >> gf) & 1) != 0;
+end
+endgenerate
 
 always @* begin
     pick  = {IW{1'b0}};
@@ -66,7 +72,7 @@ always @* begin
             c = {1'b0, last} + i[IW:0];
             if (c >= N[IW:0])
                 c = c - N[IW:0];
-            if (!found && s_valid[c[IW-1:0]] && (pass == 1 || FM[c[IW-1:0]])) begin
+            if (!found && s_valid[c[IW-1:0]] && (pass == 1 || fm[c[IW-1:0]])) begin
                 pick  = c[IW-1:0];
                 found = 1'b1;
             end
@@ -112,7 +118,7 @@ always @* begin
     assert (s_ready == ((m_valid && m_ready) ? ({{(N-1){1'b0}}, 1'b1} << m_index) : {N{1'b0}}));
     if (m_valid) assert (s_valid[m_index]);
     // a fresh grant goes to the FIRST class while one of it waits
-    if (m_valid && !keep && (s_valid & FM[N-1:0]) != {N{1'b0}}) assert (FM[m_index]);
+    if (m_valid && !keep && (s_valid & fm) != {N{1'b0}}) assert (fm[m_index]);
     if (f_reset_done && !rst)   // they name inputs
         assert ({1'b0, last} < N[IW:0] && (!locked || {1'b0, held} < N[IW:0]));
 end
@@ -160,7 +166,7 @@ for (fi = 0; fi < N && HOLD != 0; fi = fi + 1) begin : g_f_in
                 if (locked && s_valid[fi] && held != fi && f_wait != 0) assert (f_ahead > f_ahead_held);
                 assert (f_wait <= N - 1);
                 cover (f_wait == N - 1 && s_valid[fi]);   // waited the longest it may
-            end else if (!FM[fi]) begin
+            end else if (((FIRST >> fi) & 1) == 0) begin
                 cover (f_wait == N && s_valid[fi]);       // passed by more than a rotation
             end
         end

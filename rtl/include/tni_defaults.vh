@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Default pipeline depths, the one definition: every module whose parameters
-// default to them (tni_top, tni_trv and its step modules, tni_ist, the box and
+// Default pipeline depths and memory-port order, the one definition: every module
+// whose parameters default to them (tni_top, tni_trv and its step modules, tni_ist, the box and
 // triangle units, the T&I bench) includes this file ahead of its header, and
 // tb/tni/host.py reads the numbers from here.  Chosen with make timing for 500 MHz
 // on Nangate45 typical; measured, the box units reach 522-531 MHz and the IST
@@ -13,4 +13,11 @@
 `define TNI_IST_STAGES_WT 33
 // the IST depth of a triangle test (TRI_TEST 0 Moller-Trumbore, 1 watertight)
 `define TNI_IST_STAGES(tri) ((tri) != 0 ? `TNI_IST_STAGES_WT : `TNI_IST_STAGES_MT)
+// The unit's memory port (tni_top): line requests in flight, and the triangle L1s'
+// requests granted first.  Chosen with make bench-balance (README "Balance"): the
+// car's and the forest's 1280x720 frames run 1.00x-1.05x as fast as with round
+// robin and 256 in flight (the fixed memory model; the car 1.01x on LPDDR3, where
+// 16 in flight would lose 1%).
+`define TNI_MEM_OUTST 32
+`define TNI_MEM_IST_FIRST 1
 `endif

@@ -42,7 +42,7 @@ module tni_sys #(
     parameter L1_MSHR     = 32,
     parameter IST_JOBQ    = 32,
     parameter IST_LANES   = 1,
-    parameter MEM_IST_FIRST = 0,
+    parameter MEM_IST_FIRST = `TNI_MEM_IST_FIRST,
     parameter PACKED      = 0,
     parameter QUANT       = 0,
     parameter L2_BANKS    = 2,    // the shared L2: banks x sets x ways x line

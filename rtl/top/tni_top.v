@@ -43,8 +43,8 @@ module tni_top #(
     parameter IST_JOBQ    = 32,   // jobs queued and in flight per IST lane (power of two)
     parameter IST_LANES   = 1,    // job lanes per IST (1, 2, 4), each with a triangle L1 of
                                   // L1I_SETS / IST_LANES sets: hit under miss across lanes
-    parameter MEM_OUTST   = 256,  // line requests in flight on the memory port (power of two)
-    parameter MEM_IST_FIRST = 0,  // 1: the triangle L1s' line requests go first to memory
+    parameter MEM_OUTST   = `TNI_MEM_OUTST,      // line requests in flight on the memory port (power of two)
+    parameter MEM_IST_FIRST = `TNI_MEM_IST_FIRST, // 1: the triangle L1s' line requests go first to memory
                                   // (tni_mem_arb FIRST), once MEM_OUTST are in flight
     parameter PACKED      = 0,    // storage of nodes and triangles: 0 full, 1 packed
                                   // (fields at their format's width, model/layout.py)

@@ -5,7 +5,9 @@ a random latency (the line's data is its address), and ports that take their
 responses under random backpressure.  Every port gets exactly its own lines
 back, in its order; no more than OUTST requests are in flight; the memory-side
 request and every port's response keep the rule; every waiting port is granted
-within N grants."""
+within N grants, or, with a FIRST class of ports, every waiting port of the
+class within as many grants as the class has ports (one of them a grant held
+for a port outside it), and the others whenever the class has none waiting."""
 from __future__ import annotations
 
 import os
@@ -23,7 +25,8 @@ ADDR_W, LINE_BITS = 16, 16
 
 @cocotb.test()
 async def mem_arb(dut):
-    n, outst = int(os.environ["N"]), int(os.environ["OUTST"])
+    n, outst, first = int(os.environ["N"]), int(os.environ["OUTST"]), int(os.environ["FIRST"])
+    bound = [(bin(first).count("1") if first >> p & 1 else None) if first else n for p in range(n)]
     per_port = int(os.environ.get("REQUESTS", "1500"))
     rng = random.Random(SEED)
     await reset(dut, zero=("s_req_valid", "s_req_addr", "s_rsp_ready", "m_req_ready", "m_rsp_valid",
@@ -64,7 +67,8 @@ async def mem_arb(dut):
             port = qa >> 12
             for p in range(n):
                 waited[p] = 0 if p == port else waited[p] + offered[p]
-                assert waited[p] <= n, f"cycle {cycle}: port {p} waited {waited[p]} grants"
+                if bound[p] is not None:
+                    assert waited[p] <= bound[p], f"cycle {cycle}: port {p} waited {waited[p]} grants"
         rv = int(dut.s_rsp_valid.value)
         data = int(dut.s_rsp_data.value)
         for p in range(n):
@@ -90,10 +94,10 @@ async def mem_arb(dut):
 
 
 @sim.each_simulator()
-@pytest.mark.parametrize("n,outst", [(2, 4), (3, 8), (1, 2)])
-def test_mem_arb(n, outst, simulator):
+@pytest.mark.parametrize("n,outst,first", [(2, 4, 0), (3, 8, 0), (1, 2, 0), (3, 4, 0b100), (4, 4, 0b1010)])
+def test_mem_arb(n, outst, first, simulator):
     sim.run(sim=simulator, toplevel="tni_mem_arb", modules=sim.rtl_closure("tni_mem_arb"),
             test_module="tb.blocks.test_mem_arb",
-            parameters={"N": n, "ADDR_W": ADDR_W, "LINE_BITS": LINE_BITS, "OUTST": outst},
-            build_id=f"tni_mem_arb-n{n}-o{outst}",
-            extra_env={"SEED": SEED, "N": n, "OUTST": outst})
+            parameters={"N": n, "ADDR_W": ADDR_W, "LINE_BITS": LINE_BITS, "OUTST": outst, "FIRST": first},
+            build_id=f"tni_mem_arb-n{n}-o{outst}-f{first}",
+            extra_env={"SEED": SEED, "N": n, "OUTST": outst, "FIRST": first})

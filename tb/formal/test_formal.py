@@ -30,7 +30,7 @@ MUTANTS = [
     # a refused grant is not held: the output breaks the rule
     ("arb", ("tni_arb", "wire          keep  = HOLD != 0 && locked;", "wire          keep  = 1'b0;"), "base"),
     # the priority class ignored: a fresh grant passes a FIRST input that waits
-    ("arb_first", ("tni_arb", "(pass == 1 || FM[c[IW-1:0]])", "1'b1"), "base"),
+    ("arb_first", ("tni_arb", "(pass == 1 || fm[c[IW-1:0]])", "1'b1"), "base"),
     ("pipe", ("tni_pipe", "    assign s_ready    = advance;", "    assign s_ready    = 1'b1;"), "base"),
     ("stack_next_d3", ("tni_stack_next", "            n_ovf = 1'b1;", "            n_ovf = ovf;"), "base"),
     ("stack_next_d2", ("tni_stack_next", "            n_sp = sp + 1'b1;", "            n_sp = sp;"), "base"),

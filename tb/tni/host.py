@@ -76,8 +76,10 @@ class RtlConfig:
     l1_mshr: int = 32            # outstanding misses per L1
     ist_jobq: int = 32           # jobs queued and in flight per IST lane
     ist_lanes: int = 1           # job lanes per IST, each with its triangle L1 (1, 2, 4)
-    mem_outst: int = 256         # line requests in flight on the unit's memory port (cores = 0)
-    mem_ist_first: int = 0       # 1: the triangle L1s' line requests go first to memory
+    # the unit's memory port (cores = 0: a system's cores size theirs): line requests in
+    # flight, and 1: the triangle L1s' requests first
+    mem_outst: int = field(default_factory=lambda: sim.rtl_default("MEM_OUTST"))
+    mem_ist_first: int = field(default_factory=lambda: sim.rtl_default("MEM_IST_FIRST"))
     stall_seed: int = 0          # != 0: random stalls on the unit's internal FIFOs
     mem_words_log2: int | None = None   # DRAM model size; None: sized to the scene (bench_sizes)
     max_rays_log2: int | None = None    # ray-source capacity of a run; None: sized to the batch
@@ -175,7 +177,7 @@ class RtlConfig:
             raise ValueError(f"IST_LANES={self.ist_lanes}: must be 1, 2 or 4, and at most "
                              f"L1I_SETS={self.l1i_sets} (each lane's L1 takes L1I_SETS / IST_LANES sets)")
         pow2("MEM_OUTST", self.mem_outst)
-        if self.cores and self.mem_outst != 256:
+        if self.cores and self.mem_outst != sim.rtl_default("MEM_OUTST"):
             raise ValueError(f"MEM_OUTST={self.mem_outst} with CORES={self.cores}: a core's requests "
                              "in flight are tni_sys's (its L1s' misses)")
         if self.mem_ist_first not in (0, 1):

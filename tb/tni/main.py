@@ -181,10 +181,11 @@ def main(argv=None) -> int:
     ap.add_argument("--slots", type=int, default=128, help="rays in flight per TRV")
     ap.add_argument("--ist-lanes", type=int, default=1,
                     help="job lanes per IST, each with a triangle L1 of its own (1, 2, 4)")
-    ap.add_argument("--mem-outst", type=int, default=256,
-                    help="line requests in flight on the memory port (power of two)")
-    ap.add_argument("--mem-ist-first", type=int, default=0, choices=[0, 1],
-                    help="1: the triangle L1s' line requests go first to memory")
+    ap.add_argument("--mem-outst", type=int, default=sim.rtl_default("MEM_OUTST"),
+                    help="line requests in flight on the memory port (power of two; default %(default)s)")
+    ap.add_argument("--mem-ist-first", type=int, default=sim.rtl_default("MEM_IST_FIRST"), choices=[0, 1],
+                    help="1: the triangle L1s' line requests go first to memory, 0: round robin "
+                         "(default %(default)s)")
     ap.add_argument("--node-l1-ooo", type=int, default=0, choices=[0, 1],
                     help="1: the node L1s' hits pass their misses")
     ap.add_argument("--box-stages", type=int, default=None,
