@@ -24,6 +24,8 @@ BAD = [
     ({"L1T_SETS": 48}, "L1T_SETS_and_L1I_SETS_must_be_powers_of_two"),
     ({"IST_LANES": 3}, "IST_LANES_must_be_1_2_or_4"),
     ({"L1T_OOO": 2}, "tni_l1_OOO_must_be_0_or_1"),
+    ({"MEM_IST_FIRST": 2}, "MEM_IST_FIRST_must_be_0_or_1"),
+    ({"MEM_OUTST": 24}, "tni_fifo_DEPTH_must_be_a_power_of_two"),
 ]
 # the system (tni_sys, its L2): small cores, so that the bad parameter is the only error
 SMALL = {"N_TRV": 1, "SLOTS": 8}

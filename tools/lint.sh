@@ -33,6 +33,10 @@ for f in $(find rtl -name '*.v' | sort); do
   grep -q "parameter IST_LANES" "$f" && sets+=("-GIST_LANES=2 -GL1T_OOO=1" "-GARCH=2 -GIST_LANES=4 -GL1T_OOO=1")
   grep -q "module tni_ist " "$f" && sets+=("-GLANES=2" "-GLANES=4 -GEXP_W=5 -GMAN_W=10 -DTNI_CHECKS --assert")
   grep -q "module tni_l1 " "$f" && sets+=("-GOOO=1" "-GOOO=1 -GSETS=1 -GWAYS=1 -DTNI_CHECKS --assert")
+  # the memory port's order: round robin in tni_top and tni_sys (the default takes the
+  # triangle misses first), a priority class in the arbiters
+  grep -q "parameter MEM_IST_FIRST" "$f" && sets+=("-GMEM_IST_FIRST=0")
+  grep -q "parameter FIRST " "$f" && sets+=("-GN=3 -GFIRST=6" "-GN=3 -GFIRST=6 -DTNI_CHECKS --assert")
   # the checks (`TNI_CHECKS, as the benches build them) are linted too
   grep -q "TNI_CHECKS" "$f" && sets+=("-DTNI_CHECKS --assert")
   for params in "${sets[@]}"; do

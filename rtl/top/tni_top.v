@@ -133,6 +133,9 @@ end
 if (IST_LANES != 1 && IST_LANES != 2 && IST_LANES != 4 || L1I_SETS < IST_LANES) begin : g_bad_lanes
     tni_top_IST_LANES_must_be_1_2_or_4_and_at_most_L1I_SETS u_error ();
 end
+if (MEM_IST_FIRST != 0 && MEM_IST_FIRST != 1 || MEM_IST_FIRST != 0 && NP > 31) begin : g_bad_mem_first
+    tni_top_MEM_IST_FIRST_must_be_0_or_1_and_1_takes_at_most_31_L1s u_error ();
+end
 if (L1_PEND < 2 || (L1_PEND & (L1_PEND - 1)) != 0 || L1_MSHR < 1
     || (L1_MSHR & (L1_MSHR - 1)) != 0) begin : g_bad_l1
     tni_top_L1_PEND_and_L1_MSHR_must_be_powers_of_two u_error ();

@@ -183,6 +183,9 @@ class RtlConfig:
         if self.mem_ist_first not in (0, 1):
             raise ValueError(f"MEM_IST_FIRST={self.mem_ist_first}: must be 0 (round robin) or 1 "
                              "(the triangle L1s' requests first)")
+        if self.mem_ist_first and self.n_trv + self.n_ist * self.ist_lanes > 31:
+            raise ValueError(f"MEM_IST_FIRST=1 with {self.n_trv + self.n_ist * self.ist_lanes} L1s: "
+                             "the memory port's priority class takes at most 31 (N_TRV + N_IST x IST_LANES)")
         for n in ("box_stages", "ist_stages"):
             if not 1 <= getattr(self, n) <= 64:
                 raise ValueError(f"{n.upper()}={getattr(self, n)}: must be 1..64")
