@@ -7,8 +7,8 @@ shadow rays; every hit checked against the golden model) and each
 configuration: the default (4 TRVs, 1 IST, 128 rays in flight per TRV, node L1
 64 sets x 4 ways, triangle L1 128 sets x 4 ways), then each factor moved alone:
 N_TRV, N_IST, SLOTS, the L1s' sets, the IST's jobs and lanes, the node L1's
-order, the memory port's requests in flight with the triangle misses first
-(factors joined by + move together).  Prints a line per run as it ends and a
+order, the memory port's requests in flight and its order (factors joined by +
+move together: the port as it was before 2026-12-24 among them).  Prints a line per run as it ends and a
 table; writes
 sim_build/bench/balance.json and balance.md.  Runs --jobs at a time (a build
 and a simulation each; every configuration is a Verilator build of its own).
@@ -64,7 +64,7 @@ def parse_factors(text: str) -> list[dict[str, int]]:
 
 
 def one_run(job):
-    """One scene at one configuration: rtl_frame's figures."""
+    """One scene's rays of one kind at one configuration: a frame's figures (sweep.frame)."""
     from tb.tni.sweep import frame
     scene, kind, res, cfg, label = job
     t0 = time.time()

@@ -39,7 +39,7 @@ def test_bad_kinds_are_one_clear_error():
 
 
 @pytest.mark.skipif(not shutil.which("verilator"), reason="verilator missing")
-def test_a_grid_runs_through_the_rtl(tmp_path, capsys):
+def test_a_grid_runs_through_the_rtl(tmp_path):
     """The default and one factor on a tiny frame, primary and shadow rays: every
     hit checked, the table and the JSON written."""
     assert balance.main(["--scenes", "default", "--kinds", "primary,shadow", "--res", "12x8",
