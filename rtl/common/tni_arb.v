@@ -167,6 +167,8 @@ for (fi = 0; fi < N && HOLD != 0; fi = fi + 1) begin : g_f_in
                 assert (f_wait <= N - 1);
                 cover (f_wait == N - 1 && s_valid[fi]);   // waited the longest it may
             end else if (((FIRST >> fi) & 1) == 0) begin
+                // outside the class (written as the constant, not fm[fi]: with the
+                // wire, yosys 0.23 reports this cover unreached)
                 cover (f_wait == N && s_valid[fi]);       // passed by more than a rotation
             end
         end

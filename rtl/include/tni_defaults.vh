@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
-// Default pipeline depths and memory-port order, the one definition: every module
-// whose parameters default to them (tni_top, tni_trv and its step modules, tni_ist, the box and
-// triangle units, the T&I bench) includes this file ahead of its header, and
-// tb/tni/host.py reads the numbers from here.  Chosen with make timing for 500 MHz
-// on Nangate45 typical; measured, the box units reach 522-531 MHz and the IST
+// Default pipeline depths and memory-port order, the one definition: every
+// module whose parameters default to them (tni_top, tni_sys, tni_trv and its step
+// modules, tni_ist, the box and triangle units, the T&I bench) includes this file
+// ahead of its header, and tb/tni/host.py reads the numbers from here.  The depths
+// were chosen with make timing for 500 MHz on Nangate45 typical; measured, the box units reach 522-531 MHz and the IST
 // datapaths 499 (MT) and 494 MHz (WT) at these depths; MT at 31 and 32 stages was
 // no faster (README "Area and timing on a real library").
 `ifndef TNI_DEFAULTS_VH

@@ -7,7 +7,8 @@ back, in its order; no more than OUTST requests are in flight; the memory-side
 request and every port's response keep the rule; every waiting port is granted
 within N grants, or, with a FIRST class of ports, every waiting port of the
 class within as many grants as the class has ports (one of them a grant held
-for a port outside it), and the others whenever the class has none waiting."""
+for a port outside it); the other ports' waits have no bound (that they are
+passed only by the class is tni_arb's own check, on in this build)."""
 from __future__ import annotations
 
 import os
@@ -26,7 +27,9 @@ ADDR_W, LINE_BITS = 16, 16
 @cocotb.test()
 async def mem_arb(dut):
     n, outst, first = int(os.environ["N"]), int(os.environ["OUTST"]), int(os.environ["FIRST"])
-    bound = [(bin(first).count("1") if first >> p & 1 else None) if first else n for p in range(n)]
+    # the grants to others a waiting port may see; None: no bound (outside the FIRST class)
+    in_class = bin(first).count("1")
+    bound = [n if not first else in_class if first >> p & 1 else None for p in range(n)]
     per_port = int(os.environ.get("REQUESTS", "1500"))
     rng = random.Random(SEED)
     await reset(dut, zero=("s_req_valid", "s_req_addr", "s_rsp_ready", "m_req_ready", "m_rsp_valid",

@@ -327,7 +327,7 @@ def test_reset_mid_frame(arch, tmp_path):
 
 # tni_sys (issue 15): two T&I units of two TRVs sharing a small L2 (two banks of
 # 64 sets: it misses often), random stalls inside
-SYSTEM = dict(cores=2, n_trv=2, slots=16, l2_sets=64, stall_seed=11, l1t_ooo=1, ist_lanes=2, mem_ist_first=1)
+SYSTEM = dict(cores=2, n_trv=2, slots=16, l2_sets=64, stall_seed=11, l1t_ooo=1, ist_lanes=2)
 
 
 def test_system_of_two_cores(tmp_path):
