@@ -120,6 +120,18 @@ def all_rtl_modules() -> list[str]:
     return sorted(p.stem for p in RTL.rglob("*.v"))
 
 
+# What a Verilator build leaves that running it does not need: the precompiled headers
+# (about 160 MB in every T&I model, 6 of the 7 GB a fresh `make test` wrote) and the
+# objects, which ccache keeps.  The generated C++ and the executable stay.
+_INTERMEDIATES = ("*.gch", "*.o", "*.a", "*.d")
+
+
+def _drop_intermediates(build_dir: Path):
+    for pattern in _INTERMEDIATES:
+        for f in build_dir.glob(pattern):
+            f.unlink()
+
+
 def run(*, sim: str, toplevel: str, modules: list[str], test_module: str, parameters: dict,
         build_id: str, extra_env: dict | None = None, testcase=None,
         plusargs: list[str] | None = None, quiet: bool = True, public: bool = False,
@@ -189,10 +201,17 @@ def run(*, sim: str, toplevel: str, modules: list[str], test_module: str, parame
         if stale:
             print(f"building {toplevel} for {sim} (log: {build_dir / 'build.log'})",
                   file=sys.stderr, flush=True)
-        runner.build(
-            sources=sources, includes=includes, hdl_toplevel=toplevel,
-            parameters=parameters, build_dir=build_dir, build_args=build_args,
-            timescale=("1ns", "1ps"), waves=waves, always=stale, log_file=build_dir / "build.log")
+        # A Verilator model built from these inputs is run as it is: the runner would
+        # run Verilator and make again, and make needs the intermediates dropped below.
+        built = sim == "verilator" and not stale and (build_dir / toplevel).exists()
+        if not built:
+            runner.build(
+                sources=sources, includes=includes, hdl_toplevel=toplevel,
+                parameters=parameters, build_dir=build_dir, build_args=build_args,
+                timescale=("1ns", "1ps"), waves=waves, always=stale,
+                log_file=build_dir / "build.log")
+            if sim == "verilator":
+                _drop_intermediates(build_dir)
         stamp.write_text(h.hexdigest())
     env = {"PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
     env.update({k: str(v) for k, v in (extra_env or {}).items()})
@@ -203,7 +222,9 @@ def run(*, sim: str, toplevel: str, modules: list[str], test_module: str, parame
         COVERAGE_DAT.mkdir(parents=True, exist_ok=True)
         dat = COVERAGE_DAT / f"{build_dir.name}-{os.getpid()}-{time.time_ns()}.dat"
         plusargs.append(f"+verilator+coverage+file+{dat}")
-    results = runner.test(hdl_toplevel=toplevel, test_module=test_module, test_dir=test_dir,
+    # the language given, as build() (not called for a built model) would have found it
+    results = runner.test(hdl_toplevel=toplevel, hdl_toplevel_lang="verilog",
+                          test_module=test_module, test_dir=test_dir,
                           build_dir=build_dir, extra_env=env, waves=waves, testcase=testcase,
                           plusargs=plusargs, log_file=None if not quiet else test_dir / "sim.log")
     if waves:

@@ -88,6 +88,12 @@ def frame(name: str, res, cfg: RtlConfig, trace: bool, tile: int = policy.TILE, 
         traverse(cfg.arch, scene, rays, cfg.numerics(), cfg.stack_depth, workers=1)
     t3 = time.time()
     sec = rtl_section({kind: runs}, cfg, CLOCK_MHZ)["total"]
+    # a run that matched the model needs its files no more (a frame's memory image, rays
+    # and hits: 200 MB at 1280x720, one work directory per build); a mismatch (a wrong
+    # hit or step, a break of the valid/ready rule) keeps them
+    if sec["mismatches"] == 0:
+        for f in work.glob("*.bin"):
+            f.unlink()
     sec.update({"scene": name, "kind": kind, "triangles": int(len(spec.tris)),
                 "bvh": spec.bvh.describe(), "references": int(len(scene.tris)),
                 "zero_area_dropped": scene.dropped,
