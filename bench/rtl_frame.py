@@ -10,10 +10,12 @@ sim_build/bench/rtl_frame.json.  Targets: >= 54 MRPS and >= 80% utilisation
 (default configuration), a 174K-triangle frame in < 10 min of simulation.
 
     python bench/rtl_frame.py [--scenes forest,car] [--kinds primary] [--res 1280x720] [--trace]
-                              [--n-trv 4] [--slots 32] [--l1-sets 64] [--l1-ways 4]
-                              [--format 8/23] [--box-format 8/15] [--tri-test mt]
-                              [--storage full|packed|quantized] [--box-quant 8]
-                              [--box-stages N] [--ist-stages N] [--dram fixed|lpddr3] [--fronts N]
+                              [--format 8/23] [--box-format 8/15] [--storage full|packed|quantized]
+                              [--box-quant 8] [--tile 8] [build flags: --n-trv 4 --slots 128 ...]
+
+The build flags (--cores, --n-trv, --slots, the L1 sizes, --mem-outst, the stage
+counts, --tri-test, --dram, --fronts, ...) are make sim's, with its defaults
+(tb/tni/flags.py; `--help` lists them).
 
 --format, --box-format, --tri-test and the stage counts build the unit at another
 precision and depth (for example a format at the least depths make precision finds
@@ -34,12 +36,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from model.cli import UsageError, parse_formats, parse_res, tri_test  # noqa: E402
-from model.geometry import MT  # noqa: E402
+from model.cli import UsageError, add_bvh_arg, add_storage_args, parse_formats, parse_res, parse_storage  # noqa: E402
 from model.scene import SceneError  # noqa: E402
-from tb.common import sim  # noqa: E402
 from tb.tni import dram  # noqa: E402
-from tb.tni.host import ARCH_PARAM, FRONTS, RtlConfig  # noqa: E402
+from tb.tni.flags import add_build_args, build_kwargs  # noqa: E402
+from tb.tni.host import ARCH_PARAM, RtlConfig  # noqa: E402
 from tb.tni.sweep import frame  # noqa: E402
 
 
@@ -52,55 +53,19 @@ def main():
     ap.add_argument("--trace", action="store_true", help="also check every step trace")
     ap.add_argument("--sim", default="verilator", choices=["verilator", "icarus"])
     ap.add_argument("--arch", default="two", choices=list(ARCH_PARAM))
-    ap.add_argument("--n-trv", type=int, default=4)
-    ap.add_argument("--n-ist", type=int, default=1)
-    ap.add_argument("--slots", type=int, default=128)
-    ap.add_argument("--l1-sets", type=int, default=64)
-    ap.add_argument("--l1-ways", type=int, default=4)
-    ap.add_argument("--ist-l1-sets", type=int, default=128)
-    ap.add_argument("--l1-pend", type=int, default=128)
-    ap.add_argument("--l1-mshr", type=int, default=32)
-    ap.add_argument("--ist-jobq", type=int, default=32, help="jobs queued and in flight per IST lane")
-    ap.add_argument("--node-l1-ooo", type=int, default=0, choices=[0, 1],
-                    help="1: the node L1s' hits pass their misses (answers out of order)")
-    ap.add_argument("--ist-lanes", type=int, default=1,
-                    help="job lanes per IST, each with a triangle L1 of --ist-l1-sets / lanes sets")
-    ap.add_argument("--mem-outst", type=int, default=sim.rtl_default("MEM_OUTST"),
-                    help="line requests in flight on the memory port (power of two; default %(default)s)")
-    ap.add_argument("--mem-ist-first", type=int, default=sim.rtl_default("MEM_IST_FIRST"), choices=[0, 1],
-                    help="1: the triangle L1s' line requests go first to memory, 0: round robin "
-                         "(default %(default)s)")
-    ap.add_argument("--line-recs", type=int, default=1)
+    add_build_args(ap)
     ap.add_argument("--tile", type=int, default=8, help="ray order: TxT tiles in Morton order (0: scanline)")
-    ap.add_argument("--fronts", type=int, default=FRONTS, help="ray order: the Morton walk on this many fronts")
     ap.add_argument("--format", default="8/23", help="EXP_W/MAN_W (triangles, and boxes unless --box-format)")
     ap.add_argument("--box-format", default=None, help="EXP_W/MAN_W of the boxes (default: --format)")
-    ap.add_argument("--tri-test", default=MT, type=tri_test, metavar="{mt,wt,watertight}")
-    ap.add_argument("--storage", default="full", choices=["full", "packed", "quantized"])
-    ap.add_argument("--box-quant", type=int, default=0,
-                    help="storage quantized: the child boxes' count bits (BOX_QUANT)")
-    ap.add_argument("--box-stages", type=int, default=None, help="ray-AABB pipeline stages (default: the RTL's)")
-    ap.add_argument("--ist-stages", type=int, default=None, help="ray-triangle pipeline stages (default: the RTL's)")
-    ap.add_argument("--dram", default="fixed", choices=list(dram.MODELS),
-                    help="the DRAM model: fixed (--dram-latency, --dram-bytes-per-cycle) or lpddr3 (tb/tni/dram.py)")
-    ap.add_argument("--dram-latency", type=int, default=50, help="cycles (the fixed model)")
-    ap.add_argument("--dram-bytes-per-cycle", type=int, default=16, help="bytes a cycle (the fixed model)")
-    ap.add_argument("--bvh", default="", metavar="KEY=VAL,...",
-                    help="the scene files' [bvh] overridden: leaf_size, pass_cost, spatial, drop_degenerate")
+    add_storage_args(ap)
+    add_bvh_arg(ap)
     ap.add_argument("--out", default=str(ROOT / "sim_build" / "bench" / "rtl_frame.json"))
     a = ap.parse_args()
     res = parse_res(a.res)
     try:
         fmt, box_fmt = parse_formats(a.format, a.box_format)
-        cfg = RtlConfig(arch=a.arch, fmt=fmt, box_fmt=box_fmt, storage=a.storage, box_quant=a.box_quant,
-                        n_trv=a.n_trv, n_ist=a.n_ist, slots=a.slots,
-                        l1t_sets=a.l1_sets, l1t_ways=a.l1_ways, l1i_sets=a.ist_l1_sets, l1i_ways=a.l1_ways,
-                        l1_pend=a.l1_pend, l1_mshr=a.l1_mshr, ist_jobq=a.ist_jobq, ist_lanes=a.ist_lanes, l1t_ooo=a.node_l1_ooo,
-                        mem_outst=a.mem_outst, mem_ist_first=a.mem_ist_first, line_recs=a.line_recs, tri_test=a.tri_test,
-                        ist_stages=a.ist_stages, dram=a.dram, fronts=a.fronts, dram_lat=a.dram_latency,
-                        dram_bytes_per_cycle=a.dram_bytes_per_cycle)
-        if a.box_stages is not None:
-            cfg.box_stages = a.box_stages
+        cfg = RtlConfig(arch=a.arch, fmt=fmt, box_fmt=box_fmt, storage=a.storage,
+                        box_quant=parse_storage(a.storage, a.box_quant), **build_kwargs(a))
         cfg.check()
     except (ValueError, UsageError) as e:
         raise SystemExit(f"rtl_frame: {e}")

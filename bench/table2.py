@@ -36,6 +36,7 @@ sys.path.insert(0, str(ROOT))
 from model.cli import UsageError, parse_res  # noqa: E402
 from model.scene import SHARED_SCENES, SceneError, shared_scene_text  # noqa: E402
 from tb.tni import dram  # noqa: E402
+from tb.tni.flags import add_build_args, build_kwargs  # noqa: E402
 from tb.tni.host import CORE_BLOCK, FRONTS, RtlConfig  # noqa: E402
 from tb.tni.sweep import CLOCK_MHZ, frame, synth_flow  # noqa: E402
 
@@ -199,9 +200,7 @@ def main(argv=None) -> int:
     ap.add_argument("--cores", default="1,2,4", help="core counts (comma list)")
     ap.add_argument("--res", default="1280x720")
     ap.add_argument("--dram", default="lpddr3", choices=list(dram.MODELS))
-    ap.add_argument("--l2-banks", type=int, default=2)
-    ap.add_argument("--l2-sets", type=int, default=512)
-    ap.add_argument("--l2-ways", type=int, default=8)
+    add_build_args(ap, only=("--l2-banks", "--l2-sets", "--l2-ways"))
     ap.add_argument("--core-block", type=int, default=CORE_BLOCK, help="rays a core takes at a time")
     ap.add_argument("--fronts", type=int, default=FRONTS, help="the screen walk's fronts (policy.tile_order)")
     ap.add_argument("--no-unit", action="store_true", help="leave out the unit-alone reference row")
@@ -220,8 +219,7 @@ def main(argv=None) -> int:
     counts = ([] if a.no_unit else [0]) + cores
     cfgs = {}
     for c in counts:
-        cfg = RtlConfig(cores=c, dram=a.dram, l2_banks=a.l2_banks, l2_sets=a.l2_sets, l2_ways=a.l2_ways,
-                        core_block=a.core_block, fronts=a.fronts)
+        cfg = RtlConfig(cores=c, dram=a.dram, core_block=a.core_block, fronts=a.fronts, **build_kwargs(a))
         try:
             cfg.check()
         except ValueError as e:

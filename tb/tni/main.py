@@ -23,13 +23,12 @@ import numpy as np
 
 from model import bvh, render, report
 from model.cli import (BVH_CACHE, DEFAULT_SCENE, Parser, UsageError, add_bvh_arg, add_storage_args, apply_bvh, parse_formats,
-                       parse_res, parse_storage, tri_test)
-from model.geometry import BOX_DIRECTED, BOX_RNE, MT
+                       parse_res, parse_storage)
 from model.layout import TRIANGLE
 from model.scene import SceneError, load_scene
-from tb.common import sim
 from tb.tni import dram, policy
-from tb.tni.host import FRONTS, MEM_WORDS_LOG2_MAX, BenchLimitError, RtlConfig
+from tb.tni.flags import add_build_args, build_kwargs
+from tb.tni.host import MEM_WORDS_LOG2_MAX, BenchLimitError, RtlConfig
 
 
 PASS_COUNTERS = ("trv_passes", "lchd_passes", "rchd_passes", "post_passes")
@@ -173,38 +172,9 @@ def main(argv=None) -> int:
                     help="EXP_W/MAN_W of node boxes and the ray-AABB tests (default: --format)")
     add_storage_args(ap)
     add_bvh_arg(ap)
-    ap.add_argument("--stack-depth", type=int, default=8)
-    ap.add_argument("--cores", type=int, default=0,
-                    help="0: the T&I unit alone; N: a system of N units sharing an L2 (tni_sys)")
-    ap.add_argument("--n-trv", type=int, default=4)
-    ap.add_argument("--n-ist", type=int, default=1)
-    ap.add_argument("--slots", type=int, default=128, help="rays in flight per TRV")
-    ap.add_argument("--ist-lanes", type=int, default=1,
-                    help="job lanes per IST, each with a triangle L1 of its own (1, 2, 4)")
-    ap.add_argument("--mem-outst", type=int, default=sim.rtl_default("MEM_OUTST"),
-                    help="line requests in flight on the memory port (power of two; default %(default)s)")
-    ap.add_argument("--mem-ist-first", type=int, default=sim.rtl_default("MEM_IST_FIRST"), choices=[0, 1],
-                    help="1: the triangle L1s' line requests go first to memory, 0: round robin "
-                         "(default %(default)s)")
-    ap.add_argument("--node-l1-ooo", type=int, default=0, choices=[0, 1],
-                    help="1: the node L1s' hits pass their misses")
-    ap.add_argument("--box-stages", type=int, default=None,
-                    help=f"ray-AABB pipeline stages (default {sim.rtl_default('BOX_STAGES')})")
-    ap.add_argument("--ist-stages", type=int, default=None,
-                    help=f"ray-triangle pipeline stages (default {sim.ist_stages_default(False)} "
-                         f"Moller-Trumbore, {sim.ist_stages_default(True)} watertight)")
-    ap.add_argument("--box-rounding", default=BOX_DIRECTED, choices=[BOX_DIRECTED, BOX_RNE])
-    ap.add_argument("--tri-test", default=MT, type=tri_test, metavar="{mt,wt,watertight}",
-                    help="triangle test: Moller-Trumbore (mt) or watertight (wt)")
+    add_build_args(ap)
     ap.add_argument("--sim", default=os.environ.get("SIM", "verilator"),
                     choices=["verilator", "icarus"])
-    ap.add_argument("--dram", default="fixed", choices=list(dram.MODELS),
-                    help="the DRAM model: fixed (--dram-latency, 16 B/cycle) or lpddr3 (tb/tni/dram.py)")
-    ap.add_argument("--dram-latency", type=int, default=50, help="cycles (the fixed model)")
-    ap.add_argument("--dram-jitter", type=int, default=0, help="extra random latency, cycles")
-    ap.add_argument("--stall", type=int, default=0, help="%% random stalls at the ray source and hit sink")
-    ap.add_argument("--fronts", type=int, default=FRONTS,
-                    help="the primary rays' Morton walk on this many fronts at once (tb/tni/policy.py)")
     ap.add_argument("--no-trace", action="store_true",
                     help="check hits only, not the step traces")
     ap.add_argument("--only", default=None, help="comma list of ray kinds to simulate (default: all)")
@@ -230,16 +200,8 @@ def run(args) -> int:
     try:
         fmt, box_fmt = parse_formats(args.format, args.box_format)
         cfg = RtlConfig(arch=args.arch, fmt=fmt, box_fmt=box_fmt, storage=args.storage,
-                        box_quant=parse_storage(args.storage, args.box_quant),
-                        cores=args.cores, n_trv=args.n_trv, n_ist=args.n_ist,
-                        stack_depth=args.stack_depth, slots=args.slots, tri_test=args.tri_test,
-                        box_rounding=args.box_rounding, sim=args.sim,
-                        box_stages=args.box_stages or sim.rtl_default("BOX_STAGES"),
-                        ist_stages=args.ist_stages or None, dram_lat=args.dram_latency,
-                        dram_jit=args.dram_jitter, dram=args.dram, src_stall_pct=args.stall,
-                        sink_stall_pct=args.stall, fronts=args.fronts, ist_lanes=args.ist_lanes,
-                        l1t_ooo=args.node_l1_ooo, mem_outst=args.mem_outst,
-                        mem_ist_first=args.mem_ist_first)
+                        box_quant=parse_storage(args.storage, args.box_quant), sim=args.sim,
+                        **build_kwargs(args))
         cfg.check()
     except ValueError as e:
         raise UsageError(str(e)) from None

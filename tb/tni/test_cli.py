@@ -117,3 +117,36 @@ def test_make_model_sim(tmp_path):
     _make("model-sim", tmp_path, OUT=d, RES="8x8", ARCH="single")
     assert json.loads((d / "report.json").read_text())["backend"] == "model"
     assert (d / "hits.npz").exists() and (d / "image.png").exists()
+
+
+def test_build_flags_are_rtl_config():
+    """make sim's and bench/rtl_frame.py's build flags (tb/tni/flags.py) default to
+    RtlConfig's fields, set the fields they name, and refuse a bad value with one line."""
+    import argparse
+    from dataclasses import fields
+
+    from tb.tni.flags import BUILD_FLAGS, add_build_args, build_kwargs
+    from tb.tni.host import RtlConfig
+
+    names = {f.name for f in fields(RtlConfig)}
+    assert {fl for _, fs, _ in BUILD_FLAGS for fl in fs} <= names
+    ap = argparse.ArgumentParser()
+    add_build_args(ap)
+    assert RtlConfig(**build_kwargs(ap.parse_args([]))) == RtlConfig()
+    c = RtlConfig(**build_kwargs(ap.parse_args(["--l1-ways", "8", "--stall", "7", "--mem-outst", "16",
+                                                "--tri-test", "wt", "--ist-stages", "35", "--l2-sets", "256"])))
+    assert (c.l1t_ways, c.l1i_ways, c.src_stall_pct, c.sink_stall_pct, c.mem_outst) == (8, 8, 7, 7, 16)
+    assert c.ist_stages == 35 and c.l2_sets == 256 and RtlConfig(**build_kwargs(ap.parse_args(["--tri-test", "wt"]))).ist_stages \
+        == sim.ist_stages_default(True)
+    # a subset: the tool's own option of a build flag's name is not read as that flag
+    sub = argparse.ArgumentParser()
+    sub.add_argument("--cores", default="1,2,4")
+    add_build_args(sub, only=("--l2-ways",))
+    assert build_kwargs(sub.parse_args(["--l2-ways", "4"])) == {"l2_ways": 4}
+    for bad in (["--n-trv", "four"], ["--mem-ist-first", "2"], ["--dram", "ddr9"]):
+        with pytest.raises(SystemExit):
+            ap.parse_args(bad)
+    for tool, flag, param in (("rtl_frame", "--mem-outst", "MEM_OUTST"), ("table2", "--l2-sets", "L2_SETS")):
+        p = subprocess.run([sys.executable, f"bench/{tool}.py", flag, "24", "--scenes", "car"],
+                           cwd=ROOT, capture_output=True, text=True, timeout=120)
+        assert p.returncode != 0 and p.stderr.strip().count("\n") == 0 and param in p.stderr, p.stderr
