@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 """The command-line flags of a T&I build and of the bench around it, defined once for
 the tools that run the unit: `python -m tb.tni.main` (what `make sim` runs) and
 bench/rtl_frame.py.  Each flag names the RtlConfig fields it sets

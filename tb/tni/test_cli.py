@@ -5,17 +5,21 @@ scene, and `make model-sim` too (`make layout` is checked by the layout test,
 `make synth` by tb/test_synth.py; `make bench` and `make lint` are long runs)."""
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import re
 import subprocess
 import sys
+from dataclasses import fields
 from pathlib import Path
 
 import pytest
 
 from model.cli import TRI_TESTS, tri_test
 from tb.common import sim
+from tb.tni.flags import BUILD_FLAGS, add_build_args, build_kwargs
+from tb.tni.host import RtlConfig
 
 ROOT = Path(__file__).resolve().parents[2]
 README = (ROOT / "README.md").read_text()
@@ -122,12 +126,6 @@ def test_make_model_sim(tmp_path):
 def test_build_flags_are_rtl_config():
     """make sim's and bench/rtl_frame.py's build flags (tb/tni/flags.py) default to
     RtlConfig's fields, set the fields they name, and refuse a bad value with one line."""
-    import argparse
-    from dataclasses import fields
-
-    from tb.tni.flags import BUILD_FLAGS, add_build_args, build_kwargs
-    from tb.tni.host import RtlConfig
-
     names = {f.name for f in fields(RtlConfig)}
     assert {fl for _, fs, _ in BUILD_FLAGS for fl in fs} <= names
     ap = argparse.ArgumentParser()
