@@ -37,6 +37,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from model.cli import UsageError, add_bvh_arg, add_storage_args, parse_formats, parse_res, parse_storage  # noqa: E402
+from model.report import CLOCK_MHZ  # noqa: E402
 from model.scene import SceneError  # noqa: E402
 from tb.tni import dram  # noqa: E402
 from tb.tni.flags import add_build_args, build_kwargs  # noqa: E402
@@ -86,7 +87,7 @@ def main():
             raise SystemExit(f"rtl_frame: {e}")
         rows.append(s)
         b = s["bounds"]
-        print(f"  {s['mrps']:.2f} MRPS at 500 MHz ({s['cycles']} cycles, {s['rays']} rays), "
+        print(f"  {s['mrps']:.2f} MRPS at {CLOCK_MHZ:g} MHz ({s['cycles']} cycles, {s['rays']} rays), "
               f"mismatches {s['mismatches']} (traces {'checked' if s['trace_checked'] else 'not checked'})")
         print(f"  bounds MRPS: TRV {b['trv_bound_mrps']:.1f}, IST {b['ist_bound_mrps']:.1f}, "
               f"DRAM {b['dram_bound_mrps']:.1f}; utilisation {100 * s['utilisation']:.1f}% of "

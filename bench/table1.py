@@ -235,7 +235,7 @@ def chart(rows: list, gates: dict | None, path: Path):
     im = Image.new("RGB", (W, H), "white")
     d = ImageDraw.Draw(im)
     col = {"paper": (150, 80, 160), "single": (200, 90, 60), "two": (50, 110, 190)}
-    d.text((20, 12), "Table 1 measured: MRPS at 500 MHz (left), NAND2-eq logic of the T&I unit "
+    d.text((20, 12), f"Table 1 measured: MRPS at {CLOCK_MHZ:g} MHz (left), NAND2-eq logic of the T&I unit "
                      "(right); purple paper-style single, red lean single, blue two-AABB", fill="black")
     vmax = max([v for _, g in groups for v in g.values()] + [1.0])
     n = len(groups) + (1 if gates else 0)

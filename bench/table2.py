@@ -158,7 +158,7 @@ def plot(rows: list[dict], path: Path, panel=(480, 340)):
             series.setdefault(f"{r['scene']} {r['kind']}", []).append(r)
     im = Image.new("RGB", (2 * panel[0], panel[1] + 24), "white")
     d = ImageDraw.Draw(im)
-    d.text((8, 6), "The T&I system at 500 MHz: MRPS against cores (left) and DRAM GB/s used (right)",
+    d.text((8, 6), f"The T&I system at {CLOCK_MHZ:g} MHz: MRPS against cores (left) and DRAM GB/s used (right)",
            fill="black")
     colours = [(50, 110, 190), (200, 90, 40), (60, 150, 80), (150, 80, 160)]
     peak = rows[0]["dram_peak_gb_per_s"] if rows else 1.0
