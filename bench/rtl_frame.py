@@ -36,7 +36,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from model.cli import UsageError, add_bvh_arg, add_storage_args, parse_formats, parse_res, parse_storage  # noqa: E402
+from model.cli import UsageError, add_bvh_arg, add_format_args, add_storage_args, parse_formats, parse_res, parse_storage  # noqa: E402
 from model.report import CLOCK_MHZ  # noqa: E402
 from model.scene import SceneError  # noqa: E402
 from tb.tni import dram  # noqa: E402
@@ -56,8 +56,7 @@ def main():
     ap.add_argument("--arch", default="two", choices=list(ARCH_PARAM))
     add_build_args(ap)
     ap.add_argument("--tile", type=int, default=8, help="ray order: TxT tiles in Morton order (0: scanline)")
-    ap.add_argument("--format", default="8/23", help="EXP_W/MAN_W (triangles, and boxes unless --box-format)")
-    ap.add_argument("--box-format", default=None, help="EXP_W/MAN_W of the boxes (default: --format)")
+    add_format_args(ap)
     add_storage_args(ap)
     add_bvh_arg(ap)
     ap.add_argument("--out", default=str(ROOT / "sim_build" / "bench" / "rtl_frame.json"))

@@ -82,6 +82,15 @@ def parse_storage(storage: str, box_quant: int | None) -> int:
     return DEFAULT_BOX_QUANT if box_quant is None else box_quant
 
 
+def add_format_args(ap):
+    """--format and --box-format, as make sim, make model-sim and bench/rtl_frame.py
+    take them (parse_formats reads them)."""
+    ap.add_argument("--format", default="8/23",
+                    help="EXP_W/MAN_W: the triangle format, and the box format unless --box-format")
+    ap.add_argument("--box-format", default=None,
+                    help="EXP_W/MAN_W of node boxes and the ray-AABB tests (default: --format)")
+
+
 def add_storage_args(ap):
     """--storage and --box-quant, as make sim and make model-sim pass them."""
     ap.add_argument("--storage", default="full", choices=layout.STORAGES,
@@ -185,10 +194,7 @@ def main(argv=None) -> int:
     s.add_argument("--res", default=None, help="WIDTHxHEIGHT (default: the scene's)")
     s.add_argument("--out", default="sim_build/sim")
     s.add_argument("--arch", default="two", choices=sorted(ARCHS))
-    s.add_argument("--format", default="8/23",
-                   help="EXP_W/MAN_W: the triangle format, and the box format unless --box-format")
-    s.add_argument("--box-format", default=None,
-                   help="EXP_W/MAN_W of node boxes and the ray-AABB tests (default: --format)")
+    add_format_args(s)
     add_storage_args(s)
     add_bvh_arg(s)
     s.add_argument("--stack-depth", type=int, default=8)

@@ -22,8 +22,8 @@ from pathlib import Path
 import numpy as np
 
 from model import bvh, render, report
-from model.cli import (BVH_CACHE, DEFAULT_SCENE, Parser, UsageError, add_bvh_arg, add_storage_args, apply_bvh, parse_formats,
-                       parse_res, parse_storage)
+from model.cli import (BVH_CACHE, DEFAULT_SCENE, Parser, UsageError, add_bvh_arg, add_format_args, add_storage_args,
+                       apply_bvh, parse_formats, parse_res, parse_storage)
 from model.layout import TRIANGLE
 from model.scene import SceneError, load_scene
 from tb.tni import dram, policy
@@ -166,10 +166,7 @@ def main(argv=None) -> int:
     ap.add_argument("--res", default=None, help="WIDTHxHEIGHT (default: the scene's)")
     ap.add_argument("--out", default="sim_build/sim")
     ap.add_argument("--arch", default="two", help="two (two-AABB TRV), single (the lean baseline) or paper (the paper-style baseline)")
-    ap.add_argument("--format", default="8/23",
-                    help="EXP_W/MAN_W: the triangle format, and the box format unless --box-format")
-    ap.add_argument("--box-format", default=None,
-                    help="EXP_W/MAN_W of node boxes and the ray-AABB tests (default: --format)")
+    add_format_args(ap)
     add_storage_args(ap)
     add_bvh_arg(ap)
     add_build_args(ap)
