@@ -26,6 +26,7 @@ BAD = [
     ({"L1T_OOO": 2}, "tni_l1_OOO_must_be_0_or_1"),
     ({"MEM_IST_FIRST": 2}, "MEM_IST_FIRST_must_be_0_or_1"),
     ({"MEM_OUTST": 24}, "tni_fifo_DEPTH_must_be_a_power_of_two"),
+    ({"RAY_SPILL_DIV": 129}, "RAY_BLOCK_must_be_0_to_65536_and_RAY_SPILL_DIV_0_to_SLOTS"),
 ]
 # the system (tni_sys, its L2): small cores, so that the bad parameter is the only error
 SMALL = {"N_TRV": 1, "SLOTS": 8}

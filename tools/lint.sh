@@ -36,6 +36,8 @@ for f in $(find rtl -name '*.v' | sort); do
   # the memory port's order: round robin in tni_top and tni_sys (the default takes the
   # triangle misses first), a priority class in the arbiters
   grep -q "parameter MEM_IST_FIRST" "$f" && sets+=("-GMEM_IST_FIRST=0")
+  # the ray dealing: to any TRV with room, and blocks that never spill on three TRVs
+  grep -q "parameter RAY_BLOCK" "$f" && sets+=("-GRAY_BLOCK=0" "-GRAY_BLOCK=5 -GRAY_SPILL_DIV=0 -GN_TRV=3")
   grep -q "parameter FIRST " "$f" && sets+=("-GN=3 -GFIRST=6" "-GN=3 -GFIRST=6 -DTNI_CHECKS --assert")
   # the checks (`TNI_CHECKS, as the benches build them) are linted too
   grep -q "TNI_CHECKS" "$f" && sets+=("-DTNI_CHECKS --assert")

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Default pipeline depths and memory-port order, the one definition: every
+// Default pipeline depths, memory-port order and ray dealing, the one definition: every
 // module whose parameters default to them (tni_top, tni_sys, tni_trv and its step
 // modules, tni_ist, the box and triangle units, the T&I bench) includes this file
 // ahead of its header, and tb/tni/host.py reads the numbers from here.  The depths
@@ -20,4 +20,10 @@
 // 16 in flight would lose 1%).
 `define TNI_MEM_OUTST 32
 `define TNI_MEM_IST_FIRST 1
+// The unit's ray distributor (tni_top): rays dealt to a TRV in blocks of one 8x8
+// tile of the ray generator's walk, and a TRV with SLOTS / RAY_SPILL_DIV free slots
+// (32 of 128) takes a ray of a full TRV's block.  Chosen with bench/rtl_frame.py (README "Rays dealt in
+// blocks").
+`define TNI_RAY_BLOCK 64
+`define TNI_RAY_SPILL_DIV 4
 `endif

@@ -43,6 +43,8 @@ module tni_sys #(
     parameter IST_JOBQ    = 32,
     parameter IST_LANES   = 1,
     parameter MEM_IST_FIRST = `TNI_MEM_IST_FIRST,
+    parameter RAY_BLOCK   = `TNI_RAY_BLOCK,
+    parameter RAY_SPILL_DIV = `TNI_RAY_SPILL_DIV,
     parameter PACKED      = 0,
     parameter QUANT       = 0,
     parameter L2_BANKS    = 2,    // the shared L2: banks x sets x ways x line
@@ -115,6 +117,7 @@ for (g = 0; g < N_CORE; g = g + 1) begin : g_core
               .L1T_SETS(L1T_SETS), .L1T_WAYS(L1T_WAYS), .L1T_OOO(L1T_OOO), .L1I_SETS(L1I_SETS), .L1I_WAYS(L1I_WAYS),
               .LINE_RECS(LINE_RECS), .L1_PEND(L1_PEND), .L1_MSHR(L1_MSHR), .IST_JOBQ(IST_JOBQ), .IST_LANES(IST_LANES),
               .MEM_OUTST(1 << $clog2(CORE_OUTST)), .MEM_IST_FIRST(MEM_IST_FIRST),
+              .RAY_BLOCK(RAY_BLOCK), .RAY_SPILL_DIV(RAY_SPILL_DIV),
               .PACKED(PACKED), .QUANT(QUANT), .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 97 * g)) u_core (
         .clk(clk), .rst(rst_q),
         .cfg_two_base(cfg_two_base), .cfg_classic_base(cfg_classic_base), .cfg_tri_base(cfg_tri_base),

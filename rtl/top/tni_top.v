@@ -46,6 +46,9 @@ module tni_top #(
     parameter MEM_OUTST   = `TNI_MEM_OUTST,      // line requests in flight on the memory port (power of two)
     parameter MEM_IST_FIRST = `TNI_MEM_IST_FIRST, // 1: the triangle L1s' line requests go first to memory
                                   // (tni_mem_arb FIRST), once MEM_OUTST are in flight
+    parameter RAY_BLOCK   = `TNI_RAY_BLOCK,      // rays dealt to a TRV in a row (0: to any TRV with room)
+    parameter RAY_SPILL_DIV = `TNI_RAY_SPILL_DIV, // a TRV with SLOTS / RAY_SPILL_DIV free slots takes
+                                             // a ray of a full TRV's block (0: none does)
     parameter PACKED      = 0,    // storage of nodes and triangles: 0 full, 1 packed
                                   // (fields at their format's width, model/layout.py)
     parameter QUANT       = 0,    // two-BVH nodes with child boxes quantized to k-bit
@@ -136,6 +139,9 @@ end
 if (MEM_IST_FIRST != 0 && MEM_IST_FIRST != 1 || MEM_IST_FIRST != 0 && NP > 31) begin : g_bad_mem_first
     tni_top_MEM_IST_FIRST_must_be_0_or_1_and_1_takes_at_most_31_L1s u_error ();
 end
+if (RAY_BLOCK < 0 || RAY_BLOCK > 65536 || RAY_SPILL_DIV < 0 || RAY_SPILL_DIV > SLOTS) begin : g_bad_ray_block
+    tni_top_RAY_BLOCK_must_be_0_to_65536_and_RAY_SPILL_DIV_0_to_SLOTS u_error ();
+end
 if (L1_PEND < 2 || (L1_PEND & (L1_PEND - 1)) != 0 || L1_MSHR < 1
     || (L1_MSHR & (L1_MSHR - 1)) != 0) begin : g_bad_l1
     tni_top_L1_PEND_and_L1_MSHR_must_be_powers_of_two u_error ();
@@ -160,19 +166,78 @@ endgenerate
 wire rst_glue = rst_q[R_GLUE];
 
 // ---------------------------------------------------------- ray distributor
-// a new ray goes to the first TRV that can take it, starting after the last one:
-// the round-robin arbiter over the TRVs' readies picks it
+// RAY_BLOCK = 0: a new ray goes to the first TRV that can take it, starting after
+// the last one (the round-robin arbiter over the TRVs' readies).
+// RAY_BLOCK > 0: the rays are dealt in blocks of RAY_BLOCK, the blocks to the TRVs
+// in turn (ray k's home is TRV (k / RAY_BLOCK) mod N_TRV), so that neighbouring
+// rays (a tile of the ray generator's walk) share one node L1 and a TRV meets
+// every N_TRV-th block only: on a walk of several fronts (tb/tni/policy.py), a
+// share of the fronts.  A ray whose home is full goes to a TRV with SLOTS /
+// RAY_SPILL_DIV or more free slots (round robin among them; RAY_SPILL_DIV = 0: it
+// waits for its home), so that a TRV that falls behind does not hold up the
+// others, while a slot freed here and there does not scatter the blocks.  A TRV's
+// free slots: SLOTS less the rays it took and has not answered.
+localparam OCC_W = $clog2(SLOTS + 1);
 wire [N_TRV-1:0] trv_ray_ready;
-wire [TI-1:0]    rd_pick;
-wire             rd_found;
+wire [N_TRV-1:0] trv_hit_valid, trv_hit_ready;
+wire [TI-1:0]    rd_pick, rd_to;
+wire             rd_found, rd_ok;
 /* verilator lint_off UNUSEDSIGNAL */
 wire [N_TRV-1:0] unused_rd_ready;
 wire             unused_rd_data;
 /* verilator lint_on UNUSEDSIGNAL */
-tni_arb #(.N(N_TRV), .WIDTH(1), .HOLD(0)) u_ray_dist (
-    .clk(clk), .rst(rst_glue), .s_data({N_TRV{1'b0}}), .s_valid(trv_ray_ready), .s_ready(unused_rd_ready),
-    .m_data(unused_rd_data), .m_index(rd_pick), .m_valid(rd_found), .m_ready(s_ray_valid));
-assign s_ray_ready = rd_found && !rst_glue;
+generate
+if (RAY_BLOCK == 0) begin : g_rd_any
+    tni_arb #(.N(N_TRV), .WIDTH(1), .HOLD(0)) u_ray_dist (
+        .clk(clk), .rst(rst_glue), .s_data({N_TRV{1'b0}}), .s_valid(trv_ray_ready), .s_ready(unused_rd_ready),
+        .m_data(unused_rd_data), .m_index(rd_pick), .m_valid(rd_found), .m_ready(s_ray_valid));
+    assign rd_to    = rd_pick;
+    assign rd_ok    = rd_found;
+end else begin : g_rd_block
+    // the constants at the widths they are compared at
+    localparam integer   LAST_TRV_I = N_TRV - 1, LAST_RAY_I = RAY_BLOCK - 1, SLOTS_I = SLOTS,
+                         SPILL_I = RAY_SPILL_DIV == 0 ? 0 : SLOTS / RAY_SPILL_DIV;
+    localparam [TI-1:0]  LAST_TRV = LAST_TRV_I[TI-1:0];
+    localparam [15:0]    LAST_RAY = LAST_RAY_I[15:0];
+    localparam [OCC_W:0] SPILL    = SPILL_I[OCC_W:0];
+    localparam [OCC_W:0] ALL      = SLOTS_I[OCC_W:0];
+    reg  [TI-1:0]    home;          // the TRV of this block
+    reg  [15:0]      taken;         // rays of the block dealt so far
+    wire [N_TRV-1:0] rd_roomy;      // can take a ray of another's block
+    wire             ray_fire = s_ray_valid && s_ray_ready;
+    wire             home_ok  = trv_ray_ready[home];
+    genvar gr;
+    for (gr = 0; gr < N_TRV; gr = gr + 1) begin : g_occ
+        reg [OCC_W-1:0] occ;        // rays in the TRV
+        wire [OCC_W:0]  room = ALL - {1'b0, occ};
+        assign rd_roomy[gr] = RAY_SPILL_DIV != 0 && trv_ray_ready[gr] && room >= SPILL;
+        always @(posedge clk) begin
+            occ <= occ + {{(OCC_W - 1){1'b0}}, ray_fire && rd_to == gr}
+                       - {{(OCC_W - 1){1'b0}}, trv_hit_valid[gr] && trv_hit_ready[gr]};
+            if (rst_glue) occ <= {OCC_W{1'b0}};
+        end
+    end
+    tni_arb #(.N(N_TRV), .WIDTH(1), .HOLD(0)) u_ray_dist (
+        .clk(clk), .rst(rst_glue), .s_data({N_TRV{1'b0}}), .s_valid(rd_roomy), .s_ready(unused_rd_ready),
+        .m_data(unused_rd_data), .m_index(rd_pick), .m_valid(rd_found), .m_ready(s_ray_valid && !home_ok));
+    assign rd_to = home_ok ? home : rd_pick;
+    assign rd_ok = home_ok || rd_found;
+    always @(posedge clk) begin
+        if (ray_fire) begin
+            taken <= taken + 1'b1;
+            if (taken == LAST_RAY) begin
+                taken <= 16'd0;
+                home  <= home == LAST_TRV ? {TI{1'b0}} : home + 1'b1;
+            end
+        end
+        if (rst_glue) begin
+            taken <= 16'd0;
+            home  <= {TI{1'b0}};
+        end
+    end
+end
+endgenerate
+assign s_ray_ready = rd_ok && !rst_glue;
 
 // ------------------------------------------------------------- TRV units
 wire [N_TRV*(JOB_BITS+SW)-1:0] trv_job;
@@ -180,7 +245,6 @@ wire [N_TRV-1:0]               trv_job_valid, trv_job_ready;
 wire [N_TRV*(RES_BITS+SW)-1:0] trv_res;
 wire [N_TRV-1:0]               trv_res_valid, trv_res_ready;
 wire [N_TRV*HIT_BITS-1:0]      trv_hit;
-wire [N_TRV-1:0]               trv_hit_valid, trv_hit_ready;
 wire [N_TRV*N_CNT*32-1:0]      trv_cnt;
 wire [NP*32-1:0]               l1_req_addr;
 wire [NP-1:0]                  l1_req_valid, l1_req_ready, l1_rsp_valid, l1_rsp_ready;
@@ -200,7 +264,7 @@ for (g = 0; g < N_TRV; g = g + 1) begin : g_trv
               .PACKED(PACKED), .QUANT(QUANT), .STALL_SEED(STALL_SEED == 0 ? 0 : STALL_SEED + 16 * g)) u_trv (
         .clk(clk), .rst(rst_q[R_TRV + g]),
         .cfg_node_base(ARCH == ARCH_TWO ? cfg_two_base : cfg_classic_base),
-        .s_ray(s_ray), .s_ray_valid(s_ray_valid && rd_found && rd_pick == g),
+        .s_ray(s_ray), .s_ray_valid(s_ray_valid && rd_ok && rd_to == g),
         .s_ray_ready(trv_ray_ready[g]),
         .node_req_addr(nreq_addr), .node_req_user(nreq_user), .node_req_bypass(nreq_bypass),
         .node_req_valid(nreq_valid), .node_req_ready(nreq_ready),

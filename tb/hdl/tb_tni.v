@@ -49,6 +49,8 @@ module tb_tni #(
     parameter IST_LANES   = 1,
     parameter MEM_OUTST   = `TNI_MEM_OUTST,
     parameter MEM_IST_FIRST = `TNI_MEM_IST_FIRST,
+    parameter RAY_BLOCK   = `TNI_RAY_BLOCK,
+    parameter RAY_SPILL_DIV = `TNI_RAY_SPILL_DIV,
     parameter STALL_SEED  = 0,
     parameter PACKED      = 0,
     parameter QUANT       = 0,
@@ -90,6 +92,7 @@ module tb_tni #(
     output wire [31:0] l2_hits,
     output wire [31:0] l2_misses,
     output wire [NC*32-1:0] core_rays,  // rays each ray source sent (source 0 lowest)
+    output wire [NC*N_TRV*32-1:0] trv_rays,   // rays each TRV took (core c's TRV t: c * N_TRV + t)
     output wire [31:0] rule_errors     // valid/ready rule breaks on tni_top's streams
 );
 
@@ -187,7 +190,7 @@ tni_top #(.ARCH(ARCH), .EXP_W(EXP_W), .MAN_W(MAN_W), .BOX_EXP_W(BOX_EXP_W), .BOX
           .SLOTS(SLOTS), .TRI_TEST(TRI_TEST), .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS),
           .BOX_STAGES(BOX_STAGES), .IST_STAGES(IST_STAGES), .L1T_SETS(L1T_SETS), .L1T_WAYS(L1T_WAYS), .L1T_OOO(L1T_OOO), .L1I_SETS(L1I_SETS), .L1I_WAYS(L1I_WAYS),
           .LINE_RECS(LINE_RECS), .L1_PEND(L1_PEND), .L1_MSHR(L1_MSHR), .IST_JOBQ(IST_JOBQ), .IST_LANES(IST_LANES), .STALL_SEED(STALL_SEED), .PACKED(PACKED), .QUANT(QUANT),
-          .MEM_OUTST(MEM_OUTST), .MEM_IST_FIRST(MEM_IST_FIRST)) dut (
+          .MEM_OUTST(MEM_OUTST), .MEM_IST_FIRST(MEM_IST_FIRST), .RAY_BLOCK(RAY_BLOCK), .RAY_SPILL_DIV(RAY_SPILL_DIV)) dut (
     .clk(clk), .rst(rst), .cfg_two_base(cfg_two_base), .cfg_classic_base(cfg_classic_base),
     .cfg_tri_base(cfg_tri_base),
     .s_ray(s_ray), .s_ray_valid(s_ray_valid), .s_ray_ready(s_ray_ready),
@@ -203,7 +206,7 @@ tni_sys #(.N_CORE(N_CORE), .ARCH(ARCH), .EXP_W(EXP_W), .MAN_W(MAN_W), .BOX_EXP_W
           .DIRECTED(DIRECTED), .BOX_ULPS(BOX_ULPS), .BOX_STAGES(BOX_STAGES), .IST_STAGES(IST_STAGES),
           .L1T_SETS(L1T_SETS), .L1T_WAYS(L1T_WAYS), .L1T_OOO(L1T_OOO), .L1I_SETS(L1I_SETS), .L1I_WAYS(L1I_WAYS),
           .LINE_RECS(LINE_RECS), .L1_PEND(L1_PEND), .L1_MSHR(L1_MSHR), .IST_JOBQ(IST_JOBQ), .IST_LANES(IST_LANES), .PACKED(PACKED), .QUANT(QUANT),
-          .MEM_IST_FIRST(MEM_IST_FIRST),
+          .MEM_IST_FIRST(MEM_IST_FIRST), .RAY_BLOCK(RAY_BLOCK), .RAY_SPILL_DIV(RAY_SPILL_DIV),
           .L2_BANKS(L2_BANKS), .L2_SETS(L2_SETS), .L2_WAYS(L2_WAYS), .L2_PEND(L2_PEND), .L2_MSHR(L2_MSHR),
           .STALL_SEED(STALL_SEED)) dut (
     .clk(clk), .rst(rst), .cfg_two_base(cfg_two_base), .cfg_classic_base(cfg_classic_base),
@@ -382,12 +385,13 @@ always @(posedge clk) begin
 end
 
 // +rate=<file> (TNI_RATE=N): every N cycles of the run (+rate_every=N) and at its
-// last hit a line "cycle hits_done" and each ray source's rays sent: throughput over time
+// last hit a line "cycle hits_done dram_lines" and each ray source's rays sent: throughput
+// and memory traffic over time
 integer rc;
 wire rate_last = m_hit_valid && m_hit_ready && hits_done + 1 == n_rays;
 always @(posedge clk)
     if (fd_rate != 0 && !rst && running && (cycle % rate_every == 0 || rate_last)) begin
-        $fwrite(fd_rate, "%0d %0d", cycle, hits_done + {31'd0, m_hit_valid && m_hit_ready});
+        $fwrite(fd_rate, "%0d %0d %0d", cycle, hits_done + {31'd0, m_hit_valid && m_hit_ready}, dram_lines);
         for (rc = 0; rc < NC; rc = rc + 1) $fwrite(fd_rate, " %0d", core_rays[rc*32 +: 32]);
         $fwrite(fd_rate, "\n");
         if (rate_last) $fflush(fd_rate);
@@ -435,6 +439,28 @@ always @(posedge clk)
         if (mem_rsp_valid && mem_rsp_ready) $display("%0d: mem rsp", cycle);
         if (m_hit_valid && m_hit_ready) $display("%0d: hit ray %0d", cycle, m_hit[HB_ID +: 32]);
     end
+
+// the rays each TRV took: how the unit's ray distributor dealt them
+genvar gt;
+generate
+for (gc = 0; gc < NC; gc = gc + 1) begin : g_trv_rays
+    for (gt = 0; gt < N_TRV; gt = gt + 1) begin : g_t
+        wire take;
+        reg [31:0] n;
+        if (N_CORE == 0) begin : g_unit_take
+            assign take = g_unit.dut.g_trv[gt].u_trv.s_ray_valid && g_unit.dut.g_trv[gt].u_trv.s_ray_ready;
+        end else begin : g_sys_take
+            assign take = g_sys.dut.g_core[gc].u_core.g_trv[gt].u_trv.s_ray_valid
+                          && g_sys.dut.g_core[gc].u_core.g_trv[gt].u_trv.s_ray_ready;
+        end
+        always @(posedge clk) begin
+            if (take) n <= n + 32'd1;
+            if (rst) n <= 32'd0;
+        end
+        assign trv_rays[(gc * N_TRV + gt)*32 +: 32] = n;
+    end
+end
+endgenerate
 
 // +debug: where TRV 0 and IST 0 spend their cycles (printed when done; of core 0
 // in a system).  The IST waits on data when it has a job's ray and no triangle.

@@ -36,6 +36,9 @@ BUILD_FLAGS = (
     ("--mem-ist-first", ("mem_ist_first",), {"choices": [0, 1],
                                              "help": "1: the triangle L1s' line requests go first to memory, "
                                                      "0: round robin"}),
+    ("--ray-block", ("ray_block",), {"help": "rays dealt to a TRV in a row (0: each to any TRV with room)"}),
+    ("--ray-spill-div", ("ray_spill_div",), {"help": "a TRV with SLOTS / this many free slots takes a ray of a "
+                                                     "full TRV's block (0: none does)"}),
     ("--box-stages", ("box_stages",), {"help": "ray-AABB pipeline stages"}),
     ("--ist-stages", ("ist_stages",), {"default": None,
                                        "help": f"ray-triangle pipeline stages (default "

@@ -98,6 +98,8 @@ async def frame(dut):
         "l2": {"hits": int(dut.l2_hits.value), "misses": int(dut.l2_misses.value)},
         "core_rays": [(int(dut.core_rays.value) >> (32 * i)) & 0xFFFFFFFF
                       for i in range(len(dut.core_rays.value) // 32)],
+        "trv_rays": [(int(dut.trv_rays.value) >> (32 * i)) & 0xFFFFFFFF
+                     for i in range(len(dut.trv_rays.value) // 32)],
     }
     with open(run["result"], "w") as fh:
         json.dump(out, fh)

@@ -80,6 +80,10 @@ class RtlConfig:
     # flight, and 1: the triangle L1s' requests first
     mem_outst: int = field(default_factory=lambda: sim.rtl_default("MEM_OUTST"))
     mem_ist_first: int = field(default_factory=lambda: sim.rtl_default("MEM_IST_FIRST"))
+    # the ray distributor: rays dealt to a TRV in a row (0: to any TRV with room), and
+    # a TRV with slots / ray_spill_div free slots takes a ray of a full TRV's block (0: none)
+    ray_block: int = field(default_factory=lambda: sim.rtl_default("RAY_BLOCK"))
+    ray_spill_div: int = field(default_factory=lambda: sim.rtl_default("RAY_SPILL_DIV"))
     stall_seed: int = 0          # != 0: random stalls on the unit's internal FIFOs
     mem_words_log2: int | None = None   # DRAM model size; None: sized to the scene (bench_sizes)
     max_rays_log2: int | None = None    # ray-source capacity of a run; None: sized to the batch
@@ -116,7 +120,7 @@ class RtlConfig:
                 "L1I_WAYS": self.l1i_ways, "LINE_RECS": self.line_recs,
                 "L1_PEND": self.l1_pend, "L1_MSHR": self.l1_mshr, "IST_JOBQ": self.ist_jobq,
                 "IST_LANES": self.ist_lanes, "MEM_OUTST": self.mem_outst,
-                "MEM_IST_FIRST": self.mem_ist_first,
+                "MEM_IST_FIRST": self.mem_ist_first, "RAY_BLOCK": self.ray_block, "RAY_SPILL_DIV": self.ray_spill_div,
                 "PACKED": int(self.storage != "full"), "QUANT": self.box_quant,
                 "STALL_SEED": self.stall_seed, "MEM_WORDS": 1 << self.mem_words_log2,
                 "MAX_RAYS": 1 << self.max_rays_log2, "N_CORE": self.cores, "L2_BANKS": self.l2_banks,
@@ -186,6 +190,11 @@ class RtlConfig:
         if self.mem_ist_first and self.n_trv + self.n_ist * self.ist_lanes > 31:
             raise ValueError(f"MEM_IST_FIRST=1 with {self.n_trv + self.n_ist * self.ist_lanes} L1s: "
                              "the memory port's priority class takes at most 31 (N_TRV + N_IST x IST_LANES)")
+        if not 0 <= self.ray_block <= 1 << 16:
+            raise ValueError(f"RAY_BLOCK={self.ray_block}: must be 0 (any TRV with room) .. 65536")
+        if not 0 <= self.ray_spill_div <= self.slots:
+            raise ValueError(f"RAY_SPILL_DIV={self.ray_spill_div}: must be 0 (no ray leaves its home TRV) "
+                             f".. SLOTS={self.slots} (a TRV with SLOTS / RAY_SPILL_DIV free slots takes one)")
         for n in ("box_stages", "ist_stages"):
             if not 1 <= getattr(self, n) <= 64:
                 raise ValueError(f"{n.upper()}={getattr(self, n)}: must be 1..64")
@@ -260,6 +269,7 @@ class RtlRun:
     dram: dict = field(default_factory=dict)    # the DRAM model's counters (tb/tni/dram.py STATS)
     l2: dict = field(default_factory=dict)      # the shared L2's hits and misses (a system build)
     core_rays: list = field(default_factory=list)   # rays each core took (one entry: the unit alone)
+    trv_rays: list = field(default_factory=list)    # rays each TRV took (core c's TRV t: c * N_TRV + t)
 
     @property
     def mismatches(self) -> int:
@@ -448,4 +458,4 @@ def run_rays(scene: Scene, rays: Rays, cfg: RtlConfig, work: Path, *, image=None
                   resets=out["resets"], model_steps=models.steps if trace else None,
                   bad_rays=np.union1d(hbad, tbad), trace_records=checker.records if checker else 0,
                   max_open_chunks=models.max_open, files=files, dram=out["dram"], l2=out["l2"],
-                  core_rays=out["core_rays"])
+                  core_rays=out["core_rays"], trv_rays=out["trv_rays"])

@@ -67,13 +67,22 @@ def check(r, what=""):
 # compile of the T&I unit per architecture in make test.)  The stalled build also
 # takes the latency options: node L1s whose hits pass their misses and an IST of
 # two lanes, so that answers and results leave out of order under the stalls,
-# and a memory port of 8 requests in flight that takes the triangle misses first.
+# and a memory port of 8 requests in flight that takes the triangle misses first;
+# and its rays are dealt in blocks of 7 that never leave their TRV (the default
+# build's blocks of 64 spill to a TRV with a quarter of its slots free).
 BUILDS = {
     "default": dict(),
     "t1-d1-s4": dict(n_trv=1, stack_depth=1, slots=4),
     "t4-d2-s8-stall-deep": dict(n_trv=4, stack_depth=2, slots=8, stall_seed=7, box_stages=8, ist_stages=3,
-                                l1t_ooo=1, ist_lanes=2, mem_outst=8, mem_ist_first=1),
+                                l1t_ooo=1, ist_lanes=2, mem_outst=8, mem_ist_first=1, ray_block=7, ray_spill_div=0),
 }
+
+
+def dealt(n: int, cfg: RtlConfig) -> list[int]:
+    """The rays each TRV takes of n when blocks of cfg.ray_block never spill: the
+    blocks to the TRVs in turn."""
+    block = np.arange(n) // cfg.ray_block % cfg.n_trv
+    return np.bincount(block, minlength=cfg.n_trv).tolist()
 
 
 ARCHS = list(buses.ARCHS)
@@ -104,9 +113,13 @@ def test_random_scene(build, arch, tmp_path):
     scene, rays, cfg = random_case(arch, build)
     r = run_rays(scene, rays, cfg, tmp_path)
     check(r, build)
+    assert sum(r.trv_rays) == r.rays and min(r.trv_rays) > 0, f"the TRVs took {r.trv_rays}"
+    if cfg.ray_block and not cfg.ray_spill_div:
+        assert r.trv_rays == dealt(r.rays, cfg), f"blocks of {cfg.ray_block}: the TRVs took {r.trv_rays}"
     c = r.counters
     print(f"\n{arch} {build}: {r.rays} rays, {r.cycles} cycles, {c['trv_passes']} passes "
-          f"({c['bt_passes']} backtrack), {c['stack_drops']} drops, {c['tri_tests']} tri tests")
+          f"({c['bt_passes']} backtrack), {c['stack_drops']} drops, {c['tri_tests']} tri tests; "
+          f"rays a TRV {r.trv_rays}")
     # the model agrees on every counter it shares with the RTL
     for k in SHARED_COUNTERS[arch]:
         assert c[k] == r.model.counters[k], k
@@ -377,6 +390,17 @@ def test_bad_latency_options_are_refused():
     assert p.returncode == 2 and p.stderr.strip().splitlines() == [
         "error: IST_LANES=3: must be 1, 2 or 4, and at most L1I_SETS=128 (each lane's L1 takes "
         "L1I_SETS / IST_LANES sets)"]
+
+
+def test_bad_ray_dealing_is_refused():
+    """make sim SIM_ARGS=--ray-spill-div 200: one line naming it, exit 2, nothing run."""
+    with pytest.raises(ValueError, match="RAY_BLOCK=-1"):
+        RtlConfig(ray_block=-1).check()
+    p = subprocess.run([sys.executable, "-m", "tb.tni.main", "--ray-spill-div", "200", "--res", "4x2"],
+                       cwd=Path(__file__).resolve().parents[2], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and p.stderr.strip().splitlines() == [
+        "error: RAY_SPILL_DIV=200: must be 0 (no ray leaves its home TRV) .. SLOTS=128 (a TRV with "
+        "SLOTS / RAY_SPILL_DIV free slots takes one)"]
 
 
 def test_a_walk_on_no_fronts_is_refused():
