@@ -22,8 +22,8 @@
 `define TNI_MEM_IST_FIRST 1
 // The unit's ray distributor (tni_top): rays dealt to a TRV in blocks of one 8x8
 // tile of the ray generator's walk, and a TRV with SLOTS / RAY_SPILL_DIV free slots
-// (32 of 128) takes a ray of a full TRV's block.  Chosen with bench/rtl_frame.py (README "Rays dealt in
-// blocks").
+// (32 of 128) takes a ray of a full TRV's block.  Chosen with bench/rtl_frame.py
+// on the car at 1280x720 (README "Rays dealt to the TRVs in blocks").
 `define TNI_RAY_BLOCK 64
 `define TNI_RAY_SPILL_DIV 4
 `endif
