@@ -198,11 +198,12 @@ end else begin : g_rd_block
     localparam integer   LAST_TRV_I = N_TRV - 1, LAST_RAY_I = RAY_BLOCK - 1, SLOTS_I = SLOTS,
                          SPILL_I = RAY_SPILL_DIV == 0 ? 0 : SLOTS / RAY_SPILL_DIV;
     localparam [TI-1:0]  LAST_TRV = LAST_TRV_I[TI-1:0];
-    localparam [15:0]    LAST_RAY = LAST_RAY_I[15:0];
+    localparam integer   BLK_W    = RAY_BLOCK > 1 ? $clog2(RAY_BLOCK) : 1;
+    localparam [BLK_W-1:0] LAST_RAY = LAST_RAY_I[BLK_W-1:0];
     localparam [OCC_W:0] SPILL    = SPILL_I[OCC_W:0];
     localparam [OCC_W:0] ALL      = SLOTS_I[OCC_W:0];
     reg  [TI-1:0]    home;          // the TRV of this block
-    reg  [15:0]      taken;         // rays of the block dealt so far
+    reg  [BLK_W-1:0] taken;         // rays of the block dealt so far
     wire [N_TRV-1:0] rd_roomy;      // can take a ray of another's block
     wire             ray_fire = s_ray_valid && s_ray_ready;
     wire             home_ok  = trv_ray_ready[home];
@@ -226,12 +227,12 @@ end else begin : g_rd_block
         if (ray_fire) begin
             taken <= taken + 1'b1;
             if (taken == LAST_RAY) begin
-                taken <= 16'd0;
+                taken <= {BLK_W{1'b0}};
                 home  <= home == LAST_TRV ? {TI{1'b0}} : home + 1'b1;
             end
         end
         if (rst_glue) begin
-            taken <= 16'd0;
+            taken <= {BLK_W{1'b0}};
             home  <= {TI{1'b0}};
         end
     end
