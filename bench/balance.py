@@ -8,7 +8,8 @@ configuration: the default (4 TRVs, 1 IST, 128 rays in flight per TRV, node L1
 64 sets x 4 ways, triangle L1 128 sets x 4 ways), then each factor moved alone:
 N_TRV, N_IST, SLOTS, the L1s' sets, the IST's jobs and lanes, the node L1's
 order, the memory port's requests in flight and its order (factors joined by +
-move together: the port as it was before 2026-12-24 among them).  Prints a line per run as it ends and a
+move together: the port as it was before 2026-12-24 among them), the ray
+dealing (RAY_BLOCK 0: the dealing before 2026-12-24; RAY_SPILL_DIV).  Prints a line per run as it ends and a
 table; writes
 sim_build/bench/balance.json and balance.md.  Runs --jobs at a time (a build
 and a simulation each; every configuration is a Verilator build of its own).
@@ -36,11 +37,11 @@ from tb.tni.host import RtlConfig  # noqa: E402
 
 OUT = ROOT / "sim_build" / "bench"
 FACTORS = ("n_trv=2,8;n_ist=2;slots=64,256;l1t_sets=32,128;l1i_sets=64,256;ist_jobq=128;ist_lanes=2;"
-           "l1t_ooo=1;mem_outst=16,256;mem_ist_first=0;mem_outst+mem_ist_first=256+0")
+           "l1t_ooo=1;mem_outst=16,256;mem_ist_first=0;mem_outst+mem_ist_first=256+0;ray_block=0;ray_spill_div=8")
 NAMES = {"n_trv": "N_TRV", "n_ist": "N_IST", "slots": "SLOTS", "l1t_sets": "node L1 sets",
          "l1i_sets": "triangle L1 sets", "ist_jobq": "IST jobs in flight", "ist_lanes": "IST lanes",
          "l1t_ooo": "node L1 hits pass misses", "mem_outst": "memory requests in flight",
-         "mem_ist_first": "triangle misses first"}
+         "mem_ist_first": "triangle misses first", "ray_block": "RAY_BLOCK", "ray_spill_div": "RAY_SPILL_DIV"}
 
 
 def parse_factors(text: str) -> list[dict[str, int]]:
