@@ -175,11 +175,13 @@ wire rst_glue = rst_q[R_GLUE];
 // share of the fronts.  A ray whose home is full goes to a TRV with SLOTS /
 // RAY_SPILL_DIV or more free slots (round robin among them; RAY_SPILL_DIV = 0: it
 // waits for its home), so that a TRV that falls behind does not hold up the
-// others, while a slot freed here and there does not scatter the blocks.  A TRV's
-// free slots: SLOTS less the rays it took and has not answered.
-localparam OCC_W = $clog2(SLOTS + 1);
-wire [N_TRV-1:0] trv_ray_ready;
-wire [N_TRV-1:0] trv_hit_valid, trv_hit_ready;
+// others, while a slot freed here and there does not scatter the blocks (a
+// TRV's free slots: SLOTS less its slots_busy).
+localparam OCC_W = SW + 1;          // a TRV's busy slots, 0..SLOTS
+wire [N_TRV-1:0]       trv_ray_ready;
+/* verilator lint_off UNUSEDSIGNAL */   // RAY_BLOCK = 0 deals without it
+wire [N_TRV*OCC_W-1:0] trv_slots_busy;
+/* verilator lint_on UNUSEDSIGNAL */
 wire [TI-1:0]    rd_pick, rd_to;
 wire             rd_found, rd_ok;
 /* verilator lint_off UNUSEDSIGNAL */
@@ -208,15 +210,9 @@ end else begin : g_rd_block
     wire             ray_fire = s_ray_valid && s_ray_ready;
     wire             home_ok  = trv_ray_ready[home];
     genvar gr;
-    for (gr = 0; gr < N_TRV; gr = gr + 1) begin : g_occ
-        reg [OCC_W-1:0] occ;        // rays in the TRV
-        wire [OCC_W:0]  room = ALL - {1'b0, occ};
+    for (gr = 0; gr < N_TRV; gr = gr + 1) begin : g_room
+        wire [OCC_W:0] room = ALL - {1'b0, trv_slots_busy[gr*OCC_W +: OCC_W]};
         assign rd_roomy[gr] = RAY_SPILL_DIV != 0 && trv_ray_ready[gr] && room >= SPILL;
-        always @(posedge clk) begin
-            occ <= occ + {{(OCC_W - 1){1'b0}}, ray_fire && rd_to == gr}
-                       - {{(OCC_W - 1){1'b0}}, trv_hit_valid[gr] && trv_hit_ready[gr]};
-            if (rst_glue) occ <= {OCC_W{1'b0}};
-        end
     end
     tni_arb #(.N(N_TRV), .WIDTH(1), .HOLD(0)) u_ray_dist (
         .clk(clk), .rst(rst_glue), .s_data({N_TRV{1'b0}}), .s_valid(rd_roomy), .s_ready(unused_rd_ready),
@@ -246,6 +242,7 @@ wire [N_TRV-1:0]               trv_job_valid, trv_job_ready;
 wire [N_TRV*(RES_BITS+SW)-1:0] trv_res;
 wire [N_TRV-1:0]               trv_res_valid, trv_res_ready;
 wire [N_TRV*HIT_BITS-1:0]      trv_hit;
+wire [N_TRV-1:0]               trv_hit_valid, trv_hit_ready;
 wire [N_TRV*N_CNT*32-1:0]      trv_cnt;
 wire [NP*32-1:0]               l1_req_addr;
 wire [NP-1:0]                  l1_req_valid, l1_req_ready, l1_rsp_valid, l1_rsp_ready;
@@ -266,7 +263,7 @@ for (g = 0; g < N_TRV; g = g + 1) begin : g_trv
         .clk(clk), .rst(rst_q[R_TRV + g]),
         .cfg_node_base(ARCH == ARCH_TWO ? cfg_two_base : cfg_classic_base),
         .s_ray(s_ray), .s_ray_valid(s_ray_valid && rd_ok && rd_to == g),
-        .s_ray_ready(trv_ray_ready[g]),
+        .s_ray_ready(trv_ray_ready[g]), .slots_busy(trv_slots_busy[g*OCC_W +: OCC_W]),
         .node_req_addr(nreq_addr), .node_req_user(nreq_user), .node_req_bypass(nreq_bypass),
         .node_req_valid(nreq_valid), .node_req_ready(nreq_ready),
         .node_rsp_data(nrsp_data), .node_rsp_user(nrsp_user), .node_rsp_valid(nrsp_valid),

@@ -62,6 +62,7 @@ module tni_trv #(
     input  wire [RAY_BITS-1:0]         s_ray,
     input  wire                        s_ray_valid,
     output wire                        s_ray_ready,
+    output reg  [SW:0]                 slots_busy,     // rays in the slots (tni_top's ray dealing)
     // node fetch through the L1 (the token rides along as user bits)
     output wire [31:0]                 node_req_addr,
     output wire [TOK_BITS-1:0]         node_req_user,
@@ -649,17 +650,19 @@ always @(posedge clk) begin
             rb_jcount[e_slot] <= e_jcount;
         end
     end
-    // slots: taken by a new ray, given back when a ray leaves
+    // slots: taken by a new ray, given back when a ray leaves (two can leave a cycle)
     if (new_fire) busy[free_slot] <= 1'b1;
     if (e_free)   busy[e_slot]    <= 1'b0;
     if (a_free)   busy[a1_slot]   <= 1'b0;
+    slots_busy <= slots_busy + {{SW{1'b0}}, new_fire} - {{SW{1'b0}}, e_free} - {{SW{1'b0}}, a_free};
     if (new_fire)
         {have_free, free_slot} <= next_f1;
     else if (!(sel_new && !a_ready))   // a refused new ray keeps its slot
         {have_free, free_slot} <= next_f0;
     if (rst) begin
-        busy      <= {SLOTS{1'b0}};
-        have_free <= 1'b1;
+        busy       <= {SLOTS{1'b0}};
+        slots_busy <= {(SW + 1){1'b0}};
+        have_free  <= 1'b1;
         free_slot <= {SW{1'b0}};
     end
 end
@@ -710,7 +713,7 @@ endgenerate
 // The loop's invariants.  A slot's token is in one place at a time: between A
 // and E (f_pipe), at the IST (f_ist: E's job to A's result), or waiting in
 // FIFO#0 and u_r0 (neither).  A new ray takes a free slot, a ray leaves once,
-// from a busy slot.  FIFO#0, FIFO#1 and the job FIFO hold SLOTS tokens each, so
+// from a busy slot, and slots_busy counts the busy slots.  FIFO#0, FIFO#1 and the job FIFO hold SLOTS tokens each, so
 // they always have room.  A new ray and E never write one slot in a cycle.
 // Every IST job has at least one triangle (a leaf's count is > 0: 0 marks an
 // inner node).
@@ -742,6 +745,7 @@ always @*
         if (e_free && a_free) assert (e_slot != a1_slot);
         if (new_fire && e_fire) assert (free_slot != e_slot);
         if (have_free) assert (!busy[free_slot]);
+        assert (slots_busy == $countones(busy));
         if (f0_in_valid) assert (f0_ready);
         if (s_res_valid) assert (s_res_ready);
         if (e_valid && e_ist) assert (job_q_ready && e_jcount != 17'd0);
